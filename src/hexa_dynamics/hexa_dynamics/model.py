@@ -1,0 +1,406 @@
+"""Newton–Euler dynamics of a multirotor, with attitude as a quaternion or as Euler angles.
+
+Both models share everything but the attitude coordinates (ERRATA items 1-9):
+
+    m ξ̈ = m g e3 + R (0, 0, -T) - c_d ξ̇            world NED
+    I ω̇ + ω × (I ω) + ω × h = τ,  h = J_r Ω_r e3     body FRD
+    τ_m ω̇_i = clamp(u_i, 0, ω_max) - ω_i             first-order motors
+
+Quaternions are scalar-first (q0, q1, q2, q3), Hamilton, body-to-world; Euler angles are
+ZYX (φ, θ, ψ). The interface both models offer is `step(state, command, dt)`: one fixed RK4
+step, followed by the ground constraint. States are immutable `VehicleState` values; inside
+a step the models work on flat lists of floats, which is several times faster than numpy
+at this size.
+
+Flat layout (the order `derivative` and `solve_ivp` see):
+    [x, y, z, vx, vy, vz, <attitude>, p, q, r, ω_1 .. ω_n]
+with <attitude> = q0..q3 (quaternion model, 13 + n values) or φ θ ψ (Euler model, 12 + n).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+
+from hexa_dynamics.params import VehicleParameters
+from hexa_dynamics.rotations import (
+    IDENTITY_QUATERNION,
+    Matrix3,
+    Quaternion,
+    Vector3,
+    euler_to_quaternion,
+    euler_to_rotation_matrix,
+    quaternion_normalize,
+    quaternion_to_euler,
+    quaternion_to_rotation_matrix,
+    yaw_quaternion,
+)
+
+# |cos θ| below this is treated as gimbal lock by the Euler model: the Euler rates are then
+# amplified more than a thousandfold and a fixed step no longer resolves them.
+EULER_SINGULARITY_COS = 1e-3
+
+_ZERO3: Vector3 = (0.0, 0.0, 0.0)
+
+
+class GimbalLockError(ArithmeticError):
+    """The Euler model reached pitch ±90°, where its kinematics are undefined."""
+
+    def __init__(self, pitch: float, message: str) -> None:
+        super().__init__(message)
+        self.pitch = pitch
+
+
+class NonFiniteStateError(ArithmeticError):
+    """An integration step produced NaN or infinity; the state was not updated."""
+
+
+@dataclass(frozen=True, slots=True)
+class VehicleState:
+    """The full state of one vehicle, in the core's frames (world NED, body FRD).
+
+    `attitude` holds the coordinates of the model that made the state: (q0, q1, q2, q3) for
+    `QuaternionModel`, (φ, θ, ψ) for `EulerModel`. Read it through the model's
+    `quaternion()` or `euler()` when the representation should not matter.
+    """
+
+    position: Vector3  # m, world NED
+    velocity: Vector3  # m/s, world NED
+    attitude: tuple[float, ...]  # the model's attitude coordinates
+    angular_velocity: Vector3  # rad/s, body FRD
+    rotor_speeds: tuple[float, ...]  # rad/s, rotor 1..n
+    on_ground: bool = False  # resting on the ground plane z = 0
+
+
+class MultirotorModel:
+    """The parts of the dynamics that do not depend on the attitude coordinates."""
+
+    representation: str = ''
+    attitude_size: int = 0
+
+    def __init__(self, params: VehicleParameters | None = None, *, ground: bool = True) -> None:
+        self.params = params if params is not None else VehicleParameters()
+        self.ground = ground
+        p = self.params
+        self.rotor_count = p.rotor_count
+        self.state_size = 9 + self.attitude_size + self.rotor_count
+        self._omega_index = 6 + self.attitude_size
+        self._rotor_index = self._omega_index + 3
+        k = p.thrust_coefficient
+        # Per-rotor coefficients of the squared speed: roll, pitch and yaw torque, and the
+        # rotor's spin sign about z_B (FRD), for the gyroscopic momentum.
+        self._rotor_coefficients = tuple(
+            (
+                k * p.arm_length * math.sin(a),
+                k * p.arm_length * math.cos(a),
+                k * p.moment_constant * d,
+                -float(d),
+            )
+            for a, d in zip(p.rotor_angles, p.rotor_directions)
+        )
+        self._k = k
+        self._inv_mass = 1.0 / p.mass
+        self._ixx, self._iyy, self._izz = p.inertia
+        self._max_speed = p.max_rotor_speed
+        self._inv_tau = 0.0 if p.motor_time_constant == 0.0 else 1.0 / p.motor_time_constant
+
+    # -- states ---------------------------------------------------------------------------
+
+    def initial_state(
+        self,
+        position: Sequence[float] = _ZERO3,
+        quaternion: Sequence[float] = IDENTITY_QUATERNION,
+        velocity: Sequence[float] = _ZERO3,
+        angular_velocity: Sequence[float] = _ZERO3,
+        rotor_speeds: Sequence[float] | None = None,
+    ) -> VehicleState:
+        """A state of this model, with the attitude given as a quaternion."""
+        speeds = tuple(float(w) for w in rotor_speeds) if rotor_speeds is not None else (0.0,) * self.rotor_count
+        if len(speeds) != self.rotor_count:
+            raise ValueError(f'rotor_speeds must have {self.rotor_count} values, got {len(speeds)}')
+        state = VehicleState(
+            position=_vector3('position', position),
+            velocity=_vector3('velocity', velocity),
+            attitude=self._attitude_from_quaternion(quaternion_normalize(tuple(float(v) for v in quaternion))),
+            angular_velocity=_vector3('angular_velocity', angular_velocity),
+            rotor_speeds=speeds,
+        )
+        flat = self.to_flat(state)
+        if not math.isfinite(sum(flat)):
+            raise ValueError(f'initial state is not finite: {state!r}')
+        return self._constrain(flat) if self.ground and state.position[2] >= 0.0 else state
+
+    def to_flat(self, state: VehicleState) -> list[float]:
+        return [*state.position, *state.velocity, *state.attitude, *state.angular_velocity, *state.rotor_speeds]
+
+    def from_flat(self, y: Sequence[float], on_ground: bool = False) -> VehicleState:
+        a, w = self._omega_index, self._rotor_index
+        return VehicleState(
+            position=(y[0], y[1], y[2]),
+            velocity=(y[3], y[4], y[5]),
+            attitude=tuple(y[6:a]),
+            angular_velocity=(y[a], y[a + 1], y[a + 2]),
+            rotor_speeds=tuple(y[w:]),
+            on_ground=on_ground,
+        )
+
+    def quaternion(self, state: VehicleState) -> Quaternion:
+        raise NotImplementedError
+
+    def euler(self, state: VehicleState) -> Vector3:
+        raise NotImplementedError
+
+    def rotation_matrix(self, state: VehicleState) -> Matrix3:
+        raise NotImplementedError
+
+    def _attitude_from_quaternion(self, q: Quaternion) -> tuple[float, ...]:
+        raise NotImplementedError
+
+    # -- dynamics -------------------------------------------------------------------------
+
+    def clamp_command(self, command: Sequence[float]) -> tuple[float, ...]:
+        """Rotor speed commands limited to what the motors can do, [0, max_rotor_speed]."""
+        if len(command) != self.rotor_count:
+            raise ValueError(f'command must have {self.rotor_count} rotor speeds, got {len(command)}')
+        top = self._max_speed
+        return tuple(0.0 if u < 0.0 else (top if u > top else float(u)) for u in command)
+
+    def derivative(self, y: Sequence[float], command: Sequence[float]) -> list[float]:
+        """dy/dt of the flat state for a clamped command (no ground contact)."""
+        raise NotImplementedError
+
+    def _forces(self, y: Sequence[float], command: Sequence[float], b3: Vector3) -> list[float]:
+        """Linear and angular accelerations and motor rates, given the world thrust axis b3.
+
+        b3 is R e3, the body z axis (down in FRD) expressed in the world frame.
+        Returns [ax, ay, az, dp, dq, dr, dω_1, ..., dω_n].
+        """
+        wi = self._rotor_index
+        thrust = roll = pitch = yaw = spin = 0.0
+        for (c_roll, c_pitch, c_yaw, sign), w in zip(self._rotor_coefficients, y[wi:]):
+            w2 = w * w
+            thrust += w2
+            roll += c_roll * w2
+            pitch += c_pitch * w2
+            yaw += c_yaw * w2
+            spin += sign * w
+        thrust *= self._k
+        p = self.params
+        f = thrust * self._inv_mass
+        drag = p.linear_drag * self._inv_mass
+        out = [
+            -f * b3[0] - drag * y[3],
+            -f * b3[1] - drag * y[4],
+            p.gravity - f * b3[2] - drag * y[5],
+        ]
+        oi = self._omega_index
+        wx, wy, wz = y[oi], y[oi + 1], y[oi + 2]
+        ixx, iyy, izz = self._ixx, self._iyy, self._izz
+        # Angular momentum of the body plus the rotors' net spin (ERRATA item 9).
+        hx, hy, hz = ixx * wx, iyy * wy, izz * wz + p.rotor_inertia * spin
+        out.append((roll - (wy * hz - wz * hy)) / ixx)
+        out.append((pitch - (wz * hx - wx * hz)) / iyy)
+        out.append((yaw - (wx * hy - wy * hx)) / izz)
+        if self._inv_tau == 0.0:
+            out.extend([0.0] * self.rotor_count)
+        else:
+            inv_tau = self._inv_tau
+            out.extend([(u - w) * inv_tau for u, w in zip(command, y[wi:])])
+        return out
+
+    def step(self, state: VehicleState, command: Sequence[float], dt: float) -> VehicleState:
+        """Advance one fixed RK4 step of dt seconds under a constant rotor speed command."""
+        if not dt > 0.0 or not math.isfinite(dt):
+            raise ValueError(f'dt must be a positive finite number of seconds, got {dt!r}')
+        u = self.clamp_command(command)
+        y = self.to_flat(state)
+        if self._inv_tau == 0.0:
+            y[self._rotor_index:] = u
+        f = self.derivative
+        k1 = f(y, u)
+        half = 0.5 * dt
+        k2 = f([a + half * b for a, b in zip(y, k1)], u)
+        k3 = f([a + half * b for a, b in zip(y, k2)], u)
+        k4 = f([a + dt * b for a, b in zip(y, k3)], u)
+        sixth = dt / 6.0
+        y_next = [
+            a + sixth * (b1 + 2.0 * (b2 + b3) + b4) for a, b1, b2, b3, b4 in zip(y, k1, k2, k3, k4)
+        ]
+        return self.finish_step(state, y_next)
+
+    def finish_step(self, previous: VehicleState, y: list[float]) -> VehicleState:
+        """Checks, normalisation, motor limits and ground contact after any integrator step."""
+        if not math.isfinite(sum(y)):
+            raise NonFiniteStateError(f'integration produced a non-finite state from {previous!r}')
+        self.normalize_attitude(y)
+        wi, top = self._rotor_index, self._max_speed
+        y[wi:] = [0.0 if w < 0.0 else (top if w > top else w) for w in y[wi:]]
+        if self.ground and y[2] >= 0.0:
+            return self._constrain(y)
+        return self.from_flat(y)
+
+    def normalize_attitude(self, y: list[float]) -> None:
+        """Project the attitude back onto its manifold after a step."""
+
+    def _constrain(self, y: list[float]) -> VehicleState:
+        """Ground contact: the vehicle sits level on z = 0 and stops moving.
+
+        A touchdown stops vertical and angular motion; the ground is also taken as sticky,
+        so horizontal motion stops too, and the vehicle settles level at its current yaw.
+        """
+        state = self.from_flat(y)
+        yaw = self.euler(state)[2]
+        return replace(
+            state,
+            position=(y[0], y[1], 0.0),
+            velocity=_ZERO3,
+            attitude=self._attitude_from_quaternion(yaw_quaternion(yaw)),
+            angular_velocity=_ZERO3,
+            on_ground=True,
+        )
+
+    def specific_force(self, state: VehicleState) -> Vector3:
+        """What an accelerometer at the centre of mass reads, body FRD, m/s².
+
+        Thrust and drag over mass; on the ground the normal force cancels gravity, so a
+        vehicle at rest reads -g along z_B (up).
+        """
+        p = self.params
+        r = self.rotation_matrix(state)
+        b3 = (r[0][2], r[1][2], r[2][2])
+        thrust = self._k * sum(w * w for w in state.rotor_speeds)
+        f = thrust * self._inv_mass
+        drag = p.linear_drag * self._inv_mass
+        world = [-f * b3[i] - drag * state.velocity[i] for i in range(3)]
+        if state.on_ground and f * b3[2] > -p.gravity:
+            # The ground pushes back whatever net downward force the rotors leave.
+            world[2] = -p.gravity
+        return (
+            r[0][0] * world[0] + r[1][0] * world[1] + r[2][0] * world[2],
+            r[0][1] * world[0] + r[1][1] * world[1] + r[2][1] * world[2],
+            r[0][2] * world[0] + r[1][2] * world[1] + r[2][2] * world[2],
+        )
+
+
+class QuaternionModel(MultirotorModel):
+    """Attitude as a unit quaternion: no singularity anywhere."""
+
+    representation = 'quaternion'
+    attitude_size = 4
+
+    def quaternion(self, state: VehicleState) -> Quaternion:
+        return state.attitude  # type: ignore[return-value]
+
+    def euler(self, state: VehicleState) -> Vector3:
+        return quaternion_to_euler(state.attitude)  # type: ignore[arg-type]
+
+    def rotation_matrix(self, state: VehicleState) -> Matrix3:
+        return quaternion_to_rotation_matrix(state.attitude)  # type: ignore[arg-type]
+
+    def _attitude_from_quaternion(self, q: Quaternion) -> tuple[float, ...]:
+        return q
+
+    def derivative(self, y: Sequence[float], command: Sequence[float]) -> list[float]:
+        q0, q1, q2, q3 = y[6], y[7], y[8], y[9]
+        p, q, r = y[10], y[11], y[12]
+        b3 = (2.0 * (q1 * q3 + q0 * q2), 2.0 * (q2 * q3 - q0 * q1), 1.0 - 2.0 * (q1 * q1 + q2 * q2))
+        forces = self._forces(y, command, b3)
+        return [
+            y[3], y[4], y[5],
+            forces[0], forces[1], forces[2],
+            0.5 * (-q1 * p - q2 * q - q3 * r),
+            0.5 * (q0 * p - q3 * q + q2 * r),
+            0.5 * (q3 * p + q0 * q - q1 * r),
+            0.5 * (-q2 * p + q1 * q + q0 * r),
+            *forces[3:],
+        ]
+
+    def normalize_attitude(self, y: list[float]) -> None:
+        n = math.sqrt(y[6] * y[6] + y[7] * y[7] + y[8] * y[8] + y[9] * y[9])
+        y[6] /= n
+        y[7] /= n
+        y[8] /= n
+        y[9] /= n
+
+
+class EulerModel(MultirotorModel):
+    """Attitude as ZYX Euler angles, singular at pitch ±90° (gimbal lock).
+
+    `step` raises `GimbalLockError` when the state before or after a step has |cos θ| below
+    `EULER_SINGULARITY_COS`, or when θ crosses ±90° within the step, rather than return
+    the garbage the kinematics produce there. `derivative` itself never raises, so adaptive
+    integrators show what they do near the singularity.
+    """
+
+    representation = 'euler'
+    attitude_size = 3
+
+    def quaternion(self, state: VehicleState) -> Quaternion:
+        return euler_to_quaternion(state.attitude)  # type: ignore[arg-type]
+
+    def euler(self, state: VehicleState) -> Vector3:
+        return state.attitude  # type: ignore[return-value]
+
+    def rotation_matrix(self, state: VehicleState) -> Matrix3:
+        return euler_to_rotation_matrix(state.attitude)  # type: ignore[arg-type]
+
+    def _attitude_from_quaternion(self, q: Quaternion) -> tuple[float, ...]:
+        return quaternion_to_euler(q)
+
+    def derivative(self, y: Sequence[float], command: Sequence[float]) -> list[float]:
+        phi, theta, psi = y[6], y[7], y[8]
+        p, q, r = y[9], y[10], y[11]
+        cf, sf = math.cos(phi), math.sin(phi)
+        ct, st = math.cos(theta), math.sin(theta)
+        cp, sp = math.cos(psi), math.sin(psi)
+        b3 = (cf * st * cp + sf * sp, cf * st * sp - sf * cp, cf * ct)
+        forces = self._forces(y, command, b3)
+        yaw_part = (sf * q + cf * r) / ct if ct != 0.0 else math.copysign(math.inf, sf * q + cf * r)
+        return [
+            y[3], y[4], y[5],
+            forces[0], forces[1], forces[2],
+            p + yaw_part * st,
+            cf * q - sf * r,
+            yaw_part,
+            *forces[3:],
+        ]
+
+    def step(self, state: VehicleState, command: Sequence[float], dt: float) -> VehicleState:
+        self.check_singularity(state.attitude[1])
+        result = super().step(state, command, dt)
+        end_pitch = result.attitude[1]
+        self.check_singularity(end_pitch)
+        if math.cos(state.attitude[1]) * math.cos(end_pitch) < 0.0:
+            raise GimbalLockError(end_pitch, f'pitch crossed ±90° within one step (θ = {end_pitch:.6f} rad)')
+        return result
+
+    @staticmethod
+    def check_singularity(pitch: float) -> None:
+        if abs(math.cos(pitch)) < EULER_SINGULARITY_COS:
+            raise GimbalLockError(
+                pitch,
+                f'Euler model at gimbal lock: |cos θ| = {abs(math.cos(pitch)):.2e} < {EULER_SINGULARITY_COS:g} '
+                f'(θ = {pitch:.6f} rad)',
+            )
+
+
+MODELS: dict[str, type[MultirotorModel]] = {
+    QuaternionModel.representation: QuaternionModel,
+    EulerModel.representation: EulerModel,
+}
+
+
+def make_model(representation: str, params: VehicleParameters | None = None, *, ground: bool = True) -> MultirotorModel:
+    """The model for an attitude representation name ('quaternion' or 'euler')."""
+    try:
+        cls = MODELS[representation]
+    except KeyError:
+        raise ValueError(f'attitude_representation must be one of {sorted(MODELS)}, got {representation!r}') from None
+    return cls(params, ground=ground)
+
+
+def _vector3(name: str, value: Sequence[float]) -> Vector3:
+    if len(value) != 3:
+        raise ValueError(f'{name} must have 3 values, got {len(value)}')
+    return (float(value[0]), float(value[1]), float(value[2]))
