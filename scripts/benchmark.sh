@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# Benchmarks, kept out of the test suite because timings are noisy:
+#   bash scripts/benchmark.sh core     one RK4 step of each model against solve_ivp and numpy
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$root"
+bash scripts/bootstrap.sh
+# shellcheck disable=SC1091
+source scripts/env.sh
+case "${1:-core}" in
+  core) shift || true; exec python scripts/benchmark_core.py "$@" ;;
+  *) echo "benchmark.sh: unknown benchmark '$1' (known: core)" >&2; exit 2 ;;
+esac

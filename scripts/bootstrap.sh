@@ -1,0 +1,58 @@
+#!/usr/bin/env bash
+# Set up the workspace on a fresh machine (Python 3.11 and pip, no ROS):
+#   1. a virtual environment in .venv/ (git-ignored),
+#   2. the pinned requirements (requirements.txt, with every transitive pin in constraints.txt),
+#   3. `colcon build` of src/ into build/ and install/.
+# Each stage runs only when its inputs changed since the last success, so a second run
+# with nothing changed does nothing and takes a moment. Source this file's sibling env.sh
+# afterwards (or let scripts/main.sh and scripts/test.sh do it).
+set -euo pipefail
+
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$root"
+venv="$root/.venv"
+python="${HEXA_PYTHON:-python3.11}"
+command -v "$python" >/dev/null 2>&1 || python=python3
+
+fail() {
+  echo "bootstrap: FAILED: $1" >&2
+  [ -n "${2:-}" ] && [ -f "$2" ] && { echo "--- last lines of $2 ---" >&2; tail -n 25 "$2" >&2; }
+  exit 1
+}
+
+stamp_of() { cat "$@" 2>/dev/null | sha256sum | cut -d' ' -f1; }
+
+mkdir -p "$root/log"
+
+# 1. Virtual environment
+if [ ! -x "$venv/bin/python" ]; then
+  echo "bootstrap: creating virtual environment in .venv/ with $("$python" --version 2>&1)"
+  "$python" -m venv "$venv" >"$root/log/bootstrap-venv.log" 2>&1 \
+    || fail "could not create the virtual environment with $python (is the venv module installed?)" "$root/log/bootstrap-venv.log"
+fi
+
+# 2. Requirements
+requirements_stamp="$(stamp_of requirements.txt constraints.txt)"
+if [ "$(cat "$venv/.requirements-stamp" 2>/dev/null)" != "$requirements_stamp" ]; then
+  echo "bootstrap: installing pinned requirements (log: log/bootstrap-pip.log)"
+  "$venv/bin/python" -m pip install --disable-pip-version-check -r requirements.txt -c constraints.txt \
+    >"$root/log/bootstrap-pip.log" 2>&1 \
+    || fail "pip could not install requirements.txt (see which package it names below)" "$root/log/bootstrap-pip.log"
+  "$venv/bin/python" -c 'import rclpy, numpy, scipy, matplotlib, rosbags, yaml' >>"$root/log/bootstrap-pip.log" 2>&1 \
+    || fail "the requirements installed but do not import (rclpy needs ros-jazzy-rmw-fastrtps-cpp)" "$root/log/bootstrap-pip.log"
+  echo "$requirements_stamp" >"$venv/.requirements-stamp"
+fi
+
+# 3. colcon build, when anything under src/ or colcon.meta changed
+build_stamp="$( (cat colcon.meta; find src -type f ! -path '*/__pycache__/*' ! -name '*.pyc' -print0 | sort -z \
+  | xargs -0 sha256sum) | sha256sum | cut -d' ' -f1)"
+if [ "$(cat "$root/install/.build-stamp" 2>/dev/null)" != "$build_stamp" ] || [ ! -f "$root/install/setup.bash" ]; then
+  echo "bootstrap: colcon build (log: log/bootstrap-colcon.log)"
+  (
+    # shellcheck disable=SC1091
+    source "$venv/bin/activate"
+    colcon --log-base "$root/log/colcon" build --base-paths src --build-base build --install-base install \
+      --metas colcon.meta
+  ) >"$root/log/bootstrap-colcon.log" 2>&1 || fail "colcon build failed" "$root/log/bootstrap-colcon.log"
+  echo "$build_stamp" >"$root/install/.build-stamp"
+fi

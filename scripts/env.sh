@@ -1,0 +1,17 @@
+# Source this after scripts/bootstrap.sh: the venv, the built workspace and a local-only DDS.
+#   source scripts/env.sh
+# DDS discovery stays on this machine unless the caller already chose otherwise; pick a
+# private ROS_DOMAIN_ID (1-100) per process when running things side by side.
+_hexa_root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+# shellcheck disable=SC1091
+source "$_hexa_root/.venv/bin/activate"
+# colcon's setup scripts read unset variables, so source them without `set -u`.
+_hexa_nounset=$([[ $- == *u* ]] && echo 1 || true)
+set +u
+# shellcheck disable=SC1091
+source "$_hexa_root/install/setup.bash"
+[ -n "$_hexa_nounset" ] && set -u
+export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}"
+export RMW_IMPLEMENTATION="${RMW_IMPLEMENTATION:-rmw_fastrtps_cpp}"
+export PYTHONUNBUFFERED=1
+unset _hexa_root _hexa_nounset

@@ -1,0 +1,61 @@
+"""The workspace as a ROS user meets it: the install layout `ros2 run` needs, and the bootstrap."""
+
+import os
+import pathlib
+import subprocess
+import sys
+import xml.etree.ElementTree as ElementTree
+
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+INSTALL = ROOT / 'install'
+PACKAGES = ('hexa_dynamics', 'hexa_control', 'hexa_bench')
+
+
+@pytest.mark.parametrize('package', PACKAGES)
+def test_package_is_in_the_ament_index_with_a_format_3_manifest(package):
+    share = INSTALL / package / 'share'
+    assert (share / 'ament_index' / 'resource_index' / 'packages' / package).is_file()
+    manifest = ElementTree.parse(share / package / 'package.xml').getroot()
+    assert manifest.get('format') == '3'
+    assert manifest.findtext('name') == package
+    assert manifest.find('export/build_type').text == 'ament_python'
+
+
+def test_executables_are_where_ros2_run_looks():
+    executable = INSTALL / 'hexa_dynamics' / 'lib' / 'hexa_dynamics' / 'open_loop_flight'
+    assert os.access(executable, os.X_OK)
+    result = subprocess.run([str(executable), '--duration', '0.5'], capture_output=True, text=True, timeout=60)
+    assert result.returncode == 0, result.stderr
+    assert 'Final altitude' in result.stdout
+
+
+def test_default_vehicle_file_is_installed_and_loads():
+    from hexa_dynamics.params import VehicleParameters, load_vehicle_file
+
+    installed = INSTALL / 'hexa_dynamics' / 'share' / 'hexa_dynamics' / 'config' / 'firefly.yaml'
+    assert load_vehicle_file(str(installed)) == VehicleParameters()
+
+
+def test_bootstrap_again_does_nothing():
+    result = subprocess.run(['bash', str(ROOT / 'scripts' / 'bootstrap.sh')], capture_output=True, text=True,
+                            timeout=300)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout == '' and result.stderr == ''
+
+
+def test_bootstrap_names_what_failed(tmp_path):
+    # A copy of the scripts with a requirement that cannot exist, in a throw-away root.
+    (tmp_path / 'scripts').mkdir()
+    (tmp_path / 'scripts' / 'bootstrap.sh').write_text((ROOT / 'scripts' / 'bootstrap.sh').read_text())
+    (tmp_path / 'requirements.txt').write_text('hexa-no-such-package-anywhere==0.0.1\n')
+    (tmp_path / 'constraints.txt').write_text('')
+    (tmp_path / 'colcon.meta').write_text('{}')
+    (tmp_path / 'src').mkdir()
+    os.symlink(sys.prefix, tmp_path / '.venv')  # reuse this venv instead of building one
+    result = subprocess.run(['bash', str(tmp_path / 'scripts' / 'bootstrap.sh')], capture_output=True, text=True,
+                            timeout=300)
+    assert result.returncode != 0
+    assert 'bootstrap: FAILED: pip could not install requirements.txt' in result.stderr
+    assert 'hexa-no-such-package-anywhere' in result.stderr
