@@ -13,10 +13,12 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, fields
 from typing import Any
 
 import numpy as np
+
+from hexa_dynamics.parameter_spec import described
 
 ROTOR_COUNT_DEFAULT = 6
 
@@ -39,20 +41,32 @@ def _default_rotor_directions() -> tuple[int, ...]:
 class VehicleParameters:
     """Physical figures of one multirotor, validated on construction."""
 
-    mass: float = 1.5  # kg
-    inertia: tuple[float, float, float] = (0.0347563, 0.0458929, 0.0977)  # kg m², principal Ixx, Iyy, Izz
-    arm_length: float = 0.215  # m, centre of mass to each rotor hub
-    # rad from the nose, counter-clockwise seen from above; one entry per rotor
-    rotor_angles: tuple[float, ...] = field(default_factory=_default_rotor_angles)
-    # +1 = counter-clockwise seen from above, -1 = clockwise; one entry per rotor
-    rotor_directions: tuple[int, ...] = field(default_factory=_default_rotor_directions)
-    thrust_coefficient: float = 8.54858e-06  # N/(rad/s)², thrust = k ω²
-    moment_constant: float = 0.016  # m, rotor drag torque / rotor thrust
-    motor_time_constant: float = 0.025  # s, first-order motor lag; 0 = ideal motors
-    max_rotor_speed: float = 838.0  # rad/s
-    rotor_inertia: float = 1.6677e-05  # kg m², about the rotor axis (5 g, 0.1 m rotor, as RotorS)
-    gravity: float = 9.81  # m/s², along +z of the NED world
-    linear_drag: float = 0.0  # N/(m/s), isotropic drag force = -linear_drag * world velocity
+    mass: float = described(1.5, 'Vehicle mass, kg.', minimum=0.0)  # kg
+    inertia: tuple[float, float, float] = described(
+        (0.0347563, 0.0458929, 0.0977), 'Principal moments of inertia [Ixx, Iyy, Izz] in the body frame, kg m^2.'
+    )  # kg m²
+    arm_length: float = described(0.215, 'Distance from the centre of mass to each rotor hub, m.', minimum=0.0)  # m
+    rotor_angles: tuple[float, ...] = described(
+        description='Rotor azimuths from the nose, counter-clockwise seen from above, one per rotor, rad.',
+        factory=_default_rotor_angles, read_only=True,
+    )  # rad
+    rotor_directions: tuple[int, ...] = described(
+        description='Spin of each rotor: +1 counter-clockwise seen from above, -1 clockwise.',
+        factory=_default_rotor_directions, read_only=True,
+    )  # +1 / -1
+    thrust_coefficient: float = described(8.54858e-06, 'Rotor thrust per squared speed, N/(rad/s)^2.', minimum=0.0)
+    moment_constant: float = described(0.016, 'Rotor drag torque per unit thrust, m.', minimum=0.0)  # m
+    motor_time_constant: float = described(
+        0.025, 'First-order motor lag, s; 0 makes the motors ideal.', minimum=0.0, maximum=10.0
+    )  # s
+    max_rotor_speed: float = described(838.0, 'Highest rotor speed the motors reach, rad/s.', minimum=0.0)  # rad/s
+    rotor_inertia: float = described(
+        1.6677e-05, 'Rotor moment of inertia about its axis (gyroscopic term), kg m^2.', minimum=0.0
+    )  # kg m²
+    gravity: float = described(9.81, 'Gravitational acceleration, m/s^2.', minimum=0.0, maximum=100.0)  # m/s²
+    linear_drag: float = described(
+        0.0, 'Isotropic linear drag: force = -linear_drag * velocity, N/(m/s).', minimum=0.0
+    )  # N/(m/s)
 
     def __post_init__(self) -> None:
         # Accept lists (from YAML or ROS parameters) but store immutable tuples.
