@@ -22,6 +22,7 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
+            'dynamics_node = hexa_dynamics.dynamics_node:main',
             'open_loop_flight = hexa_dynamics.open_loop_flight:main',
         ],
     },

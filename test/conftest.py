@@ -1,0 +1,42 @@
+"""Fixtures for tests that run the real node executables over real topics.
+
+Each test gets its own ROS_DOMAIN_ID (1-100, held by a lock file for the test's duration),
+a probe node in its own rclpy context on that domain, and a factory for node processes
+that are all stopped, bounded, when the test ends.
+"""
+
+import os
+
+import pytest
+
+os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+
+from hexa_bench.harness import NodeProcess, RosProbe, private_domain  # noqa: E402
+
+
+@pytest.fixture
+def domain_id():
+    with private_domain() as domain:
+        yield domain
+
+
+@pytest.fixture
+def probe(domain_id):
+    ros_probe = RosProbe(domain_id)
+    yield ros_probe
+    ros_probe.close()
+
+
+@pytest.fixture
+def start_node(domain_id, tmp_path):
+    started = []
+
+    def start(package, executable, **kwargs):
+        kwargs.setdefault('log_path', tmp_path / f'{executable}-{len(started)}.log')
+        process = NodeProcess(package, executable, domain_id, **kwargs)
+        started.append(process)
+        return process
+
+    yield start
+    for process in started:
+        process.stop()

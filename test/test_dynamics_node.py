@@ -1,0 +1,384 @@
+"""The dynamics node as a user meets it: the real executable, over real topics.
+
+Each test runs `dynamics_node` as its own process on a private ROS_DOMAIN_ID. Lockstep
+tests answer every state they receive; free-running tests publish from a probe timer.
+Every wait is bounded and polls for its condition.
+"""
+
+import math
+import signal
+import time
+
+import numpy as np
+import pytest
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import Odometry
+from rcl_interfaces.msg import Parameter as ParameterMsg
+from rcl_interfaces.msg import ParameterType, ParameterValue
+from rcl_interfaces.srv import GetParameters, SetParameters
+from rosgraph_msgs.msg import Clock
+from scipy.spatial.transform import Rotation
+from sensor_msgs.msg import Imu, JointState
+
+from hexa_bench.harness import LockstepResponder, diagnostic_values
+from hexa_dynamics.conversions import command_to_msg, ns_from_time
+from hexa_dynamics.params import VehicleParameters
+
+VEHICLE = VehicleParameters()
+HOVER = VEHICLE.hover_rotor_speed
+PERIOD_NS = 4_000_000  # 250 Hz publishing
+STARTUP = 30.0  # s allowed for a node to come up and be discovered
+
+
+def _hover(_odometry=None):
+    return [HOVER] * 6
+
+
+def _position(odometry):
+    p = odometry.pose.pose.position
+    return np.array([p.x, p.y, p.z])
+
+
+def _lockstep(start_node, **parameters):
+    return start_node('hexa_dynamics', 'dynamics_node', parameters={'lockstep': True, **parameters})
+
+
+def _latest_diagnostics(probe, node, condition=lambda values: True, timeout=10.0):
+    """Wait for a /diagnostics status of the dynamics node that satisfies condition."""
+    received = probe.messages.get('/diagnostics')
+    if received is None:
+        received = probe.subscribe('/diagnostics', DiagnosticArray)
+    found = {}
+
+    def matches():
+        for msg in reversed(received):
+            values = diagnostic_values(msg, 'hexa_dynamics')
+            if values and condition(values):
+                found.update(values)
+                return True
+        return False
+
+    probe.spin_until(matches, timeout, 'matching /diagnostics', watch=[node])
+    return found
+
+
+def test_hover_command_holds_altitude(probe, start_node):
+    node = _lockstep(start_node, initial_position=[1.0, -2.0, 3.0])
+    responder = LockstepResponder(probe, _hover)
+    probe.spin_for_messages('odom', 1251, STARTUP, watch=[node])  # 5 s of sim time
+    positions = np.array([_position(m) for m in responder.states])
+    drift = np.abs(positions - [1.0, -2.0, 3.0]).max()
+    print(f'hover: largest deviation over {ns_from_time(responder.states[-1].header.stamp) / 1e9:.2f} s = '
+          f'{drift:.3e} m')
+    assert drift < 1e-6
+
+
+def _rates_after(probe, start_node, command, seconds=0.4):
+    node = _lockstep(start_node, initial_position=[0.0, 0.0, 10.0], motor_time_constant=0.0)
+    responder = LockstepResponder(probe, lambda _odometry: command)
+    probe.spin_for_messages('odom', round(seconds * 250) + 1, STARTUP, watch=[node])
+    angular = responder.states[-1].twist.twist.angular
+    return angular.x, angular.y, angular.z
+
+
+def test_left_rotors_faster_roll_right(probe, start_node):
+    roll_rate, pitch_rate, _ = _rates_after(probe, start_node, [HOVER * 1.02] * 3 + [HOVER] * 3)
+    print(f'left rotors +2 %: body rates FLU roll {roll_rate:.4f}, pitch {pitch_rate:.4f} rad/s')
+    # FLU: positive roll about x forward lifts the left arm, i.e. the vehicle banks right.
+    assert roll_rate > 0.1 and abs(pitch_rate) < 1e-3 * roll_rate
+
+
+def test_counter_clockwise_rotors_faster_yaw_clockwise(probe, start_node):
+    _, _, yaw_rate = _rates_after(probe, start_node, [HOVER * 1.03, HOVER] * 3)
+    print(f'counter-clockwise rotors +3 %: FLU yaw rate {yaw_rate:.4f} rad/s')
+    assert yaw_rate < -0.01  # clockwise seen from above is negative about z up
+
+
+def _scripted(odometry):
+    """A command that depends only on the stamp, so two vehicles can be fed alike."""
+    t = ns_from_time(odometry.header.stamp) * 1e-9
+    return [HOVER * (1.02 + 0.01 * math.sin(3 * t) * s + 0.004 * d)
+            for s, d in zip((1, 1, 1, -1, -1, -1), VEHICLE.rotor_directions)]
+
+
+def test_enu_and_ned_outputs_describe_the_same_motion(probe, start_node):
+    nodes = [
+        _lockstep(start_node, frame_convention='enu', initial_position=[1.0, 2.0, 5.0]),
+        start_node('hexa_dynamics', 'dynamics_node', ros_args=['-r', '__ns:=/ned'], parameters={
+            'lockstep': True, 'frame_convention': 'ned', 'initial_position': [2.0, 1.0, -5.0],
+            'initial_yaw': math.pi / 2, 'publish_clock': False}),
+    ]
+    enu = LockstepResponder(probe, _scripted)
+    ned = LockstepResponder(probe, _scripted, namespace='/ned')
+    probe.spin_until(lambda: len(enu.states) > 500 and len(ned.states) > 500, STARTUP, '500 states of each',
+                     watch=nodes)
+    enu_by_stamp = {ns_from_time(m.header.stamp): m for m in enu.states}
+    compared = 0
+    for msg in ned.states:
+        other = enu_by_stamp.get(ns_from_time(msg.header.stamp))
+        if other is None:
+            continue
+        assert other.header.frame_id == 'odom' and msg.header.frame_id == 'odom_ned'
+        assert msg.child_frame_id == 'base_link_frd'
+        p_ned, p_enu = _position(msg), _position(other)
+        np.testing.assert_allclose(p_enu, [p_ned[1], p_ned[0], -p_ned[2]], atol=1e-9)
+        q_ned, q_enu = (Rotation.from_quat([o.x, o.y, o.z, o.w]) for o in
+                        (msg.pose.pose.orientation, other.pose.pose.orientation))
+        ned_to_enu = np.array([[0, 1, 0], [1, 0, 0], [0, 0, -1]])
+        np.testing.assert_allclose(q_enu.as_matrix(), ned_to_enu @ q_ned.as_matrix() @ np.diag([1, -1, -1]),
+                                   atol=1e-9)
+        w_ned, w_enu = msg.twist.twist.angular, other.twist.twist.angular
+        np.testing.assert_allclose([w_enu.x, w_enu.y, w_enu.z], [w_ned.x, -w_ned.y, -w_ned.z], atol=1e-9)
+        compared += 1
+    moved = np.linalg.norm(_position(enu.states[-1]) - [1.0, 2.0, 5.0])
+    print(f'ENU and NED agree on {compared} states; the vehicle moved {moved:.3f} m')
+    assert compared > 400 and moved > 0.05
+
+
+def _lockstep_record(probe, start_node, count):
+    node = _lockstep(start_node, initial_position=[0.0, 0.0, 2.0])
+    recorded = {topic: probe.subscribe(topic, kind) for topic, kind in
+                (('pose', PoseStamped), ('imu', Imu), ('motor_speed', JointState))}
+    responder = LockstepResponder(probe, _scripted)
+    streams = [responder.states, *recorded.values()]
+    probe.spin_until(lambda: all(len({ns_from_time(m.header.stamp) for m in s}) >= count for s in streams),
+                     STARTUP, f'{count} distinct states on every topic', watch=[node])
+    node.stop()
+
+    def distinct(messages):
+        seen, out = set(), []
+        for msg in messages:
+            stamp = ns_from_time(msg.header.stamp)
+            if stamp not in seen and stamp < count * PERIOD_NS:
+                seen.add(stamp)
+                # repr prints every float exactly (and -0.0 apart from 0.0); serialised bytes would
+                # not do, as CDR alignment padding is left uninitialised.
+                out.append(repr(msg))
+        return out
+
+    return [distinct(responder.states)] + [distinct(recorded[t]) for t in sorted(recorded)]
+
+
+def test_lockstep_runs_are_bit_identical(domain_id, tmp_path):
+    from hexa_bench.harness import NodeProcess, RosProbe
+    runs = []
+    for run in range(2):
+        probe = RosProbe(domain_id)
+        started = []
+
+        def start(package, executable, **kwargs):
+            process = NodeProcess(package, executable, domain_id, log_path=tmp_path / f'run{run}.log', **kwargs)
+            started.append(process)
+            return process
+
+        try:
+            runs.append(_lockstep_record(probe, start, 500))
+        finally:
+            for process in started:
+                process.stop()
+            probe.close()
+    for first, second in zip(*runs):
+        assert len(first) == len(second) == 500
+        assert first == second
+    print('two lockstep runs: 500 states of odom, imu, motor_speed and pose, byte for byte identical')
+
+
+def test_clock_is_monotonic_and_period_exact_in_lockstep(probe, start_node):
+    node = _lockstep(start_node, initial_position=[0.0, 0.0, 1.0])
+    clock = probe.subscribe('/clock', Clock)
+    responder = LockstepResponder(probe, _hover)
+    probe.spin_until(lambda: len(clock) > 600, STARTUP, '600 /clock messages', watch=[node])
+    ticks = [ns_from_time(m.clock) for m in clock]
+    assert all(b >= a for a, b in zip(ticks, ticks[1:]))
+    distinct = sorted(set(ticks))
+    assert distinct[0] == 0
+    assert set(np.diff(distinct)) == {PERIOD_NS}
+    stamps = sorted(set(responder.stamps_ns()))
+    assert stamps[0] == 0 and set(np.diff(stamps)) == {PERIOD_NS}
+
+
+def test_late_subscriber_and_lost_answer_do_not_deadlock(probe, start_node):
+    node = _lockstep(start_node, initial_position=[0.0, 0.0, 1.0])
+    # Join only once the node has published its first state and is republishing it.
+    _latest_diagnostics(probe, node, lambda v: int(v['lockstep_republishes']) > 0)
+    publisher = probe.publisher('command/motor_speed', JointState)
+    dropped = []
+
+    def answer(odometry):
+        stamp = ns_from_time(odometry.header.stamp)
+        if stamp == 2 * PERIOD_NS and not dropped:
+            dropped.append(stamp)  # this answer is "lost"; the republished state is answered instead
+            return
+        publisher.publish(command_to_msg(_hover(), stamp))
+
+    states = probe.subscribe('odom', Odometry, callback=answer)
+    probe.spin_until(lambda: len({ns_from_time(m.header.stamp) for m in states}) > 50, STARTUP, '50 states',
+                     watch=[node])
+    stamps = [ns_from_time(m.header.stamp) for m in states]
+    distinct = sorted(set(stamps))
+    assert distinct[0] == 0 and set(np.diff(distinct)) == {PERIOD_NS}
+    assert dropped and stamps.count(2 * PERIOD_NS) >= 2  # the state whose answer was lost came again
+    print(f'late join and a dropped answer: {len(stamps)} messages, {len(distinct)} distinct stamps, none missing')
+
+
+def test_command_timeout_spins_motors_down_and_control_returns(probe, start_node):
+    node = start_node('hexa_dynamics', 'dynamics_node', parameters={'command_timeout': 0.3})
+    motors = probe.subscribe('motor_speed', JointState)
+    sending = {'on': True}
+    publisher = probe.publisher('command/motor_speed', JointState)
+    probe.node.create_timer(0.01, lambda: sending['on'] and publisher.publish(command_to_msg([300.0] * 6, 0)))
+    probe.spin_until(lambda: motors and min(motors[-1].velocity) > 299.0, STARTUP, 'motors at 300 rad/s',
+                     watch=[node])
+    sending['on'] = False
+    probe.spin_until(lambda: max(motors[-1].velocity) < 1.0, 10.0, 'motors spun down', watch=[node])
+    values = _latest_diagnostics(probe, node, lambda v: v['failsafe_active'] == 'True')
+    assert int(values['failsafe_events']) >= 1 and 'failsafe' in values['_message']
+    sending['on'] = True
+    probe.spin_until(lambda: min(motors[-1].velocity) > 299.0, 10.0, 'motors back at 300 rad/s', watch=[node])
+    _latest_diagnostics(probe, node, lambda v: v['failsafe_active'] == 'False')
+
+
+@pytest.mark.parametrize('parameter, value, message', [
+    ('mass', -1.0, 'mass'),
+    ('inertia', [0.03, -0.04, 0.09], 'inertia'),
+    ('publish_rate', 300.0, 'publish_rate'),
+    ('thrust_coefficient', -1e-6, 'thrust_coefficient'),
+    ('frame_convention', 'nwu', 'frame_convention'),
+])
+def test_invalid_parameter_at_start_up_exits_non_zero_naming_it(start_node, parameter, value, message):
+    node = start_node('hexa_dynamics', 'dynamics_node', parameters={parameter: value})
+    code = node.wait(timeout=STARTUP)
+    assert code != 0
+    assert message in node.output
+
+
+def _set_parameter(probe, name, value):
+    client = probe.node.create_client(SetParameters, '/hexa_dynamics/set_parameters')
+    probe.spin_until(client.service_is_ready, STARTUP, 'the set_parameters service')
+    typed = ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=value) if isinstance(value, float) \
+        else ParameterValue(type=ParameterType.PARAMETER_STRING, string_value=value)
+    future = client.call_async(SetParameters.Request(parameters=[ParameterMsg(name=name, value=typed)]))
+    probe.spin_until(future.done, 10.0, f'the answer to setting {name}')
+    return future.result().results[0]
+
+
+def _get_parameter(probe, name):
+    client = probe.node.create_client(GetParameters, '/hexa_dynamics/get_parameters')
+    probe.spin_until(client.service_is_ready, STARTUP, 'the get_parameters service')
+    future = client.call_async(GetParameters.Request(names=[name]))
+    probe.spin_until(future.done, 10.0, f'the value of {name}')
+    value = future.result().values[0]
+    return value.double_value if value.type == ParameterType.PARAMETER_DOUBLE else value.string_value
+
+
+def test_invalid_parameter_at_run_time_is_refused_and_old_value_kept(probe, start_node):
+    start_node('hexa_dynamics', 'dynamics_node')
+    refused = _set_parameter(probe, 'mass', -2.0)
+    assert not refused.successful and 'mass' in refused.reason
+    assert _get_parameter(probe, 'mass') == 1.5
+    refused = _set_parameter(probe, 'attitude_representation', 'rodrigues')
+    assert not refused.successful and 'attitude_representation' in refused.reason
+    refused = _set_parameter(probe, 'physics_rate', 500.0)
+    assert not refused.successful  # read-only: fixed for the node's lifetime
+    accepted = _set_parameter(probe, 'mass', 1.6)
+    assert accepted.successful and _get_parameter(probe, 'mass') == 1.6
+    accepted = _set_parameter(probe, 'attitude_representation', 'euler')
+    assert accepted.successful and _get_parameter(probe, 'attitude_representation') == 'euler'
+
+
+@pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM])
+def test_signal_stops_the_node_within_two_seconds(probe, start_node, sig):
+    node = start_node('hexa_dynamics', 'dynamics_node')
+    probe.subscribe('odom', Odometry)
+    probe.spin_for_messages('odom', 10, STARTUP, watch=[node])
+    started = time.monotonic()
+    code = node.stop(sig, timeout=2.0)
+    elapsed = time.monotonic() - started
+    print(f'{signal.Signals(sig).name}: exit code {code} after {elapsed:.2f} s')
+    assert code == 0 and elapsed < 2.0
+
+
+BAD_COMMANDS = {
+    'nan': ([], [math.nan] + [HOVER] * 5, 'rejected_non_finite'),
+    'inf': ([], [math.inf] * 6, 'rejected_non_finite'),
+    'minus_inf': ([], [HOVER] * 5 + [-math.inf], 'rejected_non_finite'),
+    'empty': ([], [], 'rejected_wrong_length'),
+    'five': ([], [HOVER] * 5, 'rejected_wrong_length'),
+    'seven': ([], [HOVER] * 7, 'rejected_wrong_length'),
+    'hundred': ([], [HOVER] * 100, 'rejected_wrong_length'),
+    'unknown_names': ([f'motor_{i}' for i in range(1, 7)], [HOVER] * 6, 'rejected_unknown_rotor_name'),
+    'negative': ([], [-100.0] * 6, 'clamped_speeds'),
+    'above_max': ([], [5000.0] * 6, 'clamped_speeds'),
+}
+
+
+@pytest.mark.parametrize('case', sorted(BAD_COMMANDS))
+def test_bad_command_is_counted_and_state_stays_finite(probe, start_node, case):
+    names, speeds, counter = BAD_COMMANDS[case]
+    node = _lockstep(start_node, initial_position=[0.0, 0.0, 5.0])
+    good = _hover()
+    publisher = probe.publisher('command/motor_speed', JointState)
+    motors = probe.subscribe('motor_speed', JointState)
+
+    def answer(odometry):
+        stamp = ns_from_time(odometry.header.stamp)
+        bad = command_to_msg(speeds, stamp, names)
+        publisher.publish(bad)  # first the bad one, with the awaited stamp ...
+        if counter != 'clamped_speeds':
+            publisher.publish(command_to_msg(good, stamp))  # ... then a good one, which must still count
+
+    states = probe.subscribe('odom', Odometry, callback=answer)
+    probe.spin_until(lambda: len({ns_from_time(m.header.stamp) for m in states}) > 100, STARTUP, '100 states',
+                     watch=[node])
+    values = _latest_diagnostics(probe, node, lambda v: int(v[counter]) > 0)
+    assert node.poll() is None
+    for msg in states:
+        p, q = msg.pose.pose.position, msg.pose.pose.orientation
+        assert all(math.isfinite(v) for v in (p.x, p.y, p.z, q.x, q.y, q.z, q.w))
+    for msg in motors:
+        assert all(0.0 <= w <= VEHICLE.max_rotor_speed for w in msg.velocity)
+    print(f'{case}: {counter} = {values[counter]}, node alive, {len(states)} finite states')
+
+
+def test_stale_and_repeated_stamps_are_rejected_in_lockstep(probe, start_node):
+    node = _lockstep(start_node, initial_position=[0.0, 0.0, 5.0])
+    publisher = probe.publisher('command/motor_speed', JointState)
+
+    def answer(odometry):
+        stamp = ns_from_time(odometry.header.stamp)
+        publisher.publish(command_to_msg([HOVER * 2] * 6, stamp - 7 * PERIOD_NS))  # stale
+        publisher.publish(command_to_msg([HOVER * 2] * 6, stamp + 3 * PERIOD_NS))  # from the future
+        publisher.publish(command_to_msg(_hover(), stamp))
+        publisher.publish(command_to_msg([0.0] * 6, stamp))  # repeated: only the first counts
+
+    states = probe.subscribe('odom', Odometry, callback=answer)
+    probe.spin_until(lambda: len({ns_from_time(m.header.stamp) for m in states}) > 250, STARTUP, '250 states',
+                     watch=[node])
+    values = _latest_diagnostics(probe, node, lambda v: int(v['duplicate_answer']) > 100)
+    assert int(values['rejected_stale_stamp']) > 100 and int(values['rejected_future_stamp']) > 100
+    altitudes = [m.pose.pose.position.z for m in states]
+    assert max(abs(z - 5.0) for z in altitudes) < 1e-6  # only the hover answers were applied
+
+
+def test_command_flood_at_ten_kilohertz(probe, start_node):
+    node = start_node('hexa_dynamics', 'dynamics_node', parameters={'initial_position': [0.0, 0.0, 5.0]})
+    publisher = probe.publisher('command/motor_speed', JointState)
+    states = probe.subscribe('odom', Odometry)
+    probe.spin_for_messages('odom', 5, STARTUP, watch=[node])
+    message = command_to_msg(_hover(), 0)
+    sent = 0
+    started = time.monotonic()
+    while time.monotonic() - started < 2.0:
+        # 10 kHz for 2 s: publish every 100 µs of wall time, spinning to keep up with the node.
+        target = int((time.monotonic() - started) * 10_000)
+        while sent < target:
+            publisher.publish(message)
+            sent += 1
+        probe.executor.spin_once(timeout_sec=0)
+    before = len(states)
+    probe.spin_for_messages('odom', before + 50, 10.0, watch=[node])
+    values = _latest_diagnostics(probe, node, lambda v: int(v['commands_accepted']) > 1000)
+    assert node.poll() is None
+    assert all(math.isfinite(m.pose.pose.position.z) for m in states)
+    print(f'flood: {sent} commands in 2 s, {values["commands_accepted"]} accepted by the node, still publishing')
