@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Benchmarks, kept out of the test suite because timings are noisy:
 #   bash scripts/benchmark.sh core     one RK4 step of each model against solve_ivp and numpy
+#   bash scripts/benchmark.sh node     the dynamics node free-running and in lockstep, CPU, memory
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
@@ -9,5 +10,6 @@ bash scripts/bootstrap.sh
 source scripts/env.sh
 case "${1:-core}" in
   core) shift || true; exec python scripts/benchmark_core.py "$@" ;;
-  *) echo "benchmark.sh: unknown benchmark '$1' (known: core)" >&2; exit 2 ;;
+  node) shift; exec python scripts/benchmark_node.py "$@" ;;
+  *) echo "benchmark.sh: unknown benchmark '$1' (known: core, node)" >&2; exit 2 ;;
 esac

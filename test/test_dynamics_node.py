@@ -6,6 +6,7 @@ Every wait is bounded and polls for its condition.
 """
 
 import math
+import pathlib
 import signal
 import time
 
@@ -167,8 +168,8 @@ def test_lockstep_runs_are_bit_identical(domain_id, tmp_path):
         probe = RosProbe(domain_id)
         started = []
 
-        def start(package, executable, **kwargs):
-            process = NodeProcess(package, executable, domain_id, log_path=tmp_path / f'run{run}.log', **kwargs)
+        def start(package, executable, started=started, log=tmp_path / f'run{run}.log', **kwargs):
+            process = NodeProcess(package, executable, domain_id, log_path=log, **kwargs)
             started.append(process)
             return process
 
@@ -382,3 +383,47 @@ def test_command_flood_at_ten_kilohertz(probe, start_node):
     assert node.poll() is None
     assert all(math.isfinite(m.pose.pose.position.z) for m in states)
     print(f'flood: {sent} commands in 2 s, {values["commands_accepted"]} accepted by the node, still publishing')
+
+
+def test_resting_imu_reads_plus_g_up_and_odometry_is_at_rest(probe, start_node):
+    node = _lockstep(start_node)
+    imu = probe.subscribe('imu', Imu)
+    responder = LockstepResponder(probe, lambda _odometry: [0.0] * 6)
+    probe.spin_for_messages('imu', 20, STARTUP, watch=[node])
+    a = imu[-1].linear_acceleration
+    assert (a.x, a.y, a.z) == pytest.approx((0.0, 0.0, VEHICLE.gravity), abs=1e-12)
+    assert imu[-1].header.frame_id == 'base_link'
+    assert _position(responder.states[-1]).tolist() == [0.0, 0.0, 0.0]
+
+
+def test_params_file_sets_the_vehicle(probe, start_node, tmp_path):
+    from ament_index_python.packages import get_package_share_directory
+    installed = pathlib.Path(get_package_share_directory('hexa_dynamics')) / 'config' / 'firefly.yaml'
+    custom = tmp_path / 'heavy.yaml'
+    custom.write_text(installed.read_text().replace('mass: 1.5 ', 'mass: 1.8 '))
+    start_node('hexa_dynamics', 'dynamics_node', ros_args=['--params-file', str(custom)])
+    assert _get_parameter(probe, 'mass') == 1.8
+    assert _get_parameter(probe, 'thrust_coefficient') == VEHICLE.thrust_coefficient
+
+
+def test_euler_representation_flies_the_same_away_from_gimbal_lock(probe, start_node):
+    nodes = [
+        _lockstep(start_node, initial_position=[0.0, 0.0, 5.0]),
+        start_node('hexa_dynamics', 'dynamics_node', ros_args=['-r', '__ns:=/euler'], parameters={
+            'lockstep': True, 'attitude_representation': 'euler', 'initial_position': [0.0, 0.0, 5.0],
+            'publish_clock': False}),
+    ]
+    quaternion = LockstepResponder(probe, _scripted)
+    euler = LockstepResponder(probe, _scripted, namespace='/euler')
+    probe.spin_until(lambda: len(quaternion.states) > 750 and len(euler.states) > 750, STARTUP,
+                     '750 states of each', watch=nodes)
+    by_stamp = {ns_from_time(m.header.stamp): m for m in quaternion.states}
+    worst, compared = 0.0, 0
+    for msg in euler.states:
+        other = by_stamp.get(ns_from_time(msg.header.stamp))
+        if other is not None:
+            worst = max(worst, np.abs(_position(msg) - _position(other)).max())
+            compared += 1
+    moved = np.linalg.norm(_position(quaternion.states[-1]) - [0.0, 0.0, 5.0])
+    print(f'euler vs quaternion node: {compared} states, largest position gap {worst:.3e} m, moved {moved:.3f} m')
+    assert compared > 700 and moved > 0.05 and worst < 1e-9

@@ -4,7 +4,7 @@ import os
 import pathlib
 import subprocess
 import sys
-import xml.etree.ElementTree as ElementTree
+from xml.etree import ElementTree
 
 import pytest
 
@@ -26,7 +26,8 @@ def test_package_is_in_the_ament_index_with_a_format_3_manifest(package):
 def test_executables_are_where_ros2_run_looks():
     executable = INSTALL / 'hexa_dynamics' / 'lib' / 'hexa_dynamics' / 'open_loop_flight'
     assert os.access(executable, os.X_OK)
-    result = subprocess.run([str(executable), '--duration', '0.5'], capture_output=True, text=True, timeout=60)
+    result = subprocess.run([str(executable), '--duration', '0.5'], capture_output=True, text=True, timeout=60,
+                            check=False)
     assert result.returncode == 0, result.stderr
     assert 'Final altitude' in result.stdout
 
@@ -40,7 +41,7 @@ def test_default_vehicle_file_is_installed_and_loads():
 
 def test_bootstrap_again_does_nothing():
     result = subprocess.run(['bash', str(ROOT / 'scripts' / 'bootstrap.sh')], capture_output=True, text=True,
-                            timeout=300)
+                            timeout=300, check=False)
     assert result.returncode == 0, result.stderr
     assert result.stdout == '' and result.stderr == ''
 
@@ -55,7 +56,13 @@ def test_bootstrap_names_what_failed(tmp_path):
     (tmp_path / 'src').mkdir()
     os.symlink(sys.prefix, tmp_path / '.venv')  # reuse this venv instead of building one
     result = subprocess.run(['bash', str(tmp_path / 'scripts' / 'bootstrap.sh')], capture_output=True, text=True,
-                            timeout=300)
+                            timeout=300, check=False)
     assert result.returncode != 0
     assert 'bootstrap: FAILED: pip could not install requirements.txt' in result.stderr
     assert 'hexa-no-such-package-anywhere' in result.stderr
+
+
+def test_ruff_finds_nothing_in_tests_and_scripts():
+    result = subprocess.run([sys.executable, '-m', 'ruff', 'check', '--no-cache', str(ROOT / 'test'),
+                             str(ROOT / 'scripts')], capture_output=True, text=True, check=False)
+    assert result.returncode == 0, result.stdout + result.stderr

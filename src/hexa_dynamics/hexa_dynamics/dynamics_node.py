@@ -19,7 +19,10 @@ lost on the way is recovered by the lockstep republish.
 
 from __future__ import annotations
 
+import collections
+import statistics
 import sys
+import threading
 import time
 
 import rclpy
@@ -27,6 +30,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
+from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -36,7 +40,7 @@ from sensor_msgs.msg import Imu, JointState
 from hexa_dynamics.conversions import StateMessages, command_from_msg, diagnostics_msg
 from hexa_dynamics.params import VehicleParameters
 from hexa_dynamics.ros_parameters import DataclassParameters, ParameterError
-from hexa_dynamics.simulation import SimulationParameters, Simulator
+from hexa_dynamics.simulation import Rejection, SimulationParameters, Simulator
 
 STATE_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
 COMMAND_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT, history=HistoryPolicy.KEEP_LAST)
@@ -53,18 +57,28 @@ class DynamicsNode(Node):
         vehicle, simulation = self._parameter_set.values
         self._sim = Simulator(vehicle, simulation)
         self._messages = StateMessages(self._sim.frames, vehicle.rotor_names)
-        self._odometry_pub = self.create_publisher(Odometry, 'odom', STATE_QOS)
-        self._pose_pub = self.create_publisher(PoseStamped, 'pose', STATE_QOS)
-        self._imu_pub = self.create_publisher(Imu, 'imu', STATE_QOS)
-        self._motor_pub = self.create_publisher(JointState, 'motor_speed', STATE_QOS)
-        self._clock_pub = self.create_publisher(ClockMsg, '/clock', STATE_QOS) if simulation.publish_clock else None
+        # A RELIABLE, VOLATILE publisher matches any volatile subscriber, so the default QoS-event
+        # handlers would only add waitables that every executor iteration has to scan.
+        quiet = {'qos_profile': STATE_QOS, 'event_callbacks': PublisherEventCallbacks(use_default_callbacks=False)}
+        self._odometry_pub = self.create_publisher(Odometry, 'odom', **quiet)
+        self._pose_pub = self.create_publisher(PoseStamped, 'pose', **quiet)
+        self._imu_pub = self.create_publisher(Imu, 'imu', **quiet)
+        self._motor_pub = self.create_publisher(JointState, 'motor_speed', **quiet)
+        self._clock_pub = self.create_publisher(ClockMsg, '/clock', **quiet) if simulation.publish_clock else None
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
-        self.create_subscription(JointState, 'command/motor_speed', self._on_command, COMMAND_QOS)
+        # Any publisher matches a BEST_EFFORT, VOLATILE subscription: QoS events cannot fire.
+        self.create_subscription(JointState, 'command/motor_speed', self._on_command, COMMAND_QOS,
+                                 event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False))
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._last_publish_wall = 0.0
         self._wait_started_wall = time.monotonic()
         self._longest_wait = 0.0
-        self._free_timer = None
+        self._physics_thread: threading.Thread | None = None
+        self._stopping = threading.Event()
+        self._lock = threading.Lock()
+        self._lateness: collections.deque[float] = collections.deque(maxlen=10_000)  # s, free-running
+        # Lockstep periods, s: (waiting for the command, physics, building and publishing the state)
+        self._period_costs: collections.deque[tuple[float, float, float]] = collections.deque(maxlen=2_000)
         self.create_timer(DIAGNOSTICS_PERIOD, self._publish_diagnostics, clock=self._steady)
         if simulation.lockstep:
             self.create_timer(simulation.lockstep_republish_period, self._republish_if_waiting, clock=self._steady)
@@ -82,55 +96,72 @@ class DynamicsNode(Node):
 
     def _on_command(self, msg: JointState) -> None:
         names, speeds, stamp_ns = command_from_msg(msg)
-        verdict = self._sim.submit(names, speeds, stamp_ns)
-        if not verdict.accepted:
-            if verdict.rejection.value != 'duplicate_answer':
-                self.get_logger().warning(
-                    f'command rejected ({verdict.rejection.value}): {verdict.detail}', throttle_duration_sec=1.0
-                )
-            return
-        if verdict.clamped:
+        with self._lock:
+            verdict = self._sim.submit(names, speeds, stamp_ns)
+            if verdict.accepted and self._sim.simulation.lockstep:
+                started = time.monotonic()
+                wait = started - self._wait_started_wall
+                self._longest_wait = max(self._longest_wait, wait)
+                self._sim.advance(self._sim.simulation.steps_per_publish)
+                stepped = time.monotonic()
+                self._publish_state()
+                self._period_costs.append((wait, stepped - started, time.monotonic() - stepped))
+        if not verdict.accepted and verdict.rejection is not Rejection.DUPLICATE_STAMP:
+            # Duplicates are routine: a client answering republished states sends them.
+            self.get_logger().warning(
+                f'command rejected ({verdict.rejection.value}): {verdict.detail}', throttle_duration_sec=1.0
+            )
+        elif verdict.clamped:
             self.get_logger().warning(
                 f'command speeds clamped to [0, {self._sim.vehicle.max_rotor_speed:g}] rad/s: {speeds}',
                 throttle_duration_sec=1.0,
             )
-        if self._sim.simulation.lockstep:
-            wait = time.monotonic() - self._wait_started_wall
-            self._longest_wait = max(self._longest_wait, wait)
-            self._sim.advance(self._sim.simulation.steps_per_publish)
-            self._publish_state()
 
     # -- time -----------------------------------------------------------------------------
 
     def _start_free_running(self) -> None:
-        simulation = self._sim.simulation
-        if self._free_timer is not None:
-            self.destroy_timer(self._free_timer)
-        self._origin_wall = time.monotonic()
-        self._origin_step = self._sim.step_index
-        # At most 1 kHz of wall-clock ticks; a tick runs every step that is due.
-        period = max(simulation.dt / simulation.real_time_factor, 1e-3)
-        self._free_timer = self.create_timer(period, self._free_running_tick, clock=self._steady)
+        self._physics_thread = threading.Thread(target=self._free_run, name='hexa_physics', daemon=True)
+        self._physics_thread.start()
 
-    def _free_running_tick(self) -> None:
-        simulation = self._sim.simulation
-        elapsed = time.monotonic() - self._origin_wall
-        due = self._origin_step + int(elapsed * simulation.real_time_factor * simulation.physics_rate)
-        behind = due - self._sim.step_index
-        limit = int(MAX_CATCH_UP * simulation.physics_rate)
-        if behind > limit:
-            # Cannot keep up: drop the backlog rather than spiral, and say so.
-            self._sim.counters['dropped_steps'] += behind - limit
-            self._origin_step -= behind - limit
-            behind = limit
-        steps_per_publish = simulation.steps_per_publish
-        while behind > 0:
-            to_boundary = steps_per_publish - self._sim.step_index % steps_per_publish
-            chunk = min(behind, to_boundary)
-            self._sim.advance(chunk)
-            behind -= chunk
-            if self._sim.step_index % steps_per_publish == 0:
-                self._publish_state()
+    def _free_run(self) -> None:
+        """Pace sim time against the steady wall clock; integrate and publish what is due.
+
+        A thread of its own, sleeping between steps, costs far less CPU than a 1 kHz
+        executor timer; commands, parameters and diagnostics share the simulator under a lock.
+        """
+        sim = self._sim
+        origin_wall, origin_step, pace = time.monotonic(), sim.step_index, None
+        while not self._stopping.is_set():
+            with self._lock:
+                simulation = sim.simulation
+                steps_per_second = simulation.real_time_factor * simulation.physics_rate
+                if pace != steps_per_second:  # start, or a new real_time_factor: re-anchor
+                    origin_wall, origin_step, pace = time.monotonic(), sim.step_index, steps_per_second
+                now = time.monotonic()
+                behind = origin_step + int((now - origin_wall) * pace) - sim.step_index
+                if behind > 0:
+                    self._lateness.append(now - origin_wall - (sim.step_index + 1 - origin_step) / pace)
+                limit = int(MAX_CATCH_UP * simulation.physics_rate)
+                if behind > limit:
+                    # Cannot keep up: drop the backlog rather than spiral, and count it.
+                    sim.counters['dropped_steps'] += behind - limit
+                    origin_step -= behind - limit
+                    behind = limit
+                steps_per_publish = simulation.steps_per_publish
+                while behind > 0:
+                    chunk = min(behind, steps_per_publish - sim.step_index % steps_per_publish)
+                    sim.advance(chunk)
+                    behind -= chunk
+                    if sim.step_index % steps_per_publish == 0:
+                        self._publish_state()
+                next_due = origin_wall + (sim.step_index + 1 - origin_step) / pace
+            self._stopping.wait(max(0.0, next_due - time.monotonic()))
+
+    def destroy_node(self) -> None:
+        self._stopping.set()
+        if self._physics_thread is not None:
+            self._physics_thread.join(timeout=2.0)
+        super().destroy_node()
 
     def _republish_if_waiting(self) -> None:
         now = time.monotonic()
@@ -157,13 +188,18 @@ class DynamicsNode(Node):
         messages = self._messages
         if self._clock_pub is not None:
             self._clock_pub.publish(messages.clock)
-        self._odometry_pub.publish(messages.odometry)
-        self._pose_pub.publish(messages.pose)
-        self._imu_pub.publish(messages.imu)
-        self._motor_pub.publish(messages.motor_speed)
+        # Serialising a message nobody subscribes to is wasted time in the lockstep loop.
+        for publisher, message in ((self._odometry_pub, messages.odometry), (self._pose_pub, messages.pose),
+                                   (self._imu_pub, messages.imu), (self._motor_pub, messages.motor_speed)):
+            if publisher.get_subscription_count():
+                publisher.publish(message)
         self._last_publish_wall = time.monotonic()
 
     def _publish_diagnostics(self) -> None:
+        with self._lock:
+            self._publish_diagnostics_locked()
+
+    def _publish_diagnostics_locked(self) -> None:
         sim = self._sim
         if sim.halted_reason:
             level, message = DiagnosticStatus.ERROR, f'model halted: {sim.halted_reason}'
@@ -186,6 +222,14 @@ class DynamicsNode(Node):
             'on_ground': sim.state.on_ground,
             'commands_accepted': sim.counters['commands_accepted'],
         }
+        if self._period_costs:
+            for index, name in enumerate(('wait', 'physics', 'publish')):
+                median = statistics.median(cost[index] for cost in self._period_costs)
+                values[f'lockstep_{name}_median_us'] = f'{1e6 * median:.0f}'
+        if self._lateness:
+            ordered = sorted(self._lateness)
+            values['step_lateness_p99_ms'] = f'{1e3 * ordered[int(0.99 * (len(ordered) - 1))]:.3f}'
+            values['step_lateness_max_ms'] = f'{1e3 * ordered[-1]:.3f}'
         for key in ('clamped_speeds', 'rejected_non_finite', 'rejected_wrong_length', 'rejected_unknown_rotor_name',
                     'rejected_stale_stamp', 'rejected_future_stamp', 'duplicate_answer', 'lockstep_republishes',
                     'failsafe_events', 'dropped_steps', 'model_halted'):
@@ -198,10 +242,8 @@ class DynamicsNode(Node):
 
     def _reconfigure(self, values: tuple) -> None:
         vehicle, simulation = values
-        previous = self._sim.simulation
-        self._sim.reconfigure(vehicle, simulation)
-        if not simulation.lockstep and simulation.real_time_factor != previous.real_time_factor:
-            self._start_free_running()
+        with self._lock:
+            self._sim.reconfigure(vehicle, simulation)
         self.get_logger().info('parameters updated')
 
 

@@ -101,6 +101,10 @@ class MultirotorModel:
         )
         self._k = k
         self._inv_mass = 1.0 / p.mass
+        self._k_over_mass = k / p.mass
+        self._drag_over_mass = p.linear_drag / p.mass
+        self._gravity = p.gravity
+        self._rotor_inertia = p.rotor_inertia
         self._ixx, self._iyy, self._izz = p.inertia
         self._max_speed = p.max_rotor_speed
         self._inv_tau = 0.0 if p.motor_time_constant == 0.0 else 1.0 / p.motor_time_constant
@@ -170,44 +174,39 @@ class MultirotorModel:
         """dy/dt of the flat state for a clamped command (no ground contact)."""
         raise NotImplementedError
 
-    def _forces(self, y: Sequence[float], command: Sequence[float], b3: Vector3) -> list[float]:
+    def _forces(self, y: Sequence[float], command: Sequence[float], b3: Vector3) -> tuple:
         """Linear and angular accelerations and motor rates, given the world thrust axis b3.
 
         b3 is R e3, the body z axis (down in FRD) expressed in the world frame.
-        Returns [ax, ay, az, dp, dq, dr, dω_1, ..., dω_n].
+        Returns (ax, ay, az, dp, dq, dr, [dω_1, ..., dω_n]).
         """
         wi = self._rotor_index
+        rotors = y[wi:]
         thrust = roll = pitch = yaw = spin = 0.0
-        for (c_roll, c_pitch, c_yaw, sign), w in zip(self._rotor_coefficients, y[wi:]):
+        for (c_roll, c_pitch, c_yaw, sign), w in zip(self._rotor_coefficients, rotors):
             w2 = w * w
             thrust += w2
             roll += c_roll * w2
             pitch += c_pitch * w2
             yaw += c_yaw * w2
             spin += sign * w
-        thrust *= self._k
-        p = self.params
-        f = thrust * self._inv_mass
-        drag = p.linear_drag * self._inv_mass
-        out = [
-            -f * b3[0] - drag * y[3],
-            -f * b3[1] - drag * y[4],
-            p.gravity - f * b3[2] - drag * y[5],
-        ]
+        f = thrust * self._k_over_mass
+        drag = self._drag_over_mass
         oi = self._omega_index
         wx, wy, wz = y[oi], y[oi + 1], y[oi + 2]
         ixx, iyy, izz = self._ixx, self._iyy, self._izz
         # Angular momentum of the body plus the rotors' net spin (ERRATA item 9).
-        hx, hy, hz = ixx * wx, iyy * wy, izz * wz + p.rotor_inertia * spin
-        out.append((roll - (wy * hz - wz * hy)) / ixx)
-        out.append((pitch - (wz * hx - wx * hz)) / iyy)
-        out.append((yaw - (wx * hy - wy * hx)) / izz)
-        if self._inv_tau == 0.0:
-            out.extend([0.0] * self.rotor_count)
-        else:
-            inv_tau = self._inv_tau
-            out.extend([(u - w) * inv_tau for u, w in zip(command, y[wi:])])
-        return out
+        hx, hy, hz = ixx * wx, iyy * wy, izz * wz + self._rotor_inertia * spin
+        inv_tau = self._inv_tau
+        return (
+            -f * b3[0] - drag * y[3],
+            -f * b3[1] - drag * y[4],
+            self._gravity - f * b3[2] - drag * y[5],
+            (roll - (wy * hz - wz * hy)) / ixx,
+            (pitch - (wz * hx - wx * hz)) / iyy,
+            (yaw - (wx * hy - wy * hx)) / izz,
+            [(u - w) * inv_tau for u, w in zip(command, rotors)] if inv_tau else [0.0] * self.rotor_count,
+        )
 
     def step(self, state: VehicleState, command: Sequence[float], dt: float) -> VehicleState:
         """Advance one fixed RK4 step of dt seconds under a constant rotor speed command."""
@@ -305,16 +304,17 @@ class QuaternionModel(MultirotorModel):
         q0, q1, q2, q3 = y[6], y[7], y[8], y[9]
         p, q, r = y[10], y[11], y[12]
         b3 = (2.0 * (q1 * q3 + q0 * q2), 2.0 * (q2 * q3 - q0 * q1), 1.0 - 2.0 * (q1 * q1 + q2 * q2))
-        forces = self._forces(y, command, b3)
-        return [
-            y[3], y[4], y[5],
-            forces[0], forces[1], forces[2],
+        ax, ay, az, dp, dq, dr, motors = self._forces(y, command, b3)
+        out = [
+            y[3], y[4], y[5], ax, ay, az,
             0.5 * (-q1 * p - q2 * q - q3 * r),
             0.5 * (q0 * p - q3 * q + q2 * r),
             0.5 * (q3 * p + q0 * q - q1 * r),
             0.5 * (-q2 * p + q1 * q + q0 * r),
-            *forces[3:],
+            dp, dq, dr,
         ]
+        out += motors
+        return out
 
     def normalize_attitude(self, y: list[float]) -> None:
         n = math.sqrt(y[6] * y[6] + y[7] * y[7] + y[8] * y[8] + y[9] * y[9])
@@ -355,16 +355,11 @@ class EulerModel(MultirotorModel):
         ct, st = math.cos(theta), math.sin(theta)
         cp, sp = math.cos(psi), math.sin(psi)
         b3 = (cf * st * cp + sf * sp, cf * st * sp - sf * cp, cf * ct)
-        forces = self._forces(y, command, b3)
+        ax, ay, az, dp, dq, dr, motors = self._forces(y, command, b3)
         yaw_part = (sf * q + cf * r) / ct if ct != 0.0 else math.copysign(math.inf, sf * q + cf * r)
-        return [
-            y[3], y[4], y[5],
-            forces[0], forces[1], forces[2],
-            p + yaw_part * st,
-            cf * q - sf * r,
-            yaw_part,
-            *forces[3:],
-        ]
+        out = [y[3], y[4], y[5], ax, ay, az, p + yaw_part * st, cf * q - sf * r, yaw_part, dp, dq, dr]
+        out += motors
+        return out
 
     def step(self, state: VehicleState, command: Sequence[float], dt: float) -> VehicleState:
         self.check_singularity(state.attitude[1])

@@ -1,0 +1,233 @@
+#!/usr/bin/env python3
+"""Speed and memory of the running dynamics node, against baselines from the same run.
+
+- free-running at 1 kHz physics, 250 Hz publishing: real-time factor from /clock against
+  the wall clock, the node's CPU use, and the CPU use of a bare rclpy node with an empty
+  1 kHz timer (the floor any Python node pays).
+- lockstep with a trivial controller process answering each state: real-time factor, and
+  the median rclpy round trip between two processes (command out, odometry back) as the
+  transport floor.
+- the node's resident memory.
+Run it through `bash scripts/benchmark.sh node`; it is not a test.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import signal
+import statistics
+import subprocess
+import sys
+import time
+
+from diagnostic_msgs.msg import DiagnosticArray
+from nav_msgs.msg import Odometry
+from sensor_msgs.msg import JointState
+
+from hexa_bench.harness import NodeProcess, RosProbe, diagnostic_values, private_domain, ros_environment
+from hexa_dynamics.conversions import command_to_msg, ns_from_time
+from hexa_dynamics.params import VehicleParameters
+
+TICKS = os.sysconf('SC_CLK_TCK')
+
+
+def cpu_seconds(pid: int) -> float:
+    with open(f'/proc/{pid}/stat') as stat:
+        fields = stat.read().rsplit(')', 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / TICKS
+
+
+def resident_mb(pid: int) -> float:
+    with open(f'/proc/{pid}/status') as status:
+        for line in status:
+            if line.startswith('VmRSS:'):
+                return int(line.split()[1]) / 1024
+    return float('nan')
+
+
+RESPONDER = '''
+import sys, rclpy
+from rclpy.node import Node
+from nav_msgs.msg import Odometry
+from sensor_msgs.msg import JointState
+from rclpy.qos import QoSProfile
+rclpy.init()
+node = Node('trivial_controller')
+hover = [float(sys.argv[1])] * 6
+pub = node.create_publisher(JointState, 'command/motor_speed', 10)
+def answer(odom):
+    msg = JointState(velocity=hover)
+    msg.header.stamp = odom.header.stamp
+    pub.publish(msg)
+node.create_subscription(Odometry, 'odom', answer, QoSProfile(depth=10))
+try:
+    rclpy.spin(node)
+except BaseException:
+    pass
+'''
+
+IDLE_TIMER = '''
+import rclpy
+from rclpy.clock import Clock, ClockType
+rclpy.init()
+node = rclpy.create_node('idle_timer')
+node.create_timer(0.001, lambda: None, clock=Clock(clock_type=ClockType.STEADY_TIME))
+try:
+    rclpy.spin(node)
+except BaseException:
+    pass
+'''
+
+ECHO = '''
+import rclpy
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+from nav_msgs.msg import Odometry
+rclpy.init()
+node = Node('echo')
+pub = node.create_publisher(Odometry, 'echo_odom', 10)
+def back(cmd):
+    msg = Odometry()
+    msg.header.stamp = cmd.header.stamp
+    pub.publish(msg)
+node.create_subscription(JointState, 'echo_command', back, 10)
+try:
+    rclpy.spin(node)
+except BaseException:
+    pass
+'''
+
+
+def python_process(code: str, domain: int, *args: str) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, '-c', code, *args], env=ros_environment(domain),
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+
+
+def _sim_seconds(values: dict[str, str]) -> float:
+    return float(values['sim_time'])
+
+
+def _watch_sim_time(probe: RosProbe, node: NodeProcess, wall_seconds: float) -> dict[str, object]:
+    """Sim time advance against wall time, read from the node's own /diagnostics.
+
+    Reading sim time there (2 Hz) rather than from /clock (250 Hz) keeps the measuring
+    process from competing with the node for the two cores.
+    """
+    diagnostics = probe.subscribe('/diagnostics', DiagnosticArray, qos=10)
+    probe.spin_until(lambda: diagnostics and _sim_seconds(diagnostic_values(diagnostics[-1])) > 1.0, 30.0,
+                     'a second of sim time', watch=[node])
+    count = len(diagnostics)
+    probe.spin_until(lambda: len(diagnostics) > count, 5.0, 'the next /diagnostics', watch=[node])
+    wall0, first = time.monotonic(), diagnostic_values(diagnostics[-1])
+    cpu0 = cpu_seconds(node.process.pid)
+    probe.spin_until(lambda: time.monotonic() - wall0 > wall_seconds, wall_seconds + 5.0, 'the window')
+    count = len(diagnostics)
+    probe.spin_until(lambda: len(diagnostics) > count, 5.0, 'the next /diagnostics', watch=[node])
+    wall1, last = time.monotonic(), diagnostic_values(diagnostics[-1])
+    return {
+        'rtf': (_sim_seconds(last) - _sim_seconds(first)) / (wall1 - wall0),
+        'cpu': (cpu_seconds(node.process.pid) - cpu0) / (wall1 - wall0),
+        'rss_mb': resident_mb(node.process.pid),
+        'diagnostics': last,
+    }
+
+
+def measure_free_running(seconds: float) -> dict[str, object]:
+    with private_domain() as domain:
+        probe = RosProbe(domain)
+        node = NodeProcess('hexa_dynamics', 'dynamics_node', domain)
+        idle = python_process(IDLE_TIMER, domain)
+        try:
+            idle0 = cpu_seconds(idle.pid)
+            started = time.monotonic()
+            result = _watch_sim_time(probe, node, seconds)
+            result['idle_cpu'] = (cpu_seconds(idle.pid) - idle0) / (time.monotonic() - started)
+            return result
+        finally:
+            idle.terminate()
+            idle.wait()
+            node.stop()
+            probe.close()
+
+
+def measure_lockstep(seconds: float) -> dict[str, object]:
+    hover = VehicleParameters().hover_rotor_speed
+    with private_domain() as domain:
+        probe = RosProbe(domain)
+        node = NodeProcess('hexa_dynamics', 'dynamics_node', domain, parameters={'lockstep': True})
+        responder = python_process(RESPONDER, domain, repr(hover))
+        try:
+            return _watch_sim_time(probe, node, seconds)
+        finally:
+            responder.terminate()
+            responder.wait()
+            node.stop()
+            probe.close()
+
+
+def measure_round_trip(count: int) -> list[float]:
+    with private_domain() as domain:
+        probe = RosProbe(domain)
+        echo = python_process(ECHO, domain)
+        try:
+            replies = probe.subscribe('echo_odom', Odometry, qos=10)
+            publisher = probe.publisher('echo_command', JointState)
+            probe.wait_for_subscribers('echo_command')
+            probe.spin_until(lambda: publisher.get_subscription_count() > 0 and probe.node.count_publishers(
+                'echo_odom') > 0, 30.0, 'the echo node')
+            samples = []
+            for i in range(count + 20):
+                sent = time.perf_counter()
+                publisher.publish(command_to_msg([0.0] * 6, i + 1))
+                probe.spin_until(lambda n=i + 1: replies and ns_from_time(replies[-1].header.stamp) == n, 5.0,
+                                 'an echo')
+                if i >= 20:
+                    samples.append((time.perf_counter() - sent) * 1e6)
+            return samples
+        finally:
+            echo.terminate()
+            echo.wait()
+            probe.close()
+
+
+def main() -> int:
+    # A SIGTERM (from `timeout`, say) unwinds like an exception, so no child outlives us.
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('--seconds', type=float, default=20.0, help='free-running wall-clock window, s')
+    parser.add_argument('--lockstep-seconds', type=float, default=6.0, help='each lockstep wall-clock window, s')
+    args = parser.parse_args()
+
+    round_trips = measure_round_trip(500)
+    # Lockstep speed swings with how the two cores are shared, so take the median of three runs.
+    lockstep_runs = sorted((measure_lockstep(args.lockstep_seconds) for _ in range(3)), key=lambda r: r['rtf'])
+    lockstep = lockstep_runs[1]
+    free = measure_free_running(args.seconds)
+    rt_q1, rt_median, rt_q3 = statistics.quantiles(round_trips, n=4)
+    period_us = 4000.0
+    print('Dynamics node benchmark (1 kHz physics, 250 Hz publish)')
+    print(f'  rclpy round trip, 2 processes (baseline): median {rt_median:.0f} µs (IQR {rt_q1:.0f}-{rt_q3:.0f})')
+    breakdown = lockstep['diagnostics']
+    print(f'  lockstep with a trivial controller: real-time factor {lockstep["rtf"]:.2f}x, median of 3 '
+          f'(range {lockstep_runs[0]["rtf"]:.2f}-{lockstep_runs[2]["rtf"]:.2f}; {period_us / lockstep["rtf"]:.0f} µs '
+          f'of wall per 4 ms period; node CPU {lockstep["cpu"]:.0%})')
+    print(f'    per period, medians: physics {breakdown["lockstep_physics_median_us"]} µs, building and publishing '
+          f'{breakdown["lockstep_publish_median_us"]} µs, waiting for the controller '
+          f'{breakdown["lockstep_wait_median_us"]} µs (round-trip floor {rt_median:.0f} µs)')
+    print(f'  free-running: real-time factor {free["rtf"]:.4f}, node CPU {free["cpu"]:.1%} of one core '
+          f'(an empty 1 kHz rclpy timer: {free["idle_cpu"]:.1%}); step lateness p99 '
+          f'{free["diagnostics"].get("step_lateness_p99_ms", "?")} ms')
+    print(f'  resident memory: {free["rss_mb"]:.0f} MB free-running, {lockstep["rss_mb"]:.0f} MB lockstep')
+    checks = [
+        (abs(free['rtf'] - 1.0) <= 0.01, f'free-running real-time factor {free["rtf"]:.4f} within 1 % of 1.0'),
+        (free['cpu'] < 0.30, f'free-running CPU {free["cpu"]:.1%} < 30 % of one core'),
+        (lockstep['rtf'] >= 5.0, f'lockstep real-time factor {lockstep["rtf"]:.2f}x >= 5x'),
+    ]
+    for ok, text in checks:
+        print(f'{"PASS" if ok else "FAIL"}: {text}')
+    return 0 if all(ok for ok, _ in checks) else 1
+
+
+if __name__ == '__main__':
+    sys.exit(main())

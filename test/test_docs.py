@@ -1,0 +1,21 @@
+"""The parameter tables in docs/ are the output of the command they name."""
+
+import pathlib
+import re
+
+from hexa_dynamics.parameter_table import load, markdown_table
+
+DOCS = pathlib.Path(__file__).resolve().parents[1] / 'docs'
+TABLES = {
+    'hexa_dynamics': ('dynamics_node.md', ['hexa_dynamics.params:VehicleParameters',
+                                            'hexa_dynamics.simulation:SimulationParameters']),
+}
+
+
+def test_parameter_tables_match_the_code():
+    for key, (document, specs) in TABLES.items():
+        text = (DOCS / document).read_text()
+        match = re.search(rf'<!-- parameter-table:{key} -->\n(.*?)\n<!-- /parameter-table -->', text, re.S)
+        assert match, f'{document} has no parameter table for {key}'
+        assert match.group(1) == markdown_table([load(spec) for spec in specs]), (
+            f'{document} is stale: regenerate with python -m hexa_dynamics.parameter_table {" ".join(specs)}')
