@@ -46,21 +46,24 @@ def resident_mb(pid: int) -> float:
     return float('nan')
 
 
+# The trivial controller: as lean as an rclpy node gets, so the figure is the dynamics node's.
 RESPONDER = '''
 import sys, rclpy
 from rclpy.node import Node
+from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import JointState
-from rclpy.qos import QoSProfile
 rclpy.init()
-node = Node('trivial_controller')
+node = Node('trivial_controller', start_parameter_services=False, enable_rosout=False)
 hover = [float(sys.argv[1])] * 6
-pub = node.create_publisher(JointState, 'command/motor_speed', 10)
+pub = node.create_publisher(JointState, 'command/motor_speed', 10,
+                            event_callbacks=PublisherEventCallbacks(use_default_callbacks=False))
 def answer(odom):
     msg = JointState(velocity=hover)
     msg.header.stamp = odom.header.stamp
     pub.publish(msg)
-node.create_subscription(Odometry, 'odom', answer, QoSProfile(depth=10))
+node.create_subscription(Odometry, 'odom', answer, 10,
+                         event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False))
 try:
     rclpy.spin(node)
 except BaseException:
