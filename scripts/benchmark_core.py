@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Cost of one RK4 step of the physics core, against baselines timed in the same run.
+"""Cost of one RK4 step of the physics core and of one controller update, against baselines.
 
 Baselines: the same step integrated by solve_ivp (once per step, as RotorPy does), and the
 same quaternion model written with small numpy arrays, to show why the core uses floats.
@@ -20,6 +20,7 @@ import numpy as np
 import scipy
 from scipy.integrate import solve_ivp
 
+from hexa_control.controller import CascadedController, FlightState, Setpoint
 from hexa_dynamics.integrators import solve_ivp_step
 from hexa_dynamics.model import EulerModel, QuaternionModel
 from hexa_dynamics.params import VehicleParameters, allocation_matrix
@@ -121,11 +122,21 @@ def main() -> int:
     print(f'solve_ivp step of the numpy-array model (RotorPy style): {numpy_ivp[0]:.1f} µs '
           f'({numpy_ivp[1]:.1f}-{numpy_ivp[2]:.1f}), {numpy_ivp[0] / q_rk4:.1f}x the float RK4 step')
     print(f'Euler / quaternion RK4 step cost: {e_rk4 / q_rk4:.2f}')
+    controller = CascadedController(params)
+    flight_state = FlightState.from_model(quaternion_model, state)
+    setpoint = Setpoint((1.0, 0.5, -11.0), 0.3)
+    control = per_call_us(lambda: controller.update(flight_state, setpoint, 4 * DT), args.calls, args.repeats)
+    print(f'controller update (position mode, all loops and allocation): {control[0]:.1f} µs '
+          f'({control[1]:.1f}-{control[2]:.1f}), {control[0] / q_rk4:.2f}x one quaternion RK4 step')
     ratio = rows[0][2][0] / q_rk4
-    verdict = 'PASS' if ratio >= 30.0 else 'FAIL'
-    print(f'{verdict}: quaternion RK4 step is {ratio:.1f}x cheaper than a solve_ivp step of the same model '
-          f'(target >= 30x)')
-    return 0 if verdict == 'PASS' else 1
+    checks = [
+        (ratio >= 30.0, f'quaternion RK4 step is {ratio:.1f}x cheaper than a solve_ivp step of the same model '
+                        f'(target >= 30x)'),
+        (control[0] < 50.0, f'controller update {control[0]:.1f} µs (target < 50 µs)'),
+    ]
+    for ok, text in checks:
+        print(f'{"PASS" if ok else "FAIL"}: {text}')
+    return 0 if all(ok for ok, _ in checks) else 1
 
 
 if __name__ == '__main__':

@@ -9,6 +9,8 @@ DOCS = pathlib.Path(__file__).resolve().parents[1] / 'docs'
 TABLES = {
     'hexa_dynamics': ('dynamics_node.md', ['hexa_dynamics.params:VehicleParameters',
                                             'hexa_dynamics.simulation:SimulationParameters']),
+    'hexa_control': ('controller_node.md', ['hexa_control.controller:ControllerGains',
+                                            'hexa_control.controller_node:ControlNodeParameters']),
 }
 
 

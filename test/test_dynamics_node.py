@@ -15,9 +15,6 @@ import pytest
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
-from rcl_interfaces.msg import Parameter as ParameterMsg
-from rcl_interfaces.msg import ParameterType, ParameterValue
-from rcl_interfaces.srv import GetParameters, SetParameters
 from rosgraph_msgs.msg import Clock
 from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import Imu, JointState
@@ -255,22 +252,11 @@ def test_invalid_parameter_at_start_up_exits_non_zero_naming_it(start_node, para
 
 
 def _set_parameter(probe, name, value):
-    client = probe.node.create_client(SetParameters, '/hexa_dynamics/set_parameters')
-    probe.spin_until(client.service_is_ready, STARTUP, 'the set_parameters service')
-    typed = ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=value) if isinstance(value, float) \
-        else ParameterValue(type=ParameterType.PARAMETER_STRING, string_value=value)
-    future = client.call_async(SetParameters.Request(parameters=[ParameterMsg(name=name, value=typed)]))
-    probe.spin_until(future.done, 10.0, f'the answer to setting {name}')
-    return future.result().results[0]
+    return probe.set_parameter('/hexa_dynamics', name, value)
 
 
 def _get_parameter(probe, name):
-    client = probe.node.create_client(GetParameters, '/hexa_dynamics/get_parameters')
-    probe.spin_until(client.service_is_ready, STARTUP, 'the get_parameters service')
-    future = client.call_async(GetParameters.Request(names=[name]))
-    probe.spin_until(future.done, 10.0, f'the value of {name}')
-    value = future.result().values[0]
-    return value.double_value if value.type == ParameterType.PARAMETER_DOUBLE else value.string_value
+    return probe.get_parameter('/hexa_dynamics', name)
 
 
 def test_invalid_parameter_at_run_time_is_refused_and_old_value_kept(probe, start_node):

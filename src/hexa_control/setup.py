@@ -9,6 +9,7 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
+        ('share/' + package_name + '/config', ['config/controller.yaml']),
     ],
     install_requires=['setuptools'],
     extras_require={'test': ['pytest']},
@@ -18,6 +19,8 @@ setup(
     description='Cascaded hexacopter control and allocation, and its ROS 2 node.',
     license='Apache-2.0',
     entry_points={
-        'console_scripts': [],
+        'console_scripts': [
+            'controller_node = hexa_control.controller_node:main',
+        ],
     },
 )

@@ -181,6 +181,29 @@ class RosProbe:
         publisher = self._publishers[topic]
         self.spin_until(lambda: publisher.get_subscription_count() >= count, timeout, f'a subscriber on {topic}')
 
+    def set_parameter(self, node: str, name: str, value: Any, timeout: float = 30.0) -> Any:
+        """Set one parameter of a running node through its service; returns the SetParametersResult."""
+        from rcl_interfaces.srv import SetParameters
+        from rclpy.parameter import Parameter
+
+        client = self.node.create_client(SetParameters, f'{node}/set_parameters')
+        self.spin_until(client.service_is_ready, timeout, f'the {node}/set_parameters service')
+        request = SetParameters.Request(parameters=[Parameter(name, value=value).to_parameter_msg()])
+        future = client.call_async(request)
+        self.spin_until(future.done, timeout, f'the answer to setting {name}')
+        return future.result().results[0]
+
+    def get_parameter(self, node: str, name: str, timeout: float = 30.0) -> Any:
+        """The current value of one parameter of a running node."""
+        from rcl_interfaces.srv import GetParameters
+        from rclpy.parameter import parameter_value_to_python
+
+        client = self.node.create_client(GetParameters, f'{node}/get_parameters')
+        self.spin_until(client.service_is_ready, timeout, f'the {node}/get_parameters service')
+        future = client.call_async(GetParameters.Request(names=[name]))
+        self.spin_until(future.done, timeout, f'the value of {name}')
+        return parameter_value_to_python(future.result().values[0])
+
     def close(self) -> None:
         self.executor.shutdown()
         self.node.destroy_node()

@@ -25,21 +25,20 @@ import sys
 import threading
 import time
 
-import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import Imu, JointState
 
 from hexa_dynamics.conversions import StateMessages, command_from_msg, diagnostics_msg
+from hexa_dynamics.node_main import run
 from hexa_dynamics.params import VehicleParameters
-from hexa_dynamics.ros_parameters import DataclassParameters, ParameterError
+from hexa_dynamics.ros_parameters import DataclassParameters
 from hexa_dynamics.simulation import Rejection, SimulationParameters, Simulator
 
 STATE_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
@@ -248,24 +247,7 @@ class DynamicsNode(Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = DynamicsNode()
-        rclpy.spin(node)
-    except ParameterError as error:
-        print(f'hexa_dynamics: invalid parameter: {error}', file=sys.stderr)
-        return 1
-    except ValueError as error:  # e.g. a start pose the model refuses
-        print(f'hexa_dynamics: cannot start: {error}', file=sys.stderr)
-        return 1
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return run(DynamicsNode, 'hexa_dynamics', args)
 
 
 if __name__ == '__main__':

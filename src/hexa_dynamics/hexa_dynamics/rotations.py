@@ -190,3 +190,30 @@ def quaternion_angle_between(a: Quaternion, b: Quaternion) -> float:
     """
     d0, d1, d2, d3 = quaternion_multiply(quaternion_conjugate(a), b)
     return 2.0 * math.atan2(math.sqrt(d1 * d1 + d2 * d2 + d3 * d3), abs(d0))
+
+
+def rotation_matrix_to_quaternion(m: Matrix3) -> Quaternion:
+    """Unit quaternion (q0 >= 0) of a body-to-world rotation matrix (Shepperd's method)."""
+    (m00, m01, m02), (m10, m11, m12), (m20, m21, m22) = m
+    trace = m00 + m11 + m22
+    # Divide by the largest of the four candidates, for precision at any attitude.
+    if trace >= m00 and trace >= m11 and trace >= m22:
+        s = 2.0 * math.sqrt(max(1.0 + trace, 0.0))
+        q = (0.25 * s, (m21 - m12) / s, (m02 - m20) / s, (m10 - m01) / s)
+    elif m00 >= m11 and m00 >= m22:
+        s = 2.0 * math.sqrt(max(1.0 + m00 - m11 - m22, 0.0))
+        q = ((m21 - m12) / s, 0.25 * s, (m01 + m10) / s, (m02 + m20) / s)
+    elif m11 >= m22:
+        s = 2.0 * math.sqrt(max(1.0 + m11 - m00 - m22, 0.0))
+        q = ((m02 - m20) / s, (m01 + m10) / s, 0.25 * s, (m12 + m21) / s)
+    else:
+        s = 2.0 * math.sqrt(max(1.0 + m22 - m00 - m11, 0.0))
+        q = ((m10 - m01) / s, (m02 + m20) / s, (m12 + m21) / s, 0.25 * s)
+    q = quaternion_normalize(q)
+    return q if q[0] >= 0.0 else (-q[0], -q[1], -q[2], -q[3])
+
+
+def heading(q: Quaternion) -> float:
+    """Direction of the body x axis in the world's horizontal plane, rad (NED: from north)."""
+    q0, q1, q2, q3 = q
+    return math.atan2(2.0 * (q1 * q2 + q0 * q3), 1.0 - 2.0 * (q2 * q2 + q3 * q3))

@@ -106,3 +106,15 @@ def test_rotate_and_transpose_are_inverse():
     v = (0.3, -1.2, 2.5)
     np.testing.assert_allclose(rot.rotate(m, v), r.apply(v), atol=1e-14)
     np.testing.assert_allclose(rot.rotate_transposed(m, rot.rotate(m, v)), v, atol=1e-14)
+
+
+@pytest.mark.parametrize('index', range(0, 200, 5))
+def test_matrix_to_quaternion_matches_scipy(index):
+    r = RANDOM_ROTATIONS[index]
+    assert _same_quaternion(rot.rotation_matrix_to_quaternion(tuple(map(tuple, r.as_matrix()))), _scalar_first(r))
+
+
+def test_matrix_to_quaternion_at_half_turns():
+    for axis in ('x', 'y', 'z'):
+        r = Rotation.from_euler(axis, math.pi)
+        assert _same_quaternion(rot.rotation_matrix_to_quaternion(tuple(map(tuple, r.as_matrix()))), _scalar_first(r))

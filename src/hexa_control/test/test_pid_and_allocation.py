@@ -1,0 +1,96 @@
+"""The PID and the allocation on their own."""
+
+import math
+
+import numpy as np
+import pytest
+
+from hexa_control.allocation import ControlAllocator
+from hexa_control.pid import Pid, PidGains
+from hexa_dynamics.params import VehicleParameters, allocation_matrix
+
+VEHICLE = VehicleParameters()
+
+
+def test_pid_output_is_limited_and_the_integrator_stops_while_saturated():
+    pid = Pid(PidGains(kp=1.0, ki=10.0, output_limit=2.0))
+    for _ in range(1000):
+        output = pid.update(100.0, 0.0, 0.01)
+    assert output == 2.0 and pid.saturated
+    assert pid.integral == 0.0  # saturated from the first update: nothing was integrated
+    # Unsaturated, it integrates as it should: ki * error * t.
+    pid = Pid(PidGains(kp=0.0, ki=2.0))
+    for _ in range(100):
+        pid.update(1.0, 0.0, 0.01)
+    assert pid.integral == pytest.approx(2.0)
+
+
+def test_pid_integrator_stops_when_the_actuators_saturate_and_is_clamped():
+    pid = Pid(PidGains(kp=0.0, ki=1.0, integral_limit=0.5))
+    pid.update(1.0, 0.0, 0.1, actuators_saturated=True)
+    assert pid.integral == 0.0
+    for _ in range(100):
+        pid.update(1.0, 0.0, 0.1)
+    assert pid.integral == 0.5 and pid.integral_clamped
+
+
+def test_pid_derivative_acts_on_the_measurement_through_a_low_pass():
+    pid = Pid(PidGains(kp=0.0, kd=1.0, derivative_cutoff=5.0))
+    pid.update(0.0, 0.0, 0.01)
+    assert pid.update(10.0, 0.0, 0.01) == 0.0  # a setpoint step does not kick the output
+    outputs = [pid.update(0.0, 0.01 * (i + 1), 0.01) for i in range(200)]  # measurement ramps at 1/s
+    assert abs(outputs[0]) < 0.5  # filtered: the first sample sees a fraction of the rate
+    assert outputs[-1] == pytest.approx(-1.0, rel=1e-6)
+
+
+def test_pid_integrates_only_inside_its_zone():
+    pid = Pid(PidGains(kp=0.0, ki=1.0, integral_zone=0.5))
+    pid.update(1.0, 0.0, 1.0)
+    assert pid.integral == 0.0
+    pid.update(1.0, 0.6, 1.0)
+    assert pid.integral == pytest.approx(0.4)
+
+
+@pytest.mark.parametrize('field, value', [('kp', -1.0), ('ki', math.nan), ('kd', math.inf), ('output_limit', 0.0),
+                                          ('derivative_cutoff', -5.0)])
+def test_invalid_gains_raise_naming_the_field(field, value):
+    with pytest.raises(ValueError, match=field):
+        PidGains(**{'kp': 1.0, field: value})
+
+
+def _wrench(allocation):
+    speeds = np.array(allocation.rotor_speeds)
+    return allocation_matrix(VEHICLE) @ speeds**2
+
+
+def test_allocation_gives_the_wrench_asked_when_it_fits():
+    allocator = ControlAllocator(VEHICLE)
+    asked = (VEHICLE.weight, 0.2, -0.15, 0.05)
+    result = allocator.allocate(*asked)
+    assert not result.saturated
+    np.testing.assert_allclose(_wrench(result), asked, atol=1e-12)
+
+
+def test_allocation_under_saturation_keeps_roll_and_pitch_before_yaw():
+    allocator = ControlAllocator(VEHICLE)
+    asked = (VEHICLE.weight, 1.5, 1.0, 0.5)  # far more yaw than the headroom allows
+    result = allocator.allocate(*asked)
+    wrench = _wrench(result)
+    assert result.roll_pitch_scale == 1.0 and result.yaw_scale < 1.0
+    np.testing.assert_allclose(wrench[1:3], asked[1:3], atol=1e-9)
+    assert 0.0 <= wrench[3] < asked[3]
+    assert min(result.rotor_thrusts) >= 0.0 and max(result.rotor_thrusts) <= allocator.max_rotor_thrust + 1e-12
+
+
+def test_allocation_never_asks_for_negative_thrust():
+    allocator = ControlAllocator(VEHICLE)
+    result = allocator.allocate(0.5, 3.0, 0.0, 0.0)  # little thrust, a big roll torque
+    assert min(result.rotor_thrusts) >= 0.0
+    assert result.thrust_shift > 0.0  # the collective rose to make room for the roll torque
+    assert _wrench(result)[1] == pytest.approx(3.0 * result.roll_pitch_scale)
+
+
+def test_allocation_clamps_speeds_to_the_motor_range():
+    result = ControlAllocator(VEHICLE).allocate(1000.0, 0.0, 0.0, 0.0)
+    assert max(result.rotor_speeds) == pytest.approx(VEHICLE.max_rotor_speed)
+    assert ControlAllocator(VEHICLE).allocate(-5.0, 0.0, 0.0, 0.0).rotor_speeds == (0.0,) * 6

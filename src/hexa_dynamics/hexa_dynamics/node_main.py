@@ -1,0 +1,39 @@
+"""The `main()` every node of the suite shares, in the rclpy Jazzy shape.
+
+rclpy.init, build the node and spin inside try; Ctrl-C and an external shutdown end it
+cleanly with status 0; a parameter the node refuses ends it with status 1 and the message;
+finally the node is destroyed and rclpy shut down.
+"""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Callable
+
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+
+from hexa_dynamics.ros_parameters import ParameterError
+
+
+def run(make_node: Callable[[], Node], label: str, args: list[str] | None = None) -> int:
+    """Spin the node make_node() builds until shutdown; the process exit status."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = make_node()
+        rclpy.spin(node)
+    except ParameterError as error:
+        print(f'{label}: invalid parameter: {error}', file=sys.stderr)
+        return 1
+    except ValueError as error:  # a configuration the node cannot start with
+        print(f'{label}: cannot start: {error}', file=sys.stderr)
+        return 1
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
