@@ -272,3 +272,22 @@ def test_invalid_controller_parameter_at_run_time_is_refused(probe, start_node):
     assert not refused.successful and 'mode' in refused.reason
     assert probe.set_parameter('/hexa_controller', 'mode', 'attitude').successful
     assert probe.get_parameter('/hexa_controller', 'mode') == 'attitude'
+
+
+def test_without_a_setpoint_it_idles_on_the_ground(probe, start_node):
+    flight = Flight(probe, start_node)
+    flight.fly(2.0)
+    t, p, _ = flight.series()
+    assert np.abs(p).max() == 0.0
+    assert all(max(m.velocity) == 0.0 for m in flight.commands)
+    print(f'on the ground, no setpoint: {len(flight.commands)} commands, all zero; the vehicle never moved')
+
+
+def test_without_a_setpoint_it_holds_where_it_starts(probe, start_node):
+    flight = _hover_at(probe, start_node, altitude=3.0, yaw=0.7)
+    flight.fly(5.0)
+    t, p, r = flight.series()
+    drift = np.abs(p - [0.0, 0.0, 3.0]).max()
+    heading = np.degrees(r[-1].as_euler('ZYX')[0])
+    print(f'in the air, no setpoint: largest drift {drift * 1000:.2f} mm over 5 s, heading {heading:.2f}°')
+    assert drift < 0.01 and heading == pytest.approx(math.degrees(0.7), abs=0.5)
