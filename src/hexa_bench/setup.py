@@ -18,6 +18,8 @@ setup(
     description='The Euler-versus-quaternion study of the seed paper, and live-run recording.',
     license='Apache-2.0',
     entry_points={
-        'console_scripts': [],
+        'console_scripts': [
+            'bench_study = hexa_bench.report:main',
+        ],
     },
 )

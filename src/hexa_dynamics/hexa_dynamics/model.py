@@ -210,18 +210,27 @@ class MultirotorModel:
 
     def step(self, state: VehicleState, command: Sequence[float], dt: float) -> VehicleState:
         """Advance one fixed RK4 step of dt seconds under a constant rotor speed command."""
+        u = self.clamp_command(command)
+        return self.step_inputs(state, u, u, u, dt)
+
+    def step_inputs(self, state: VehicleState, start: Sequence[float], middle: Sequence[float],
+                    end: Sequence[float], dt: float) -> VehicleState:
+        """One RK4 step with the (clamped) command sampled at t, t + dt/2 and t + dt.
+
+        For a command that varies within the step, as an open-loop schedule does; with all
+        three equal it is `step`.
+        """
         if not dt > 0.0 or not math.isfinite(dt):
             raise ValueError(f'dt must be a positive finite number of seconds, got {dt!r}')
-        u = self.clamp_command(command)
         y = self.to_flat(state)
         if self._inv_tau == 0.0:
-            y[self._rotor_index:] = u
+            y[self._rotor_index:] = start
         f = self.derivative
-        k1 = f(y, u)
+        k1 = f(y, start)
         half = 0.5 * dt
-        k2 = f([a + half * b for a, b in zip(y, k1)], u)
-        k3 = f([a + half * b for a, b in zip(y, k2)], u)
-        k4 = f([a + dt * b for a, b in zip(y, k3)], u)
+        k2 = f([a + half * b for a, b in zip(y, k1)], middle)
+        k3 = f([a + half * b for a, b in zip(y, k2)], middle)
+        k4 = f([a + dt * b for a, b in zip(y, k3)], end)
         sixth = dt / 6.0
         y_next = [
             a + sixth * (b1 + 2.0 * (b2 + b3) + b4) for a, b1, b2, b3, b4 in zip(y, k1, k2, k3, k4)
@@ -361,9 +370,10 @@ class EulerModel(MultirotorModel):
         out += motors
         return out
 
-    def step(self, state: VehicleState, command: Sequence[float], dt: float) -> VehicleState:
+    def step_inputs(self, state: VehicleState, start: Sequence[float], middle: Sequence[float],
+                    end: Sequence[float], dt: float) -> VehicleState:
         self.check_singularity(state.attitude[1])
-        result = super().step(state, command, dt)
+        result = super().step_inputs(state, start, middle, end, dt)
         end_pitch = result.attitude[1]
         self.check_singularity(end_pitch)
         if math.cos(state.attitude[1]) * math.cos(end_pitch) < 0.0:

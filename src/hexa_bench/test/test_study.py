@@ -1,0 +1,68 @@
+"""The Euler-versus-quaternion study: its numbers against closed forms, its files against their readers."""
+
+import csv
+import json
+import math
+
+import pytest
+
+from hexa_bench import report, study
+
+
+def test_prescribed_gimbal_lock_quaternion_exact_euler_flagged():
+    result = study.gimbal_lock_prescribed(points=2000)
+    print(f'quaternion error {result["quaternion_max_error_rad"]:.2e} rad through pitch '
+          f'{result["quaternion_peak_pitch_deg"]:.3f}°; Euler model: {result["euler_flag_message"]}')
+    assert result['quaternion_peak_pitch_deg'] > 89.9
+    assert result['quaternion_max_error_rad'] < 1e-6
+    # This project's fixed-step Euler model flags the singularity rather than return garbage.
+    assert result['euler_flagged']
+    assert result['euler_stopped_at_s'] == pytest.approx((math.pi / 2) / math.hypot(*study.LOOP_RATE), abs=2e-3)
+    assert result['euler_angle_jump_deg'] == pytest.approx(180.0, abs=1.0)
+
+
+def test_near_misses_cost_the_euler_model_and_not_the_quaternion_model():
+    rows = {(r['miss_deg'], r['model']): r for r in study.near_misses(2000, (1.0, 0.1))}
+    assert rows[(0.1, 'euler')]['rk4_error_rad'] > 100 * rows[(1.0, 'euler')]['rk4_error_rad']
+    assert rows[(0.1, 'quaternion')]['rk4_error_rad'] < 1e-12
+    assert rows[(0.1, 'euler')]['adaptive_rhs_evaluations'] > 2 * rows[(0.1, 'quaternion')]['adaptive_rhs_evaluations']
+
+
+def test_rk4_converges_at_fourth_order_on_the_ordinary_flight():
+    rows = study.cost_study(study.ordinary_flight(), [400, 800, 1600], repeats=1)
+    for model in ('quaternion', 'euler'):
+        order = study.observed_order(rows, model)
+        print(f'{model}: observed order {order:.2f}')
+        assert 3.5 < order < 5.0  # a held command would give 1, a wrong stage 2 or 3
+
+
+def test_small_sweep_writes_every_file_with_its_columns(tmp_path):
+    summary = report.run(tmp_path, max_points=400, repeats=2, min_points=100, count=3)
+    with (tmp_path / 'timing.csv').open() as stream:
+        timing = list(csv.DictReader(stream))
+    assert {'manoeuvre', 'model', 'integrator', 'points', 'wall_median_s', 'wall_q1_s', 'wall_q3_s',
+            'rhs_evaluations', 'position_error_m', 'attitude_error_rad', 'completed'} <= set(timing[0])
+    assert {(r['manoeuvre'], r['model'], r['integrator']) for r in timing} == {
+        (m, model, i) for m in ('ordinary', 'pitch_over') for model in ('quaternion', 'euler')
+        for i in ('rk4', 'solve_ivp RK45')}
+    assert sorted({int(r['points']) for r in timing}) == [100, 200, 400]
+    with (tmp_path / 'euler_angles.csv').open() as stream:
+        angles = list(csv.DictReader(stream))
+    assert {'t', 'euler_model_pitch', 'quaternion_model_pitch', 'q0', 'q3', 'quaternion_error_rad'} <= set(angles[0])
+    for name in ('quaternion.csv', 'near_miss.csv', 'convergence.csv'):
+        with (tmp_path / name).open() as stream:
+            assert len(list(csv.DictReader(stream))) > 0
+    loaded = json.loads((tmp_path / 'summary.json').read_text())
+    assert loaded['points'] == [100, 200, 400] and loaded['gimbal_lock_prescribed']['euler_flagged']
+    for figure in ('timing.png', 'euler_angles.png', 'quaternion.png', 'convergence.png'):
+        assert (tmp_path / figure).read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
+    text = (tmp_path / 'report.md').read_text()
+    assert f'{summary["gimbal_lock_prescribed"]["quaternion_max_error_rad"]:.1e}' in text
+    assert 'Where the paper holds' in text
+
+
+def test_unwritable_output_is_a_clear_error(tmp_path, capsys):
+    blocker = tmp_path / 'file'
+    blocker.write_text('')
+    assert report.main(['--output', str(blocker / 'results'), '--max-n', '200', '--count', '2']) == 2
+    assert 'cannot write the results folder' in capsys.readouterr().err
