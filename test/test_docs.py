@@ -11,6 +11,7 @@ TABLES = {
                                             'hexa_dynamics.simulation:SimulationParameters']),
     'hexa_control': ('controller_node.md', ['hexa_control.controller:ControllerGains',
                                             'hexa_control.controller_node:ControlNodeParameters']),
+    'hexa_bench': ('bench_node.md', ['hexa_bench.bench_node:BenchParameters']),
 }
 
 

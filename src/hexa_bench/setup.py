@@ -19,6 +19,7 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
+            'bench_node = hexa_bench.bench_node:main',
             'bench_study = hexa_bench.report:main',
         ],
     },

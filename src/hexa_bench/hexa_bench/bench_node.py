@@ -1,0 +1,211 @@
+"""The `hexa_bench` node: records live flights of several vehicles into one rosbag2 bag.
+
+For each vehicle namespace in `vehicles` it records `odom`, `pose`, `imu`, `motor_speed`
+and `command/motor_speed`, plus `/clock`, as received (serialised, with receive times) into
+an MCAP bag under `output_dir`. It also keeps every vehicle's poses, and when it stops it
+writes `poses.csv`, and `divergence.csv` with `divergence.png`: how far each vehicle
+drifted from the first one, matched by stamp. The usual pairing is the quaternion vehicle
+and an Euler-model shadow fed the same commands (see docs/bench_node.md).
+
+Recording runs while the `recording` parameter is true; the `~/start_recording` and
+`~/stop_recording` services (std_srvs/Trigger) set it too. SIGINT or SIGTERM close the bag
+cleanly; with `bag_split_seconds` > 0 the bag is written in parts, so even a SIGKILL leaves
+every part but the last readable.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import Odometry
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.serialization import deserialize_message
+from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import Imu, JointState
+from std_srvs.srv import Trigger
+
+from hexa_bench.recorder import BagRecorder
+from hexa_dynamics.conversions import diagnostics_msg, ns_from_time
+from hexa_dynamics.node_main import run
+from hexa_dynamics.parameter_spec import described
+from hexa_dynamics.ros_parameters import DataclassParameters
+
+VEHICLE_TOPICS = (
+    ('odom', Odometry, 'nav_msgs/msg/Odometry'),
+    ('pose', PoseStamped, 'geometry_msgs/msg/PoseStamped'),
+    ('imu', Imu, 'sensor_msgs/msg/Imu'),
+    ('motor_speed', JointState, 'sensor_msgs/msg/JointState'),
+    ('command/motor_speed', JointState, 'sensor_msgs/msg/JointState'),
+)
+# Deep reliable queues: in lockstep nothing may be dropped between publisher and bag.
+RECORD_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+
+
+@dataclass(frozen=True)
+class BenchParameters:
+    """What the bench records, and where."""
+
+    output_dir: str = described('results/bench', 'Folder for the bag, poses.csv and the divergence files.',
+                                read_only=True)
+    vehicles: tuple[str, ...] = described(('/', '/euler'), 'Namespaces of the vehicles to record; the first is '
+                                          'the reference for the divergence.', read_only=True)
+    recording: bool = described(True, 'Record while true (also set by ~/start_recording and ~/stop_recording).')
+    record_clock: bool = described(True, 'Record /clock as well.', read_only=True)
+    bag_split_seconds: float = described(0.0, 'Start a new bag part after this many wall-clock seconds; 0 = one '
+                                         'bag. Parts survive a SIGKILL.', minimum=0.0, maximum=3600.0,
+                                         read_only=True)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, 'vehicles', tuple(self.vehicles))
+        if not self.vehicles or any(not v.startswith('/') for v in self.vehicles):
+            raise ValueError(f'vehicles must be absolute namespaces such as "/" or "/hexa2", got {self.vehicles!r}')
+        if len(set(self.vehicles)) != len(self.vehicles):
+            raise ValueError(f'vehicles must not repeat a namespace, got {self.vehicles!r}')
+        if not self.output_dir:
+            raise ValueError('output_dir must not be empty')
+
+
+def topic_in(namespace: str, name: str) -> str:
+    return f'{namespace.rstrip("/")}/{name}'
+
+
+class BenchNode(Node):
+    """Records the suite's vehicles into a bag and compares their flights."""
+
+    def __init__(self) -> None:
+        super().__init__('hexa_bench')
+        self._parameter_set = DataclassParameters(self, (BenchParameters,), self._reconfigure)
+        (parameters,) = self._parameter_set.values
+        self._settings: BenchParameters = parameters
+        self._output = Path(parameters.output_dir)
+        try:
+            self._output.mkdir(parents=True, exist_ok=True)
+            probe = self._output / '.write-test'
+            probe.write_text('')
+            probe.unlink()
+            self._recorder = BagRecorder(self._output / 'bag', parameters.bag_split_seconds)
+        except (OSError, FileExistsError) as error:
+            raise ValueError(f'output_dir {str(self._output)!r} cannot take a recording: {error}') from None
+        self._poses: dict[str, list[tuple[int, tuple[float, ...]]]] = {v: [] for v in parameters.vehicles}
+        self._finished = False
+        for vehicle in parameters.vehicles:
+            for name, message_type, type_name in VEHICLE_TOPICS:
+                topic = topic_in(vehicle, name)
+                pose_of = vehicle if name == 'odom' else None
+                self.create_subscription(message_type, topic, self._recorder_callback(topic, type_name, pose_of),
+                                         RECORD_QOS, raw=True)
+        if parameters.record_clock:
+            self.create_subscription(ClockMsg, '/clock', self._recorder_callback('/clock', 'rosgraph_msgs/msg/Clock'),
+                                     RECORD_QOS, raw=True)
+        self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self.create_timer(0.5, self._publish_diagnostics, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.create_service(Trigger, '~/start_recording', lambda _r, response: self._switch(True, response))
+        self.create_service(Trigger, '~/stop_recording', lambda _r, response: self._switch(False, response))
+        self.get_logger().info(f'recording {", ".join(parameters.vehicles)} into {self._output / "bag"}')
+
+    def _recorder_callback(self, topic: str, type_name: str, pose_of: str | None = None) -> Callable[[bytes], None]:
+        def on_message(data: bytes) -> None:
+            if not self._settings.recording or self._finished:
+                return
+            self._recorder.write(topic, type_name, data, self.get_clock().now().nanoseconds)
+            if pose_of is not None:
+                odometry = deserialize_message(data, Odometry)
+                p, q = odometry.pose.pose.position, odometry.pose.pose.orientation
+                self._poses[pose_of].append((ns_from_time(odometry.header.stamp), (p.x, p.y, p.z, q.x, q.y, q.z, q.w)))
+        return on_message
+
+    def _switch(self, on: bool, response: Trigger.Response) -> Trigger.Response:
+        result = self.set_parameters([Parameter('recording', value=on)])[0]
+        response.success, response.message = result.successful, ('recording' if on else 'paused') \
+            if result.successful else result.reason
+        return response
+
+    def _publish_diagnostics(self) -> None:
+        values = {'recording': self._settings.recording, 'bag': str(self._output / 'bag'),
+                  **{f'messages {topic}': count for topic, count in sorted(self._recorder.counts.items())}}
+        self._diagnostics_pub.publish(diagnostics_msg(
+            self.get_clock().now().nanoseconds, f'{self.get_name()}: recorder', self.get_namespace(),
+            DiagnosticStatus.OK, 'recording' if self._settings.recording else 'paused', values=values))
+
+    def _reconfigure(self, values: tuple) -> None:
+        (self._settings,) = values
+        self.get_logger().info('recording' if self._settings.recording else 'recording paused')
+
+    def finish(self) -> None:
+        """Close the bag and write the pose and divergence files (once)."""
+        if self._finished:
+            return
+        self._finished = True
+        self._recorder.close()
+        write_poses(self._output / 'poses.csv', self._poses)
+        write_divergence(self._output, self._poses, self._settings.vehicles)
+
+    def destroy_node(self) -> None:
+        self.finish()
+        super().destroy_node()
+
+
+def write_poses(path: Path, poses: dict[str, list]) -> None:
+    with path.open('w', newline='') as stream:
+        writer = csv.writer(stream)
+        writer.writerow(['vehicle', 'stamp_s', 'x', 'y', 'z', 'qx', 'qy', 'qz', 'qw'])
+        for vehicle, samples in poses.items():
+            for stamp, values in samples:
+                writer.writerow([vehicle, f'{stamp * 1e-9:.9f}', *(repr(v) for v in values)])
+
+
+def write_divergence(folder: Path, poses: dict[str, list], vehicles: tuple[str, ...]) -> None:
+    """Position and attitude distance of each vehicle from the first, at every shared stamp."""
+    reference = {stamp: values for stamp, values in poses[vehicles[0]]}
+    rows = []
+    for vehicle in vehicles[1:]:
+        seen = set()
+        for stamp, values in poses[vehicle]:
+            base = reference.get(stamp)
+            if base is None or stamp in seen:
+                continue
+            seen.add(stamp)
+            dot = abs(sum(a * b for a, b in zip(base[3:], values[3:])))
+            rows.append((vehicle, stamp * 1e-9, math.dist(base[:3], values[:3]), 2.0 * math.acos(min(1.0, dot))))
+    with (folder / 'divergence.csv').open('w', newline='') as stream:
+        writer = csv.writer(stream)
+        writer.writerow(['vehicle', 'stamp_s', 'position_m', 'attitude_rad'])
+        writer.writerows(rows)
+    import matplotlib
+
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+
+    figure, axes = plt.subplots(2, 1, figsize=(8, 5), sharex=True)
+    for vehicle in vehicles[1:]:
+        chosen = [r for r in rows if r[0] == vehicle]
+        axes[0].plot([r[1] for r in chosen], [r[2] for r in chosen], label=vehicle)
+        axes[1].plot([r[1] for r in chosen], [r[3] for r in chosen], label=vehicle)
+    axes[0].set(title=f'Divergence from {vehicles[0]}', ylabel='position [m]')
+    axes[1].set(xlabel='sim time [s]', ylabel='attitude [rad]')
+    for axis in axes:
+        axis.grid(alpha=0.3)
+        if len(vehicles) > 1:
+            axis.legend(fontsize=8)
+    figure.tight_layout()
+    figure.savefig(folder / 'divergence.png', dpi=100)
+    plt.close(figure)
+
+
+def main(args: list[str] | None = None) -> int:
+    return run(BenchNode, 'hexa_bench', args)
+
+
+if __name__ == '__main__':
+    import sys
+
+    sys.exit(main())

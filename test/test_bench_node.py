@@ -1,0 +1,143 @@
+"""The bench node recording live lockstep flights of a quaternion vehicle and its Euler shadow."""
+
+import signal
+from collections import Counter
+
+import numpy as np
+from diagnostic_msgs.msg import DiagnosticArray
+from nav_msgs.msg import Odometry
+from sensor_msgs.msg import JointState
+
+from hexa_bench.harness import diagnostic_values
+from hexa_bench.recorder import read_recording, recording_parts
+from hexa_dynamics.conversions import command_to_msg, ns_from_time
+from hexa_dynamics.params import VehicleParameters
+
+STARTUP = 30.0
+PERIOD_NS = 4_000_000
+HOVER = VehicleParameters().hover_rotor_speed
+STATE_TOPICS = ('odom', 'pose', 'imu', 'motor_speed')
+
+
+def _bench_counts(diagnostics):
+    for msg in reversed(diagnostics):
+        values = diagnostic_values(msg, 'hexa_bench')
+        if values:
+            return {k[len('messages '):]: int(v) for k, v in values.items() if k.startswith('messages ')}
+    return {}
+
+
+def _start_pair(start_node, **extra):
+    common = {'lockstep': True, 'initial_position': [0.0, 0.0, 5.0], **extra}
+    return [
+        start_node('hexa_dynamics', 'dynamics_node', parameters=common),
+        start_node('hexa_dynamics', 'dynamics_node', ros_args=['-r', '__ns:=/euler'],
+                   parameters={**common, 'attitude_representation': 'euler', 'publish_clock': False}),
+    ]
+
+
+def _stamps(messages):
+    return Counter(m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for m in messages)
+
+
+def _answer_each_state_once(probe, namespace, answers):
+    """Answer the states stamped below answers periods, each exactly once, then stop answering."""
+    prefix = f'{namespace}/' if namespace else ''
+    publisher = probe.publisher(f'{prefix}command/motor_speed', JointState)
+    answered = set()
+
+    def answer(odometry):
+        stamp = ns_from_time(odometry.header.stamp)
+        if stamp < answers * PERIOD_NS and stamp not in answered:
+            answered.add(stamp)
+            publisher.publish(command_to_msg([HOVER * 1.01] * 3 + [HOVER] * 3, stamp))
+
+    probe.subscribe(f'{prefix}odom', Odometry, callback=answer)
+
+
+def test_lockstep_flight_is_recorded_whole(probe, start_node, tmp_path):
+    output = tmp_path / 'bench'
+    bench = start_node('hexa_bench', 'bench_node', parameters={'output_dir': str(output)})
+    diagnostics = probe.subscribe('/diagnostics', DiagnosticArray)
+    nodes = _start_pair(start_node)
+    answers = 200
+    # Answer only once the bench hears both vehicles (their first state, republished), so it misses nothing.
+    probe.spin_until(lambda: _bench_counts(diagnostics).get('/euler/odom', 0) > 0
+                     and _bench_counts(diagnostics).get('/odom', 0) > 0, STARTUP, 'the bench hearing both vehicles',
+                     watch=[bench, *nodes])
+    for namespace in ('', '/euler'):
+        _answer_each_state_once(probe, namespace, answers)
+    expected = answers + 1
+    probe.spin_until(lambda: min(_bench_counts(diagnostics).get(f'{ns}/{t}', 0) for ns in ('', '/euler')
+                                 for t in STATE_TOPICS) >= expected, STARTUP, 'the bench recording every state',
+                     watch=[bench, *nodes])
+    assert bench.stop(signal.SIGINT) == 0
+    recorded = {}
+    for topic, _time, message in read_recording(output / 'bag'):
+        recorded.setdefault(topic, []).append(message)
+    for namespace in ('', '/euler'):
+        for name in STATE_TOPICS:
+            stamps = _stamps(recorded[f'{namespace}/{name}'])
+            # Every state is there; those in between were published once. The first and the
+            # last waited for an answer, so the node republished them.
+            assert sorted(stamps) == [k * PERIOD_NS for k in range(expected)], f'{namespace}/{name}'
+            assert all(stamps[k * PERIOD_NS] == 1 for k in range(1, answers)), f'{namespace}/{name}'
+        commands = _stamps(recorded[f'{namespace}/command/motor_speed'])
+        assert commands == Counter({k * PERIOD_NS: 1 for k in range(answers)})
+    clock = Counter(m.clock.sec * 10**9 + m.clock.nanosec for m in recorded['/clock'])
+    assert sorted(clock) == [k * PERIOD_NS for k in range(expected)]
+    print(f'bag: {sum(len(v) for v in recorded.values())} messages on {len(recorded)} topics, '
+          f'{answers} commands per vehicle, states 0..{answers} all present')
+    rows = np.genfromtxt(output / 'divergence.csv', delimiter=',', names=True, dtype=None, encoding=None)
+    assert len(rows) == expected and set(rows['vehicle']) == {'/euler'}
+    assert float(np.max(rows['position_m'])) < 1e-9  # same commands, no gimbal lock: the models agree
+    assert (output / 'divergence.png').read_bytes()[:4] == b'\x89PNG'
+    poses = np.genfromtxt(output / 'poses.csv', delimiter=',', names=True, dtype=None, encoding=None)
+    assert len(poses) >= 2 * expected
+
+
+def test_killed_bench_leaves_readable_bags(probe, start_node, tmp_path):
+    diagnostics = probe.subscribe('/diagnostics', DiagnosticArray)
+    for sig, split in ((signal.SIGTERM, 0.0), (signal.SIGKILL, 0.5)):
+        output = tmp_path / f'bench_{sig.name}'
+        diagnostics.clear()
+        bench = start_node('hexa_bench', 'bench_node',
+                           parameters={'output_dir': str(output), 'bag_split_seconds': split, 'vehicles': ['/']})
+        node = start_node('hexa_dynamics', 'dynamics_node', parameters={'real_time_factor': 4.0})
+        probe.spin_until(lambda: _bench_counts(diagnostics).get('/odom', 0) > 1500, STARTUP, 'a while of recording',
+                         watch=[bench, node])
+        bench.stop(sig)
+        node.stop()
+        parts = recording_parts(output / 'bag')
+        count = sum(1 for topic, _t, _m in read_recording(output / 'bag') if topic == '/odom')
+        print(f'{sig.name}: {len(parts)} readable bag part(s), {count} odometry messages')
+        assert parts and count > (1000 if sig is signal.SIGKILL else 1500)
+
+
+def test_unwritable_output_folder_stops_the_bench_at_start(start_node, tmp_path):
+    blocker = tmp_path / 'a_file'
+    blocker.write_text('')
+    bench = start_node('hexa_bench', 'bench_node', parameters={'output_dir': str(blocker / 'results')})
+    assert bench.wait(timeout=STARTUP) != 0
+    assert 'cannot take a recording' in bench.output
+
+
+def test_recording_pauses_and_resumes_by_parameter_and_service(probe, start_node, tmp_path):
+    from std_srvs.srv import Trigger
+
+    bench = start_node('hexa_bench', 'bench_node', parameters={'output_dir': str(tmp_path / 'b'), 'vehicles': ['/']})
+    diagnostics = probe.subscribe('/diagnostics', DiagnosticArray)
+    node = start_node('hexa_dynamics', 'dynamics_node')
+    probe.spin_until(lambda: _bench_counts(diagnostics).get('/odom', 0) > 50, STARTUP, 'recording', watch=[bench, node])
+    assert probe.set_parameter('/hexa_bench', 'recording', False).successful
+    diagnostics.clear()
+    probe.spin_until(lambda: len(diagnostics) >= 2, 10.0, 'two /diagnostics while paused')
+    paused = [_bench_counts([m]).get('/odom', 0) for m in diagnostics if diagnostic_values(m, 'hexa_bench')]
+    assert len(set(paused[-2:])) == 1  # nothing recorded while paused
+    client = probe.node.create_client(Trigger, '/hexa_bench/start_recording')
+    probe.spin_until(client.service_is_ready, 10.0, 'the start_recording service')
+    future = client.call_async(Trigger.Request())
+    probe.spin_until(future.done, 10.0, 'start_recording to answer')
+    assert future.result().success
+    probe.spin_until(lambda: _bench_counts(diagnostics).get('/odom', 0) > paused[-1] + 50, 10.0, 'recording again',
+                     watch=[bench, node])
