@@ -14,4 +14,12 @@ source "$_hexa_root/install/setup.bash"
 export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}"
 export RMW_IMPLEMENTATION="${RMW_IMPLEMENTATION:-rmw_fastrtps_cpp}"
 export PYTHONUNBUFFERED=1
+# The suite's front door, hexa_suite, and the other executables, as commands (ros2 run finds
+# them in the same place).
+for _hexa_package in hexa_dynamics hexa_control hexa_bench; do
+  case ":$PATH:" in *":$_hexa_root/install/$_hexa_package/lib/$_hexa_package:"*) ;;
+    *) PATH="$PATH:$_hexa_root/install/$_hexa_package/lib/$_hexa_package" ;; esac
+done
+export PATH
+unset _hexa_package
 unset _hexa_root _hexa_nounset

@@ -1,3 +1,5 @@
+from glob import glob
+
 from setuptools import find_packages, setup
 
 package_name = 'hexa_bench'
@@ -9,6 +11,7 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
+        ('share/' + package_name + '/scenarios', glob('scenarios/*.yaml')),
     ],
     install_requires=['setuptools'],
     extras_require={'test': ['pytest']},
@@ -21,6 +24,7 @@ setup(
         'console_scripts': [
             'bench_node = hexa_bench.bench_node:main',
             'bench_study = hexa_bench.report:main',
+            'hexa_suite = hexa_bench.launcher:main',
         ],
     },
 )

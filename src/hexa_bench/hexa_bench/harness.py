@@ -28,6 +28,7 @@ from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
 
 DOMAIN_RANGE = range(1, 101)
 _LOCK_DIR = Path(tempfile.gettempdir()) / 'hexa_ros_domains'
@@ -128,7 +129,8 @@ class RosProbe:
 
     def __init__(self, domain_id: int, name: str = 'hexa_test_probe') -> None:
         self.context = Context()
-        rclpy.init(context=self.context, domain_id=domain_id)
+        # No rclpy signal handlers: Ctrl-C stays a KeyboardInterrupt for the caller to handle.
+        rclpy.init(context=self.context, domain_id=domain_id, signal_handler_options=SignalHandlerOptions.NO)
         self.node = Node(name, context=self.context)
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)

@@ -390,9 +390,13 @@ def gimbal_lock_dynamics(points: int = 1500) -> dict:
 
 
 def observed_order(rows: Sequence[dict], model: str, integrator: str = 'rk4') -> float:
-    """Slope of log(attitude error) against log(step), over the points above round-off."""
+    """Slope of log(attitude error) against log(step), over the points well above round-off.
+
+    Below about 1e-10 rad the error is the round-off that N steps accumulate, which grows
+    with N, so those points would bend the fit.
+    """
     chosen = [r for r in rows if r['model'] == model and r['integrator'] == integrator and r['completed']
-              and r['attitude_error_rad'] > 1e-12]
+              and r['attitude_error_rad'] > 1e-10]
     if len(chosen) < 3:
         return math.nan
     n = np.log([r['points'] for r in chosen])

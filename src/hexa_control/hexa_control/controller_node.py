@@ -42,6 +42,8 @@ from hexa_dynamics.ros_parameters import DataclassParameters
 from hexa_dynamics.rotations import heading, quaternion_conjugate, quaternion_log, quaternion_multiply
 
 QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+# A shadow vehicle in lockstep_follow mode may read these commands well behind the leader.
+COMMAND_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
 # Deep enough for a trajectory sent ahead in one burst.
 SETPOINT_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
 DIAGNOSTICS_PERIOD = 0.5  # s of wall time
@@ -86,7 +88,7 @@ class ControllerNode(Node):
         self._last_output = None
         self._counters = dict.fromkeys(COUNTERS, 0)
         self._commands = 0
-        self._command_pub = self.create_publisher(JointState, 'command/motor_speed', QOS)
+        self._command_pub = self.create_publisher(JointState, 'command/motor_speed', COMMAND_QOS)
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         self.create_subscription(Odometry, 'odom', self._on_odometry, QOS)
         self.create_subscription(PoseStamped, 'setpoint', self._on_setpoint, SETPOINT_QOS)

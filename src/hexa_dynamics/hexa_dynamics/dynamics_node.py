@@ -42,7 +42,8 @@ from hexa_dynamics.ros_parameters import DataclassParameters
 from hexa_dynamics.simulation import Rejection, SimulationParameters, Simulator
 
 STATE_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
-COMMAND_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT, history=HistoryPolicy.KEEP_LAST)
+# Deep enough that a lockstep follower, fed ahead by another vehicle's controller, keeps up.
+COMMAND_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.BEST_EFFORT, history=HistoryPolicy.KEEP_LAST)
 DIAGNOSTICS_PERIOD = 0.5  # s of wall time between /diagnostics messages
 MAX_CATCH_UP = 0.25  # s of sim time a free-running tick may integrate before it drops time
 
@@ -97,7 +98,7 @@ class DynamicsNode(Node):
         names, speeds, stamp_ns = command_from_msg(msg)
         with self._lock:
             verdict = self._sim.submit(names, speeds, stamp_ns)
-            if verdict.accepted and self._sim.simulation.lockstep:
+            while verdict.accepted and self._sim.simulation.lockstep:
                 started = time.monotonic()
                 wait = started - self._wait_started_wall
                 self._longest_wait = max(self._longest_wait, wait)
@@ -105,7 +106,12 @@ class DynamicsNode(Node):
                 stepped = time.monotonic()
                 self._publish_state()
                 self._period_costs.append((wait, stepped - started, time.monotonic() - stepped))
-        if not verdict.accepted and verdict.rejection is not Rejection.DUPLICATE_STAMP:
+                # A follower may already hold the answer to the state it just published.
+                queued = self._sim.take_queued()
+                if queued is None:
+                    break
+                verdict = self._sim.submit(*queued, self._sim.time_ns)
+        if not verdict.accepted and verdict.rejection not in (Rejection.DUPLICATE_STAMP, Rejection.QUEUED):
             # Duplicates are routine: a client answering republished states sends them.
             self.get_logger().warning(
                 f'command rejected ({verdict.rejection.value}): {verdict.detail}', throttle_duration_sec=1.0
@@ -229,9 +235,9 @@ class DynamicsNode(Node):
             ordered = sorted(self._lateness)
             values['step_lateness_p99_ms'] = f'{1e3 * ordered[int(0.99 * (len(ordered) - 1))]:.3f}'
             values['step_lateness_max_ms'] = f'{1e3 * ordered[-1]:.3f}'
-        for key in ('clamped_speeds', 'rejected_non_finite', 'rejected_wrong_length', 'rejected_unknown_rotor_name',
-                    'rejected_stale_stamp', 'rejected_future_stamp', 'duplicate_answer', 'lockstep_republishes',
-                    'failsafe_events', 'dropped_steps', 'model_halted'):
+        for key in ('queued_future_commands', 'clamped_speeds', 'rejected_non_finite', 'rejected_wrong_length',
+                    'rejected_unknown_rotor_name', 'rejected_stale_stamp', 'rejected_future_stamp', 'duplicate_answer',
+                    'lockstep_republishes', 'failsafe_events', 'dropped_steps', 'model_halted'):
             values[key] = sim.counters[key]
         self._diagnostics_pub.publish(diagnostics_msg(
             sim.time_ns, f'{self.get_name()}: simulation', self.get_namespace(), level, message, values=values,

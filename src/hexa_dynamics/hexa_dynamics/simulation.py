@@ -30,6 +30,7 @@ from hexa_dynamics.params import VehicleParameters
 from hexa_dynamics.rotations import yaw_quaternion
 
 _RATE_TOLERANCE = 1e-9
+MAX_FUTURE_COMMANDS = 100_000  # lockstep_follow: bounds the queue against a runaway leader
 
 
 @dataclass(frozen=True)
@@ -72,6 +73,10 @@ class SimulationParameters:
         0.0, 'Start heading in the output world frame, rad.', minimum=-2.0 * math.pi, maximum=2.0 * math.pi,
         read_only=True,
     )  # rad
+    lockstep_follow: bool = described(
+        False, 'Lockstep: queue commands stamped ahead of the state instead of refusing them, for a shadow '
+        'vehicle fed by another vehicle\'s controller.', read_only=True,
+    )
     publish_clock: bool = described(
         True, 'Publish /clock; turn off for a second vehicle whose clock another node owns.', read_only=True
     )
@@ -130,6 +135,7 @@ class Rejection(enum.Enum):
     STALE_STAMP = 'rejected_stale_stamp'
     FUTURE_STAMP = 'rejected_future_stamp'
     DUPLICATE_STAMP = 'duplicate_answer'
+    QUEUED = 'queued_future_command'  # lockstep_follow: kept for when its state comes
 
 
 @dataclass(frozen=True)
@@ -164,6 +170,13 @@ class Simulator:
         self._last_command_step: int | None = None
         self.halted_reason = ''  # set when the model cannot go on (Euler gimbal lock)
         self._ns_per_step = Fraction(10**9) / Fraction(simulation.physics_rate)
+        self.future_commands: dict[int, tuple[list[str], list[float]]] = {}  # lockstep_follow queue, by stamp
+
+    def take_queued(self) -> tuple[list[str], list[float]] | None:
+        """The queued command for the current state, if one came early (lockstep_follow)."""
+        for stamp in [s for s in self.future_commands if s < self.time_ns]:
+            del self.future_commands[stamp]  # answers to states this vehicle has passed
+        return self.future_commands.pop(self.time_ns, None)
 
     # -- time -----------------------------------------------------------------------------
 
@@ -204,6 +217,11 @@ class Simulator:
     def submit(self, names: Sequence[str], speeds: Sequence[float], stamp_ns: int | None = None) -> CommandVerdict:
         """Take a command. In lockstep, only one stamped with the current state's time counts."""
         if self.simulation.lockstep:
+            if (self.simulation.lockstep_follow and stamp_ns is not None and stamp_ns > self.time_ns
+                    and len(self.future_commands) < MAX_FUTURE_COMMANDS):
+                self.future_commands.setdefault(stamp_ns, (list(names), list(speeds)))
+                self.counters['queued_future_commands'] += 1
+                return CommandVerdict(False, Rejection.QUEUED, f'stamp {stamp_ns} ns queued')
             if stamp_ns is None or stamp_ns != self.time_ns:
                 verdict = self._stamp_rejection(stamp_ns)
                 self.counters[verdict.rejection.value] += 1

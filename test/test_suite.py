@@ -1,0 +1,175 @@
+"""The suite's front door: `hexa_suite` runs, stops, fails and refuses as documented."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from hexa_bench.harness import executable_path, ros_environment
+from hexa_bench.recorder import read_recording
+from hexa_bench.suite import running_suite
+
+SUITE = executable_path('hexa_bench', 'hexa_suite')
+
+
+def _suite(domain_id, *args, timeout=600):
+    return subprocess.run([SUITE, *args, '--domain-id', str(domain_id), '--quiet'], env=ros_environment(domain_id),
+                          capture_output=True, text=True, timeout=timeout, check=False)
+
+
+def _summary(output):
+    return json.loads((output / 'summary.json').read_text())['vehicles']
+
+
+def test_hover_scenario(domain_id, tmp_path):
+    result = _suite(domain_id, 'hover', '--output', str(tmp_path / 'hover'))
+    print(result.stdout)
+    assert result.returncode == 0, result.stderr
+    hexa1 = _summary(tmp_path / 'hover')['/hexa1']
+    assert hexa1['settled_rms_error_m'] < 0.01 and hexa1['sim_time_s'] >= 10.0
+    assert 'settled RMS' in result.stdout  # the summary table is printed
+
+
+def test_waypoints_scenario(domain_id, tmp_path):
+    result = _suite(domain_id, 'waypoints', '--output', str(tmp_path / 'square'))
+    print(result.stdout)
+    assert result.returncode == 0, result.stderr
+    hexa1 = _summary(tmp_path / 'square')['/hexa1']
+    assert hexa1['settled_rms_error_m'] < 0.02 and hexa1['final_position_error_m'] < 0.02
+
+
+def test_attitude_steps_scenario(domain_id, tmp_path):
+    result = _suite(domain_id, 'attitude-steps', '--output', str(tmp_path / 'steps'))
+    print(result.stdout)
+    assert result.returncode == 0, result.stderr
+    hexa1 = _summary(tmp_path / 'steps')['/hexa1']
+    assert hexa1['final_position_error_m'] < 0.05  # altitude held through the steps
+
+
+def test_flip_scenario_recovers_and_records_the_euler_shadow(domain_id, tmp_path):
+    result = _suite(domain_id, 'flip', '--output', str(tmp_path / 'flip'))
+    print(result.stdout)
+    assert result.returncode == 0, result.stderr
+    hexa1 = _summary(tmp_path / 'flip')['/hexa1']
+    assert hexa1['peak_pitch_deg'] > 85.0 and hexa1['final_tilt_deg'] < 1.0 and hexa1['final_position_error_m'] < 0.1
+    topics = {topic for topic, _t, _m in read_recording(tmp_path / 'flip' / 'recording' / 'bag')}
+    assert {'/hexa1/odom', '/hexa1_euler/odom', '/hexa1/command/motor_speed'} <= topics
+    divergence = (tmp_path / 'flip' / 'recording' / 'divergence.csv').read_text().splitlines()
+    assert len(divergence) > 1000 and divergence[0] == 'vehicle,stamp_s,position_m,attitude_rad'
+
+
+def test_demo_scenario_flies_then_runs_the_study(domain_id, tmp_path):
+    result = _suite(domain_id, 'demo', '--output', str(tmp_path / 'demo'), timeout=1200)
+    print(result.stdout[-3000:])
+    assert result.returncode == 0, result.stderr
+    assert _summary(tmp_path / 'demo')['/hexa1']['final_position_error_m'] < 0.05
+    report = (tmp_path / 'demo' / 'study' / 'report.md').read_text()
+    assert 'Where the paper holds' in report
+    assert (tmp_path / 'demo' / 'study' / 'timing.png').exists()
+
+
+def test_three_vehicles_fly_and_are_recorded(domain_id, tmp_path):
+    result = _suite(domain_id, 'hover', '--vehicles', '3', '--output', str(tmp_path / 'three'))
+    print(result.stdout)
+    assert result.returncode == 0, result.stderr
+    summary = _summary(tmp_path / 'three')
+    assert sorted(summary) == ['/hexa1', '/hexa2', '/hexa3']
+    assert all(v['settled_rms_error_m'] < 0.01 for v in summary.values())
+    topics = {topic for topic, _t, _m in read_recording(tmp_path / 'three' / 'recording' / 'bag')}
+    assert {f'/hexa{k}/odom' for k in (1, 2, 3)} <= topics
+
+
+def _suite_processes(domain_id):
+    """PIDs of node processes on this domain (from /proc), the launcher excluded."""
+    found = []
+    for entry in Path('/proc').iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            environ = (entry / 'environ').read_bytes().split(b'\0')
+            cmdline = (entry / 'cmdline').read_bytes()
+        except OSError:
+            continue
+        if f'ROS_DOMAIN_ID={domain_id}'.encode() in environ and any(
+                name in cmdline for name in (b'dynamics_node', b'controller_node', b'bench_node')):
+            found.append(int(entry.name))
+    return found
+
+
+def _start_in_background(domain_id, tmp_path, scenario='waypoints'):
+    process = subprocess.Popen([SUITE, scenario, '--domain-id', str(domain_id), '--quiet', '--output',
+                                str(tmp_path / 'run')], env=ros_environment(domain_id), stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60.0
+    while len(_suite_processes(domain_id)) < 4:  # bench, controller, dynamics, and the shadow or not
+        assert process.poll() is None, process.communicate()
+        assert time.monotonic() < deadline, 'the suite did not start its nodes'
+        time.sleep(0.1)  # polling /proc; nothing here synchronises on the sleep
+    return process
+
+
+@pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM])
+def test_interrupt_mid_run_leaves_no_process(domain_id, tmp_path, sig):
+    process = _start_in_background(domain_id, tmp_path, 'flip')
+    assert _suite_processes(domain_id)
+    process.send_signal(sig)
+    _, stderr = process.communicate(timeout=60)
+    assert process.returncode == 130, stderr
+    assert 'interrupted' in stderr
+    assert _suite_processes(domain_id) == []
+
+
+def test_a_dead_node_fails_the_run_and_is_named(domain_id, tmp_path):
+    process = _start_in_background(domain_id, tmp_path, 'flip')
+    controller = next(pid for pid in _suite_processes(domain_id)
+                      if b'controller_node' in Path(f'/proc/{pid}/cmdline').read_bytes())
+    os.kill(controller, signal.SIGKILL)
+    _, stderr = process.communicate(timeout=60)
+    print(stderr)
+    assert process.returncode == 1
+    assert 'hexa1_controller' in stderr
+    assert _suite_processes(domain_id) == []
+
+
+@pytest.mark.parametrize('content, message', [
+    ('duration: 5.0\nmode: position\nsetpoints:\n  - {t: 0.0, position: [0.0, 0.0]}\n', 'line 4'),
+    ('duration: 5.0\nmode: hover\nsetpoints: []\n', 'line 2'),
+    ('duration: 5.0\nsetpoints:\n  - {t: 0.0, position: [0, 0, 1]\n', 'line 4'),
+    ('duration: 5.0\nspeed: 3\nsetpoints:\n  - {t: 0.0, position: [0, 0, 1]}\n', "unknown key 'speed'"),
+])
+def test_malformed_scenario_is_refused_before_anything_starts(domain_id, tmp_path, content, message):
+    scenario = tmp_path / 'bad.yaml'
+    scenario.write_text(content)
+    result = _suite(domain_id, str(scenario), '--output', str(tmp_path / 'out'), timeout=60)
+    assert result.returncode == 2 and message in result.stderr and 'bad.yaml' in result.stderr, result.stderr
+    assert not (tmp_path / 'out' / 'logs').exists()
+
+
+def test_unknown_scenario_and_unwritable_output_are_refused(domain_id, tmp_path):
+    result = _suite(domain_id, 'barrel-roll', timeout=60)
+    assert result.returncode == 2 and "unknown scenario 'barrel-roll'" in result.stderr and 'hover' in result.stderr
+    blocker = tmp_path / 'file'
+    blocker.write_text('')
+    result = _suite(domain_id, 'hover', '--output', str(blocker / 'out'), timeout=60)
+    assert result.returncode == 2 and 'cannot be written' in result.stderr
+
+
+def test_users_harness_flies_the_suite_from_a_test():
+    with running_suite() as suite:
+        suite.publish_setpoint((0.0, 0.0, 1.0))
+        reached = suite.wait_sim_time(6.0)
+        z = suite.latest_odometry().pose.pose.position.z
+        print(f'harness: at t = {reached:.2f} s the vehicle is at {z:.4f} m')
+        assert abs(z - 1.0) < 0.01
+        processes = [p.process.pid for p in suite.processes]
+    assert all(not Path(f'/proc/{pid}').exists() or b'zombie' in Path(f'/proc/{pid}/status').read_bytes().lower()
+               for pid in processes)
+
+
+if __name__ == '__main__':
+    sys.exit(pytest.main([__file__, '-v']))
