@@ -173,3 +173,16 @@ def test_users_harness_flies_the_suite_from_a_test():
 
 if __name__ == '__main__':
     sys.exit(pytest.main([__file__, '-v']))
+
+
+def test_real_time_run_is_paced_by_the_wall_clock(domain_id, tmp_path):
+    scenario = tmp_path / 'short.yaml'
+    scenario.write_text('duration: 3.0\nmode: position\nsetpoints:\n  - {t: 0.0, position: [0.0, 0.0, 0.5]}\n')
+    started = time.monotonic()
+    result = _suite(domain_id, str(scenario), '--real-time', '--output', str(tmp_path / 'rt'))
+    elapsed = time.monotonic() - started
+    assert result.returncode == 0, result.stderr
+    params = (tmp_path / 'rt' / 'logs' / 'hexa1_dynamics.params.yaml').read_text()
+    assert 'lockstep: false' in params
+    # Sim time cannot outrun the wall clock when free-running at a real-time factor of 1.
+    assert elapsed > 3.0 and _summary(tmp_path / 'rt')['/hexa1']['sim_time_s'] >= 3.0

@@ -27,6 +27,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import yaml
 from ament_index_python.packages import get_package_share_directory
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
@@ -75,7 +76,11 @@ class Suite:
 
     def _start(self, package: str, executable: str, label: str, ros_args: list[str],
                parameters: dict[str, Any]) -> NodeProcess:
-        process = NodeProcess(package, executable, self.domain_id, ros_args=ros_args, parameters=parameters,
+        # Each node's own parameters go to a file of its own, after the shared files, so a run's
+        # configuration can be read, and replayed with `ros2 run ... --params-file`.
+        own = self.logs / f'{label}.params.yaml'
+        own.write_text(yaml.safe_dump({'/**': {'ros__parameters': parameters}}, sort_keys=False))
+        process = NodeProcess(package, executable, self.domain_id, ros_args=[*ros_args, '--params-file', str(own)],
                               log_path=self.logs / f'{label}.log')
         process.name = label
         self.processes.append(process)
