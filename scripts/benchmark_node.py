@@ -108,7 +108,16 @@ def python_process(code: str, domain: int, *args: str) -> subprocess.Popen:
 
 
 def _sim_seconds(values: dict[str, str]) -> float:
-    return float(values['sim_time'])
+    return float(values.get('sim_time', 0.0))
+
+
+def latest_dynamics(diagnostics: list) -> dict[str, str]:
+    """The newest status of the dynamics node among everything on /diagnostics."""
+    for msg in reversed(diagnostics):
+        values = diagnostic_values(msg, 'hexa_dynamics')
+        if values:
+            return values
+    return {}
 
 
 def _watch_sim_time(probe: RosProbe, node: NodeProcess, wall_seconds: float) -> dict[str, object]:
@@ -118,16 +127,18 @@ def _watch_sim_time(probe: RosProbe, node: NodeProcess, wall_seconds: float) -> 
     process from competing with the node for the two cores.
     """
     diagnostics = probe.subscribe('/diagnostics', DiagnosticArray, qos=10)
-    probe.spin_until(lambda: diagnostics and _sim_seconds(diagnostic_values(diagnostics[-1])) > 1.0, 30.0,
+    probe.spin_until(lambda: _sim_seconds(latest_dynamics(diagnostics)) > 1.0, 30.0,
                      'a second of sim time', watch=[node])
     count = len(diagnostics)
-    probe.spin_until(lambda: len(diagnostics) > count, 5.0, 'the next /diagnostics', watch=[node])
-    wall0, first = time.monotonic(), diagnostic_values(diagnostics[-1])
+    probe.spin_until(lambda: len(diagnostics) > count and diagnostic_values(diagnostics[-1], 'hexa_dynamics'), 5.0,
+                     'the next /diagnostics', watch=[node])
+    wall0, first = time.monotonic(), latest_dynamics(diagnostics)
     cpu0 = cpu_seconds(node.process.pid)
     probe.spin_until(lambda: time.monotonic() - wall0 > wall_seconds, wall_seconds + 5.0, 'the window')
     count = len(diagnostics)
-    probe.spin_until(lambda: len(diagnostics) > count, 5.0, 'the next /diagnostics', watch=[node])
-    wall1, last = time.monotonic(), diagnostic_values(diagnostics[-1])
+    probe.spin_until(lambda: len(diagnostics) > count and diagnostic_values(diagnostics[-1], 'hexa_dynamics'), 5.0,
+                     'the next /diagnostics', watch=[node])
+    wall1, last = time.monotonic(), latest_dynamics(diagnostics)
     return {
         'rtf': (_sim_seconds(last) - _sim_seconds(first)) / (wall1 - wall0),
         'cpu': (cpu_seconds(node.process.pid) - cpu0) / (wall1 - wall0),

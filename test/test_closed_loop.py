@@ -35,59 +35,67 @@ def _pose(position, rotation=None, stamp_ns=0, frame='odom'):
 
 
 class Flight:
-    """One lockstep vehicle with its controller, flown by a scenario script."""
+    """One lockstep vehicle with its controller, flown by a scenario script.
+
+    The whole setpoint script is queued in the controller (setpoints take effect at their
+    stamps) before the dynamics node starts the clock, so the flight is the same however
+    slowly this test process keeps up.
+    """
 
     def __init__(self, probe, start_node, dynamics=None, controller=None):
-        self.probe = probe
-        self.nodes = [
-            start_node('hexa_dynamics', 'dynamics_node', parameters={'lockstep': True, **(dynamics or {})}),
-            start_node('hexa_control', 'controller_node', parameters={'use_sim_time': True, **(controller or {})}),
-        ]
-        self.states = probe.subscribe('odom', Odometry)
-        self.commands = probe.subscribe('command/motor_speed', JointState)
+        self.probe, self.start_node, self.dynamics = probe, start_node, dynamics or {}
+        self.nodes = [start_node('hexa_control', 'controller_node',
+                                 parameters={'use_sim_time': True, **(controller or {})})]
         self.diagnostics = probe.subscribe('/diagnostics', DiagnosticArray)
-        self.setpoint_pub = probe.publisher('setpoint', PoseStamped, qos=1000)
+        self.setpoint_pub = probe.publisher('setpoint', PoseStamped, qos=10_000)
+        self.states = self.commands = None
 
-    def fly(self, seconds, script=None, lead=0.3):
-        """Run until `seconds` of sim time.
+    def fly(self, seconds, script=None):
+        """Queue script(t, stamp_ns) for every period up to `seconds`, then run the flight."""
+        setpoints, previous = [], None
+        for k in range(round(seconds * 1e9 / PERIOD_NS) + 1):
+            setpoint = script(k * PERIOD_NS * 1e-9, k * PERIOD_NS) if script else None
+            if setpoint is not None and (previous is None or setpoint.pose != previous.pose):
+                setpoints.append(setpoint)
+                previous = setpoint
+        self.probe.wait_for_subscribers('setpoint')
+        for setpoint in setpoints:
+            self.setpoint_pub.publish(setpoint)
+        self.probe.spin_until(lambda: self._queued() >= len(setpoints), STARTUP, 'the controller to queue the script',
+                              watch=self.nodes)
+        self.states = self.probe.subscribe('odom', Odometry)
+        self.commands = self.probe.subscribe('command/motor_speed', JointState)
+        self.nodes.append(self.start_node('hexa_dynamics', 'dynamics_node',
+                                          parameters={'lockstep': True, **self.dynamics}))
+        self.probe.spin_until(lambda: self.states and ns_from_time(self.states[-1].header.stamp) >= seconds * 1e9,
+                              STARTUP + 10 * seconds, f'{seconds} s of sim time', watch=self.nodes)
 
-        script(t, stamp_ns) gives the setpoint for each publish period (or None); it is sent
-        `lead` s of sim time ahead, stamped with its time, and the controller applies it then.
-        """
-        sent = {'next': 0}
-
-        def done():
-            if not self.states:
-                return False
-            stamp = ns_from_time(self.states[-1].header.stamp)
-            while script and sent['next'] * PERIOD_NS <= stamp + lead * 1e9:
-                when = sent['next'] * PERIOD_NS
-                setpoint = script(when * 1e-9, when)
-                if setpoint is not None:
-                    self.setpoint_pub.publish(setpoint)
-                sent['next'] += 1
-            return stamp >= seconds * 1e9
-
-        self.probe.spin_until(done, STARTUP + 10 * seconds, f'{seconds} s of sim time', watch=self.nodes)
-
-    def series(self):
-        """Distinct states: times (s), positions (ENU), rotations."""
-        by_stamp = {}
-        for msg in self.states:
-            by_stamp.setdefault(ns_from_time(msg.header.stamp), msg)
-        stamps = sorted(by_stamp)
-        t = np.array(stamps) * 1e-9
-        p = np.array([[m.pose.pose.position.x, m.pose.pose.position.y, m.pose.pose.position.z]
-                      for m in (by_stamp[s] for s in stamps)])
-        r = Rotation.from_quat([[o.x, o.y, o.z, o.w] for o in (by_stamp[s].pose.pose.orientation for s in stamps)])
-        return t, p, r
-
-    def controller_diagnostics(self):
+    def _queued(self):
         for msg in reversed(self.diagnostics):
             values = diagnostic_values(msg, 'hexa_controller')
             if values:
-                return values
-        return {}
+                return int(values['queued_setpoints'])
+        return -1
+
+def _series(flight):
+    """Distinct states: times (s), positions (ENU), rotations."""
+    by_stamp = {}
+    for msg in flight.states:
+        by_stamp.setdefault(ns_from_time(msg.header.stamp), msg)
+    stamps = sorted(by_stamp)
+    t = np.array(stamps) * 1e-9
+    p = np.array([[m.pose.pose.position.x, m.pose.pose.position.y, m.pose.pose.position.z]
+                  for m in (by_stamp[s] for s in stamps)])
+    r = Rotation.from_quat([[o.x, o.y, o.z, o.w] for o in (by_stamp[s].pose.pose.orientation for s in stamps)])
+    return t, p, r
+
+
+def _controller_diagnostics(flight):
+    for msg in reversed(flight.diagnostics):
+        values = diagnostic_values(msg, 'hexa_controller')
+        if values:
+            return values
+    return {}
 
 
 def _step_response(t, values, start, target, t_step):
@@ -103,7 +111,7 @@ def _step_response(t, values, start, target, t_step):
 def test_take_off_to_one_metre_and_hold(probe, start_node):
     flight = Flight(probe, start_node)
     flight.fly(9.0, lambda t, stamp: _pose((0.0, 0.0, 1.0), stamp_ns=stamp) if t < 0.1 else None)
-    t, p, _ = flight.series()
+    t, p, _ = _series(flight)
     errors = np.linalg.norm(p[t >= 5.0] - [0.0, 0.0, 1.0], axis=1)
     rms = math.sqrt(np.mean(errors**2))
     lift_off = t[np.argmax(p[:, 2] > 0.01)]
@@ -120,7 +128,7 @@ def test_roll_step_in_attitude_mode(probe, start_node):
     flight = _hover_at(probe, start_node, mode='attitude')
     target = Rotation.from_euler('x', 20.0, degrees=True)
     flight.fly(3.0, lambda t, stamp: _pose((0.0, 0.0, 5.0), target, stamp) if t >= 0.5 else None)
-    t, _, r = flight.series()
+    t, _, r = _series(flight)
     roll = np.degrees(r.as_euler('ZYX')[:, 2])
     rise, overshoot, settle = _step_response(t, roll, 0.0, 20.0, 0.5)
     print(f'20° roll step: rise (10-90 %) {rise:.3f} s, overshoot {overshoot:.1%}, settles (2 %) in {settle:.3f} s')
@@ -131,7 +139,7 @@ def test_yaw_step_of_ninety_degrees(probe, start_node):
     flight = _hover_at(probe, start_node)
     target = Rotation.from_euler('z', 90.0, degrees=True)
     flight.fly(4.0, lambda t, stamp: _pose((0.0, 0.0, 5.0), target, stamp) if t >= 0.5 else None)
-    t, p, r = flight.series()
+    t, p, r = _series(flight)
     yaw = np.degrees(np.unwrap(r.as_euler('ZYX')[:, 0]))
     _, overshoot, settle = _step_response(t, yaw, 0.0, 90.0, 0.5)
     drift = np.abs(p - [0.0, 0.0, 5.0]).max()
@@ -144,7 +152,7 @@ def test_yaw_step_across_the_seam_turns_the_short_way(probe, start_node):
     flight = _hover_at(probe, start_node, yaw=math.radians(170.0))
     target = Rotation.from_euler('z', -170.0, degrees=True)
     flight.fly(3.0, lambda t, stamp: _pose((0.0, 0.0, 5.0), target, stamp) if t >= 0.5 else None)
-    t, _, r = flight.series()
+    t, _, r = _series(flight)
     yaw = np.degrees(r.as_euler('ZYX')[:, 0])
     print(f'170° -> -170°: heading stays within [{np.abs(yaw).min():.1f}°, 180°] of either side, ends at '
           f'{yaw[-1]:.2f}°')
@@ -155,7 +163,7 @@ def test_yaw_step_across_the_seam_turns_the_short_way(probe, start_node):
 def test_position_step_of_one_metre(probe, start_node):
     flight = _hover_at(probe, start_node)
     flight.fly(5.0, lambda t, stamp: _pose((1.0, 0.0, 5.0), stamp_ns=stamp) if t >= 0.5 else None)
-    t, p, _ = flight.series()
+    t, p, _ = _series(flight)
     rise, overshoot, settle = _step_response(t, p[:, 0], 0.0, 1.0, 0.5)
     print(f'1 m step: rise {rise:.3f} s, overshoot {overshoot:.1%}, settles (2 %) in {settle:.3f} s')
     assert settle < 3.0 and overshoot < 0.10
@@ -167,17 +175,13 @@ def test_unreachable_setpoint_keeps_integrators_bounded_and_recovers(probe, star
     def script(t, stamp):
         return _pose((60.0, -40.0, 90.0) if t < 4.0 else (0.0, 0.0, 10.0), stamp_ns=stamp)
 
-    integrators = []
-
-    def watched(t, stamp):
-        values = flight.controller_diagnostics()
-        if 'integrators' in values:
-            integrators.append([float(v) for v in values['integrators'].split()])
-        return script(t, stamp)
-
-    flight.fly(24.0, watched)
-    t, p, _ = flight.series()
-    values = flight.controller_diagnostics()
+    flight.fly(24.0, script)
+    t, p, _ = _series(flight)
+    values = _controller_diagnostics(flight)
+    # Every /diagnostics of the controller during the flight (2 Hz of wall time) carries its I terms.
+    integrators = [[float(v) for v in diagnostic_values(m, 'hexa_controller')['integrators'].split()]
+                   for m in flight.diagnostics if 'integrators' in diagnostic_values(m, 'hexa_controller')]
+    assert len(integrators) >= 2
     bound = np.abs(integrators).max(axis=0)
     end_error = np.linalg.norm(p[-1] - [0.0, 0.0, 10.0])
     print(f'saturation: {values["saturated_commands"]} saturated commands, largest |I| terms {np.round(bound, 3)}, '
@@ -198,7 +202,7 @@ def test_flip_through_ninety_degrees_pitch(probe, start_node):
         return _pose((0.0, 0.0, 10.0), Rotation.from_rotvec([0.0, -angle, 0.0]), stamp)
 
     flight.fly(6.0, script)
-    t, p, r = flight.series()
+    t, p, r = _series(flight)
     pitch = np.degrees(r.as_euler('ZYX')[:, 1])
     thrusts = np.array([[VEHICLE.thrust_coefficient * w * w for w in m.velocity] for m in flight.commands
                         if len(m.velocity) == 6])
@@ -277,7 +281,7 @@ def test_invalid_controller_parameter_at_run_time_is_refused(probe, start_node):
 def test_without_a_setpoint_it_idles_on_the_ground(probe, start_node):
     flight = Flight(probe, start_node)
     flight.fly(2.0)
-    t, p, _ = flight.series()
+    t, p, _ = _series(flight)
     assert np.abs(p).max() == 0.0
     assert all(max(m.velocity) == 0.0 for m in flight.commands)
     print(f'on the ground, no setpoint: {len(flight.commands)} commands, all zero; the vehicle never moved')
@@ -286,7 +290,7 @@ def test_without_a_setpoint_it_idles_on_the_ground(probe, start_node):
 def test_without_a_setpoint_it_holds_where_it_starts(probe, start_node):
     flight = _hover_at(probe, start_node, altitude=3.0, yaw=0.7)
     flight.fly(5.0)
-    t, p, r = flight.series()
+    t, p, r = _series(flight)
     drift = np.abs(p - [0.0, 0.0, 3.0]).max()
     heading = np.degrees(r[-1].as_euler('ZYX')[0])
     print(f'in the air, no setpoint: largest drift {drift * 1000:.2f} mm over 5 s, heading {heading:.2f}°')

@@ -1,0 +1,179 @@
+#!/usr/bin/env python3
+"""Every speed and memory figure of the suite, with PASS/FAIL per target, into BENCHMARKS.md.
+
+Runs, in one go: the core benchmark (RK4 step against solve_ivp and numpy, controller
+update), the dynamics node benchmark (free-running pace, CPU, lateness; lockstep with a
+trivial controller against an rclpy round trip), the closed loop in lockstep with the real
+controller (speed and the period broken down), each node's memory after 60 s of sim time,
+a long free-running run for memory growth, the wall time of the `demo` scenario and of
+the N = 1e6 study. Timings are medians with their spread; ratios come from this run.
+Run it through `bash scripts/benchmark.sh all`; it takes about half an hour and is not a
+test. Refresh BENCHMARKS.md with it whenever the physics step, the node loop or message
+conversion changes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import platform
+import re
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from importlib.metadata import version
+from pathlib import Path
+
+import numpy as np
+import scipy
+from benchmark_node import _watch_sim_time, latest_dynamics, resident_mb
+from diagnostic_msgs.msg import DiagnosticArray
+
+from hexa_bench.harness import NodeProcess, RosProbe, executable_path, private_domain
+
+ROOT = Path(__file__).resolve().parents[1]
+SCRIPTS = ROOT / 'scripts'
+
+
+def run_script(name: str, *args: str) -> tuple[str, list[str]]:
+    result = subprocess.run([sys.executable, str(SCRIPTS / name), *args], capture_output=True, text=True,
+                            check=False)
+    verdicts = [line for line in result.stdout.splitlines() if line.startswith(('PASS', 'FAIL'))]
+    return result.stdout.strip(), verdicts
+
+
+def _loop_nodes(domain: int, folder: str, bench: bool) -> list[NodeProcess]:
+    vehicle = str(ROOT / 'install/hexa_dynamics/share/hexa_dynamics/config/firefly.yaml')
+    gains = str(ROOT / 'install/hexa_control/share/hexa_control/config/controller.yaml')
+    nodes = [NodeProcess('hexa_control', 'controller_node', domain,
+                         ros_args=['--params-file', vehicle, '--params-file', gains],
+                         parameters={'use_sim_time': True})]
+    if bench:
+        nodes.append(NodeProcess('hexa_bench', 'bench_node', domain, parameters={
+            'output_dir': f'{folder}/bench', 'vehicles': ['/'], 'use_sim_time': True}))
+    nodes.append(NodeProcess('hexa_dynamics', 'dynamics_node', domain, ros_args=['--params-file', vehicle],
+                             parameters={'lockstep': True, 'initial_position': [0.0, 0.0, 2.0]}))
+    return nodes
+
+
+def closed_loop(seconds: float, runs: int) -> list[dict]:
+    """Lockstep dynamics with the real controller hovering at 2 m: speed and the period breakdown."""
+    results = []
+    for _ in range(runs):
+        with private_domain() as domain, tempfile.TemporaryDirectory() as folder:
+            probe = RosProbe(domain)
+            nodes = _loop_nodes(domain, folder, bench=False)
+            try:
+                results.append(_watch_sim_time(probe, nodes[-1], seconds))
+            finally:
+                for node in reversed(nodes):
+                    node.stop()
+                probe.close()
+    return results
+
+
+def memory_after_sixty_seconds() -> dict[str, float]:
+    """Resident memory of dynamics, controller and a recording bench after 60 s of sim time."""
+    with private_domain() as domain, tempfile.TemporaryDirectory() as folder:
+        probe = RosProbe(domain)
+        nodes = _loop_nodes(domain, folder, bench=True)
+        try:
+            diagnostics = probe.subscribe('/diagnostics', DiagnosticArray, qos=10)
+            probe.spin_until(lambda: float(latest_dynamics(diagnostics).get('sim_time', 0.0)) >= 60.0, 600.0,
+                             '60 s of sim time', watch=nodes)
+            return {node.name: resident_mb(node.process.pid) for node in nodes}
+        finally:
+            for node in reversed(nodes):
+                node.stop()
+            probe.close()
+
+
+def growth(minutes: float) -> tuple[float, float]:
+    """RSS of a free-running dynamics node with its controller, after 1 minute and at the end."""
+    with private_domain() as domain:
+        probe = RosProbe(domain)
+        vehicle = str(ROOT / 'install/hexa_dynamics/share/hexa_dynamics/config/firefly.yaml')
+        nodes = [NodeProcess('hexa_control', 'controller_node', domain, ros_args=['--params-file', vehicle]),
+                 NodeProcess('hexa_dynamics', 'dynamics_node', domain, ros_args=['--params-file', vehicle],
+                             parameters={'initial_position': [0.0, 0.0, 2.0]})]
+        try:
+            start = time.monotonic()
+            probe.spin_until(lambda: time.monotonic() - start > 60.0, 70.0, 'a minute', watch=nodes)
+            early = resident_mb(nodes[1].process.pid)
+            probe.spin_until(lambda: time.monotonic() - start > minutes * 60.0, minutes * 60.0 + 10.0,
+                             f'{minutes} minutes', watch=nodes)
+            return early, resident_mb(nodes[1].process.pid)
+        finally:
+            for node in nodes:
+                node.stop()
+            probe.close()
+
+
+def timed(command: list[str]) -> float:
+    started = time.monotonic()
+    subprocess.run(command, check=True, capture_output=True)
+    return time.monotonic() - started
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('--output', type=Path, default=ROOT / 'BENCHMARKS.md')
+    parser.add_argument('--growth-minutes', type=float, default=10.0)
+    args = parser.parse_args()
+    sections, verdicts = [], []
+
+    text, found = run_script('benchmark_core.py')
+    sections.append(('Core step and controller update (`benchmark.sh core`)', text))
+    verdicts += found
+    text, found = run_script('benchmark_node.py')
+    sections.append(('Dynamics node (`benchmark.sh node`)', text))
+    verdicts += found
+
+    runs = closed_loop(8.0, 3)
+    memory = memory_after_sixty_seconds()
+    runs.sort(key=lambda r: r['rtf'])
+    middle = runs[len(runs) // 2]['diagnostics']
+    rtf = [r['rtf'] for r in runs]
+    loop = [f'Lockstep closed loop, dynamics and controller as processes, 1 kHz physics, 250 Hz control '
+            f': real-time factor median {statistics.median(rtf):.2f}x over {len(rtf)} runs '
+            f'(range {min(rtf):.2f}-{max(rtf):.2f})',
+            f'  per period, medians of the middle run: physics {middle["lockstep_physics_median_us"]} µs, building '
+            f'and publishing {middle["lockstep_publish_median_us"]} µs, waiting for the controller '
+            f'{middle["lockstep_wait_median_us"]} µs',
+            'Resident memory after 60 s of sim time (with the bench recording): '
+            + ', '.join(f'{n} {mb:.0f} MB' for n, mb in memory.items())]
+    verdicts.append(f'{"PASS" if statistics.median(rtf) >= 5.0 else "FAIL"}: closed-loop lockstep real-time factor '
+                    f'{statistics.median(rtf):.2f}x >= 5x')
+    verdicts.append(f'{"PASS" if max(memory.values()) < 150.0 else "FAIL"}: largest node memory after 60 s of sim '
+                    f'time {max(memory.values()):.0f} MB < 150 MB')
+    early, late = growth(args.growth_minutes)
+    loop.append(f'Free-running {args.growth_minutes:g} min: dynamics node {early:.1f} MB after 1 min, {late:.1f} MB '
+                f'at the end (+{late - early:.1f} MB)')
+    verdicts.append(f'{"PASS" if late - early < 5.0 else "FAIL"}: memory growth over {args.growth_minutes:g} min '
+                    f'{late - early:.1f} MB < 5 MB')
+    sections.append(('Closed loop and memory', '\n'.join(loop)))
+
+    with tempfile.TemporaryDirectory() as folder:
+        demo = timed([executable_path('hexa_bench', 'hexa_suite'), 'demo', '--quiet', '--output', f'{folder}/demo'])
+        sweep = timed([executable_path('hexa_bench', 'bench_study'), '--output', f'{folder}/study'])
+    sections.append(('The bench study', f'`hexa_suite demo` end to end: {demo:.1f} s of wall time\n'
+                                         f'`bench_study` (N from 1e2 to 1e6, 3 repeats): {sweep:.1f} s of wall time'))
+
+    machine = (f'{platform.machine()}, {platform.processor() or "cpu"}, Python {platform.python_version()}, '
+               f'numpy {np.__version__}, scipy {scipy.__version__}, rclpy {version("ros-jazzy-rclpy")}')
+    cpu = re.search(r'model name\s*:\s*(.*)', Path('/proc/cpuinfo').read_text())
+    lines = ['# Benchmarks', '', f'Written by `bash scripts/benchmark.sh all` on {time.strftime("%Y-%m-%d")}: '
+             f'{cpu.group(1) if cpu else platform.machine()}, {machine}. Each figure is a median over repeats, with '
+             'its spread; each ratio comes from the same run. Rerun it after any change to the physics step, the '
+             'node loop or message conversion.', '', '## Targets', '', '```', *verdicts, '```', '']
+    for title, body in sections:
+        lines += [f'## {title}', '', '```', body, '```', '']
+    args.output.write_text('\n'.join(lines))
+    print('\n'.join(verdicts))
+    print(f'wrote {args.output}')
+    return 0 if all(v.startswith('PASS') for v in verdicts) else 1
+
+
+if __name__ == '__main__':
+    sys.exit(main())
