@@ -28,6 +28,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
+from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
@@ -88,9 +89,13 @@ class ControllerNode(Node):
         self._last_output = None
         self._counters = dict.fromkeys(COUNTERS, 0)
         self._commands = 0
-        self._command_pub = self.create_publisher(JointState, 'command/motor_speed', COMMAND_QOS)
+        # RELIABLE, VOLATILE endpoints match any volatile peer: QoS events could never fire, and
+        # their waitables would cost every executor iteration of the control loop.
+        self._command_pub = self.create_publisher(JointState, 'command/motor_speed', COMMAND_QOS,
+                                                  event_callbacks=PublisherEventCallbacks(use_default_callbacks=False))
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
-        self.create_subscription(Odometry, 'odom', self._on_odometry, QOS)
+        self.create_subscription(Odometry, 'odom', self._on_odometry, QOS,
+                                 event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False))
         self.create_subscription(PoseStamped, 'setpoint', self._on_setpoint, SETPOINT_QOS)
         self.create_timer(DIAGNOSTICS_PERIOD, self._publish_diagnostics,
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
