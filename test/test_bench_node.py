@@ -59,7 +59,9 @@ def test_lockstep_flight_is_recorded_whole(probe, start_node, tmp_path):
     output = tmp_path / 'bench'
     bench = start_node('hexa_bench', 'bench_node', parameters={'output_dir': str(output)})
     diagnostics = probe.subscribe('/diagnostics', DiagnosticArray)
-    nodes = _start_pair(start_node)
+    # A state is republished only after 2 s without its answer, so while this probe answers,
+    # however loaded the machine, every state in between is published exactly once.
+    nodes = _start_pair(start_node, lockstep_republish_period=2.0)
     answers = 200
     # Answer only once the bench hears both vehicles (their first state, republished), so it misses nothing.
     probe.spin_until(lambda: _bench_counts(diagnostics).get('/euler/odom', 0) > 0
