@@ -7,7 +7,9 @@ finally the node is destroyed and rclpy shut down.
 
 from __future__ import annotations
 
+import signal
 import sys
+import threading
 from collections.abc import Callable
 
 import rclpy
@@ -19,11 +21,24 @@ from hexa_dynamics.ros_parameters import ParameterError
 
 def run(make_node: Callable[[], Node], label: str, args: list[str] | None = None) -> int:
     """Spin the node make_node() builds until shutdown; the process exit status."""
+    stopping = threading.Event()
+
+    def note_interrupt(signum: int, frame: object) -> None:
+        stopping.set()
+        signal.default_int_handler(signum, frame)
+
+    # rclpy chains to this handler; the flag tells a shutdown apart from a real failure below.
+    signal.signal(signal.SIGINT, note_interrupt)
     rclpy.init(args=args)
     node = None
     try:
         node = make_node()
         rclpy.spin(node)
+    except RuntimeError:
+        # A signal that lands inside an rclpy C++ call (taking a message, say) surfaces as a
+        # RuntimeError from pybind11 rather than KeyboardInterrupt; that is a stop, not a failure.
+        if not (stopping.is_set() or not rclpy.ok()):
+            raise
     except ParameterError as error:
         print(f'{label}: invalid parameter: {error}', file=sys.stderr)
         return 1
