@@ -33,11 +33,13 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import Imu, JointState
 from std_srvs.srv import Trigger
 
+from hexa_bench.folders import ensure_writable
 from hexa_bench.recorder import BagRecorder
 from hexa_dynamics.conversions import diagnostics_msg, ns_from_time
 from hexa_dynamics.node_main import run
 from hexa_dynamics.parameter_spec import described
 from hexa_dynamics.ros_parameters import DataclassParameters
+from hexa_dynamics.rotations import quaternion_angle_between
 
 VEHICLE_TOPICS = (
     ('odom', Odometry, 'nav_msgs/msg/Odometry'),
@@ -88,10 +90,7 @@ class BenchNode(Node):
         self._settings: BenchParameters = parameters
         self._output = Path(parameters.output_dir)
         try:
-            self._output.mkdir(parents=True, exist_ok=True)
-            probe = self._output / '.write-test'
-            probe.write_text('')
-            probe.unlink()
+            ensure_writable(self._output)
             self._recorder = BagRecorder(self._output / 'bag', parameters.bag_split_seconds)
         except (OSError, FileExistsError) as error:
             raise ValueError(f'output_dir {str(self._output)!r} cannot take a recording: {error}') from None
@@ -174,8 +173,9 @@ def write_divergence(folder: Path, poses: dict[str, list], vehicles: tuple[str, 
             if base is None or stamp in seen:
                 continue
             seen.add(stamp)
-            dot = abs(sum(a * b for a, b in zip(base[3:], values[3:])))
-            rows.append((vehicle, stamp * 1e-9, math.dist(base[:3], values[:3]), 2.0 * math.acos(min(1.0, dot))))
+            # Poses store x, y, z, w; the core's angle takes scalar-first quaternions.
+            angle = quaternion_angle_between((base[6], *base[3:6]), (values[6], *values[3:6]))
+            rows.append((vehicle, stamp * 1e-9, math.dist(base[:3], values[:3]), angle))
     with (folder / 'divergence.csv').open('w', newline='') as stream:
         writer = csv.writer(stream)
         writer.writerow(['vehicle', 'stamp_s', 'position_m', 'attitude_rad'])

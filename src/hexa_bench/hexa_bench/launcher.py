@@ -21,6 +21,7 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
+from hexa_bench.folders import ensure_writable
 from hexa_bench.harness import private_domain
 from hexa_bench.scenario import ScenarioError, load
 from hexa_bench.suite import Suite, share, summary_table, write_results
@@ -44,10 +45,7 @@ def resolve(name: str) -> Path:
 
 def check_output(folder: Path) -> None:
     try:
-        folder.mkdir(parents=True, exist_ok=True)
-        probe = folder / '.write-test'
-        probe.write_text('')
-        probe.unlink()
+        ensure_writable(folder)
     except OSError as error:
         raise ScenarioError(f'output folder {folder} cannot be written: {error}') from None
     if (folder / 'recording').exists():

@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from hexa_bench import study
+from hexa_bench.folders import ensure_writable
 
 
 def write_csv(path: Path, rows: Sequence[dict]) -> None:
@@ -294,10 +295,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.count < 2 or args.repeats < 1 or not args.min_n < args.max_n or not math.isfinite(args.max_n):
         parser.error('need --count >= 2, --repeats >= 1 and --min-n < --max-n')
     try:
-        args.output.mkdir(parents=True, exist_ok=True)
-        probe = args.output / '.write-test'
-        probe.write_text('')
-        probe.unlink()
+        ensure_writable(args.output)
     except OSError as error:
         print(f'bench_study: cannot write the results folder {args.output}: {error}', file=sys.stderr)
         return 2
