@@ -136,10 +136,6 @@ def test_recording_pauses_and_resumes_by_parameter_and_service(probe, start_node
     probe.spin_until(lambda: len(diagnostics) >= 2, 10.0, 'two /diagnostics while paused')
     paused = [_bench_counts([m]).get('/odom', 0) for m in diagnostics if diagnostic_values(m, 'hexa_bench')]
     assert len(set(paused[-2:])) == 1  # nothing recorded while paused
-    client = probe.node.create_client(Trigger, '/hexa_bench/start_recording')
-    probe.spin_until(client.service_is_ready, 10.0, 'the start_recording service')
-    future = client.call_async(Trigger.Request())
-    probe.spin_until(future.done, 10.0, 'start_recording to answer')
-    assert future.result().success
+    assert probe.call(Trigger, '/hexa_bench/start_recording', Trigger.Request(), timeout=10.0).success
     probe.spin_until(lambda: _bench_counts(diagnostics).get('/odom', 0) > paused[-1] + 50, 10.0, 'recording again',
                      watch=[bench, node])

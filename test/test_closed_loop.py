@@ -38,8 +38,9 @@ class Flight:
     """One lockstep vehicle with its controller, flown by a scenario script.
 
     The whole setpoint script is queued in the controller (setpoints take effect at their
-    stamps) before the dynamics node starts the clock, so the flight is the same however
-    slowly this test process keeps up.
+    stamps) before the dynamics node starts the clock, and the clock starts (the node is
+    started paused) only once this probe receives the t = 0 state, so the flight is the
+    same and recorded whole, however slowly this test process keeps up.
     """
 
     def __init__(self, probe, start_node, dynamics=None, controller=None):
@@ -65,8 +66,13 @@ class Flight:
                               watch=self.nodes)
         self.states = self.probe.subscribe('odom', Odometry)
         self.commands = self.probe.subscribe('command/motor_speed', JointState)
+        # Paused at t = 0 until this probe has the first state and the controller's answer:
+        # DDS may match the probe to the new node seconds after the controller.
         self.nodes.append(self.start_node('hexa_dynamics', 'dynamics_node',
-                                          parameters={'lockstep': True, **self.dynamics}))
+                                          parameters={'lockstep': True, 'paused': True, **self.dynamics}))
+        self.probe.spin_until(lambda: self.states and self.commands, STARTUP, 'the t = 0 state and its answer',
+                              watch=self.nodes)
+        assert self.probe.set_parameter('hexa_dynamics', 'paused', False).successful
         self.probe.spin_until(lambda: self.states and ns_from_time(self.states[-1].header.stamp) >= seconds * 1e9,
                               STARTUP + 10 * seconds, f'{seconds} s of sim time', watch=self.nodes)
 
@@ -83,6 +89,7 @@ def _series(flight):
     for msg in flight.states:
         by_stamp.setdefault(ns_from_time(msg.header.stamp), msg)
     stamps = sorted(by_stamp)
+    assert stamps[0] == 0, f'the record starts at {stamps[0]} ns, not at t = 0'
     t = np.array(stamps) * 1e-9
     p = np.array([[m.pose.pose.position.x, m.pose.pose.position.y, m.pose.pose.position.z]
                   for m in (by_stamp[s] for s in stamps)])

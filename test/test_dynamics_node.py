@@ -220,6 +220,40 @@ def test_late_subscriber_and_lost_answer_do_not_deadlock(probe, start_node):
     print(f'late join and a dropped answer: {len(stamps)} messages, {len(distinct)} distinct stamps, none missing')
 
 
+def test_paused_start_holds_time_until_resumed(probe, start_node):
+    node = _lockstep(start_node, initial_position=[0.0, 0.0, 1.0], paused=True)
+    responder = LockstepResponder(probe, _hover)
+    # Held at t = 0: the answered state keeps coming back, and the node says it is paused.
+    values = _latest_diagnostics(probe, node, lambda v: v['paused'] == 'True' and int(v['lockstep_republishes']) >= 5
+                                 and int(v['commands_accepted']) == 1, timeout=STARTUP)
+    assert values['sim_time'] == '0.000000000' and set(responder.stamps_ns()) == {0}
+    held = len(responder.states)
+    assert probe.set_parameter('hexa_dynamics', 'paused', False).successful
+    probe.spin_until(lambda: len(set(responder.stamps_ns())) > 100, STARTUP, '100 states after resuming',
+                     watch=[node])
+    distinct = sorted(set(responder.stamps_ns()))
+    assert distinct[0] == 0 and set(np.diff(distinct)) == {PERIOD_NS}
+    print(f'paused start: {held} copies of the t = 0 state while held, then {len(distinct)} distinct states')
+    assert probe.set_parameter('hexa_dynamics', 'paused', True).successful
+    values = _latest_diagnostics(probe, node, lambda v: v['paused'] == 'True' and float(v['sim_time']) > 0.0)
+    stopped_at = values['sim_time']
+    republished = int(values['lockstep_republishes'])
+    _latest_diagnostics(probe, node, lambda v: int(v['lockstep_republishes']) >= republished + 5)
+    assert _latest_diagnostics(probe, node)['sim_time'] == stopped_at
+
+
+def test_pause_holds_free_running_time_and_resume_goes_on(probe, start_node):
+    node = start_node('hexa_dynamics', 'dynamics_node')
+    _latest_diagnostics(probe, node, lambda v: float(v['sim_time']) > 0.5, timeout=STARTUP)
+    assert probe.set_parameter('hexa_dynamics', 'paused', True).successful
+    held = _latest_diagnostics(probe, node, lambda v: v['paused'] == 'True')['sim_time']
+    count = len(probe.messages['/diagnostics'])
+    probe.spin_until(lambda: len(probe.messages['/diagnostics']) >= count + 3, 10.0, 'three more /diagnostics')
+    assert _latest_diagnostics(probe, node)['sim_time'] == held
+    assert probe.set_parameter('hexa_dynamics', 'paused', False).successful
+    _latest_diagnostics(probe, node, lambda v: float(v['sim_time']) > float(held) + 0.5)
+
+
 def test_command_timeout_spins_motors_down_and_control_returns(probe, start_node):
     node = start_node('hexa_dynamics', 'dynamics_node', parameters={'command_timeout': 0.3})
     motors = probe.subscribe('motor_speed', JointState)

@@ -31,6 +31,7 @@ def test_hover_scenario(domain_id, tmp_path):
     print(result.stdout)
     assert result.returncode == 0, result.stderr
     hexa1 = _summary(tmp_path / 'hover')['/hexa1']
+    assert hexa1['first_state_s'] == 0.0
     assert hexa1['settled_rms_error_m'] < 0.01 and hexa1['sim_time_s'] >= 10.0
     assert 'settled RMS' in result.stdout  # the summary table is printed
 
@@ -56,6 +57,7 @@ def test_flip_scenario_recovers_and_records_the_euler_shadow(domain_id, tmp_path
     print(result.stdout)
     assert result.returncode == 0, result.stderr
     hexa1 = _summary(tmp_path / 'flip')['/hexa1']
+    assert hexa1['first_state_s'] == 0.0
     assert hexa1['peak_pitch_deg'] > 85.0 and hexa1['final_tilt_deg'] < 1.0 and hexa1['final_position_error_m'] < 0.1
     topics = {topic for topic, _t, _m in read_recording(tmp_path / 'flip' / 'recording' / 'bag')}
     assert {'/hexa1/odom', '/hexa1_euler/odom', '/hexa1/command/motor_speed'} <= topics
@@ -79,7 +81,7 @@ def test_three_vehicles_fly_and_are_recorded(domain_id, tmp_path):
     assert result.returncode == 0, result.stderr
     summary = _summary(tmp_path / 'three')
     assert sorted(summary) == ['/hexa1', '/hexa2', '/hexa3']
-    assert all(v['settled_rms_error_m'] < 0.01 for v in summary.values())
+    assert all(v['settled_rms_error_m'] < 0.01 and v['first_state_s'] == 0.0 for v in summary.values())
     topics = {topic for topic, _t, _m in read_recording(tmp_path / 'three' / 'recording' / 'bag')}
     assert {f'/hexa{k}/odom' for k in (1, 2, 3)} <= topics
 

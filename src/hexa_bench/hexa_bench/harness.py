@@ -188,23 +188,41 @@ class RosProbe:
         from rcl_interfaces.srv import SetParameters
         from rclpy.parameter import Parameter
 
-        client = self.node.create_client(SetParameters, f'{node}/set_parameters')
-        self.spin_until(client.service_is_ready, timeout, f'the {node}/set_parameters service')
         request = SetParameters.Request(parameters=[Parameter(name, value=value).to_parameter_msg()])
-        future = client.call_async(request)
-        self.spin_until(future.done, timeout, f'the answer to setting {name}')
-        return future.result().results[0]
+        return self.call(SetParameters, f'{node}/set_parameters', request, timeout).results[0]
 
     def get_parameter(self, node: str, name: str, timeout: float = 30.0) -> Any:
         """The current value of one parameter of a running node."""
         from rcl_interfaces.srv import GetParameters
         from rclpy.parameter import parameter_value_to_python
 
-        client = self.node.create_client(GetParameters, f'{node}/get_parameters')
-        self.spin_until(client.service_is_ready, timeout, f'the {node}/get_parameters service')
-        future = client.call_async(GetParameters.Request(names=[name]))
-        self.spin_until(future.done, timeout, f'the value of {name}')
-        return parameter_value_to_python(future.result().values[0])
+        response = self.call(GetParameters, f'{node}/get_parameters', GetParameters.Request(names=[name]), timeout)
+        return parameter_value_to_python(response.values[0])
+
+    def call(self, service_type: type, service: str, request: Any, timeout: float = 30.0,
+             retry_after: float = 1.0) -> Any:
+        """Call a service and return its response, sending the request again if no answer comes.
+
+        A client can see the service as ready before the server has matched the client's
+        response reader, and that first response is then lost; so an unanswered request is
+        withdrawn and resent every `retry_after` s until `timeout`. Only for idempotent requests.
+        """
+        client = self.node.create_client(service_type, service)
+        try:
+            deadline = time.monotonic() + timeout
+            self.spin_until(client.service_is_ready, timeout, f'the {service} service')
+            while True:
+                future = client.call_async(request)
+                attempt_end = min(deadline, time.monotonic() + retry_after)
+                while not future.done() and time.monotonic() < attempt_end:
+                    self.executor.spin_once(timeout_sec=0.01)
+                if future.done():
+                    return future.result()
+                client.remove_pending_request(future)
+                if time.monotonic() >= deadline:
+                    raise TimeoutError(f'no answer from {service} within {timeout} s')
+        finally:
+            self.node.destroy_client(client)
 
     def close(self) -> None:
         self.executor.shutdown()

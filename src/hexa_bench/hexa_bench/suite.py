@@ -9,7 +9,8 @@ are stopped at the end, on SIGINT or SIGTERM, and when any node dies.
 
 The start is deterministic in lockstep: controllers and the bench come up first, the whole
 timed setpoint list is queued in each controller (setpoints take effect at their stamps),
-and only then do the dynamics nodes start the clock.
+the dynamics nodes start paused at t = 0, and time starts only once the bench records, and
+the suite hears, every vehicle's first state.
 """
 
 from __future__ import annotations
@@ -34,6 +35,7 @@ from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
 from scipy.spatial.transform import Rotation
 
+from hexa_bench.bench_node import VEHICLE_TOPICS, topic_in
 from hexa_bench.harness import NodeProcess, RosProbe, private_domain
 from hexa_bench.scenario import Scenario, TimedSetpoint
 from hexa_dynamics.conversions import ns_from_time, time_from_ns
@@ -124,14 +126,44 @@ class Suite:
                 STARTUP_TIMEOUT, 'the Euler shadow to listen', watch=self.processes)
         for vehicle in self.vehicles:
             name = vehicle.namespace.strip('/')
-            self._start_dynamics(vehicle.namespace, name, vehicle.start, vehicle_file)
             vehicle.states = self.probe.subscribe(f'{vehicle.namespace}/odom', Odometry, qos=1000)
+            self._start_dynamics(vehicle.namespace, name, vehicle.start, vehicle_file)
+        if self.lockstep:
+            self._start_time(namespaces, diagnostics)
+
+    def _start_time(self, namespaces: list[str], diagnostics: list) -> None:
+        """Resume the paused dynamics nodes once this probe and the bench hear every vehicle.
+
+        DDS can match a subscriber to a new node seconds after another one; a lockstep run
+        started before then would go unrecorded from t = 0.
+        """
+        assert self.probe is not None
+        # The dynamics' own topics; commands come from controllers that were up long before.
+        topics = [topic_in(ns, name) for ns in namespaces for name, _, _ in VEHICLE_TOPICS
+                  if not name.startswith('command/')]
+        self.probe.spin_until(lambda: all(v.states for v in self.vehicles) and all(
+            self._recorded(diagnostics).get(topic, 0) > 0 for topic in topics), STARTUP_TIMEOUT,
+            'the bench and the suite to hear every vehicle at t = 0', watch=self.processes)
+        for namespace in reversed(namespaces):  # the Euler shadow, which follows vehicle 1, first
+            result = self.probe.set_parameter(f'{namespace}/hexa_dynamics', 'paused', False)
+            if not result.successful:
+                raise RuntimeError(f'{namespace}/hexa_dynamics refused to resume: {result.reason}')
+
+    @staticmethod
+    def _recorded(diagnostics: list) -> dict[str, int]:
+        """Messages the bench has recorded, by topic, from its latest /diagnostics."""
+        for msg in reversed(diagnostics):
+            for status in msg.status:
+                if 'hexa_bench' in status.name:
+                    return {kv.key[len('messages '):]: int(kv.value) for kv in status.values
+                            if kv.key.startswith('messages ')}
+        return {}
 
     def _start_dynamics(self, namespace: str, name: str, start: tuple[float, float, float], vehicle_file: str, *,
                         remaps: tuple[str, ...] = (), extra: dict[str, Any] | None = None) -> None:
         is_clock_owner = namespace == self.vehicles[0].namespace
-        parameters = {'lockstep': self.lockstep, 'initial_position': list(start), 'frame_prefix': f'{name}/',
-                      'publish_clock': is_clock_owner, **(extra or {})}
+        parameters = {'lockstep': self.lockstep, 'paused': self.lockstep, 'initial_position': list(start),
+                      'frame_prefix': f'{name}/', 'publish_clock': is_clock_owner, **(extra or {})}
         self._start('hexa_dynamics', 'dynamics_node', f'{name}_dynamics',
                     ['-r', f'__ns:={namespace}', *remaps, '--params-file', vehicle_file], parameters)
 
@@ -266,6 +298,7 @@ class Suite:
             tilt = np.degrees(Rotation.from_quat(q).magnitude())
             table[vehicle.namespace] = {
                 'states': len(stamps),
+                'first_state_s': float(t[0]),  # 0 in lockstep: the run is heard from its start
                 'sim_time_s': float(t[-1]),
                 'final_position_error_m': float(errors[-1]),
                 'settled_rms_error_m': float(np.sqrt(np.mean(errors[settled] ** 2))),

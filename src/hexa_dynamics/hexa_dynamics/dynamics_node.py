@@ -12,9 +12,12 @@ A thin adapter around `simulation.Simulator`. Two ways to run:
   `lockstep_republish_period` seconds of wall time, so a late subscriber or a lost message
   never stalls the loop. Only the first matching command counts.
 
+`paused: true` holds sim time in either mode; in lockstep the awaited state is still
+republished and its answer kept, so a run can start paused until every listener is there.
+
 QoS: state topics are RELIABLE, KEEP_LAST 10, VOLATILE. The command subscription is
-BEST_EFFORT, KEEP_LAST 10, so reliable and best-effort publishers both connect; a command
-lost on the way is recovered by the lockstep republish.
+BEST_EFFORT, KEEP_LAST 1000, so reliable and best-effort publishers both connect; a
+command lost on the way is recovered by the lockstep republish.
 """
 
 from __future__ import annotations
@@ -46,6 +49,7 @@ STATE_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, history
 COMMAND_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.BEST_EFFORT, history=HistoryPolicy.KEEP_LAST)
 DIAGNOSTICS_PERIOD = 0.5  # s of wall time between /diagnostics messages
 MAX_CATCH_UP = 0.25  # s of sim time a free-running tick may integrate before it drops time
+PAUSED_POLL = 0.01  # s of wall time between looks at the paused flag, free-running
 
 
 class DynamicsNode(Node):
@@ -98,19 +102,8 @@ class DynamicsNode(Node):
         names, speeds, stamp_ns = command_from_msg(msg)
         with self._lock:
             verdict = self._sim.submit(names, speeds, stamp_ns)
-            while verdict.accepted and self._sim.simulation.lockstep:
-                started = time.monotonic()
-                wait = started - self._wait_started_wall
-                self._longest_wait = max(self._longest_wait, wait)
-                self._sim.advance(self._sim.simulation.steps_per_publish)
-                stepped = time.monotonic()
-                self._publish_state()
-                self._period_costs.append((wait, stepped - started, time.monotonic() - stepped))
-                # A follower may already hold the answer to the state it just published.
-                queued = self._sim.take_queued()
-                if queued is None:
-                    break
-                verdict = self._sim.submit(*queued, self._sim.time_ns)
+            if verdict.accepted and self._sim.simulation.lockstep:
+                self._step_lockstep()
         if not verdict.accepted and verdict.rejection not in (Rejection.DUPLICATE_STAMP, Rejection.QUEUED):
             # Duplicates are routine: a client answering republished states sends them.
             self.get_logger().warning(
@@ -123,6 +116,22 @@ class DynamicsNode(Node):
             )
 
     # -- time -----------------------------------------------------------------------------
+
+    def _step_lockstep(self) -> None:
+        """Step every publish period that has its answer, unless time is paused. Holds the lock."""
+        sim = self._sim
+        while sim.ready_to_step:
+            started = time.monotonic()
+            wait = started - self._wait_started_wall
+            self._longest_wait = max(self._longest_wait, wait)
+            sim.advance(sim.simulation.steps_per_publish)
+            stepped = time.monotonic()
+            self._publish_state()
+            self._period_costs.append((wait, stepped - started, time.monotonic() - stepped))
+            # A follower may already hold the answer to the state it just published.
+            queued = sim.take_queued()
+            if queued is not None:
+                sim.submit(*queued, sim.time_ns)
 
     def _start_free_running(self) -> None:
         self._physics_thread = threading.Thread(target=self._free_run, name='hexa_physics', daemon=True)
@@ -139,28 +148,36 @@ class DynamicsNode(Node):
         while not self._stopping.is_set():
             with self._lock:
                 simulation = sim.simulation
-                steps_per_second = simulation.real_time_factor * simulation.physics_rate
-                if pace != steps_per_second:  # start, or a new real_time_factor: re-anchor
-                    origin_wall, origin_step, pace = time.monotonic(), sim.step_index, steps_per_second
                 now = time.monotonic()
-                behind = origin_step + int((now - origin_wall) * pace) - sim.step_index
-                if behind > 0:
-                    self._lateness.append(now - origin_wall - (sim.step_index + 1 - origin_step) / pace)
-                limit = int(MAX_CATCH_UP * simulation.physics_rate)
-                if behind > limit:
-                    # Cannot keep up: drop the backlog rather than spiral, and count it.
-                    sim.counters['dropped_steps'] += behind - limit
-                    origin_step -= behind - limit
-                    behind = limit
-                steps_per_publish = simulation.steps_per_publish
-                while behind > 0:
-                    chunk = min(behind, steps_per_publish - sim.step_index % steps_per_publish)
-                    sim.advance(chunk)
-                    behind -= chunk
-                    if sim.step_index % steps_per_publish == 0:
-                        self._publish_state()
-                next_due = origin_wall + (sim.step_index + 1 - origin_step) / pace
+                steps_per_second = 0.0 if simulation.paused else simulation.real_time_factor * simulation.physics_rate
+                if pace != steps_per_second:  # start, pause, resume or a new real_time_factor: re-anchor
+                    origin_wall, origin_step, pace = now, sim.step_index, steps_per_second
+                if not pace:  # paused: sim time holds
+                    next_due = now + PAUSED_POLL
+                else:
+                    behind = origin_step + int((now - origin_wall) * pace) - sim.step_index
+                    if behind > 0:
+                        self._lateness.append(now - origin_wall - (sim.step_index + 1 - origin_step) / pace)
+                    limit = int(MAX_CATCH_UP * simulation.physics_rate)
+                    if behind > limit:
+                        # Cannot keep up: drop the backlog rather than spiral, and count it.
+                        sim.counters['dropped_steps'] += behind - limit
+                        origin_step -= behind - limit
+                        behind = limit
+                    self._advance_publishing(behind)
+                    next_due = origin_wall + (sim.step_index + 1 - origin_step) / pace
             self._stopping.wait(max(0.0, next_due - time.monotonic()))
+
+    def _advance_publishing(self, steps: int) -> None:
+        """Integrate `steps` physics steps, publishing at every publish period. Holds the lock."""
+        sim = self._sim
+        steps_per_publish = sim.simulation.steps_per_publish
+        while steps > 0:
+            chunk = min(steps, steps_per_publish - sim.step_index % steps_per_publish)
+            sim.advance(chunk)
+            steps -= chunk
+            if sim.step_index % steps_per_publish == 0:
+                self._publish_state()
 
     def destroy_node(self) -> None:
         self._stopping.set()
@@ -208,6 +225,8 @@ class DynamicsNode(Node):
         sim = self._sim
         if sim.halted_reason:
             level, message = DiagnosticStatus.ERROR, f'model halted: {sim.halted_reason}'
+        elif sim.simulation.paused:
+            level, message = DiagnosticStatus.OK, 'paused: sim time held'
         elif sim.failsafe_active and sim.counters['commands_accepted']:
             level, message = DiagnosticStatus.WARN, 'failsafe: command timeout, motors spun down'
         elif sim.failsafe_active:
@@ -220,6 +239,7 @@ class DynamicsNode(Node):
             'physics_steps': sim.step_index,
             'attitude_representation': sim.simulation.attitude_representation,
             'lockstep': sim.simulation.lockstep,
+            'paused': sim.simulation.paused,
             'lockstep_awaited_stamp_ns': self._messages.stamp_ns if sim.simulation.lockstep else '',
             'lockstep_current_wait': f'{waiting:.3f}',
             'lockstep_longest_wait': f'{self._longest_wait:.3f}',
@@ -249,6 +269,8 @@ class DynamicsNode(Node):
         vehicle, simulation = values
         with self._lock:
             self._sim.reconfigure(vehicle, simulation)
+            if simulation.lockstep:
+                self._step_lockstep()  # resumed with the awaited answer already in
         self.get_logger().info('parameters updated')
 
 

@@ -84,6 +84,10 @@ class SimulationParameters:
         0.05, 'Lockstep: wall-clock interval at which the awaited state is sent again, s.', minimum=0.001,
         maximum=10.0,
     )  # s
+    paused: bool = described(
+        False, 'Hold sim time: no steps, commands kept for when it resumes; in lockstep the awaited state is '
+        'still republished. Start paused to let every subscriber join before t = 0 moves.',
+    )
     lockstep_warn_after: float = described(
         2.0, 'Lockstep: wall-clock wait for a command after which a (throttled) warning is logged, s.',
         minimum=0.01, maximum=3600.0,
@@ -171,6 +175,12 @@ class Simulator:
         self.halted_reason = ''  # set when the model cannot go on (Euler gimbal lock)
         self._ns_per_step = Fraction(10**9) / Fraction(simulation.physics_rate)
         self.future_commands: dict[int, tuple[list[str], list[float]]] = {}  # lockstep_follow queue, by stamp
+        self.answered = False  # lockstep: the current state's command has been taken
+
+    @property
+    def ready_to_step(self) -> bool:
+        """Lockstep: the current state is answered and time is not held."""
+        return self.answered and not self.simulation.paused
 
     def take_queued(self) -> tuple[list[str], list[float]] | None:
         """The queued command for the current state, if one came early (lockstep_follow)."""
@@ -222,7 +232,7 @@ class Simulator:
                 self.future_commands.setdefault(stamp_ns, (list(names), list(speeds)))
                 self.counters['queued_future_commands'] += 1
                 return CommandVerdict(False, Rejection.QUEUED, f'stamp {stamp_ns} ns queued')
-            if stamp_ns is None or stamp_ns != self.time_ns:
+            if stamp_ns is None or stamp_ns != self.time_ns or self.answered:
                 verdict = self._stamp_rejection(stamp_ns)
                 self.counters[verdict.rejection.value] += 1
                 return verdict
@@ -235,13 +245,14 @@ class Simulator:
         self.counters['commands_accepted'] += 1
         self.command = command
         self._last_command_step = self.step_index
+        self.answered = self.simulation.lockstep
         if self.failsafe_active:
             self.failsafe_active = False
         return verdict
 
     def _stamp_rejection(self, stamp_ns: int | None) -> CommandVerdict:
         now = self.time_ns
-        if stamp_ns is not None and stamp_ns == now - self.period_ns:
+        if stamp_ns is not None and (stamp_ns == now - self.period_ns or (stamp_ns == now and self.answered)):
             return CommandVerdict(False, Rejection.DUPLICATE_STAMP, f'stamp {stamp_ns} ns was already answered')
         if stamp_ns is not None and stamp_ns > now:
             return CommandVerdict(False, Rejection.FUTURE_STAMP, f'stamp {stamp_ns} ns is ahead of the state {now} ns')
@@ -254,6 +265,7 @@ class Simulator:
         dt = self.simulation.dt
         timeout_steps = self.simulation.command_timeout * self.simulation.physics_rate
         free_running = not self.simulation.lockstep
+        self.answered = False
         for _ in range(steps):
             command = (0.0,) * self.vehicle.rotor_count if self.failsafe_active else self.command
             if not self.halted_reason:

@@ -66,6 +66,18 @@ def test_lockstep_takes_only_the_command_for_the_current_state():
     assert sim.submit([], [HOVER] * 6, stamp_ns=8_000_000).accepted
 
 
+def test_lockstep_takes_one_answer_per_state_even_before_it_steps():
+    sim = _simulator(lockstep=True, paused=True)
+    assert sim.submit([], [HOVER] * 6, stamp_ns=0).accepted
+    assert sim.answered and not sim.ready_to_step  # paused: the answer waits
+    second = sim.submit([], [HOVER * 1.1] * 6, stamp_ns=0)
+    assert second.rejection is Rejection.DUPLICATE_STAMP and sim.command == (HOVER,) * 6
+    sim.reconfigure(sim.vehicle, SimulationParameters(lockstep=True, paused=False))
+    assert sim.ready_to_step
+    sim.advance(4)
+    assert not sim.answered and sim.time_ns == 4_000_000
+
+
 def test_failsafe_spins_down_after_timeout_and_recovers():
     sim = _simulator(command_timeout=0.5)
     assert sim.failsafe_active  # nothing commanded yet
