@@ -3,24 +3,36 @@
 rclpy.init, build the node and spin inside try; Ctrl-C and an external shutdown end it
 cleanly with status 0; a parameter the node refuses ends it with status 1 and the message;
 finally the node is destroyed and rclpy shut down.
+
+The node spins on `lean_executor.LeanExecutor`, which makes the lockstep loop faster;
+`HEXA_EXECUTOR=single_threaded` in the environment selects rclpy's SingleThreadedExecutor
+instead (the benchmark compares the two; it is also the way back if the lean one misbehaves).
 """
 
 from __future__ import annotations
 
+import os
 import signal
 import sys
 import threading
 from collections.abc import Callable
 
 import rclpy
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 
+from hexa_dynamics.lean_executor import LeanExecutor, spin
 from hexa_dynamics.ros_parameters import ParameterError
+
+EXECUTORS = {'lean': LeanExecutor, 'single_threaded': SingleThreadedExecutor}
 
 
 def run(make_node: Callable[[], Node], label: str, args: list[str] | None = None) -> int:
     """Spin the node make_node() builds until shutdown; the process exit status."""
+    executor_name = os.environ.get('HEXA_EXECUTOR', 'lean')
+    if executor_name not in EXECUTORS:
+        print(f'{label}: HEXA_EXECUTOR must be one of {sorted(EXECUTORS)}, got {executor_name!r}', file=sys.stderr)
+        return 1
     stopping = threading.Event()
 
     def note_interrupt(signum: int, frame: object) -> None:
@@ -33,7 +45,7 @@ def run(make_node: Callable[[], Node], label: str, args: list[str] | None = None
     node = None
     try:
         node = make_node()
-        rclpy.spin(node)
+        spin(node, EXECUTORS[executor_name])
     except RuntimeError:
         # A signal that lands inside an rclpy C++ call (taking a message, say) surfaces as a
         # RuntimeError from pybind11 rather than KeyboardInterrupt; that is a stop, not a failure.
