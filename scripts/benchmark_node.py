@@ -30,6 +30,7 @@ from hexa_dynamics.conversions import command_to_msg, ns_from_time
 from hexa_dynamics.params import VehicleParameters
 
 TICKS = os.sysconf('SC_CLK_TCK')
+EXECUTORS = ('single_threaded', 'lean')  # HEXA_EXECUTOR values: before and after the lean executor
 
 
 def cpu_seconds(pid: int) -> float:
@@ -165,11 +166,12 @@ def measure_free_running(seconds: float) -> dict[str, object]:
             probe.close()
 
 
-def measure_lockstep(seconds: float) -> dict[str, object]:
+def measure_lockstep(seconds: float, executor: str) -> dict[str, object]:
     hover = VehicleParameters().hover_rotor_speed
     with private_domain() as domain:
         probe = RosProbe(domain)
-        node = NodeProcess('hexa_dynamics', 'dynamics_node', domain, parameters={'lockstep': True})
+        node = NodeProcess('hexa_dynamics', 'dynamics_node', domain, parameters={'lockstep': True},
+                           environment={'HEXA_EXECUTOR': executor})
         responder = python_process(RESPONDER, domain, repr(hover))
         try:
             return _watch_sim_time(probe, node, seconds)
@@ -214,9 +216,17 @@ def main() -> int:
     args = parser.parse_args()
 
     round_trips = measure_round_trip(500)
-    # Lockstep speed swings with how the two cores are shared, so take the median of three runs.
-    lockstep_runs = sorted((measure_lockstep(args.lockstep_seconds) for _ in range(3)), key=lambda r: r['rtf'])
+    # Lockstep speed swings with how the two cores are shared: three runs of each executor,
+    # interleaved so both see the same machine, and the median of each.
+    runs: dict[str, list] = {name: [] for name in EXECUTORS}
+    for _ in range(3):
+        for name in EXECUTORS:
+            runs[name].append(measure_lockstep(args.lockstep_seconds, name))
+    for name in EXECUTORS:
+        runs[name].sort(key=lambda r: r['rtf'])
+    lockstep_runs = runs['lean']
     lockstep = lockstep_runs[1]
+    before = runs['single_threaded']
     free = measure_free_running(args.seconds)
     rt_q1, rt_median, rt_q3 = statistics.quantiles(round_trips, n=4)
     period_us = 4000.0
@@ -226,6 +236,10 @@ def main() -> int:
     print(f'  lockstep with a trivial controller: real-time factor {lockstep["rtf"]:.2f}x, median of 3 '
           f'(range {lockstep_runs[0]["rtf"]:.2f}-{lockstep_runs[2]["rtf"]:.2f}; {period_us / lockstep["rtf"]:.0f} µs '
           f'of wall per 4 ms period; node CPU {lockstep["cpu"]:.0%})')
+    print(f'    before, on rclpy\'s SingleThreadedExecutor (HEXA_EXECUTOR=single_threaded), same run: '
+          f'{before[1]["rtf"]:.2f}x (range {before[0]["rtf"]:.2f}-{before[2]["rtf"]:.2f}; waiting '
+          f'{before[1]["diagnostics"]["lockstep_wait_median_us"]} µs per period); LeanExecutor gains '
+          f'{lockstep["rtf"] / before[1]["rtf"]:.2f}x')
     print(f'    per period, medians: physics {breakdown["lockstep_physics_median_us"]} µs, building and publishing '
           f'{breakdown["lockstep_publish_median_us"]} µs, waiting for the controller '
           f'{breakdown["lockstep_wait_median_us"]} µs (round-trip floor {rt_median:.0f} µs)')

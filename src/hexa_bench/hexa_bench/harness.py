@@ -85,6 +85,7 @@ class NodeProcess:
         ros_args: Sequence[str] = (),
         parameters: dict[str, Any] | None = None,
         log_path: Path | None = None,
+        environment: dict[str, str] | None = None,
     ) -> None:
         arguments = [executable_path(package, executable), '--ros-args', *ros_args]
         for name, value in (parameters or {}).items():
@@ -94,7 +95,7 @@ class NodeProcess:
         self.log_path = log_path or Path(tempfile.mkstemp(prefix=f'{executable}-', suffix='.log')[1])
         self._log = open(self.log_path, 'w')  # noqa: SIM115 - closed in stop()
         self.process = subprocess.Popen(
-            arguments, env=ros_environment(domain_id), stdout=self._log, stderr=subprocess.STDOUT,
+            arguments, env=ros_environment(domain_id) | (environment or {}), stdout=self._log, stderr=subprocess.STDOUT,
             start_new_session=True,
         )
 
