@@ -267,7 +267,7 @@ def test_bad_controller_input_is_rejected_and_counted(probe, start_node, kind):
 
 
 @pytest.mark.parametrize('parameter, value', [('attitude_kp', -1.0), ('max_tilt', 1.5), ('mode', 'acro'),
-                                              ('mass', 0.0)])
+                                              ('mass', 0.0), ('busy_wait', -0.002)])
 def test_invalid_controller_parameter_at_start_up_exits_naming_it(start_node, parameter, value):
     controller = start_node('hexa_control', 'controller_node', parameters={parameter: value})
     assert controller.wait(timeout=STARTUP) != 0

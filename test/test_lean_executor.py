@@ -1,4 +1,5 @@
-"""The suite's LeanExecutor serves every kind of entity a node has, as rclpy's executor does.
+"""The suite's LeanExecutor serves every kind of entity a node has, as rclpy's executor does,
+with and without a busy wait.
 
 A node under test spins on LeanExecutor in a thread of this process, in an rclpy context of
 its own on the test's private domain; the probe talks to it over real topics and services.
@@ -17,12 +18,13 @@ from std_srvs.srv import Trigger
 from hexa_dynamics.lean_executor import LeanExecutor
 
 
-@pytest.fixture
-def served(domain_id):
+@pytest.fixture(params=[0.0, 0.002], ids=['sleeping', 'busy_wait'])
+def served(domain_id, request):
     """A node with a subscription, timers, a service, a guard condition and parameters, spinning."""
     context = Context()
     rclpy.init(context=context, domain_id=domain_id, signal_handler_options=SignalHandlerOptions.NO)
     node = Node('lean_subject', context=context)
+    node.busy_wait = request.param  # s the executor polls subscriptions before it sleeps
     node.declare_parameter('gain', 1.0)
     seen = {'messages': [], 'ticks': 0, 'slow_ticks': 0, 'guard': 0, 'async': 0}
     echo = node.create_publisher(String, 'echo', 100)

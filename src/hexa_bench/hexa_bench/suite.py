@@ -43,6 +43,7 @@ from hexa_dynamics.conversions import ns_from_time, time_from_ns
 STARTUP_TIMEOUT = 60.0  # s of wall time for the graph to connect
 SPACING = 2.0  # m between the start positions of neighbouring vehicles (ENU x)
 SETPOINT_QOS_DEPTH = 10_000
+LOCKSTEP_BUSY_WAIT = 0.002  # s a controller polls for odometry before it sleeps, as the dynamics node does
 
 
 @dataclass
@@ -102,7 +103,8 @@ class Suite:
             name = vehicle.namespace.strip('/')
             self._start('hexa_control', 'controller_node', f'{name}_controller', [
                 '-r', f'__ns:={vehicle.namespace}', '--params-file', vehicle_file, '--params-file', gains_file,
-            ], {'mode': self.scenario.mode, 'use_sim_time': self.lockstep, 'frame_prefix': f'{name}/'})
+            ], {'mode': self.scenario.mode, 'use_sim_time': self.lockstep, 'frame_prefix': f'{name}/',
+                'busy_wait': LOCKSTEP_BUSY_WAIT if self.lockstep else 0.0})
         diagnostics = self.probe.subscribe('/diagnostics', DiagnosticArray)
         publishers = []
         for vehicle in self.vehicles:

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import heapq
 import itertools
+import math
 import sys
 from dataclasses import dataclass
 
@@ -62,10 +63,15 @@ class ControlNodeParameters:
                           choices=MODES)
     frame_prefix: str = described('', "Prefix of the frame ids, as the dynamics node's frame_prefix.",
                                   read_only=True)
+    busy_wait: float = described(
+        0.0, 'Wall time to poll for the next odometry before sleeping, s; in lockstep 0.002 saves the wake-up '
+        'of every round trip for the CPU it burns.', minimum=0.0, maximum=0.1)  # s
 
     def __post_init__(self) -> None:
         if self.mode not in MODES:
             raise ValueError(f'mode must be one of {list(MODES)}, got {self.mode!r}')
+        if not (math.isfinite(self.busy_wait) and 0.0 <= self.busy_wait <= 0.1):
+            raise ValueError(f'busy_wait must be between 0 and 0.1 s, got {self.busy_wait!r}')
 
 
 class ControllerNode(Node):
@@ -78,6 +84,7 @@ class ControllerNode(Node):
         vehicle, gains, node_parameters = self._parameter_set.values
         self._controller = CascadedController(vehicle, gains)
         self._mode = node_parameters.mode
+        self.busy_wait = node_parameters.busy_wait  # read by the LeanExecutor before each wait
         self._frames = WorldFrames.with_prefix(node_parameters.frame_prefix)
         self._setpoint: Setpoint | None = None
         self._setpoint_stamp: int | None = None  # ns, of the setpoint in force
@@ -180,6 +187,7 @@ class ControllerNode(Node):
             self._controller = CascadedController(vehicle, gains)
         elif gains != self._controller.gains:
             self._controller.configure(gains)
+        self.busy_wait = node_parameters.busy_wait
         if node_parameters.mode != self._mode:
             self._mode = node_parameters.mode
             # A setpoint of the other mode means something else: hold where the vehicle is.

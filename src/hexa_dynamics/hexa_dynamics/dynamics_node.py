@@ -96,6 +96,12 @@ class DynamicsNode(Node):
             f'frames {self._sim.frames.world_frame} -> {self._sim.frames.body_frame}'
         )
 
+    @property
+    def busy_wait(self) -> float:
+        """Wall time, s, the executor polls for a command before sleeping: only in lockstep."""
+        simulation = self._sim.simulation
+        return simulation.lockstep_busy_wait if simulation.lockstep else 0.0
+
     # -- commands -------------------------------------------------------------------------
 
     def _on_command(self, msg: JointState) -> None:

@@ -2,10 +2,18 @@
 
 rclpy's `SingleThreadedExecutor` (Jazzy) rebuilds its wait set in Python for every wait,
 wraps each callback in a `Task`, and wakes itself through a guard condition after every
-callback, so one message costs three wait-set builds, each about 100 µs of Python on this
-machine. In lockstep every period is a message round trip, so that cost is the loop's
-speed limit. `LeanExecutor` builds the wait set once and rebuilds it only when the nodes'
-entities change, waits, and calls each ready callback directly.
+callback, so one message costs three wait-set builds in Python. In lockstep every period
+is a message round trip, so that cost bounds the loop's speed. `LeanExecutor` builds the
+wait set once and rebuilds it only when the nodes' entities change, waits, and calls each
+ready callback directly.
+
+A node may also ask for a busy wait: if it has a `busy_wait` attribute (s of wall time),
+the executor first polls the subscriptions for that long, taking a message the moment it
+lands, and only then sleeps in the wait set. On a VM a sleeping process is slow to wake
+and then runs on cold caches; in lockstep, where each period waits for the other process's
+answer, polling buys speed with CPU (BENCHMARKS.md measures both ways). Between polls it
+yields the core to any process with work. Timers and services wait until the poll ends,
+so keep it to a few ms.
 
 It serves what a node can hold: subscriptions, timers, services, clients, guard conditions
 and waitables (QoS event handlers), with plain or `async def` callbacks that do not await
@@ -17,6 +25,8 @@ conditions, waitables.
 from __future__ import annotations
 
 import inspect
+import os
+import time
 from collections.abc import Callable
 from typing import Any
 
@@ -104,6 +114,8 @@ class LeanExecutor(Executor):
         if self._is_shutdown:
             return
         entities = self._current_entities()
+        if self._poll(entities.subscriptions):
+            return
         entities.fill()
         entities.wait_set.wait(timeout_sec_to_nsec(timeout_sec))
         if self._is_shutdown:
@@ -130,20 +142,35 @@ class LeanExecutor(Executor):
         for waitable in ready_waitables:
             _finish(waitable.execute(waitable.take_data()))
 
+    def _poll(self, subscriptions: list[Subscription]) -> bool:
+        """Take and run the first message to arrive within the nodes' busy_wait; whether one came."""
+        budget = max((getattr(node, 'busy_wait', 0.0) for node in self.get_nodes()), default=0.0)
+        if budget <= 0.0 or not subscriptions:
+            return False
+        deadline = time.perf_counter() + budget
+        while time.perf_counter() < deadline:
+            for subscription in subscriptions:
+                if self._run_subscription(subscription):
+                    return True
+            os.sched_yield()  # a process with work to do on this core goes first
+        return False
+
     def spin_once_until_future_complete(self, future: Any, timeout_sec: Any = None) -> None:
         # Executor.spin_until_future_complete wakes the executor when the future completes.
         timeout = getattr(timeout_sec, 'timeout', timeout_sec)
         self.spin_once(timeout)
 
     @staticmethod
-    def _run_subscription(subscription: Subscription) -> None:
+    def _run_subscription(subscription: Subscription) -> bool:
+        """Take one message and run the callback on it; whether there was one."""
         taken = subscription.handle.take_message(subscription.msg_type, subscription.raw)
         if taken is None:
-            return
+            return False
         if subscription._callback_type is Subscription.CallbackType.MessageOnly:
             _finish(subscription.callback(taken[0]))
         else:
             _finish(subscription.callback(*taken))
+        return True
 
     @staticmethod
     def _run_service(service: Any) -> None:

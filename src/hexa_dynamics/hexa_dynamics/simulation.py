@@ -88,6 +88,10 @@ class SimulationParameters:
         False, 'Hold sim time: no steps, commands kept for when it resumes; in lockstep the awaited state is '
         'still republished. Start paused to let every subscriber join before t = 0 moves.',
     )
+    lockstep_busy_wait: float = described(
+        0.002, 'Lockstep: wall time the node polls for the awaited command before it sleeps, s; burns CPU to '
+        'save the wake-up of every round trip (0 = sleep at once).', minimum=0.0, maximum=0.1,
+    )  # s
     lockstep_warn_after: float = described(
         2.0, 'Lockstep: wall-clock wait for a command after which a (throttled) warning is logged, s.',
         minimum=0.01, maximum=3600.0,
@@ -105,6 +109,8 @@ class SimulationParameters:
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0.0):
                 raise ValueError(f'{name} must be a positive finite number, got {value!r}')
+        if not (math.isfinite(self.lockstep_busy_wait) and 0.0 <= self.lockstep_busy_wait <= 0.1):
+            raise ValueError(f'lockstep_busy_wait must be between 0 and 0.1 s, got {self.lockstep_busy_wait!r}')
         if not (math.isfinite(self.command_timeout) and self.command_timeout >= 0.0):
             raise ValueError(f'command_timeout must be a finite number >= 0, got {self.command_timeout!r}')
         if self.publish_rate > self.physics_rate:

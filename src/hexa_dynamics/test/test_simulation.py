@@ -124,6 +124,7 @@ def test_reconfigure_carries_the_state_into_the_other_model():
     ({'command_timeout': -0.1}, 'command_timeout'), ({'frame_convention': 'nwu'}, 'frame_convention'),
     ({'attitude_representation': 'rodrigues'}, 'attitude_representation'),
     ({'initial_position': (0.0, 0.0)}, 'initial_position'), ({'initial_yaw': math.nan}, 'initial_yaw'),
+    ({'lockstep_busy_wait': -0.001}, 'lockstep_busy_wait'), ({'lockstep_busy_wait': 0.5}, 'lockstep_busy_wait'),
 ])
 def test_invalid_simulation_parameters_name_the_field(overrides, field):
     with pytest.raises(ValueError, match=field):
