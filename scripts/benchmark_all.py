@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 import scipy
-from benchmark_node import _watch_sim_time, latest_dynamics, resident_mb
+from benchmark_node import LOOP_VARIANTS, VARIANT_LABELS, _watch_sim_time, latest_dynamics, resident_mb
 from diagnostic_msgs.msg import DiagnosticArray
 
 from hexa_bench.harness import NodeProcess, RosProbe, executable_path, private_domain
@@ -43,29 +43,31 @@ def run_script(name: str, *args: str) -> tuple[str, list[str]]:
     return result.stdout.strip(), verdicts
 
 
-def _loop_nodes(domain: int, folder: str, bench: bool, executor: str = 'lean') -> list[NodeProcess]:
+def _loop_nodes(domain: int, folder: str, bench: bool, variant: str = 'lean_busy_wait') -> list[NodeProcess]:
+    """Controller, bench if asked, then dynamics; `variant` is a key of LOOP_VARIANTS."""
     vehicle = str(ROOT / 'install/hexa_dynamics/share/hexa_dynamics/config/firefly.yaml')
     gains = str(ROOT / 'install/hexa_control/share/hexa_control/config/controller.yaml')
+    executor, busy_wait = LOOP_VARIANTS[variant]
     environment = {'HEXA_EXECUTOR': executor}
     nodes = [NodeProcess('hexa_control', 'controller_node', domain,
                          ros_args=['--params-file', vehicle, '--params-file', gains],
-                         parameters={'use_sim_time': True}, environment=environment)]
+                         parameters={'use_sim_time': True, 'busy_wait': busy_wait}, environment=environment)]
     if bench:
         nodes.append(NodeProcess('hexa_bench', 'bench_node', domain, parameters={
             'output_dir': f'{folder}/bench', 'vehicles': ['/'], 'use_sim_time': True}))
     nodes.append(NodeProcess('hexa_dynamics', 'dynamics_node', domain, ros_args=['--params-file', vehicle],
-                             parameters={'lockstep': True, 'initial_position': [0.0, 0.0, 2.0]},
-                             environment=environment))
+                             parameters={'lockstep': True, 'initial_position': [0.0, 0.0, 2.0],
+                                         'lockstep_busy_wait': busy_wait}, environment=environment))
     return nodes
 
 
-def closed_loop(seconds: float, runs: int, executor: str = 'lean') -> list[dict]:
+def closed_loop(seconds: float, runs: int, variant: str = 'lean_busy_wait') -> list[dict]:
     """Lockstep dynamics with the real controller hovering at 2 m: speed and the period breakdown."""
     results = []
     for _ in range(runs):
         with private_domain() as domain, tempfile.TemporaryDirectory() as folder:
             probe = RosProbe(domain)
-            nodes = _loop_nodes(domain, folder, bench=False, executor=executor)
+            nodes = _loop_nodes(domain, folder, bench=False, variant=variant)
             try:
                 results.append(_watch_sim_time(probe, nodes[-1], seconds))
             finally:
@@ -132,27 +134,32 @@ def main() -> int:
     sections.append(('Dynamics node (`benchmark.sh node`)', text))
     verdicts += found
 
-    # Before (rclpy's SingleThreadedExecutor) and after (LeanExecutor), interleaved in one run.
-    by_executor: dict[str, list[dict]] = {'single_threaded': [], 'lean': []}
+    # Before (rclpy's SingleThreadedExecutor) and after (LeanExecutor, then with a busy wait),
+    # interleaved in one run so that every variant sees the same machine.
+    by_variant: dict[str, list[dict]] = {name: [] for name in LOOP_VARIANTS}
     for _ in range(3):
-        for name, found_runs in by_executor.items():
+        for name, found_runs in by_variant.items():
             found_runs.extend(closed_loop(8.0, 1, name))
     memory = memory_after_sixty_seconds()
     loop = []
-    for name, label in (('lean', 'LeanExecutor'), ('single_threaded', "before: rclpy's SingleThreadedExecutor")):
-        found_runs = sorted(by_executor[name], key=lambda r: r['rtf'])
-        middle = found_runs[len(found_runs) // 2]['diagnostics']
+    medians = {}
+    for name, label in VARIANT_LABELS.items():
+        found_runs = sorted(by_variant[name], key=lambda r: r['rtf'])
+        middle = found_runs[len(found_runs) // 2]
+        medians[name] = statistics.median(r['rtf'] for r in found_runs)
         loop += [f'Lockstep closed loop ({label}), dynamics and controller as processes, 1 kHz physics, 250 Hz '
-                 f'control: real-time factor median {statistics.median(r["rtf"] for r in found_runs):.2f}x over '
-                 f'{len(found_runs)} runs (range {found_runs[0]["rtf"]:.2f}-{found_runs[-1]["rtf"]:.2f})',
-                 f'  per period, medians of the middle run: physics {middle["lockstep_physics_median_us"]} µs, '
-                 f'building and publishing {middle["lockstep_publish_median_us"]} µs, waiting for the controller '
-                 f'{middle["lockstep_wait_median_us"]} µs']
-    rtf = [r['rtf'] for r in by_executor['lean']]
-    before = statistics.median(r['rtf'] for r in by_executor['single_threaded'])
-    loop += [f'  LeanExecutor against SingleThreadedExecutor, same run: {statistics.median(rtf) / before:.2f}x',
+                 f'control: real-time factor median {medians[name]:.2f}x over {len(found_runs)} runs '
+                 f'(range {found_runs[0]["rtf"]:.2f}-{found_runs[-1]["rtf"]:.2f}), dynamics CPU {middle["cpu"]:.0%}',
+                 f'  per period, medians of the middle run: physics '
+                 f'{middle["diagnostics"]["lockstep_physics_median_us"]} µs, building and publishing '
+                 f'{middle["diagnostics"]["lockstep_publish_median_us"]} µs, waiting for the controller '
+                 f'{middle["diagnostics"]["lockstep_wait_median_us"]} µs']
+    rtf = [r['rtf'] for r in by_variant['lean_busy_wait']]
+    base = medians['single_threaded']
+    loop += [f'  same run, against SingleThreadedExecutor: LeanExecutor {medians["lean"] / base:.2f}x, with the '
+             f'busy wait {medians["lean_busy_wait"] / base:.2f}x',
              'Resident memory after 60 s of sim time (with the bench recording): '
-            + ', '.join(f'{n} {mb:.0f} MB' for n, mb in memory.items())]
+             + ', '.join(f'{n} {mb:.0f} MB' for n, mb in memory.items())]
     verdicts.append(f'{"PASS" if statistics.median(rtf) >= 5.0 else "FAIL"}: closed-loop lockstep real-time factor '
                     f'{statistics.median(rtf):.2f}x >= 5x')
     verdicts.append(f'{"PASS" if max(memory.values()) < 150.0 else "FAIL"}: largest node memory after 60 s of sim '

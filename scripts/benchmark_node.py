@@ -30,7 +30,17 @@ from hexa_dynamics.conversions import command_to_msg, ns_from_time
 from hexa_dynamics.params import VehicleParameters
 
 TICKS = os.sysconf('SC_CLK_TCK')
-EXECUTORS = ('single_threaded', 'lean')  # HEXA_EXECUTOR values: before and after the lean executor
+# How the nodes wait, per variant: the executor (HEXA_EXECUTOR) and the busy wait, s.
+LOOP_VARIANTS = {
+    'single_threaded': ('single_threaded', 0.0),  # before: rclpy's executor
+    'lean': ('lean', 0.0),  # LeanExecutor, sleeping at once
+    'lean_busy_wait': ('lean', 0.002),  # LeanExecutor polling 2 ms before it sleeps: the lockstep default
+}
+VARIANT_LABELS = {
+    'lean_busy_wait': 'LeanExecutor, 2 ms busy wait (the lockstep default)',
+    'lean': 'LeanExecutor, no busy wait',
+    'single_threaded': "before: rclpy's SingleThreadedExecutor",
+}
 
 
 def cpu_seconds(pid: int) -> float:
@@ -166,11 +176,13 @@ def measure_free_running(seconds: float) -> dict[str, object]:
             probe.close()
 
 
-def measure_lockstep(seconds: float, executor: str) -> dict[str, object]:
+def measure_lockstep(seconds: float, variant: str) -> dict[str, object]:
     hover = VehicleParameters().hover_rotor_speed
+    executor, busy_wait = LOOP_VARIANTS[variant]
     with private_domain() as domain:
         probe = RosProbe(domain)
-        node = NodeProcess('hexa_dynamics', 'dynamics_node', domain, parameters={'lockstep': True},
+        node = NodeProcess('hexa_dynamics', 'dynamics_node', domain,
+                           parameters={'lockstep': True, 'lockstep_busy_wait': busy_wait},
                            environment={'HEXA_EXECUTOR': executor})
         responder = python_process(RESPONDER, domain, repr(hover))
         try:
@@ -218,28 +230,30 @@ def main() -> int:
     round_trips = measure_round_trip(500)
     # Lockstep speed swings with how the two cores are shared: three runs of each executor,
     # interleaved so both see the same machine, and the median of each.
-    runs: dict[str, list] = {name: [] for name in EXECUTORS}
+    runs: dict[str, list] = {name: [] for name in LOOP_VARIANTS}
     for _ in range(3):
-        for name in EXECUTORS:
-            runs[name].append(measure_lockstep(args.lockstep_seconds, name))
-    for name in EXECUTORS:
-        runs[name].sort(key=lambda r: r['rtf'])
-    lockstep_runs = runs['lean']
+        for name, found in runs.items():
+            found.append(measure_lockstep(args.lockstep_seconds, name))
+    for found in runs.values():
+        found.sort(key=lambda r: r['rtf'])
+    lockstep_runs = runs['lean_busy_wait']
     lockstep = lockstep_runs[1]
-    before = runs['single_threaded']
     free = measure_free_running(args.seconds)
     rt_q1, rt_median, rt_q3 = statistics.quantiles(round_trips, n=4)
     period_us = 4000.0
     print('Dynamics node benchmark (1 kHz physics, 250 Hz publish)')
     print(f'  rclpy round trip, 2 processes (baseline): median {rt_median:.0f} µs (IQR {rt_q1:.0f}-{rt_q3:.0f})')
     breakdown = lockstep['diagnostics']
-    print(f'  lockstep with a trivial controller: real-time factor {lockstep["rtf"]:.2f}x, median of 3 '
+    print(f'  lockstep with a trivial controller, dynamics on {VARIANT_LABELS["lean_busy_wait"]}:\n'
+          f'    real-time factor {lockstep["rtf"]:.2f}x, median of 3 '
           f'(range {lockstep_runs[0]["rtf"]:.2f}-{lockstep_runs[2]["rtf"]:.2f}; {period_us / lockstep["rtf"]:.0f} µs '
           f'of wall per 4 ms period; node CPU {lockstep["cpu"]:.0%})')
-    print(f'    before, on rclpy\'s SingleThreadedExecutor (HEXA_EXECUTOR=single_threaded), same run: '
-          f'{before[1]["rtf"]:.2f}x (range {before[0]["rtf"]:.2f}-{before[2]["rtf"]:.2f}; waiting '
-          f'{before[1]["diagnostics"]["lockstep_wait_median_us"]} µs per period); LeanExecutor gains '
-          f'{lockstep["rtf"] / before[1]["rtf"]:.2f}x')
+    for name in ('lean', 'single_threaded'):
+        other = runs[name]
+        print(f'    same run, dynamics node on {VARIANT_LABELS[name]}: {other[1]["rtf"]:.2f}x (range '
+              f'{other[0]["rtf"]:.2f}-{other[2]["rtf"]:.2f}; waiting '
+              f'{other[1]["diagnostics"]["lockstep_wait_median_us"]} µs per period); the default is '
+              f'{lockstep["rtf"] / other[1]["rtf"]:.2f}x that')
     print(f'    per period, medians: physics {breakdown["lockstep_physics_median_us"]} µs, building and publishing '
           f'{breakdown["lockstep_publish_median_us"]} µs, waiting for the controller '
           f'{breakdown["lockstep_wait_median_us"]} µs (round-trip floor {rt_median:.0f} µs)')
