@@ -18,6 +18,7 @@ from __future__ import annotations
 import contextlib
 import json
 import math
+import os
 import signal
 import sys
 import tempfile
@@ -43,7 +44,7 @@ from hexa_dynamics.conversions import ns_from_time, time_from_ns
 STARTUP_TIMEOUT = 60.0  # s of wall time for the graph to connect
 SPACING = 2.0  # m between the start positions of neighbouring vehicles (ENU x)
 SETPOINT_QOS_DEPTH = 10_000
-LOCKSTEP_BUSY_WAIT = 0.002  # s a controller polls for odometry before it sleeps, as the dynamics node does
+LOCKSTEP_BUSY_WAIT = 0.002  # s a lockstep node polls for its next message before it sleeps
 
 
 @dataclass
@@ -66,6 +67,7 @@ class Suite:
             scenario, domain_id, output, lockstep, quiet)
         self.vehicles = [Vehicle(f'/hexa{k + 1}', (SPACING * k, 0.0, 0.0)) for k in range(vehicles)]
         self.processes: list[NodeProcess] = []
+        self.busy_wait = 0.0  # s each lockstep node polls before it sleeps; chosen in start()
         self.probe: RosProbe | None = None
         self.logs = output / 'logs'
 
@@ -97,6 +99,10 @@ class Suite:
         namespaces = [v.namespace for v in self.vehicles]
         if self.scenario.euler_shadow:
             namespaces.append(f'{self.vehicles[0].namespace}_euler')
+        # Polling pays only while every node has a core to itself; with more nodes than cores a
+        # poller takes the CPU its peer needs to answer, and the demo flies slower with it.
+        nodes = 1 + len(self.vehicles) + len(namespaces)  # the bench, the controllers, the dynamics nodes
+        self.busy_wait = LOCKSTEP_BUSY_WAIT if self.lockstep and nodes <= (os.cpu_count() or 1) else 0.0
         self._start('hexa_bench', 'bench_node', 'bench', [], {
             'output_dir': str(self.output / 'recording'), 'vehicles': namespaces, 'use_sim_time': self.lockstep})
         for vehicle in self.vehicles:
@@ -104,7 +110,7 @@ class Suite:
             self._start('hexa_control', 'controller_node', f'{name}_controller', [
                 '-r', f'__ns:={vehicle.namespace}', '--params-file', vehicle_file, '--params-file', gains_file,
             ], {'mode': self.scenario.mode, 'use_sim_time': self.lockstep, 'frame_prefix': f'{name}/',
-                'busy_wait': LOCKSTEP_BUSY_WAIT if self.lockstep else 0.0})
+                'busy_wait': self.busy_wait})
         diagnostics = self.probe.subscribe('/diagnostics', DiagnosticArray)
         publishers = []
         for vehicle in self.vehicles:
@@ -165,7 +171,8 @@ class Suite:
                         remaps: tuple[str, ...] = (), extra: dict[str, Any] | None = None) -> None:
         is_clock_owner = namespace == self.vehicles[0].namespace
         parameters = {'lockstep': self.lockstep, 'paused': self.lockstep, 'initial_position': list(start),
-                      'frame_prefix': f'{name}/', 'publish_clock': is_clock_owner, **(extra or {})}
+                      'frame_prefix': f'{name}/', 'publish_clock': is_clock_owner,
+                      'lockstep_busy_wait': self.busy_wait, **(extra or {})}
         self._start('hexa_dynamics', 'dynamics_node', f'{name}_dynamics',
                     ['-r', f'__ns:={namespace}', *remaps, '--params-file', vehicle_file], parameters)
 
