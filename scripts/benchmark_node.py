@@ -37,9 +37,9 @@ LOOP_VARIANTS = {
     'lean_busy_wait': ('lean', 0.002),  # LeanExecutor polling 2 ms before it sleeps: the lockstep default
 }
 VARIANT_LABELS = {
-    'lean_busy_wait': 'LeanExecutor, 2 ms busy wait (the lockstep default)',
-    'lean': 'LeanExecutor, no busy wait',
-    'single_threaded': "before: rclpy's SingleThreadedExecutor",
+    'lean_busy_wait': 'LeanExecutor with a 2 ms busy wait (the lockstep default)',
+    'lean': 'LeanExecutor without a busy wait',
+    'single_threaded': "rclpy's SingleThreadedExecutor (before)",
 }
 
 
