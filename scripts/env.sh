@@ -13,6 +13,8 @@ source "$_hexa_root/install/setup.bash"
 [ -n "$_hexa_nounset" ] && set -u
 export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}"
 export RMW_IMPLEMENTATION="${RMW_IMPLEMENTATION:-rmw_fastrtps_cpp}"
+# Faster DDS discovery (announcements every 0.5 s); see the file for why.
+export FASTRTPS_DEFAULT_PROFILES_FILE="${FASTRTPS_DEFAULT_PROFILES_FILE:-$_hexa_root/config/fastdds_discovery.xml}"
 export PYTHONUNBUFFERED=1
 # The suite's front door, hexa_suite, and the other executables, as commands (ros2 run finds
 # them in the same place).
