@@ -8,7 +8,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import JointState
 
-from hexa_bench.harness import diagnostic_values
+from hexa_bench.harness import bench_counts, diagnostic_values
 from hexa_bench.recorder import read_recording, recording_parts
 from hexa_dynamics.conversions import command_to_msg, ns_from_time
 from hexa_dynamics.params import VehicleParameters
@@ -17,14 +17,6 @@ STARTUP = 30.0
 PERIOD_NS = 4_000_000
 HOVER = VehicleParameters().hover_rotor_speed
 STATE_TOPICS = ('odom', 'pose', 'imu', 'motor_speed')
-
-
-def _bench_counts(diagnostics):
-    for msg in reversed(diagnostics):
-        values = diagnostic_values(msg, 'hexa_bench')
-        if values:
-            return {k[len('messages '):]: int(v) for k, v in values.items() if k.startswith('messages ')}
-    return {}
 
 
 def _start_pair(start_node, **extra):
@@ -64,13 +56,13 @@ def test_lockstep_flight_is_recorded_whole(probe, start_node, tmp_path):
     nodes = _start_pair(start_node, lockstep_republish_period=2.0)
     answers = 200
     # Answer only once the bench hears both vehicles (their first state, republished), so it misses nothing.
-    probe.spin_until(lambda: _bench_counts(diagnostics).get('/euler/odom', 0) > 0
-                     and _bench_counts(diagnostics).get('/odom', 0) > 0, STARTUP, 'the bench hearing both vehicles',
+    probe.spin_until(lambda: bench_counts(diagnostics).get('/euler/odom', 0) > 0
+                     and bench_counts(diagnostics).get('/odom', 0) > 0, STARTUP, 'the bench hearing both vehicles',
                      watch=[bench, *nodes])
     for namespace in ('', '/euler'):
         _answer_each_state_once(probe, namespace, answers)
     expected = answers + 1
-    probe.spin_until(lambda: min(_bench_counts(diagnostics).get(f'{ns}/{t}', 0) for ns in ('', '/euler')
+    probe.spin_until(lambda: min(bench_counts(diagnostics).get(f'{ns}/{t}', 0) for ns in ('', '/euler')
                                  for t in STATE_TOPICS) >= expected, STARTUP, 'the bench recording every state',
                      watch=[bench, *nodes])
     assert bench.stop(signal.SIGINT) == 0
@@ -106,7 +98,7 @@ def test_killed_bench_leaves_readable_bags(probe, start_node, tmp_path):
         bench = start_node('hexa_bench', 'bench_node',
                            parameters={'output_dir': str(output), 'bag_split_seconds': split, 'vehicles': ['/']})
         node = start_node('hexa_dynamics', 'dynamics_node', parameters={'real_time_factor': 4.0})
-        probe.spin_until(lambda: _bench_counts(diagnostics).get('/odom', 0) > 1500, STARTUP, 'a while of recording',
+        probe.spin_until(lambda: bench_counts(diagnostics).get('/odom', 0) > 1500, STARTUP, 'a while of recording',
                          watch=[bench, node])
         bench.stop(sig)
         node.stop()
@@ -130,12 +122,12 @@ def test_recording_pauses_and_resumes_by_parameter_and_service(probe, start_node
     bench = start_node('hexa_bench', 'bench_node', parameters={'output_dir': str(tmp_path / 'b'), 'vehicles': ['/']})
     diagnostics = probe.subscribe('/diagnostics', DiagnosticArray)
     node = start_node('hexa_dynamics', 'dynamics_node')
-    probe.spin_until(lambda: _bench_counts(diagnostics).get('/odom', 0) > 50, STARTUP, 'recording', watch=[bench, node])
+    probe.spin_until(lambda: bench_counts(diagnostics).get('/odom', 0) > 50, STARTUP, 'recording', watch=[bench, node])
     assert probe.set_parameter('/hexa_bench', 'recording', False).successful
     diagnostics.clear()
     probe.spin_until(lambda: len(diagnostics) >= 2, 10.0, 'two /diagnostics while paused')
-    paused = [_bench_counts([m]).get('/odom', 0) for m in diagnostics if diagnostic_values(m, 'hexa_bench')]
+    paused = [bench_counts([m]).get('/odom', 0) for m in diagnostics if diagnostic_values(m, 'hexa_bench')]
     assert len(set(paused[-2:])) == 1  # nothing recorded while paused
     assert probe.call(Trigger, '/hexa_bench/start_recording', Trigger.Request(), timeout=10.0).success
-    probe.spin_until(lambda: _bench_counts(diagnostics).get('/odom', 0) > paused[-1] + 50, 10.0, 'recording again',
+    probe.spin_until(lambda: bench_counts(diagnostics).get('/odom', 0) > paused[-1] + 50, 10.0, 'recording again',
                      watch=[bench, node])

@@ -276,3 +276,12 @@ def diagnostic_values(array: Any, name_contains: str = '') -> dict[str, str]:
             return {kv.key: kv.value for kv in status.values} | {'_level': str(status.level[0] if isinstance(
                 status.level, bytes) else status.level), '_message': status.message}
     return {}
+
+
+def bench_counts(diagnostics: Sequence[Any]) -> dict[str, int]:
+    """Messages the bench has recorded, by topic, from its newest status in a /diagnostics list."""
+    for msg in reversed(diagnostics):
+        values = diagnostic_values(msg, 'hexa_bench')
+        if values:
+            return {k[len('messages '):]: int(v) for k, v in values.items() if k.startswith('messages ')}
+    return {}

@@ -37,7 +37,7 @@ from nav_msgs.msg import Odometry
 from scipy.spatial.transform import Rotation
 
 from hexa_bench.bench_node import VEHICLE_TOPICS, topic_in
-from hexa_bench.harness import NodeProcess, RosProbe, private_domain
+from hexa_bench.harness import NodeProcess, RosProbe, bench_counts, private_domain
 from hexa_bench.scenario import Scenario, TimedSetpoint
 from hexa_dynamics.conversions import ns_from_time, time_from_ns
 
@@ -150,22 +150,12 @@ class Suite:
         topics = [topic_in(ns, name) for ns in namespaces for name, _, _ in VEHICLE_TOPICS
                   if not name.startswith('command/')]
         self.probe.spin_until(lambda: all(v.states for v in self.vehicles) and all(
-            self._recorded(diagnostics).get(topic, 0) > 0 for topic in topics), STARTUP_TIMEOUT,
+            bench_counts(diagnostics).get(topic, 0) > 0 for topic in topics), STARTUP_TIMEOUT,
             'the bench and the suite to hear every vehicle at t = 0', watch=self.processes)
         for namespace in reversed(namespaces):  # the Euler shadow, which follows vehicle 1, first
             result = self.probe.set_parameter(f'{namespace}/hexa_dynamics', 'paused', False)
             if not result.successful:
                 raise RuntimeError(f'{namespace}/hexa_dynamics refused to resume: {result.reason}')
-
-    @staticmethod
-    def _recorded(diagnostics: list) -> dict[str, int]:
-        """Messages the bench has recorded, by topic, from its latest /diagnostics."""
-        for msg in reversed(diagnostics):
-            for status in msg.status:
-                if 'hexa_bench' in status.name:
-                    return {kv.key[len('messages '):]: int(kv.value) for kv in status.values
-                            if kv.key.startswith('messages ')}
-        return {}
 
     def _start_dynamics(self, namespace: str, name: str, start: tuple[float, float, float], vehicle_file: str, *,
                         remaps: tuple[str, ...] = (), extra: dict[str, Any] | None = None) -> None:

@@ -84,7 +84,6 @@ class ControllerNode(Node):
         vehicle, gains, node_parameters = self._parameter_set.values
         self._controller = CascadedController(vehicle, gains)
         self._mode = node_parameters.mode
-        self.busy_wait = node_parameters.busy_wait  # read by the LeanExecutor before each wait
         self._frames = WorldFrames.with_prefix(node_parameters.frame_prefix)
         self._setpoint: Setpoint | None = None
         self._setpoint_stamp: int | None = None  # ns, of the setpoint in force
@@ -107,6 +106,11 @@ class ControllerNode(Node):
         self.create_timer(DIAGNOSTICS_PERIOD, self._publish_diagnostics,
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f'{self._mode} mode, {vehicle.rotor_count} rotors')
+
+    @property
+    def busy_wait(self) -> float:
+        """Wall time, s, the LeanExecutor polls for odometry before it sleeps."""
+        return self._parameter_set.values[2].busy_wait
 
     def _refuse(self, refusal: RefusedInputError) -> None:
         self._counters[refusal.counter] += 1
@@ -187,7 +191,6 @@ class ControllerNode(Node):
             self._controller = CascadedController(vehicle, gains)
         elif gains != self._controller.gains:
             self._controller.configure(gains)
-        self.busy_wait = node_parameters.busy_wait
         if node_parameters.mode != self._mode:
             self._mode = node_parameters.mode
             # A setpoint of the other mode means something else: hold where the vehicle is.

@@ -27,10 +27,9 @@ from __future__ import annotations
 import inspect
 import os
 import time
-from collections.abc import Callable
 from typing import Any
 
-from rclpy.executors import Executor, ExternalShutdownException, ShutdownException
+from rclpy.executors import Executor, ExternalShutdownException
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.subscription import Subscription
 from rclpy.utilities import timeout_sec_to_nsec
@@ -191,16 +190,3 @@ class LeanExecutor(Executor):
         future._set_executor(self)
         future.set_result(response)
 
-
-def spin(node: Any, executor_factory: Callable[[], Executor] = LeanExecutor) -> None:
-    """Spin one node with a LeanExecutor until shutdown, as `rclpy.spin` does."""
-    executor = executor_factory()
-    try:
-        executor.add_node(node)
-        while executor.context.ok() and not executor._is_shutdown:
-            executor.spin_once()
-    except ShutdownException:
-        pass
-    finally:
-        executor.remove_node(node)
-        executor.shutdown()

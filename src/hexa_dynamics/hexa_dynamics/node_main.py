@@ -21,7 +21,7 @@ import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 
-from hexa_dynamics.lean_executor import LeanExecutor, spin
+from hexa_dynamics.lean_executor import LeanExecutor
 from hexa_dynamics.ros_parameters import ParameterError
 
 EXECUTORS = {'lean': LeanExecutor, 'single_threaded': SingleThreadedExecutor}
@@ -43,9 +43,10 @@ def run(make_node: Callable[[], Node], label: str, args: list[str] | None = None
     signal.signal(signal.SIGINT, note_interrupt)
     rclpy.init(args=args)
     node = None
+    executor = EXECUTORS[executor_name]()
     try:
         node = make_node()
-        spin(node, EXECUTORS[executor_name])
+        rclpy.spin(node, executor=executor)
     except RuntimeError:
         # A signal that lands inside an rclpy C++ call (taking a message, say) surfaces as a
         # RuntimeError from pybind11 rather than KeyboardInterrupt; that is a stop, not a failure.
@@ -60,6 +61,7 @@ def run(make_node: Callable[[], Node], label: str, args: list[str] | None = None
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
+        executor.shutdown()
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
