@@ -101,6 +101,14 @@ class LeanExecutor(Executor):
         super().__init__(context=context)
         self._entities: _Entities | None = None
 
+    def remove_node(self, node: Any) -> None:
+        super().remove_node(node)
+        self._entities = None  # the wait set must not outlive the entities it points at
+
+    def shutdown(self, timeout_sec: float | None = None) -> bool:
+        self._entities = None
+        return super().shutdown(timeout_sec)
+
     def _current_entities(self) -> _Entities:
         nodes = self.get_nodes()
         extra = [self._guard, self._sigint_gc]
