@@ -34,10 +34,10 @@ TICKS = os.sysconf('SC_CLK_TCK')
 LOOP_VARIANTS = {
     'single_threaded': ('single_threaded', 0.0),  # before: rclpy's executor
     'lean': ('lean', 0.0),  # LeanExecutor, sleeping at once
-    'lean_busy_wait': ('lean', 0.002),  # LeanExecutor polling 2 ms before it sleeps: the lockstep default
+    'lean_busy_wait': ('lean', 0.002),  # LeanExecutor polling 2 ms before it sleeps
 }
 VARIANT_LABELS = {
-    'lean_busy_wait': 'LeanExecutor with a 2 ms busy wait (the lockstep default)',
+    'lean_busy_wait': 'LeanExecutor with a 2 ms busy wait (lockstep_busy_wait 0.002)',
     'lean': 'LeanExecutor without a busy wait',
     'single_threaded': "rclpy's SingleThreadedExecutor (before)",
 }
@@ -252,7 +252,7 @@ def main() -> int:
         other = runs[name]
         print(f'    same run, dynamics node on {VARIANT_LABELS[name]}: {other[1]["rtf"]:.2f}x (range '
               f'{other[0]["rtf"]:.2f}-{other[2]["rtf"]:.2f}; waiting '
-              f'{other[1]["diagnostics"]["lockstep_wait_median_us"]} µs per period); the default is '
+              f'{other[1]["diagnostics"]["lockstep_wait_median_us"]} µs per period); the busy wait is '
               f'{lockstep["rtf"] / other[1]["rtf"]:.2f}x that')
     print(f'    per period, medians: physics {breakdown["lockstep_physics_median_us"]} µs, building and publishing '
           f'{breakdown["lockstep_publish_median_us"]} µs, waiting for the controller '

@@ -89,8 +89,8 @@ class SimulationParameters:
         'still republished. Start paused to let every subscriber join before t = 0 moves.',
     )
     lockstep_busy_wait: float = described(
-        0.002, 'Lockstep: wall time the node polls for the awaited command before it sleeps, s; burns CPU to '
-        'save the wake-up of every round trip (0 = sleep at once).', minimum=0.0, maximum=0.1,
+        0.0, 'Lockstep: wall time the node polls for the awaited command before it sleeps, s; 0.002 burns a core '
+        'to save the wake-up of every round trip (0 = sleep at once).', minimum=0.0, maximum=0.1,
     )  # s
     lockstep_warn_after: float = described(
         2.0, 'Lockstep: wall-clock wait for a command after which a (throttled) warning is logged, s.',
