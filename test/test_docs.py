@@ -8,7 +8,8 @@ from hexa_dynamics.parameter_table import load, markdown_table
 DOCS = pathlib.Path(__file__).resolve().parents[1] / 'docs'
 TABLES = {
     'hexa_dynamics': ('dynamics_node.md', ['hexa_dynamics.params:VehicleParameters',
-                                            'hexa_dynamics.simulation:SimulationParameters']),
+                                            'hexa_dynamics.simulation:VehicleSetup',
+                                            'hexa_dynamics.world_parameters:WorldParameters']),
     'hexa_control': ('controller_node.md', ['hexa_control.controller:ControllerGains',
                                             'hexa_control.controller_node:ControlNodeParameters']),
     'hexa_bench': ('bench_node.md', ['hexa_bench.bench_node:BenchParameters']),

@@ -113,13 +113,19 @@ class StateMessages:
         self.clock.clock = stamp
 
 
+def diagnostic_status(name: str, hardware_id: str, level: bytes, message: str,
+                      values: Mapping[str, object]) -> DiagnosticStatus:
+    """One status; every value is sent as text, as the message requires."""
+    status = DiagnosticStatus(level=level, name=name, message=message, hardware_id=hardware_id)
+    status.values = [KeyValue(key=str(k), value=str(v)) for k, v in values.items()]
+    return status
+
+
 def diagnostics_msg(
     stamp_ns: int, name: str, hardware_id: str, level: bytes, message: str, *, values: Mapping[str, object],
 ) -> DiagnosticArray:
-    """A one-status DiagnosticArray; every value is sent as text, as the message requires."""
+    """A one-status DiagnosticArray."""
     array = DiagnosticArray()
     array.header.stamp = time_from_ns(stamp_ns)
-    status = DiagnosticStatus(level=level, name=name, message=message, hardware_id=hardware_id)
-    status.values = [KeyValue(key=str(k), value=str(v)) for k, v in values.items()]
-    array.status = [status]
+    array.status = [diagnostic_status(name, hardware_id, level, message, values)]
     return array

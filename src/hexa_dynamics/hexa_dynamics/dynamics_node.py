@@ -1,23 +1,23 @@
-"""The `hexa_dynamics` node: rotor-speed commands in; odometry, pose, IMU, rotor speeds out.
+"""The `hexa_dynamics` node: one world of simulated hexacopters on one clock.
 
-A thin adapter around `simulation.Simulator`. Two ways to run:
+With no `vehicles` this node is the single vehicle of INTERFACE.md: un-namespaced topics,
+every parameter on `/hexa_dynamics`. With `vehicles: ['/hexa1', ...]` it is the world
+node, holding what is world-wide (rates, lockstep, real-time factor, pause, end time), and
+the process hosts one node per vehicle, `/<ns>/hexa_dynamics`, with that vehicle's figures,
+start pose and attitude model (`vehicle_endpoint`). Either way:
 
-- free-running (default): a steady wall-clock timer paces sim time at `real_time_factor`;
-  each tick integrates the physics steps that are due, at the fixed dt, and publishes at
-  every publish period. The latest valid command is used; after `command_timeout` of sim
-  time without one the motors spin down to zero (failsafe) until commands come back.
-- lockstep (`lockstep: true`): after each publish period the node publishes `/clock` and
-  the state, then waits for the command whose `header.stamp` equals that state's stamp,
-  and only then steps. While it waits it republishes the same messages, same stamp, every
-  `lockstep_republish_period` seconds of wall time, so a late subscriber or a lost message
+- free-running (default): a physics thread paces sim time at `real_time_factor`; each tick
+  integrates the steps that are due, at the fixed dt, for every vehicle, and publishes at
+  every publish period. Each vehicle uses its latest valid command; after `command_timeout`
+  of sim time without one its motors spin down (failsafe) until commands come back.
+- lockstep (`lockstep: true`): after each publish period the world publishes `/clock` and
+  every vehicle's state, then waits until every vehicle has the command stamped with that
+  state and every node in `lockstep_recorders` has said (`<node>/recorded`) that it holds
+  it, and only then steps. While it waits it republishes the same messages, same stamp,
+  every `lockstep_republish_period` s of wall time, so a late subscriber or a lost message
   never stalls the loop. Only the first matching command counts.
 
-`paused: true` holds sim time in either mode; in lockstep the awaited state is still
-republished and its answer kept, so a run can start paused until every listener is there.
-
-QoS: state topics are RELIABLE, KEEP_LAST 10, VOLATILE. The command subscription is
-BEST_EFFORT, KEEP_LAST 1000, so reliable and best-effort publishers both connect; a
-command lost on the way is recovered by the lockstep republish.
+`paused: true` holds sim time; `end_time` stops it for good at that sim time.
 """
 
 from __future__ import annotations
@@ -29,255 +29,258 @@ import threading
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from geometry_msgs.msg import PoseStamped
-from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
-from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
+from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.node import Node
-from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock as ClockMsg
-from sensor_msgs.msg import Imu, JointState
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Header
 
-from hexa_dynamics.conversions import StateMessages, command_from_msg, diagnostics_msg
+from hexa_dynamics.conversions import command_from_msg, diagnostic_status, ns_from_time
+from hexa_dynamics.free_running import Pacer
 from hexa_dynamics.node_main import run
-from hexa_dynamics.params import VehicleParameters
 from hexa_dynamics.ros_parameters import DataclassParameters
-from hexa_dynamics.simulation import Rejection, SimulationParameters, Simulator
+from hexa_dynamics.simulation import Rejection
+from hexa_dynamics.vehicle_endpoint import STATE_QOS, VehicleEndpoint
+from hexa_dynamics.world import World
+from hexa_dynamics.world_parameters import WorldParameters
 
-STATE_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
-# Deep enough that a lockstep follower, fed ahead by another vehicle's controller, keeps up.
-COMMAND_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.BEST_EFFORT, history=HistoryPolicy.KEEP_LAST)
+# A recorder's word is its latest stamp: late joiners get it, and one is enough.
+RECORDED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 DIAGNOSTICS_PERIOD = 0.5  # s of wall time between /diagnostics messages
-MAX_CATCH_UP = 0.25  # s of sim time a free-running tick may integrate before it drops time
-PAUSED_POLL = 0.01  # s of wall time between looks at the paused flag, free-running
 
 
 class DynamicsNode(Node):
-    """Simulates one hexacopter and publishes its state."""
+    """The world: every vehicle of this process, one clock, the lockstep loop."""
 
     def __init__(self) -> None:
         super().__init__('hexa_dynamics')
-        self._parameter_set = DataclassParameters(self, (VehicleParameters, SimulationParameters), self._reconfigure)
-        vehicle, simulation = self._parameter_set.values
-        self._sim = Simulator(vehicle, simulation)
-        self._messages = StateMessages(self._sim.frames, vehicle.rotor_names)
-        # A RELIABLE, VOLATILE publisher matches any volatile subscriber, so the default QoS-event
-        # handlers would only add waitables that every executor iteration has to scan.
-        quiet = {'qos_profile': STATE_QOS, 'event_callbacks': PublisherEventCallbacks(use_default_callbacks=False)}
-        self._odometry_pub = self.create_publisher(Odometry, 'odom', **quiet)
-        self._pose_pub = self.create_publisher(PoseStamped, 'pose', **quiet)
-        self._imu_pub = self.create_publisher(Imu, 'imu', **quiet)
-        self._motor_pub = self.create_publisher(JointState, 'motor_speed', **quiet)
-        self._clock_pub = self.create_publisher(ClockMsg, '/clock', **quiet) if simulation.publish_clock else None
+        self._parameter_set = DataclassParameters(self, (WorldParameters,), self._reconfigure_world)
+        (settings,) = self._parameter_set.values
+        self._lock = threading.Lock()
+        nodes = [Node('hexa_dynamics', namespace=ns) for ns in settings.vehicles] if settings.vehicles else [self]
+        self.hosted_nodes = [node for node in nodes if node is not self]
+        self._endpoints = [VehicleEndpoint(node, settings, self._on_command, self._reconfigure_vehicle)
+                           for node in nodes]
+        self._world = World(settings, {e.namespace: e.sim for e in self._endpoints})
+        quiet = PublisherEventCallbacks(use_default_callbacks=False)
+        self._clock_pub = self.create_publisher(ClockMsg, '/clock', STATE_QOS, event_callbacks=quiet) \
+            if settings.publish_clock else None
+        self._clock_msg = ClockMsg()
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
-        # Any publisher matches a BEST_EFFORT, VOLATILE subscription: QoS events cannot fire.
-        self.create_subscription(JointState, 'command/motor_speed', self._on_command, COMMAND_QOS,
-                                 event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False))
+        for recorder in settings.lockstep_recorders:
+            self.create_subscription(Header, f'{recorder.rstrip("/")}/recorded',
+                                     lambda msg, r=recorder: self._on_recorded(r, msg), RECORDED_QOS)
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._last_publish_wall = 0.0
         self._wait_started_wall = time.monotonic()
         self._longest_wait = 0.0
-        self._physics_thread: threading.Thread | None = None
+        self._republishes = 0
         self._stopping = threading.Event()
-        self._lock = threading.Lock()
-        self._lateness: collections.deque[float] = collections.deque(maxlen=10_000)  # s, free-running
-        # Lockstep periods, s: (waiting for the command, physics, building and publishing the state)
+        # Lockstep periods, s: (waiting for the answers, physics, building and publishing the states)
         self._period_costs: collections.deque[tuple[float, float, float]] = collections.deque(maxlen=2_000)
         self.create_timer(DIAGNOSTICS_PERIOD, self._publish_diagnostics, clock=self._steady)
-        if simulation.lockstep:
-            self.create_timer(simulation.lockstep_republish_period, self._republish_if_waiting, clock=self._steady)
-        else:
-            self._start_free_running()
-        self._publish_state()
-        self.get_logger().info(
-            f'{simulation.attitude_representation} model, {vehicle.rotor_count} rotors, '
-            f'{simulation.physics_rate:g} Hz physics, {simulation.publish_rate:g} Hz publish, '
-            f'{"lockstep" if simulation.lockstep else f"free-running x{simulation.real_time_factor:g}"}, '
-            f'frames {self._sim.frames.world_frame} -> {self._sim.frames.body_frame}'
-        )
+        self._republish_timer = self.create_timer(settings.lockstep_republish_period, self._republish_if_waiting,
+                                                  clock=self._steady)
+        self._pacer: Pacer | None = None
+        self._physics_thread: threading.Thread | None = None
+        if not settings.lockstep:
+            self._pacer = Pacer(self._world, self._publish_states)
+            self._physics_thread = threading.Thread(target=self._free_run, name='hexa_physics', daemon=True)
+            self._physics_thread.start()
+        with self._lock:
+            self._publish_states()
+        mode = 'lockstep' if settings.lockstep else f'free-running x{settings.real_time_factor:g}'
+        for endpoint in self._endpoints:
+            sim = endpoint.sim
+            endpoint.node.get_logger().info(
+                f'{sim.setup.attitude_representation} model, {sim.vehicle.rotor_count} rotors, '
+                f'{settings.physics_rate:g} Hz physics, {settings.publish_rate:g} Hz publish, {mode}, '
+                f'frames {sim.frames.world_frame} -> {sim.frames.body_frame}, commands from {endpoint.command_topic}')
 
     @property
     def busy_wait(self) -> float:
         """Wall time, s, the executor polls for a command before sleeping: only in lockstep."""
-        simulation = self._sim.simulation
-        return simulation.lockstep_busy_wait if simulation.lockstep else 0.0
+        settings = self._world.settings
+        return settings.lockstep_busy_wait if settings.lockstep else 0.0
 
-    # -- commands -------------------------------------------------------------------------
+    # -- input ----------------------------------------------------------------------------
 
-    def _on_command(self, msg: JointState) -> None:
+    def _on_command(self, endpoint: VehicleEndpoint, msg: JointState) -> None:
         names, speeds, stamp_ns = command_from_msg(msg)
         with self._lock:
-            verdict = self._sim.submit(names, speeds, stamp_ns)
-            if verdict.accepted and self._sim.simulation.lockstep:
+            verdict = endpoint.sim.submit(names, speeds, stamp_ns)
+            if verdict.accepted and self._world.settings.lockstep:
                 self._step_lockstep()
-        if not verdict.accepted and verdict.rejection not in (Rejection.DUPLICATE_STAMP, Rejection.QUEUED):
+        if not verdict.accepted and verdict.rejection is not Rejection.DUPLICATE_STAMP:
             # Duplicates are routine: a client answering republished states sends them.
-            self.get_logger().warning(
-                f'command rejected ({verdict.rejection.value}): {verdict.detail}', throttle_duration_sec=1.0
-            )
+            endpoint.node.get_logger().warning(
+                f'command rejected ({verdict.rejection.value}): {verdict.detail}', throttle_duration_sec=1.0)
         elif verdict.clamped:
-            self.get_logger().warning(
-                f'command speeds clamped to [0, {self._sim.vehicle.max_rotor_speed:g}] rad/s: {speeds}',
-                throttle_duration_sec=1.0,
-            )
+            endpoint.node.get_logger().warning(
+                f'command speeds clamped to [0, {endpoint.sim.vehicle.max_rotor_speed:g}] rad/s: {speeds}',
+                throttle_duration_sec=1.0)
+
+    def _on_recorded(self, recorder: str, msg: Header) -> None:
+        with self._lock:
+            self._world.acknowledge(recorder, ns_from_time(msg.stamp))
+            if self._world.settings.lockstep:
+                self._step_lockstep()
 
     # -- time -----------------------------------------------------------------------------
 
     def _step_lockstep(self) -> None:
-        """Step every publish period that has its answer, unless time is paused. Holds the lock."""
-        sim = self._sim
-        while sim.ready_to_step:
+        """Step every publish period that has all its answers. Holds the lock."""
+        world = self._world
+        while world.ready_to_step:
             started = time.monotonic()
             wait = started - self._wait_started_wall
             self._longest_wait = max(self._longest_wait, wait)
-            sim.advance(sim.simulation.steps_per_publish)
+            world.advance(world.settings.steps_per_publish)
             stepped = time.monotonic()
-            self._publish_state()
+            self._publish_states()
             self._period_costs.append((wait, stepped - started, time.monotonic() - stepped))
-            # A follower may already hold the answer to the state it just published.
-            queued = sim.take_queued()
-            if queued is not None:
-                sim.submit(*queued, sim.time_ns)
-
-    def _start_free_running(self) -> None:
-        self._physics_thread = threading.Thread(target=self._free_run, name='hexa_physics', daemon=True)
-        self._physics_thread.start()
 
     def _free_run(self) -> None:
-        """Pace sim time against the steady wall clock; integrate and publish what is due.
-
-        A thread of its own, sleeping between steps, costs far less CPU than a 1 kHz
-        executor timer; commands, parameters and diagnostics share the simulator under a lock.
-        """
-        sim = self._sim
-        origin_wall, origin_step, pace = time.monotonic(), sim.step_index, None
+        """Pace sim time against the steady wall clock, in a thread of its own (cheaper than a 1 kHz timer)."""
+        assert self._pacer is not None
         while not self._stopping.is_set():
             with self._lock:
-                simulation = sim.simulation
-                now = time.monotonic()
-                steps_per_second = 0.0 if simulation.paused else simulation.real_time_factor * simulation.physics_rate
-                if pace != steps_per_second:  # start, pause, resume or a new real_time_factor: re-anchor
-                    origin_wall, origin_step, pace = now, sim.step_index, steps_per_second
-                if not pace:  # paused: sim time holds
-                    next_due = now + PAUSED_POLL
-                else:
-                    behind = origin_step + int((now - origin_wall) * pace) - sim.step_index
-                    if behind > 0:
-                        self._lateness.append(now - origin_wall - (sim.step_index + 1 - origin_step) / pace)
-                    limit = int(MAX_CATCH_UP * simulation.physics_rate)
-                    if behind > limit:
-                        # Cannot keep up: drop the backlog rather than spiral, and count it.
-                        sim.counters['dropped_steps'] += behind - limit
-                        origin_step -= behind - limit
-                        behind = limit
-                    self._advance_publishing(behind)
-                    next_due = origin_wall + (sim.step_index + 1 - origin_step) / pace
+                next_due = self._pacer.tick(time.monotonic())
             self._stopping.wait(max(0.0, next_due - time.monotonic()))
 
-    def _advance_publishing(self, steps: int) -> None:
-        """Integrate `steps` physics steps, publishing at every publish period. Holds the lock."""
-        sim = self._sim
-        steps_per_publish = sim.simulation.steps_per_publish
-        while steps > 0:
-            chunk = min(steps, steps_per_publish - sim.step_index % steps_per_publish)
-            sim.advance(chunk)
-            steps -= chunk
-            if sim.step_index % steps_per_publish == 0:
-                self._publish_state()
-
-    def destroy_node(self) -> None:
+    def stop_physics(self) -> None:
+        """Stop the physics thread; done before the nodes and the rclpy context go."""
         self._stopping.set()
         if self._physics_thread is not None:
             self._physics_thread.join(timeout=2.0)
+
+    def destroy_node(self) -> None:
+        self.stop_physics()
+        for node in self.hosted_nodes:
+            node.destroy_node()
         super().destroy_node()
 
     def _republish_if_waiting(self) -> None:
+        """Send the awaited state again: in lockstep while it waits, free-running while paused."""
         now = time.monotonic()
-        if now - self._last_publish_wall < self._sim.simulation.lockstep_republish_period:
+        settings = self._world.settings
+        if not (settings.lockstep or settings.paused):
             return
-        self._sim.counters['lockstep_republishes'] += 1
-        self._send()
-        wait = now - self._wait_started_wall
-        self._longest_wait = max(self._longest_wait, wait)
-        if wait > self._sim.simulation.lockstep_warn_after:
+        # Half a period of slack: the timer and the last publish are never exactly one period apart.
+        if now - self._last_publish_wall < 0.5 * settings.lockstep_republish_period:
+            return
+        with self._lock:
+            self._republishes += 1
+            self._send()
+            wait = now - self._wait_started_wall
+            self._longest_wait = max(self._longest_wait, wait)
+            awaiting = self._world.awaiting()
+        if wait > settings.lockstep_warn_after and awaiting and not settings.paused:
             self.get_logger().warning(
-                f'lockstep: waiting {wait:.1f} s for the command stamped {self._messages.stamp_ns} ns '
-                f'on {self.resolve_topic_name("command/motor_speed")}', throttle_duration_sec=5.0,
-            )
+                f'lockstep: waiting {wait:.1f} s at t = {self._world.time_ns / 1e9:.3f} s for: {", ".join(awaiting)}',
+                throttle_duration_sec=5.0)
 
     # -- output ---------------------------------------------------------------------------
 
-    def _publish_state(self) -> None:
-        self._messages.fill(self._sim.model, self._sim.state, self._sim.time_ns)
+    def _publish_states(self) -> None:
+        """Fill and send the clock and every vehicle's state. Holds the lock."""
+        for endpoint in self._endpoints:
+            endpoint.fill()
+        self._clock_msg.clock = self._endpoints[0].messages.clock.clock
         self._send()
         self._wait_started_wall = self._last_publish_wall
 
     def _send(self) -> None:
-        messages = self._messages
         if self._clock_pub is not None:
-            self._clock_pub.publish(messages.clock)
-        # Serialising a message nobody subscribes to is wasted time in the lockstep loop.
-        for publisher, message in ((self._odometry_pub, messages.odometry), (self._pose_pub, messages.pose),
-                                   (self._imu_pub, messages.imu), (self._motor_pub, messages.motor_speed)):
-            if publisher.get_subscription_count():
-                publisher.publish(message)
+            self._clock_pub.publish(self._clock_msg)
+        for endpoint in self._endpoints:
+            endpoint.send()
         self._last_publish_wall = time.monotonic()
 
     def _publish_diagnostics(self) -> None:
         with self._lock:
-            self._publish_diagnostics_locked()
+            statuses = self._statuses()
+        array = DiagnosticArray()
+        array.header.stamp = self._clock_msg.clock
+        array.status = statuses
+        self._diagnostics_pub.publish(array)
 
-    def _publish_diagnostics_locked(self) -> None:
-        sim = self._sim
-        if sim.halted_reason:
-            level, message = DiagnosticStatus.ERROR, f'model halted: {sim.halted_reason}'
-        elif sim.simulation.paused:
-            level, message = DiagnosticStatus.OK, 'paused: sim time held'
-        elif sim.failsafe_active and sim.counters['commands_accepted']:
-            level, message = DiagnosticStatus.WARN, 'failsafe: command timeout, motors spun down'
-        elif sim.failsafe_active:
-            level, message = DiagnosticStatus.OK, 'waiting for the first command; motors off'
-        else:
-            level, message = DiagnosticStatus.OK, 'running'
-        waiting = time.monotonic() - self._wait_started_wall if sim.simulation.lockstep else 0.0
-        values = {
-            'sim_time': f'{sim.time_ns / 1e9:.9f}',
-            'physics_steps': sim.step_index,
-            'attitude_representation': sim.simulation.attitude_representation,
-            'lockstep': sim.simulation.lockstep,
-            'paused': sim.simulation.paused,
-            'lockstep_awaited_stamp_ns': self._messages.stamp_ns if sim.simulation.lockstep else '',
-            'lockstep_current_wait': f'{waiting:.3f}',
-            'lockstep_longest_wait': f'{self._longest_wait:.3f}',
-            'failsafe_active': sim.failsafe_active,
-            'on_ground': sim.state.on_ground,
-            'commands_accepted': sim.counters['commands_accepted'],
+    def _world_status(self) -> tuple[bytes, str, dict[str, object]]:
+        world, settings = self._world, self._world.settings
+        waiting = time.monotonic() - self._wait_started_wall if settings.lockstep else 0.0
+        awaiting = world.awaiting() if settings.lockstep and not world.finished else []
+        level, message = DiagnosticStatus.OK, 'running'
+        if world.finished:
+            message = f'finished: holding at end_time {settings.end_time:g} s'
+        elif settings.paused:
+            message = 'paused: sim time held'
+        elif awaiting and waiting > settings.lockstep_warn_after:
+            level = DiagnosticStatus.WARN
+            message = f'lockstep stalled {waiting:.1f} s, waiting for {", ".join(awaiting)}'
+        values: dict[str, object] = {
+            'sim_time': f'{world.time_ns / 1e9:.9f}', 'vehicles': len(self._endpoints),
+            'lockstep': settings.lockstep, 'paused': settings.paused, 'finished': world.finished,
+            'lockstep_awaited_stamp_ns': world.time_ns if settings.lockstep else '',
+            'lockstep_waiting_for': ' '.join(awaiting), 'lockstep_current_wait': f'{waiting:.3f}',
+            'lockstep_longest_wait': f'{self._longest_wait:.3f}', 'lockstep_republishes': self._republishes,
+            **{f'recorded {r}': stamp for r, stamp in world.recorded_ns.items()},
         }
         if self._period_costs:
             for index, name in enumerate(('wait', 'physics', 'publish')):
                 median = statistics.median(cost[index] for cost in self._period_costs)
                 values[f'lockstep_{name}_median_us'] = f'{1e6 * median:.0f}'
-        if self._lateness:
-            ordered = sorted(self._lateness)
-            values['step_lateness_p99_ms'] = f'{1e3 * ordered[int(0.99 * (len(ordered) - 1))]:.3f}'
-            values['step_lateness_max_ms'] = f'{1e3 * ordered[-1]:.3f}'
-        for key in ('queued_future_commands', 'clamped_speeds', 'rejected_non_finite', 'rejected_wrong_length',
-                    'rejected_unknown_rotor_name', 'rejected_stale_stamp', 'rejected_future_stamp', 'duplicate_answer',
-                    'lockstep_republishes', 'failsafe_events', 'dropped_steps', 'model_halted'):
-            values[key] = sim.counters[key]
-        self._diagnostics_pub.publish(diagnostics_msg(
-            sim.time_ns, f'{self.get_name()}: simulation', self.get_namespace(), level, message, values=values,
-        ))
+        if self._pacer is not None:
+            values.update(self._pacer.status_values())
+        return level, message, values
+
+    def _statuses(self) -> list[DiagnosticStatus]:
+        """One status for the world and one per vehicle; merged into one for the single vehicle."""
+        world_level, world_message, world_values = self._world_status()
+        dropped = self._pacer.dropped_steps if self._pacer is not None else 0
+        statuses = [] if not self.hosted_nodes else [diagnostic_status(
+            'hexa_dynamics: world', self.get_namespace(), world_level, world_message, world_values)]
+        for endpoint in self._endpoints:
+            sim = endpoint.sim
+            if sim.halted_reason:
+                level, message = DiagnosticStatus.ERROR, f'model halted: {sim.halted_reason}'
+            elif sim.failsafe_active and sim.counters['commands_accepted'] and not self._world.settings.lockstep:
+                level, message = DiagnosticStatus.WARN, 'failsafe: command timeout, motors spun down'
+            elif sim.failsafe_active:
+                level, message = DiagnosticStatus.OK, 'waiting for the first command; motors off'
+            else:
+                level, message = world_level, world_message
+            values = {**endpoint.status_values(), 'dropped_steps': dropped}
+            if not self.hosted_nodes:  # the single vehicle carries the world's figures too
+                values = {**world_values, **values}
+                level = max(level, world_level)
+                message = world_message if level == world_level and world_level != DiagnosticStatus.OK else message
+            statuses.append(diagnostic_status('hexa_dynamics: simulation', endpoint.namespace, level, message,
+                                              values))
+        return statuses
 
     # -- parameters -----------------------------------------------------------------------
 
-    def _reconfigure(self, values: tuple) -> None:
-        vehicle, simulation = values
+    def _reconfigure_world(self, values: tuple) -> None:
+        (settings,) = values
         with self._lock:
-            self._sim.reconfigure(vehicle, simulation)
-            if simulation.lockstep:
-                self._step_lockstep()  # resumed with the awaited answer already in
+            period_changed = settings.lockstep_republish_period != self._world.settings.lockstep_republish_period
+            self._world.reconfigure(settings)
+            if settings.lockstep:
+                self._step_lockstep()  # resumed with the awaited answers already in
+        if period_changed:
+            self._republish_timer.cancel()
+            self.destroy_timer(self._republish_timer)
+            self._republish_timer = self.create_timer(settings.lockstep_republish_period, self._republish_if_waiting,
+                                                      clock=self._steady)
         self.get_logger().info('parameters updated')
+
+    def _reconfigure_vehicle(self, endpoint: VehicleEndpoint, values: tuple) -> None:
+        vehicle, setup = values
+        with self._lock:
+            endpoint.sim.reconfigure(vehicle, setup, self._world.settings)
+        endpoint.node.get_logger().info('parameters updated')
 
 
 def main(args: list[str] | None = None) -> int:

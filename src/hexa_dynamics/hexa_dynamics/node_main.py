@@ -2,7 +2,9 @@
 
 rclpy.init, build the node and spin inside try; Ctrl-C and an external shutdown end it
 cleanly with status 0; a parameter the node refuses ends it with status 1 and the message;
-finally the node is destroyed and rclpy shut down.
+finally the node is destroyed and rclpy shut down. A node may host others in the same
+process (`hosted_nodes`, as the dynamics world hosts one node per vehicle): they spin on
+the same executor, and the node's `destroy_node` destroys them.
 
 The node spins on `lean_executor.LeanExecutor`, which makes the lockstep loop faster;
 `HEXA_EXECUTOR=single_threaded` in the environment selects rclpy's SingleThreadedExecutor
@@ -46,6 +48,8 @@ def run(make_node: Callable[[], Node], label: str, args: list[str] | None = None
     executor = EXECUTORS[executor_name]()
     try:
         node = make_node()
+        for hosted in getattr(node, 'hosted_nodes', ()):
+            executor.add_node(hosted)
         rclpy.spin(node, executor=executor)
     except RuntimeError:
         # A signal that lands inside an rclpy C++ call (taking a message, say) surfaces as a
@@ -61,6 +65,8 @@ def run(make_node: Callable[[], Node], label: str, args: list[str] | None = None
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
+        if node is not None and hasattr(node, 'stop_physics'):
+            node.stop_physics()  # no thread may publish once the context is going
         executor.shutdown()
         if node is not None:
             node.destroy_node()

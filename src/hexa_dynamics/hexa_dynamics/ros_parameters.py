@@ -54,9 +54,12 @@ class DataclassParameters:
 
     def _declare(self, f: Field, default: Any) -> None:
         meta = f.metadata
+        kind = _parameter_type(default, str(f.type))
         descriptor = ParameterDescriptor(
-            name=f.name, type=_parameter_type(default).value, description=meta['description'],
-            read_only=meta['read_only'],
+            name=f.name, type=kind.value, description=meta['description'], read_only=meta['read_only'],
+            # An empty list default says nothing of its element type, so such a list is typed by
+            # what it is given; the dataclass still checks every element.
+            dynamic_typing=default == (),
         )
         if meta['choices']:
             descriptor.additional_constraints = 'one of: ' + ', '.join(meta['choices'])
@@ -103,9 +106,11 @@ class DataclassParameters:
             self._on_change(self.values)
 
 
-def _parameter_type(default: Any) -> Parameter.Type:
+def _parameter_type(default: Any, annotation: str) -> Parameter.Type:
+    """The ROS type of a field; an empty tuple default takes its element type from the annotation."""
     if isinstance(default, tuple):
-        element = type(default[0]) if default else float
+        named = next((t for t in (str, bool, int, float) if f'[{t.__name__},' in annotation), float)
+        element = type(default[0]) if default else named
         return {float: Parameter.Type.DOUBLE_ARRAY, int: Parameter.Type.INTEGER_ARRAY,
                 bool: Parameter.Type.BOOL_ARRAY, str: Parameter.Type.STRING_ARRAY}[element]
     return _TYPES[type(default)]

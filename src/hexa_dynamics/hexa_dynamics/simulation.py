@@ -1,9 +1,10 @@
-"""The simulator behind the dynamics node, free of ROS: time, commands, failsafe, counters.
+"""One simulated vehicle, free of ROS: its model, state, sim clock, commands, failsafe, counters.
 
-The node feeds it rotor-speed commands and asks it to advance; it owns the model, the
-state and the sim clock. Sim time is an exact count of physics steps: step k happens at
-k / physics_rate seconds, kept in integer nanoseconds, and every step integrates the
-configured dt, never a measured interval. The core's frames (NED/FRD, scalar-first
+The dynamics node feeds it rotor-speed commands and the world (`world.World`) advances it
+with every other vehicle on one clock; `VehicleSetup` says how it is simulated and shown,
+`WorldParameters` what all vehicles share. Sim time is an exact count of physics steps:
+step k happens at k / physics_rate seconds, kept in integer nanoseconds, and every step
+integrates the configured dt, never a measured interval. The core's frames (NED/FRD, scalar-first
 quaternions) apply throughout; `frames` converts for output.
 """
 
@@ -28,37 +29,17 @@ from hexa_dynamics.model import (
 from hexa_dynamics.parameter_spec import described
 from hexa_dynamics.params import VehicleParameters
 from hexa_dynamics.rotations import yaw_quaternion
-
-_RATE_TOLERANCE = 1e-9
-MAX_FUTURE_COMMANDS = 100_000  # lockstep_follow: bounds the queue against a runaway leader
+from hexa_dynamics.world_parameters import WorldParameters
 
 
 @dataclass(frozen=True)
-class SimulationParameters:
-    """How the dynamics node runs the model: rates, time, frames and start pose."""
+class VehicleSetup:
+    """How one vehicle of the world is simulated and shown: its model, frames and start pose."""
 
     attitude_representation: str = described(
         'quaternion', 'Attitude model integrated: quaternion or euler (ZYX angles, singular at pitch +-90 deg).',
         choices=tuple(MODELS),
     )
-    physics_rate: float = described(
-        1000.0, 'Physics steps per second of sim time, Hz.', minimum=1.0, maximum=100000.0, read_only=True
-    )  # Hz
-    publish_rate: float = described(
-        250.0, 'State messages per second of sim time, Hz; must divide physics_rate.', minimum=0.1,
-        maximum=100000.0, read_only=True,
-    )  # Hz
-    lockstep: bool = described(
-        False, 'Own /clock and wait, after each publish period, for the command stamped with that state.',
-        read_only=True,
-    )
-    real_time_factor: float = described(
-        1.0, 'Free-running pace: sim seconds per wall-clock second.', minimum=0.01, maximum=1000.0
-    )
-    command_timeout: float = described(
-        0.5, 'Free-running failsafe: sim seconds without a valid command before the motors spin down; 0 = never.',
-        minimum=0.0, maximum=3600.0,
-    )  # s
     frame_convention: str = described(
         'enu', 'Output frames: enu (odom, base_link; REP-103) or ned (odom_ned, base_link_frd; REP-147).',
         choices=('enu', 'ned'), read_only=True,
@@ -73,29 +54,10 @@ class SimulationParameters:
         0.0, 'Start heading in the output world frame, rad.', minimum=-2.0 * math.pi, maximum=2.0 * math.pi,
         read_only=True,
     )  # rad
-    lockstep_follow: bool = described(
-        False, 'Lockstep: queue commands stamped ahead of the state instead of refusing them, for a shadow '
-        'vehicle fed by another vehicle\'s controller.', read_only=True,
+    command_source: str = described(
+        '', "Namespace whose command/motor_speed this vehicle flies, e.g. '/hexa1' for an Euler shadow of "
+        "/hexa1; '' = its own command/motor_speed.", read_only=True,
     )
-    publish_clock: bool = described(
-        True, 'Publish /clock; turn off for a second vehicle whose clock another node owns.', read_only=True
-    )
-    lockstep_republish_period: float = described(
-        0.05, 'Lockstep: wall-clock interval at which the awaited state is sent again, s.', minimum=0.001,
-        maximum=10.0,
-    )  # s
-    paused: bool = described(
-        False, 'Hold sim time: no steps, commands kept for when it resumes; in lockstep the awaited state is '
-        'still republished. Start paused to let every subscriber join before t = 0 moves.',
-    )
-    lockstep_busy_wait: float = described(
-        0.0, 'Lockstep: wall time the node polls for the awaited command before it sleeps, s; 0.002 burns a core '
-        'to save the wake-up of every round trip (0 = sleep at once).', minimum=0.0, maximum=0.1,
-    )  # s
-    lockstep_warn_after: float = described(
-        2.0, 'Lockstep: wall-clock wait for a command after which a (throttled) warning is logged, s.',
-        minimum=0.01, maximum=3600.0,
-    )  # s
 
     def __post_init__(self) -> None:
         object.__setattr__(self, 'initial_position', tuple(float(v) for v in self.initial_position))
@@ -104,36 +66,19 @@ class SimulationParameters:
                 f'attitude_representation must be one of {sorted(MODELS)}, got {self.attitude_representation!r}'
             )
         frame_convention(self.frame_convention)  # raises naming frame_convention
-        for name in ('physics_rate', 'publish_rate', 'real_time_factor', 'lockstep_republish_period',
-                     'lockstep_warn_after'):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0.0):
-                raise ValueError(f'{name} must be a positive finite number, got {value!r}')
-        if not (math.isfinite(self.lockstep_busy_wait) and 0.0 <= self.lockstep_busy_wait <= 0.1):
-            raise ValueError(f'lockstep_busy_wait must be between 0 and 0.1 s, got {self.lockstep_busy_wait!r}')
-        if not (math.isfinite(self.command_timeout) and self.command_timeout >= 0.0):
-            raise ValueError(f'command_timeout must be a finite number >= 0, got {self.command_timeout!r}')
-        if self.publish_rate > self.physics_rate:
-            raise ValueError(f'publish_rate ({self.publish_rate}) must not exceed physics_rate ({self.physics_rate})')
-        ratio = self.physics_rate / self.publish_rate
-        if abs(ratio - round(ratio)) > _RATE_TOLERANCE * ratio:
-            raise ValueError(
-                f'publish_rate ({self.publish_rate} Hz) must divide physics_rate ({self.physics_rate} Hz) '
-                f'into a whole number of steps'
-            )
         if len(self.initial_position) != 3 or not all(math.isfinite(v) for v in self.initial_position):
             raise ValueError(f'initial_position must be three finite numbers, got {self.initial_position!r}')
-        if not math.isfinite(self.initial_yaw):
-            raise ValueError(f'initial_yaw must be finite, got {self.initial_yaw!r}')
+        if not (math.isfinite(self.initial_yaw) and abs(self.initial_yaw) <= 2.0 * math.pi):
+            raise ValueError(f'initial_yaw must be finite, within +-2 pi rad, got {self.initial_yaw!r}')
+        if self.command_source and not self.command_source.startswith('/'):
+            raise ValueError(f"command_source must be an absolute namespace such as '/hexa1', "
+                             f'got {self.command_source!r}')
 
     @property
-    def steps_per_publish(self) -> int:
-        return round(self.physics_rate / self.publish_rate)
-
-    @property
-    def dt(self) -> float:
-        """Physics step, s."""
-        return 1.0 / self.physics_rate
+    def command_topic(self) -> str:
+        """The topic this vehicle takes its rotor commands from, relative unless it follows another."""
+        return f'{self.command_source.rstrip("/")}/command/motor_speed' if self.command_source \
+            else 'command/motor_speed'
 
 
 class Rejection(enum.Enum):
@@ -145,7 +90,6 @@ class Rejection(enum.Enum):
     STALE_STAMP = 'rejected_stale_stamp'
     FUTURE_STAMP = 'rejected_future_stamp'
     DUPLICATE_STAMP = 'duplicate_answer'
-    QUEUED = 'queued_future_command'  # lockstep_follow: kept for when its state comes
 
 
 @dataclass(frozen=True)
@@ -159,18 +103,20 @@ class CommandVerdict:
 
 
 class Simulator:
-    """One vehicle's model, state, sim clock and command handling."""
+    """One vehicle's model, state, sim clock and command handling, under the world's settings."""
 
-    def __init__(self, vehicle: VehicleParameters, simulation: SimulationParameters) -> None:
+    def __init__(self, vehicle: VehicleParameters, setup: VehicleSetup | None = None,
+                 world: WorldParameters | None = None) -> None:
         self.vehicle = vehicle
-        self.simulation = simulation
-        self.frames: FrameConvention = frame_convention(simulation.frame_convention, simulation.frame_prefix)
-        self.model: MultirotorModel = make_model(simulation.attitude_representation, vehicle)
-        start = self.frames.position_to_core(simulation.initial_position)
+        self.setup = setup if setup is not None else VehicleSetup()
+        self.world = world if world is not None else WorldParameters()
+        self.frames: FrameConvention = frame_convention(self.setup.frame_convention, self.setup.frame_prefix)
+        self.model: MultirotorModel = make_model(self.setup.attitude_representation, vehicle)
+        start = self.frames.position_to_core(self.setup.initial_position)
         # An airborne start is trimmed: rotors at hover speed, so a hover command holds it.
         airborne = start[2] < 0.0
         self.state: VehicleState = self.model.initial_state(
-            position=start, quaternion=yaw_quaternion(self.frames.yaw_to_core(simulation.initial_yaw)),
+            position=start, quaternion=yaw_quaternion(self.frames.yaw_to_core(self.setup.initial_yaw)),
             rotor_speeds=[vehicle.hover_rotor_speed if airborne else 0.0] * vehicle.rotor_count,
         )
         self.step_index = 0
@@ -178,21 +124,10 @@ class Simulator:
         self.counters: Counter[str] = Counter()
         self.failsafe_active = True  # motors stay at zero until the first valid command
         self._last_command_step: int | None = None
+        self._last_command_stamp: int | None = None
         self.halted_reason = ''  # set when the model cannot go on (Euler gimbal lock)
-        self._ns_per_step = Fraction(10**9) / Fraction(simulation.physics_rate)
-        self.future_commands: dict[int, tuple[list[str], list[float]]] = {}  # lockstep_follow queue, by stamp
+        self._ns_per_step = Fraction(10**9) / Fraction(self.world.physics_rate)
         self.answered = False  # lockstep: the current state's command has been taken
-
-    @property
-    def ready_to_step(self) -> bool:
-        """Lockstep: the current state is answered and time is not held."""
-        return self.answered and not self.simulation.paused
-
-    def take_queued(self) -> tuple[list[str], list[float]] | None:
-        """The queued command for the current state, if one came early (lockstep_follow)."""
-        for stamp in [s for s in self.future_commands if s < self.time_ns]:
-            del self.future_commands[stamp]  # answers to states this vehicle has passed
-        return self.future_commands.pop(self.time_ns, None)
 
     # -- time -----------------------------------------------------------------------------
 
@@ -207,7 +142,7 @@ class Simulator:
     @property
     def period_ns(self) -> int:
         """Sim time between two published states, ns."""
-        return self.ns_at(self.simulation.steps_per_publish)
+        return self.ns_at(self.world.steps_per_publish)
 
     # -- commands -------------------------------------------------------------------------
 
@@ -232,16 +167,10 @@ class Simulator:
 
     def submit(self, names: Sequence[str], speeds: Sequence[float], stamp_ns: int | None = None) -> CommandVerdict:
         """Take a command. In lockstep, only one stamped with the current state's time counts."""
-        if self.simulation.lockstep:
-            if (self.simulation.lockstep_follow and stamp_ns is not None and stamp_ns > self.time_ns
-                    and len(self.future_commands) < MAX_FUTURE_COMMANDS):
-                self.future_commands.setdefault(stamp_ns, (list(names), list(speeds)))
-                self.counters['queued_future_commands'] += 1
-                return CommandVerdict(False, Rejection.QUEUED, f'stamp {stamp_ns} ns queued')
-            if stamp_ns is None or stamp_ns != self.time_ns or self.answered:
-                verdict = self._stamp_rejection(stamp_ns)
-                self.counters[verdict.rejection.value] += 1
-                return verdict
+        if self.world.lockstep and (stamp_ns is None or stamp_ns != self.time_ns or self.answered):
+            verdict = self._stamp_rejection(stamp_ns)
+            self.counters[verdict.rejection.value] += 1
+            return verdict
         verdict, command = self.check_command(names, speeds)
         if not verdict.accepted:
             self.counters[verdict.rejection.value] += 1
@@ -249,9 +178,12 @@ class Simulator:
         if verdict.clamped:
             self.counters['clamped_speeds'] += 1
         self.counters['commands_accepted'] += 1
+        if stamp_ns != self._last_command_stamp:  # what a recorder that keeps one per stamp will hold
+            self.counters['command_stamps_accepted'] += 1
+            self._last_command_stamp = stamp_ns
         self.command = command
         self._last_command_step = self.step_index
-        self.answered = self.simulation.lockstep
+        self.answered = self.world.lockstep
         if self.failsafe_active:
             self.failsafe_active = False
         return verdict
@@ -268,9 +200,9 @@ class Simulator:
 
     def advance(self, steps: int) -> None:
         """Integrate `steps` physics steps with the current command (and the failsafe)."""
-        dt = self.simulation.dt
-        timeout_steps = self.simulation.command_timeout * self.simulation.physics_rate
-        free_running = not self.simulation.lockstep
+        dt = self.world.dt
+        timeout_steps = self.world.command_timeout * self.world.physics_rate
+        free_running = not self.world.lockstep
         self.answered = False
         for _ in range(steps):
             command = (0.0,) * self.vehicle.rotor_count if self.failsafe_active else self.command
@@ -288,16 +220,16 @@ class Simulator:
                 self.failsafe_active = True
                 self.counters['failsafe_events'] += 1
 
-    def reconfigure(self, vehicle: VehicleParameters, simulation: SimulationParameters) -> None:
+    def reconfigure(self, vehicle: VehicleParameters, setup: VehicleSetup, world: WorldParameters) -> None:
         """Apply run-time parameter changes, carrying the state across a model change."""
         if vehicle.rotor_count != self.vehicle.rotor_count:
             raise ValueError('the number of rotors cannot change while the node runs')
-        model = make_model(simulation.attitude_representation, vehicle)
+        model = make_model(setup.attitude_representation, vehicle)
         old = self.model
         state = model.initial_state(
             position=self.state.position, quaternion=old.quaternion(self.state), velocity=self.state.velocity,
             angular_velocity=self.state.angular_velocity, rotor_speeds=self.state.rotor_speeds,
         )
-        self.vehicle, self.simulation, self.model, self.state = vehicle, simulation, model, state
+        self.vehicle, self.setup, self.world, self.model, self.state = vehicle, setup, world, model, state
         self.command = model.clamp_command(self.command)
         self.halted_reason = ''

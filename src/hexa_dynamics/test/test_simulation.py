@@ -4,14 +4,26 @@ import math
 
 import pytest
 
+from hexa_dynamics.free_running import Pacer
+from hexa_dynamics.parameter_spec import parameter_fields
 from hexa_dynamics.params import VehicleParameters
-from hexa_dynamics.simulation import Rejection, SimulationParameters, Simulator
+from hexa_dynamics.simulation import Rejection, Simulator, VehicleSetup
+from hexa_dynamics.world import World
+from hexa_dynamics.world_parameters import WorldParameters
 
 HOVER = VehicleParameters().hover_rotor_speed
+SETUP_FIELDS = {f.name for f in parameter_fields(VehicleSetup)}
 
 
-def _simulator(**overrides):
-    return Simulator(VehicleParameters(), SimulationParameters(**overrides))
+def _split(overrides):
+    """VehicleSetup and WorldParameters from one set of field overrides."""
+    setup = {k: v for k, v in overrides.items() if k in SETUP_FIELDS}
+    world = {k: v for k, v in overrides.items() if k not in SETUP_FIELDS}
+    return VehicleSetup(**setup), WorldParameters(**world)
+
+
+def _simulator(vehicle=None, **overrides):
+    return Simulator(vehicle or VehicleParameters(), *_split(overrides))
 
 
 def test_sim_time_is_exact_step_count():
@@ -69,11 +81,10 @@ def test_lockstep_takes_only_the_command_for_the_current_state():
 def test_lockstep_takes_one_answer_per_state_even_before_it_steps():
     sim = _simulator(lockstep=True, paused=True)
     assert sim.submit([], [HOVER] * 6, stamp_ns=0).accepted
-    assert sim.answered and not sim.ready_to_step  # paused: the answer waits
+    assert sim.answered
     second = sim.submit([], [HOVER * 1.1] * 6, stamp_ns=0)
     assert second.rejection is Rejection.DUPLICATE_STAMP and sim.command == (HOVER,) * 6
-    sim.reconfigure(sim.vehicle, SimulationParameters(lockstep=True, paused=False))
-    assert sim.ready_to_step
+    sim.reconfigure(sim.vehicle, sim.setup, WorldParameters(lockstep=True, paused=False))
     sim.advance(4)
     assert not sim.answered and sim.time_ns == 4_000_000
 
@@ -100,10 +111,8 @@ def test_airborne_start_is_trimmed_and_ground_start_is_idle():
 
 
 def test_gimbal_lock_halts_the_euler_model_without_crashing():
-    sim = Simulator(
-        VehicleParameters(gravity=0.0, inertia=(0.05, 0.05, 0.05)),
-        SimulationParameters(attitude_representation='euler', initial_position=(0.0, 0.0, 10.0)),
-    )
+    sim = _simulator(VehicleParameters(gravity=0.0, inertia=(0.05, 0.05, 0.05)), attitude_representation='euler',
+                     initial_position=(0.0, 0.0, 10.0))
     sim.submit([], [HOVER * 1.2, HOVER, HOVER, HOVER, HOVER, HOVER * 1.2])  # front pair: pitch up, over the top
     sim.advance(5000)
     assert 'gimbal lock' in sim.halted_reason or '±90°' in sim.halted_reason
@@ -113,7 +122,7 @@ def test_gimbal_lock_halts_the_euler_model_without_crashing():
 def test_reconfigure_carries_the_state_into_the_other_model():
     sim = _simulator(initial_position=(1.0, 2.0, 3.0), initial_yaw=0.3)
     quaternion_pose = sim.model.euler(sim.state)
-    sim.reconfigure(VehicleParameters(mass=1.6), SimulationParameters(attitude_representation='euler'))
+    sim.reconfigure(VehicleParameters(mass=1.6), VehicleSetup(attitude_representation='euler'), sim.world)
     assert sim.model.representation == 'euler' and sim.vehicle.mass == 1.6
     assert sim.state.attitude == pytest.approx(quaternion_pose, abs=1e-12)
 
@@ -128,4 +137,64 @@ def test_reconfigure_carries_the_state_into_the_other_model():
 ])
 def test_invalid_simulation_parameters_name_the_field(overrides, field):
     with pytest.raises(ValueError, match=field):
-        SimulationParameters(**overrides)
+        _split(overrides)
+
+
+def _world(namespaces=('/a', '/b'), **overrides):
+    setup, settings = _split(overrides)
+    return World(settings, {ns: Simulator(VehicleParameters(), setup, settings) for ns in namespaces})
+
+
+def test_world_steps_only_when_every_vehicle_and_every_recorder_is_in():
+    world = _world(lockstep=True, lockstep_recorders=('/bench',))
+    assert world.awaiting() == ['/a command', '/b command', '/bench recorded']
+    assert world.vehicles['/a'].submit([], [HOVER] * 6, stamp_ns=0).accepted
+    assert not world.ready_to_step and world.awaiting() == ['/b command', '/bench recorded']
+    assert world.vehicles['/b'].submit([], [HOVER] * 6, stamp_ns=0).accepted
+    world.acknowledge('/someone_else', 0)
+    assert not world.ready_to_step and world.awaiting() == ['/bench recorded']
+    world.acknowledge('/bench', 0)
+    assert world.ready_to_step
+    world.advance(4)
+    assert {sim.time_ns for sim in world.vehicles.values()} == {4_000_000}
+    assert world.awaiting() == ['/a command', '/b command', '/bench recorded']
+
+
+def test_world_holds_while_paused_and_at_its_end_time():
+    world = _world(lockstep=True, paused=True, end_time=0.008)
+    for sim in world.vehicles.values():
+        sim.submit([], [HOVER] * 6, stamp_ns=0)
+    assert not world.ready_to_step  # paused: the answers wait
+    world.reconfigure(WorldParameters(lockstep=True, end_time=0.008))
+    assert world.ready_to_step and world.steps_to_end(100) == 8
+    world.advance(8)
+    for sim in world.vehicles.values():
+        sim.submit([], [HOVER] * 6, stamp_ns=8_000_000)
+    assert world.finished and not world.ready_to_step and world.steps_to_end(100) == 0
+
+
+def test_free_running_pacer_keeps_one_clock_and_stops_at_the_end():
+    world = _world(real_time_factor=2.0, end_time=1.0)
+    published = []
+    pacer = Pacer(world, lambda: published.append(world.time_ns))
+    pacer.tick(10.0)  # anchors the wall clock
+    pacer.tick(10.0625)  # 1/16 s of wall time at x2: 125 steps, a state published every 4
+    assert world.time_ns == 125_000_000 and len(published) == 31 and pacer.dropped_steps == 0
+    for second in range(11, 20):  # far behind: each tick capped by the catch-up limit, then by end_time
+        pacer.tick(float(second))
+    assert world.finished and world.time_ns == 10**9
+    assert {sim.time_ns for sim in world.vehicles.values()} == {10**9} and pacer.dropped_steps > 0
+
+
+def test_invalid_world_names_are_refused():
+    for bad in (('hexa1',), ('/hexa1', '/hexa1'), ('/',)):
+        with pytest.raises(ValueError, match='vehicles'):
+            WorldParameters(vehicles=bad)
+    with pytest.raises(ValueError, match='command_source'):
+        VehicleSetup(command_source='hexa1')
+    with pytest.raises(ValueError, match='end_time'):
+        WorldParameters(end_time=-1.0)
+
+
+def test_an_untyped_empty_list_from_a_parameters_file_means_none():
+    assert WorldParameters(vehicles=None, lockstep_recorders=None).vehicles == ()

@@ -1,0 +1,91 @@
+"""One vehicle's ROS side in the dynamics process: its parameters, command input and state output.
+
+The world node (`dynamics_node`) owns time; an endpoint lives on the node of its vehicle
+(`/<ns>/hexa_dynamics`, or the world node itself for the single, un-namespaced vehicle),
+declares that vehicle's parameters, hands every command to the world and publishes the
+vehicle's state when asked.
+
+QoS: state topics RELIABLE, KEEP_LAST 10, VOLATILE. The command subscription is
+BEST_EFFORT, KEEP_LAST 1000, so reliable and best-effort publishers both connect; a
+command lost on the way is recovered by the lockstep republish.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import Odometry
+from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
+from rclpy.node import Node
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import Imu, JointState
+
+from hexa_dynamics.conversions import StateMessages
+from hexa_dynamics.params import VehicleParameters
+from hexa_dynamics.ros_parameters import DataclassParameters
+from hexa_dynamics.simulation import Simulator, VehicleSetup
+from hexa_dynamics.world_parameters import WorldParameters
+
+STATE_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
+COMMAND_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.BEST_EFFORT, history=HistoryPolicy.KEEP_LAST)
+
+
+class VehicleEndpoint:
+    """The parameters, subscription and publishers of one simulated vehicle."""
+
+    def __init__(self, node: Node, world: WorldParameters, on_command: Callable[[VehicleEndpoint, JointState], None],
+                 on_change: Callable[[VehicleEndpoint, tuple], None]) -> None:
+        self.node = node
+        self.namespace = node.get_namespace()
+        self._on_change = on_change
+        self._parameters = DataclassParameters(node, (VehicleParameters, VehicleSetup), self._reconfigure)
+        vehicle, setup = self._parameters.values
+        self.sim = Simulator(vehicle, setup, world)
+        self.messages = StateMessages(self.sim.frames, vehicle.rotor_names)
+        # A RELIABLE, VOLATILE publisher matches any volatile subscriber, so the default QoS-event
+        # handlers would only add waitables that every executor iteration has to scan.
+        quiet = {'qos_profile': STATE_QOS, 'event_callbacks': PublisherEventCallbacks(use_default_callbacks=False)}
+        self._publishers = [
+            (node.create_publisher(Odometry, 'odom', **quiet), self.messages.odometry),
+            (node.create_publisher(PoseStamped, 'pose', **quiet), self.messages.pose),
+            (node.create_publisher(Imu, 'imu', **quiet), self.messages.imu),
+            (node.create_publisher(JointState, 'motor_speed', **quiet), self.messages.motor_speed),
+        ]
+        # Any publisher matches a BEST_EFFORT, VOLATILE subscription: QoS events cannot fire.
+        self.command_topic = node.resolve_topic_name(setup.command_topic)
+        node.create_subscription(JointState, setup.command_topic, lambda msg: on_command(self, msg), COMMAND_QOS,
+                                 event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False))
+
+    def fill(self) -> None:
+        """Write the current state into the messages; counts it as one more state published."""
+        self.messages.fill(self.sim.model, self.sim.state, self.sim.time_ns)
+        self.sim.counters['states_published'] += 1
+
+    def send(self) -> None:
+        """Publish the current messages; serialising one that nobody subscribes to is wasted time."""
+        for publisher, message in self._publishers:
+            if publisher.get_subscription_count():
+                publisher.publish(message)
+
+    def status_values(self) -> dict[str, object]:
+        """This vehicle's figures for /diagnostics."""
+        sim = self.sim
+        values: dict[str, object] = {
+            'sim_time': f'{sim.time_ns / 1e9:.9f}',
+            'physics_steps': sim.step_index,
+            'attitude_representation': sim.setup.attitude_representation,
+            'command_topic': self.command_topic,
+            'failsafe_active': sim.failsafe_active,
+            'on_ground': sim.state.on_ground,
+            'halted_reason': sim.halted_reason,
+        }
+        for key in ('states_published', 'commands_accepted', 'command_stamps_accepted', 'clamped_speeds',
+                    'rejected_non_finite', 'rejected_wrong_length', 'rejected_unknown_rotor_name',
+                    'rejected_stale_stamp', 'rejected_future_stamp', 'duplicate_answer', 'failsafe_events',
+                    'model_halted'):
+            values[key] = sim.counters[key]
+        return values
+
+    def _reconfigure(self, values: tuple) -> None:
+        self._on_change(self, values)
