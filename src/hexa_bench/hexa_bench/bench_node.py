@@ -27,15 +27,17 @@ from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import Imu, JointState
+from std_msgs.msg import Header
 from std_srvs.srv import Trigger
 
 from hexa_bench.folders import ensure_writable
+from hexa_bench.ledger import RecordLedger, stamp_ns
 from hexa_bench.recorder import BagRecorder
-from hexa_dynamics.conversions import diagnostics_msg, ns_from_time
+from hexa_dynamics.conversions import diagnostics_msg, ns_from_time, time_from_ns
 from hexa_dynamics.node_main import run
 from hexa_dynamics.parameter_spec import described
 from hexa_dynamics.ros_parameters import DataclassParameters
@@ -48,8 +50,11 @@ VEHICLE_TOPICS = (
     ('motor_speed', JointState, 'sensor_msgs/msg/JointState'),
     ('command/motor_speed', JointState, 'sensor_msgs/msg/JointState'),
 )
-# Deep reliable queues: in lockstep nothing may be dropped between publisher and bag.
+STATE_TOPICS = tuple(name for name, _, _ in VEHICLE_TOPICS if not name.startswith('command/'))
+# Deep reliable queues: what the world does not wait for (commands) still has room.
 RECORD_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+# The recorder's word is its newest stamp: a world that matches late gets it at once.
+RECORDED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 @dataclass(frozen=True)
@@ -96,6 +101,12 @@ class BenchNode(Node):
             raise ValueError(f'output_dir {str(self._output)!r} cannot take a recording: {error}') from None
         self._poses: dict[str, list[tuple[int, tuple[float, ...]]]] = {v: [] for v in parameters.vehicles}
         self._finished = False
+        self._ledger = RecordLedger(
+            [topic_in(v, name) for v in parameters.vehicles for name in STATE_TOPICS],
+            ['/clock'] if parameters.record_clock else [],
+            [topic_in(v, 'command/motor_speed') for v in parameters.vehicles])
+        self._recorded_pub = self.create_publisher(Header, '~/recorded', RECORDED_QOS)
+        self._recorded_msg = Header(frame_id=self.get_fully_qualified_name())
         for vehicle in parameters.vehicles:
             for name, message_type, type_name in VEHICLE_TOPICS:
                 topic = topic_in(vehicle, name)
@@ -113,13 +124,22 @@ class BenchNode(Node):
 
     def _recorder_callback(self, topic: str, type_name: str, pose_of: str | None = None) -> Callable[[bytes], None]:
         def on_message(data: bytes) -> None:
-            if not self._settings.recording or self._finished:
+            if self._finished:
                 return
-            self._recorder.write(topic, type_name, data, self.get_clock().now().nanoseconds)
-            if pose_of is not None:
-                odometry = deserialize_message(data, Odometry)
-                p, q = odometry.pose.pose.position, odometry.pose.pose.orientation
-                self._poses[pose_of].append((ns_from_time(odometry.header.stamp), (p.x, p.y, p.z, q.x, q.y, q.z, q.w)))
+            if not self._ledger.accept(topic, stamp_ns(data)):
+                if self._ledger.recorded_ns >= 0:
+                    self._recorded_pub.publish(self._recorded_msg)  # a republish: the world may not have heard
+                return
+            if self._settings.recording:  # paused on purpose, nothing is kept, and the world is not held up
+                self._recorder.write(topic, type_name, data, self.get_clock().now().nanoseconds)
+                if pose_of is not None:
+                    odometry = deserialize_message(data, Odometry)
+                    p, q = odometry.pose.pose.position, odometry.pose.pose.orientation
+                    self._poses[pose_of].append(
+                        (ns_from_time(odometry.header.stamp), (p.x, p.y, p.z, q.x, q.y, q.z, q.w)))
+            if self._ledger.advance():  # only once the message is in the bag
+                self._recorded_msg.stamp = time_from_ns(self._ledger.recorded_ns)
+                self._recorded_pub.publish(self._recorded_msg)
         return on_message
 
     def _switch(self, on: bool, response: Trigger.Response) -> Trigger.Response:
@@ -130,7 +150,9 @@ class BenchNode(Node):
 
     def _publish_diagnostics(self) -> None:
         values = {'recording': self._settings.recording, 'bag': str(self._output / 'bag'),
-                  **{f'messages {topic}': count for topic, count in sorted(self._recorder.counts.items())}}
+                  'recorded_stamp_ns': self._ledger.recorded_ns,
+                  **{f'messages {topic}': count for topic, count in sorted(self._recorder.counts.items())},
+                  **{f'repeats {topic}': count for topic, count in sorted(self._ledger.repeats.items()) if count}}
         self._diagnostics_pub.publish(diagnostics_msg(
             self.get_clock().now().nanoseconds, f'{self.get_name()}: recorder', self.get_namespace(),
             DiagnosticStatus.OK, 'recording' if self._settings.recording else 'paused', values=values))

@@ -1,0 +1,60 @@
+"""What a recorder holds, free of ROS: one copy of each stamp, and how far it holds everything.
+
+In lockstep the world republishes a state (same stamp) while it waits, and a controller
+answers each copy, so a recorder sees repeats. The ledger keeps the first message of each
+stamp per topic and says, as one stamp, up to where the recorder holds every vehicle's
+state: the world waits for that word before it steps on (`lockstep_recorders`).
+
+The rule: every state topic has reached the stamp; `/clock`, once heard, has too; and every
+command topic, once heard, holds the answer to the state before it (the world took that
+answer before it stepped). Topics first heard late are gated from then on; until then a
+reliable queue holds their messages.
+"""
+
+from __future__ import annotations
+
+import struct
+from collections.abc import Iterable
+
+
+def stamp_ns(data: bytes) -> int:
+    """The stamp of a serialised (CDR) message that starts with a header or a time, ns."""
+    sec, nanosec = struct.unpack_from('<iI' if data[1] & 1 else '>iI', data, 4)
+    return sec * 1_000_000_000 + nanosec
+
+
+class RecordLedger:
+    """Per-topic newest stamps, and the stamp up to which every state is held."""
+
+    def __init__(self, state_topics: Iterable[str], clock_topics: Iterable[str] = (),
+                 command_topics: Iterable[str] = ()) -> None:
+        self.newest: dict[str, int] = {t: -1 for t in (*state_topics, *clock_topics, *command_topics)}
+        self._states = tuple(state_topics)
+        self._clocks = tuple(clock_topics)
+        self._commands = tuple(command_topics)
+        self.counts = dict.fromkeys(self.newest, 0)  # distinct stamps recorded
+        self.repeats = dict.fromkeys(self.newest, 0)  # copies of a stamp already held, not recorded
+        self.recorded_ns = -1
+
+    def accept(self, topic: str, stamp: int) -> bool:
+        """Whether a message is new (record it) or a copy of a stamp already held (skip it)."""
+        if stamp <= self.newest.get(topic, -1):
+            self.repeats[topic] = self.repeats.get(topic, 0) + 1
+            return False
+        self.newest[topic] = stamp
+        self.counts[topic] = self.counts.get(topic, 0) + 1
+        return True
+
+    def advance(self) -> bool:
+        """Move `recorded_ns` as far as the rule allows; whether it moved."""
+        if not self._states:
+            return False
+        candidate = min(self.newest[t] for t in self._states)
+        if candidate <= self.recorded_ns:
+            return False
+        if any(0 <= self.newest[t] < candidate for t in self._clocks):
+            return False
+        if any(0 <= self.newest[t] < self.recorded_ns for t in self._commands):
+            return False
+        self.recorded_ns = candidate
+        return True

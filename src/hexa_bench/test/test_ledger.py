@@ -1,0 +1,52 @@
+"""The bench's ledger: one copy of each stamp, and the stamp up to which every state is held."""
+
+from rclpy.serialization import serialize_message
+from sensor_msgs.msg import JointState
+
+from hexa_bench.ledger import RecordLedger, stamp_ns
+from hexa_dynamics.conversions import time_from_ns
+
+STATES = ('/a/odom', '/a/pose', '/b/odom', '/b/pose')
+
+
+def test_stamp_is_read_from_the_serialised_header():
+    msg = JointState()
+    msg.header.stamp = time_from_ns(12_345_678_901)
+    assert stamp_ns(serialize_message(msg)) == 12_345_678_901
+
+
+def test_repeats_are_skipped_and_counted():
+    ledger = RecordLedger(STATES)
+    assert ledger.accept('/a/odom', 0) and not ledger.accept('/a/odom', 0)
+    assert ledger.accept('/a/odom', 4) and not ledger.accept('/a/odom', 0)
+    assert ledger.counts['/a/odom'] == 2 and ledger.repeats['/a/odom'] == 2
+
+
+def test_recorded_stamp_waits_for_every_state_topic():
+    ledger = RecordLedger(STATES)
+    for topic in STATES[:-1]:
+        ledger.accept(topic, 0)
+        assert not ledger.advance() and ledger.recorded_ns == -1
+    ledger.accept('/b/pose', 0)
+    assert ledger.advance() and ledger.recorded_ns == 0
+    assert not ledger.advance()  # nothing new
+
+
+def test_clock_and_commands_are_waited_for_once_heard():
+    ledger = RecordLedger(STATES, ['/clock'], ['/a/command'])
+    for topic in STATES:
+        ledger.accept(topic, 0)
+    assert ledger.advance() and ledger.recorded_ns == 0  # neither heard yet: not waited for
+    ledger.accept('/clock', 0)
+    ledger.accept('/a/command', 0)
+    for topic in STATES:
+        ledger.accept(topic, 4)
+    assert not ledger.advance()  # the /clock of stamp 4 is missing
+    ledger.accept('/clock', 4)
+    assert ledger.advance() and ledger.recorded_ns == 4
+    for topic in STATES:
+        ledger.accept(topic, 8)
+    ledger.accept('/clock', 8)
+    assert not ledger.advance()  # the answer to the state at 4 is missing
+    ledger.accept('/a/command', 4)
+    assert ledger.advance() and ledger.recorded_ns == 8
