@@ -28,6 +28,7 @@ from pathlib import Path
 import numpy as np
 import scipy
 from benchmark_node import LOOP_VARIANTS, VARIANT_LABELS, _watch_sim_time, latest_dynamics, resident_mb
+from benchmark_scale import SECTION as SCALE_SECTION
 from diagnostic_msgs.msg import DiagnosticArray
 
 from hexa_bench.harness import NodeProcess, RosProbe, executable_path, private_domain
@@ -186,7 +187,10 @@ def main() -> int:
              'node loop or message conversion.', '', '## Targets', '', '```', *verdicts, '```', '']
     for title, body in sections:
         lines += [f'## {title}', '', '```', body, '```', '']
-    args.output.write_text('\n'.join(lines))
+    # The scale benchmark writes its own section (`benchmark.sh scale --update`); keep it.
+    kept = re.search(rf'{re.escape(SCALE_SECTION)}\n.*?(?=\n## |\Z)', args.output.read_text(), re.S) \
+        if args.output.exists() else None
+    args.output.write_text('\n'.join(lines) + (f'\n{kept.group(0).rstrip()}\n' if kept else ''))
     print('\n'.join(verdicts))
     print(f'wrote {args.output}')
     return 0 if all(v.startswith('PASS') for v in verdicts) else 1

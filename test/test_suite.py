@@ -57,6 +57,8 @@ def test_flip_scenario_recovers_and_records_the_euler_shadow(domain_id, tmp_path
     print(result.stdout)
     assert result.returncode == 0, result.stderr
     hexa1 = _summary(tmp_path / 'flip')['/hexa1']
+    notes = json.loads((tmp_path / 'flip' / 'summary.json').read_text())['notes']
+    assert any(n.startswith('/hexa1_euler: model halted') and 'expected' in n for n in notes), notes
     assert hexa1['first_state_s'] == 0.0
     assert hexa1['peak_pitch_deg'] > 85.0 and hexa1['final_tilt_deg'] < 1.0 and hexa1['final_position_error_m'] < 0.1
     topics = {topic for topic, _t, _m in read_recording(tmp_path / 'flip' / 'recording' / 'bag')}
@@ -108,7 +110,7 @@ def _start_in_background(domain_id, tmp_path, scenario='waypoints'):
                                 str(tmp_path / 'run')], env=ros_environment(domain_id), stdout=subprocess.PIPE,
                                stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 60.0
-    while len(_suite_processes(domain_id)) < 4:  # bench, controller, dynamics, and the shadow or not
+    while len(_suite_processes(domain_id)) < 3:  # bench, controller, and the dynamics world
         assert process.poll() is None, process.communicate()
         assert time.monotonic() < deadline, 'the suite did not start its nodes'
         time.sleep(0.1)  # polling /proc; nothing here synchronises on the sleep
@@ -184,7 +186,7 @@ def test_real_time_run_is_paced_by_the_wall_clock(domain_id, tmp_path):
     result = _suite(domain_id, str(scenario), '--real-time', '--output', str(tmp_path / 'rt'))
     elapsed = time.monotonic() - started
     assert result.returncode == 0, result.stderr
-    params = (tmp_path / 'rt' / 'logs' / 'hexa1_dynamics.params.yaml').read_text()
+    params = (tmp_path / 'rt' / 'logs' / 'dynamics.params.yaml').read_text()
     assert 'lockstep: false' in params
     # Sim time cannot outrun the wall clock when free-running at a real-time factor of 1.
     assert elapsed > 3.0 and _summary(tmp_path / 'rt')['/hexa1']['sim_time_s'] >= 3.0

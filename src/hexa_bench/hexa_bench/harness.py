@@ -114,13 +114,21 @@ class NodeProcess:
 
     def stop(self, sig: int = signal.SIGINT, timeout: float = 5.0) -> int:
         """Signal the node and wait for it; kill its whole process group if it hangs."""
+        self.signal(sig)
+        return self.reap(timeout)
+
+    def signal(self, sig: int = signal.SIGINT) -> None:
+        """Send sig if the node still runs (the first half of a stop, so many can stop at once)."""
         if self.process.poll() is None:
             self.process.send_signal(sig)
-            try:
-                self.process.wait(timeout=timeout)
-            except subprocess.TimeoutExpired:
-                os.killpg(self.process.pid, signal.SIGKILL)
-                self.process.wait(timeout=timeout)
+
+    def reap(self, timeout: float) -> int:
+        """Wait up to timeout s for the node to end, then kill its process group; its exit status."""
+        try:
+            self.process.wait(timeout=max(0.0, timeout))
+        except subprocess.TimeoutExpired:
+            os.killpg(self.process.pid, signal.SIGKILL)
+            self.process.wait(timeout=5.0)
         self._log.close()
         return self.process.returncode
 

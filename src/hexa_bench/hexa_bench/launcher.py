@@ -5,9 +5,11 @@
     hexa_suite waypoints --real-time       # free-running at real time
     hexa_suite --list
 
-Exit status: 0 when the scenario ran to its end and every node stopped cleanly; 1 when a
-node failed (the message names it); 2 for bad input, before anything starts; 130 on
-Ctrl-C or SIGTERM, after stopping everything.
+Exit status: 0 when the scenario ran to its end, the bag holds every state the world
+published, and every node stopped cleanly; 1 when anything failed, each cause on a
+`FAILED:` line (a node that died or did not stop, a lost state, a dropped step, a failsafe,
+an unexpected model halt; free-running, losses are `WARN:` lines unless `--strict`); 2 for
+bad input, before anything starts; 130 on Ctrl-C or SIGTERM, after stopping everything.
 """
 
 from __future__ import annotations
@@ -21,10 +23,11 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
+from hexa_bench.flight_summary import summarise, summary_table, write_results
 from hexa_bench.folders import ensure_writable
 from hexa_bench.harness import private_domain
 from hexa_bench.scenario import ScenarioError, load
-from hexa_bench.suite import Suite, share, summary_table, write_results
+from hexa_bench.suite import Suite, share
 
 
 def installed_scenarios() -> dict[str, Path]:
@@ -64,6 +67,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument('--output', type=Path, help='results folder (default results/<scenario>-<time>)')
     parser.add_argument('--domain-id', type=int, help='ROS_DOMAIN_ID to use (default: a free one, locked)')
     parser.add_argument('--quiet', action='store_true', help='no live status line')
+    parser.add_argument('--strict', action='store_true',
+                        help='free-running: fail on lost states, dropped steps and failsafes (lockstep always does)')
     parser.add_argument('--list', action='store_true', help='list the installed scenarios')
     args = parser.parse_args(argv)
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
@@ -88,34 +93,42 @@ def main(argv: Sequence[str] | None = None) -> int:
     signal.signal(signal.SIGTERM, _terminate)
     domain = contextlib.nullcontext(args.domain_id) if args.domain_id else private_domain()
     started = time.monotonic()
-    print(f'hexa_suite: {scenario.name}: {scenario.description} ({args.vehicles} vehicle(s), '
-          f'{"real time" if args.real_time else "lockstep"}, results in {output})', flush=True)
+    mode = 'real time' if args.real_time else 'lockstep'
+    print(f'hexa_suite: {scenario.name}: {scenario.description} ({args.vehicles} vehicle(s), {mode}, '
+          f'results in {output})', flush=True)
+    failure = ''
+    marks = [time.monotonic()]  # start-up begins, flight begins, flight ends, teardown ends
     try:
         with domain as domain_id, Suite(scenario, domain_id, output, vehicles=args.vehicles,
                                         lockstep=not args.real_time) as suite:
             try:
                 suite.start()
+                marks.append(time.monotonic())
                 suite.run(progress=not args.quiet)
-            except RuntimeError as error:  # a node exited, or the graph never connected
-                print(f'\nhexa_suite: FAILED: {error}'.splitlines()[0] + '\n' + str(error).split('\n', 1)[-1][-2000:],
-                      file=sys.stderr)
-                failed = [p.name for p in suite.processes if p.poll() not in (None, 0)]
-                print(f'hexa_suite: failed node(s): {", ".join(failed) or "none exited; see the message"}',
-                      file=sys.stderr)
-                return 1
-            results = suite.results()
+            except (RuntimeError, TimeoutError) as error:  # a node exited, or the graph never connected
+                failure = str(error)
+            marks += [time.monotonic()] * (3 - len(marks))
             codes = suite.stop()
+            marks.append(time.monotonic())
+            flown, world_counts = suite.flown, suite.world_counts
     except KeyboardInterrupt:
         print('\nhexa_suite: interrupted; every node stopped', file=sys.stderr)
         return 130
-    bad = [(name, code) for name, code in codes if code != 0]
-    if bad:
-        print(f'hexa_suite: FAILED: node(s) did not stop cleanly: '
-              f'{", ".join(f"{n} (status {c})" for n, c in bad)}', file=sys.stderr)
+    summary = summarise(scenario, flown, output / 'recording' / 'bag', world_counts, lockstep=not args.real_time,
+                        strict=args.strict, stop_codes=codes)
+    if failure:
+        head, _, detail = failure.partition('\n')
+        summary.problems.insert(0, head)
+        if detail:
+            print(detail[-2000:], file=sys.stderr)
+    timing = dict(zip(('startup', 'flight', 'teardown'), (b - a for a, b in zip(marks, marks[1:]))))
+    write_results(output, scenario, summary, time.monotonic() - started, mode=mode, timing=timing)
+    print(summary_table(summary))
+    for problem in summary.problems:
+        print(f'hexa_suite: FAILED: {problem}', file=sys.stderr)
+    if summary.failed:
+        print(f'hexa_suite: results in {output}', file=sys.stderr)
         return 1
-    wall = time.monotonic() - started
-    write_results(output, scenario, results, wall)
-    print(summary_table(results))
     if scenario.study.get('enabled'):
         from hexa_bench import report
 
@@ -124,7 +137,6 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f'study report: {output / "study" / "report.md"}')
     print(f'hexa_suite: done in {time.monotonic() - started:.1f} s; results in {output}')
     return 0
-
 
 if __name__ == '__main__':
     sys.exit(main())

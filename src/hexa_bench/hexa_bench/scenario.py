@@ -6,6 +6,7 @@ A scenario is YAML a user can copy and edit::
     duration: 10.0            # s of sim time
     mode: position            # controller mode: position or attitude
     euler_shadow: false       # also fly an Euler-model copy of vehicle 1, recorded by the bench
+    expect_euler_halt: false  # the shadow's gimbal-lock halt is expected (a flip), not a failure
     study: false              # afterwards run the Euler-vs-quaternion study (true, or {max_n: ..})
     setpoints:                # each holds until the next; positions relative to the start, ENU
       - {t: 0.0, position: [0.0, 0.0, 1.0], yaw_deg: 0.0}
@@ -25,7 +26,7 @@ from typing import Any
 import yaml
 
 SCENARIO_DIR_NAME = 'scenarios'
-KEYS = {'description', 'duration', 'mode', 'euler_shadow', 'study', 'setpoints'}
+KEYS = {'description', 'duration', 'mode', 'euler_shadow', 'expect_euler_halt', 'study', 'setpoints'}
 SETPOINT_KEYS = {'t', 'position', 'yaw_deg', 'attitude_deg', 'altitude', 'flip_duration'}
 
 
@@ -52,6 +53,7 @@ class Scenario:
     setpoints: tuple[TimedSetpoint, ...]
     euler_shadow: bool = False
     study: dict[str, Any] = field(default_factory=dict)  # empty: no study
+    expect_euler_halt: bool = False  # the Euler shadow's gimbal-lock halt does not fail the run
 
 
 def load(path: Path) -> Scenario:
@@ -91,6 +93,11 @@ def load(path: Path) -> Scenario:
     for index, entry in enumerate(entries):
         setpoints.extend(_setpoint(path, lines.get(f'setpoints.{index}', lines.get('setpoints', 1)), entry, mode,
                                    setpoints[-1].t if setpoints else -1.0))
+    flags = {}
+    for key in ('euler_shadow', 'expect_euler_halt'):
+        flags[key] = data.get(key, False)
+        if not isinstance(flags[key], bool):
+            raise fail(key, f'{key} must be true or false, got {flags[key]!r}')
     study = data.get('study', False)
     if study is True:
         study = {}
@@ -99,7 +106,8 @@ def load(path: Path) -> Scenario:
     elif not isinstance(study, dict) or set(study) - {'max_n', 'repeats', 'count'}:
         raise fail('study', 'study must be true, false or a mapping of max_n, repeats, count')
     return Scenario(path.stem, str(data.get('description', '')), float(duration), mode, tuple(setpoints),
-                    bool(data.get('euler_shadow', False)), {'enabled': study is not None, **(study or {})})
+                    flags['euler_shadow'], {'enabled': study is not None, **(study or {})},
+                    flags['expect_euler_halt'])
 
 
 def _setpoint(path: Path, line: int, entry: Any, mode: str, previous_t: float) -> list[TimedSetpoint]:

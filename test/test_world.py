@@ -1,0 +1,178 @@
+"""One world clock for every vehicle, and a record that loses nothing: hexa_suite as users run it.
+
+The lockstep runs here share the machine's two cores with two busy loops, as CI shares
+them with everything else: a count that must be exact is asserted exactly under load.
+"""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from collections import defaultdict
+from pathlib import Path
+
+import pytest
+from rosbags.highlevel import AnyReader
+
+from hexa_bench.harness import RosProbe, executable_path, ros_environment
+from hexa_bench.ledger import stamp_ns
+from hexa_bench.recorder import TYPESTORE, recording_parts
+
+SUITE = executable_path('hexa_bench', 'hexa_suite')
+SCENARIOS = Path(executable_path('hexa_bench', 'hexa_suite')).parents[2] / 'share' / 'hexa_bench' / 'scenarios'
+PERIOD_NS = 4_000_000  # 250 Hz publish rate
+STATE_TOPICS = ('odom', 'pose', 'imu', 'motor_speed')
+
+
+@pytest.fixture
+def busy_cores():
+    """Two busy loops, one per core, for the length of a test."""
+    loops = [subprocess.Popen([sys.executable, '-c', 'while True: pass']) for _ in range(2)]
+    yield
+    for loop in loops:
+        loop.kill()
+        loop.wait()
+
+
+def _suite(domain_id, *args, timeout=900):
+    return subprocess.run([SUITE, *args, '--domain-id', str(domain_id), '--quiet'], env=ros_environment(domain_id),
+                          capture_output=True, text=True, timeout=timeout, check=False)
+
+
+def _bag(output):
+    """Per topic: (stamp, log time, raw message) of every message in the run's bag."""
+    found = defaultdict(list)
+    with AnyReader(recording_parts(output / 'recording' / 'bag'), default_typestore=TYPESTORE) as reader:
+        for connection, log_time, data in reader.messages():
+            found[connection.topic].append((stamp_ns(data), log_time, bytes(data)))
+    return found
+
+
+def _scenario_with_shadow(tmp_path, name):
+    text = (SCENARIOS / f'{name}.yaml').read_text().replace('mode: position', 'mode: position\neuler_shadow: true')
+    path = tmp_path / f'{name}_shadowed.yaml'
+    path.write_text(text)
+    return path
+
+
+def _assert_every_state_recorded(output, namespaces, controlled, duration):
+    """Each vehicle's every state, exactly once, topic by topic, and each controller's every answer."""
+    bag = _bag(output)
+    expected = [k * PERIOD_NS for k in range(round(duration * 1e9 / PERIOD_NS) + 1)]
+    for namespace in namespaces:
+        for name in STATE_TOPICS:
+            stamps = [stamp for stamp, _, _ in bag[f'{namespace}/{name}']]
+            assert stamps == expected, f'{namespace}/{name}: {len(stamps)} of {len(expected)} states'
+    for namespace in controlled:
+        assert [s for s, _, _ in bag[f'{namespace}/command/motor_speed']] == expected, namespace
+    assert [s for s, _, _ in bag['/clock']] == expected
+    summary = json.loads((output / 'summary.json').read_text())
+    assert summary['status'] == 'ok' and summary['problems'] == [] and summary['warnings'] == []
+    for namespace in namespaces:
+        vehicle = summary['vehicles'][namespace]
+        assert vehicle['sim_time_s'] == duration and vehicle['first_state_s'] == 0.0, namespace
+        assert vehicle['recorded']['odom'] == vehicle['published']['odom'] == len(expected), namespace
+    return bag, summary
+
+
+def test_demo_records_every_state_under_load_then_runs_the_study(busy_cores, domain_id, tmp_path):
+    result = _suite(domain_id, 'demo', '--output', str(tmp_path / 'demo'))
+    print(result.stdout[-3000:])
+    assert result.returncode == 0, result.stderr
+    _, summary = _assert_every_state_recorded(tmp_path / 'demo', ['/hexa1', '/hexa1_euler'], ['/hexa1'], 12.0)
+    assert summary['vehicles']['/hexa1']['final_position_error_m'] < 0.05
+    report = (tmp_path / 'demo' / 'study' / 'report.md').read_text()
+    assert 'Where the paper holds' in report
+    assert (tmp_path / 'demo' / 'study' / 'timing.png').exists()
+
+
+def test_four_vehicles_and_a_shadow_fly_one_clock_under_load(busy_cores, domain_id, tmp_path):
+    scenario = _scenario_with_shadow(tmp_path, 'waypoints')
+    result = _suite(domain_id, str(scenario), '--vehicles', '4', '--output', str(tmp_path / 'four'))
+    print(result.stdout)
+    assert result.returncode == 0, result.stderr
+    vehicles = [f'/hexa{k}' for k in (1, 2, 3, 4)]
+    bag, summary = _assert_every_state_recorded(tmp_path / 'four', [*vehicles, '/hexa1_euler'], vehicles, 22.0)
+    assert all(summary['vehicles'][v]['settled_rms_error_m'] < 0.05 for v in vehicles)
+    # One clock: every vehicle's messages are logged at the world's sim time, as their stamps say
+    # (the bench may take a state before the /clock of its period, so at most one period behind).
+    for namespace in [*vehicles, '/hexa1_euler']:
+        lags = {stamp - log_time for stamp, log_time, _ in bag[f'{namespace}/odom']}
+        assert lags <= {0, PERIOD_NS}, f'{namespace}: log times off their stamps by {sorted(lags)[-3:]} ns'
+
+
+def test_two_runs_of_three_vehicles_record_identical_states(busy_cores, domain_id, tmp_path):
+    recorded = []
+    for run in ('first', 'second'):
+        result = _suite(domain_id, 'waypoints', '--vehicles', '3', '--output', str(tmp_path / run))
+        assert result.returncode == 0, result.stderr
+        bag = _bag(tmp_path / run)
+        recorded.append({topic: [(stamp, data) for stamp, _, data in messages] for topic, messages in bag.items()
+                         if topic != '/clock'})
+    assert sorted(recorded[0]) == sorted(recorded[1])
+    for topic in recorded[0]:
+        assert recorded[0][topic] == recorded[1][topic], f'{topic} differs between two runs'
+    print(f'{len(recorded[0])} topics, {sum(len(v) for v in recorded[0].values())} messages, bit-identical')
+
+
+def test_an_unexpected_euler_halt_fails_the_run_and_is_named(domain_id, tmp_path):
+    flip = (SCENARIOS / 'flip.yaml').read_text().replace('expect_euler_halt: true', 'expect_euler_halt: false')
+    scenario = tmp_path / 'flip_unexpected.yaml'
+    scenario.write_text(flip)
+    result = _suite(domain_id, str(scenario), '--output', str(tmp_path / 'flip'))
+    assert result.returncode == 1
+    assert 'hexa_suite: FAILED: /hexa1_euler: model halted' in result.stderr, result.stderr
+    summary = json.loads((tmp_path / 'flip' / 'summary.json').read_text())
+    assert summary['status'] == 'failed' and summary['vehicles']['/hexa1']['peak_pitch_deg'] > 85.0
+
+
+def _fly_with_a_stalled_bench(domain_id, tmp_path, name, *extra):
+    """A free-running hover whose bench is stopped (SIGSTOP) for 1.5 s of wall time mid-flight."""
+    from rosgraph_msgs.msg import Clock
+
+    scenario = tmp_path / 'short_hover.yaml'
+    scenario.write_text('duration: 5.0\nmode: position\nsetpoints:\n  - {t: 0.0, position: [0.0, 0.0, 1.0]}\n')
+    probe = RosProbe(domain_id)  # a probe of its own: nothing of an earlier flight waits in its queues
+    clock = probe.subscribe('/clock', Clock)
+    process = subprocess.Popen([SUITE, str(scenario), '--real-time', '--domain-id', str(domain_id), '--quiet',
+                                '--output', str(tmp_path / name), *extra], env=ros_environment(domain_id),
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        probe.spin_until(lambda: clock and clock[-1].clock.sec >= 1, 60.0, 'one second of flight')
+        bench = _child_running(process.pid, 'bench_node')
+        os.kill(bench, signal.SIGSTOP)
+        deadline = time.monotonic() + 1.5
+        probe.spin_until(lambda: time.monotonic() > deadline, 5.0, 'the stall')  # spins; the wait is the point
+        os.kill(bench, signal.SIGCONT)
+        _, stderr = process.communicate(timeout=120)
+    finally:
+        probe.close()
+        if process.poll() is None:
+            process.kill()
+    return process.returncode, stderr, json.loads((tmp_path / name / 'summary.json').read_text())
+
+
+def _child_running(pid, program):
+    """The PID of the child of pid whose command line names program."""
+    for entry in Path('/proc').iterdir():
+        try:
+            parent = int((entry / 'stat').read_text().rsplit(')', 1)[1].split()[1])
+            if parent == pid and program.encode() in (entry / 'cmdline').read_bytes():
+                return int(entry.name)
+        except (OSError, ValueError, IndexError):
+            continue
+    raise LookupError(f'no {program} under {pid}')
+
+
+def test_a_slow_recorder_free_running_is_reported_and_fails_strict(domain_id, tmp_path):
+    code, stderr, summary = _fly_with_a_stalled_bench(domain_id, tmp_path, 'lenient')
+    assert code == 0, stderr
+    assert summary['status'] == 'warn' and any('/hexa1/odom: the bag holds' in w for w in summary['warnings'])
+    odom = summary['vehicles']['/hexa1']
+    assert odom['recorded']['odom'] < odom['published']['odom']
+    print(f"lenient: {summary['warnings']}")
+    code, stderr, summary = _fly_with_a_stalled_bench(domain_id, tmp_path, 'strict', '--strict')
+    assert code == 1 and 'hexa_suite: FAILED: /hexa1/odom: the bag holds' in stderr, stderr
+    assert summary['status'] == 'failed'
