@@ -128,6 +128,16 @@ def test_interrupt_mid_run_leaves_no_process(domain_id, tmp_path, sig):
     assert _suite_processes(domain_id) == []
 
 
+def test_a_killed_suite_takes_every_node_with_it(domain_id, tmp_path):
+    process = _start_in_background(domain_id, tmp_path, 'flip')
+    process.kill()  # SIGKILL: the suite cannot clean up; its nodes must follow it by themselves
+    process.communicate(timeout=10)
+    deadline = time.monotonic() + 2.0
+    while _suite_processes(domain_id) and time.monotonic() < deadline:
+        time.sleep(0.05)  # polling /proc
+    assert _suite_processes(domain_id) == []
+
+
 def test_a_dead_node_fails_the_run_and_is_named(domain_id, tmp_path):
     process = _start_in_background(domain_id, tmp_path, 'flip')
     controller = next(pid for pid in _suite_processes(domain_id)

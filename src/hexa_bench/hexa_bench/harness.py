@@ -94,9 +94,10 @@ class NodeProcess:
         self.arguments = arguments
         self.log_path = log_path or Path(tempfile.mkstemp(prefix=f'{executable}-', suffix='.log')[1])
         self._log = open(self.log_path, 'w')  # noqa: SIM115 - closed in stop()
+        # HEXA_PARENT_PID: the node asks Linux to end it when this process dies, even by SIGKILL.
         self.process = subprocess.Popen(
-            arguments, env=ros_environment(domain_id) | (environment or {}), stdout=self._log, stderr=subprocess.STDOUT,
-            start_new_session=True,
+            arguments, env=ros_environment(domain_id) | {'HEXA_PARENT_PID': str(os.getpid())} | (environment or {}),
+            stdout=self._log, stderr=subprocess.STDOUT, start_new_session=True,
         )
 
     @property

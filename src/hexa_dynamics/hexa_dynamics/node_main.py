@@ -13,6 +13,7 @@ instead (the benchmark compares the two; it is also the way back if the lean one
 
 from __future__ import annotations
 
+import ctypes
 import os
 import signal
 import sys
@@ -27,10 +28,27 @@ from hexa_dynamics.lean_executor import LeanExecutor
 from hexa_dynamics.ros_parameters import ParameterError
 
 EXECUTORS = {'lean': LeanExecutor, 'single_threaded': SingleThreadedExecutor}
+PARENT_PID_ENV = 'HEXA_PARENT_PID'  # set by whoever starts the node and wants it to die with it
+_PR_SET_PDEATHSIG = 1  # linux/prctl.h
+
+
+def follow_parent() -> None:
+    """Have Linux send this process SIGTERM when its parent dies, if the parent asked for it.
+
+    hexa_suite and the test harness set HEXA_PARENT_PID to their own PID, so that a suite
+    killed with SIGKILL takes its nodes with it; `ros2 run` sets nothing and changes nothing.
+    """
+    expected = os.environ.get(PARENT_PID_ENV)
+    if not expected or not sys.platform.startswith('linux'):
+        return
+    ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
+    if os.getppid() != int(expected):  # the parent died before the request took effect
+        os.kill(os.getpid(), signal.SIGTERM)
 
 
 def run(make_node: Callable[[], Node], label: str, args: list[str] | None = None) -> int:
     """Spin the node make_node() builds until shutdown; the process exit status."""
+    follow_parent()
     executor_name = os.environ.get('HEXA_EXECUTOR', 'lean')
     if executor_name not in EXECUTORS:
         print(f'{label}: HEXA_EXECUTOR must be one of {sorted(EXECUTORS)}, got {executor_name!r}', file=sys.stderr)
