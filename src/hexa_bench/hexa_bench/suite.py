@@ -80,8 +80,7 @@ class Suite:
         self.world_counts: dict[str, dict[str, str]] = {}  # per vehicle, its newest /diagnostics values
         self._world_status: dict[str, str] = {}
         self._clock_ns = -1
-        self._recorded_ns = -1
-        self._bench_history: list = []
+        self._bench_history: list = []  # the bench's newest /diagnostics, for bench_counts
 
     def __enter__(self) -> Suite:
         self.logs.mkdir(parents=True, exist_ok=True)
@@ -211,7 +210,6 @@ class Suite:
                 self._world_status = values
             elif 'hexa_bench' in status.name:
                 self._bench_history = (self._bench_history + [msg])[-3:]
-                self._recorded_ns = max(self._recorded_ns, int(values.get('recorded_stamp_ns', -1)))
 
     def sim_time(self) -> float:
         """The world's newest sim time, s (from /clock)."""
@@ -280,18 +278,16 @@ class Suite:
     def _wait_for_the_bench(self) -> None:
         """Until the bench holds every message the world counted, or (losing some) has stopped growing."""
         expected = self._expected()
-        seen: list[dict[str, int]] = []
+        last = {'counts': None, 'since': time.monotonic()}
 
         def settled() -> bool:
             counts = bench_counts(self._bench_history)
             if all(counts.get(topic, 0) >= n for topic, n in expected.items()):
                 return True
-            if not seen or seen[-1] != counts:
-                seen.append(counts)
-                self._still_since = time.monotonic()
-            return time.monotonic() - self._still_since > 1.5  # three bench reports without a change
+            if counts != last['counts']:
+                last.update(counts=counts, since=time.monotonic())
+            return time.monotonic() - last['since'] > 1.5  # three bench reports without a change
 
-        self._still_since = time.monotonic()
         self.probe.spin_until(settled, self.timeout, 'the bench to record the end of the flight',
                               watch=self.processes)
 
