@@ -27,7 +27,7 @@ from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import Imu, JointState
@@ -42,6 +42,7 @@ from hexa_dynamics.node_main import run
 from hexa_dynamics.parameter_spec import described
 from hexa_dynamics.ros_parameters import DataclassParameters
 from hexa_dynamics.rotations import quaternion_angle_between
+from hexa_dynamics.topics import RECORDED_QOS, recorded_topic
 
 VEHICLE_TOPICS = (
     ('odom', Odometry, 'nav_msgs/msg/Odometry'),
@@ -53,8 +54,6 @@ VEHICLE_TOPICS = (
 STATE_TOPICS = tuple(name for name, _, _ in VEHICLE_TOPICS if not name.startswith('command/'))
 # Deep reliable queues: what the world does not wait for (commands) still has room.
 RECORD_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
-# The recorder's word is its newest stamp: a world that matches late gets it at once.
-RECORDED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 @dataclass(frozen=True)
@@ -105,7 +104,8 @@ class BenchNode(Node):
             [topic_in(v, name) for v in parameters.vehicles for name in STATE_TOPICS],
             ['/clock'] if parameters.record_clock else [],
             [topic_in(v, 'command/motor_speed') for v in parameters.vehicles])
-        self._recorded_pub = self.create_publisher(Header, '~/recorded', RECORDED_QOS)
+        self._recorded_pub = self.create_publisher(Header, recorded_topic(self.get_fully_qualified_name()),
+                                                   RECORDED_QOS)
         self._recorded_msg = Header(frame_id=self.get_fully_qualified_name())
         for vehicle in parameters.vehicles:
             for name, message_type, type_name in VEHICLE_TOPICS:

@@ -14,7 +14,6 @@ from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PoseStamped, Quaternion
 from nav_msgs.msg import Odometry
-from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu, JointState
 
 from hexa_dynamics.frames import FrameConvention
@@ -71,7 +70,6 @@ class StateMessages:
         self.imu.header.frame_id = frames.body_frame
         self.motor_speed = JointState()
         self.motor_speed.name = list(rotor_names)
-        self.clock = Clock()
         self.stamp_ns = -1
 
     def fill(self, model: MultirotorModel, state: VehicleState, stamp_ns: int) -> None:
@@ -109,8 +107,6 @@ class StateMessages:
         motor.velocity = list(state.rotor_speeds)
         k = model.params.thrust_coefficient
         motor.effort = [k * w * w for w in state.rotor_speeds]  # rotor thrust, N
-
-        self.clock.clock = stamp
 
 
 def diagnostic_status(name: str, hardware_id: str, level: bytes, message: str,

@@ -32,22 +32,20 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Header
 
-from hexa_dynamics.conversions import command_from_msg, diagnostic_status, ns_from_time
+from hexa_dynamics.conversions import command_from_msg, diagnostic_status, ns_from_time, time_from_ns
 from hexa_dynamics.free_running import Pacer
 from hexa_dynamics.node_main import run
 from hexa_dynamics.ros_parameters import DataclassParameters
 from hexa_dynamics.simulation import Rejection
-from hexa_dynamics.vehicle_endpoint import STATE_QOS, VehicleEndpoint
+from hexa_dynamics.topics import RECORDED_QOS, STATE_QOS, recorded_topic
+from hexa_dynamics.vehicle_endpoint import VehicleEndpoint
 from hexa_dynamics.world import World
 from hexa_dynamics.world_parameters import WorldParameters
 
-# A recorder's word is its latest stamp: late joiners get it, and one is enough.
-RECORDED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 DIAGNOSTICS_PERIOD = 0.5  # s of wall time between /diagnostics messages
 
 
@@ -70,7 +68,7 @@ class DynamicsNode(Node):
         self._clock_msg = ClockMsg()
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         for recorder in settings.lockstep_recorders:
-            self.create_subscription(Header, f'{recorder.rstrip("/")}/recorded',
+            self.create_subscription(Header, recorded_topic(recorder),
                                      lambda msg, r=recorder: self._on_recorded(r, msg), RECORDED_QOS)
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._last_publish_wall = 0.0
@@ -163,20 +161,20 @@ class DynamicsNode(Node):
         super().destroy_node()
 
     def _republish_if_waiting(self) -> None:
-        """Send the awaited state again: in lockstep while it waits, free-running while paused."""
+        """Send the current state again while the world waits for someone (lockstep) or is paused."""
         now = time.monotonic()
         settings = self._world.settings
-        if not (settings.lockstep or settings.paused):
-            return
         # Half a period of slack: the timer and the last publish are never exactly one period apart.
         if now - self._last_publish_wall < 0.5 * settings.lockstep_republish_period:
             return
         with self._lock:
+            awaiting = self._world.awaiting()
+            if not (awaiting or settings.paused):
+                return  # free-running, or a finished world that everyone has answered
             self._republishes += 1
             self._send()
             wait = now - self._wait_started_wall
             self._longest_wait = max(self._longest_wait, wait)
-            awaiting = self._world.awaiting()
         if wait > settings.lockstep_warn_after and awaiting and not settings.paused:
             self.get_logger().warning(
                 f'lockstep: waiting {wait:.1f} s at t = {self._world.time_ns / 1e9:.3f} s for: {", ".join(awaiting)}',
@@ -188,7 +186,7 @@ class DynamicsNode(Node):
         """Fill and send the clock and every vehicle's state. Holds the lock."""
         for endpoint in self._endpoints:
             endpoint.fill()
-        self._clock_msg.clock = self._endpoints[0].messages.clock.clock
+        self._clock_msg.clock = time_from_ns(self._world.time_ns)
         self._send()
         self._wait_started_wall = self._last_publish_wall
 
@@ -252,10 +250,10 @@ class DynamicsNode(Node):
             else:
                 level, message = world_level, world_message
             values = {**endpoint.status_values(), 'dropped_steps': dropped}
-            if not self.hosted_nodes:  # the single vehicle carries the world's figures too
+            if not self.hosted_nodes:  # the single vehicle carries the world's figures, and its worse state
                 values = {**world_values, **values}
-                level = max(level, world_level)
-                message = world_message if level == world_level and world_level != DiagnosticStatus.OK else message
+                if world_level > level:
+                    level, message = world_level, world_message
             statuses.append(diagnostic_status('hexa_dynamics: simulation', endpoint.namespace, level, message,
                                               values))
         return statuses

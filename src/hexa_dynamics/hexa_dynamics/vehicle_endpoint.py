@@ -3,11 +3,7 @@
 The world node (`dynamics_node`) owns time; an endpoint lives on the node of its vehicle
 (`/<ns>/hexa_dynamics`, or the world node itself for the single, un-namespaced vehicle),
 declares that vehicle's parameters, hands every command to the world and publishes the
-vehicle's state when asked.
-
-QoS: state topics RELIABLE, KEEP_LAST 10, VOLATILE. The command subscription is
-BEST_EFFORT, KEEP_LAST 1000, so reliable and best-effort publishers both connect; a
-command lost on the way is recovered by the lockstep republish.
+vehicle's state when asked, with the QoS of `topics`.
 """
 
 from __future__ import annotations
@@ -18,17 +14,14 @@ from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.node import Node
-from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Imu, JointState
 
 from hexa_dynamics.conversions import StateMessages
 from hexa_dynamics.params import VehicleParameters
 from hexa_dynamics.ros_parameters import DataclassParameters
 from hexa_dynamics.simulation import Simulator, VehicleSetup
+from hexa_dynamics.topics import COMMAND_QOS, STATE_QOS
 from hexa_dynamics.world_parameters import WorldParameters
-
-STATE_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
-COMMAND_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.BEST_EFFORT, history=HistoryPolicy.KEEP_LAST)
 
 
 class VehicleEndpoint:
