@@ -278,13 +278,57 @@ class LockstepResponder:
         return [self._ns(msg.header.stamp) for msg in self.states]
 
 
+class LockstepRecorder:
+    """Makes a probe a lockstep recorder: a world that names it waits until the probe holds each state.
+
+    Start the dynamics node with `lockstep_recorders: [probe.node.get_fully_qualified_name()]`;
+    `states` and `commands` then hold every state and every answer of the flight (repeats
+    included, as received), however slowly the test process keeps up.
+    """
+
+    def __init__(self, probe: RosProbe, namespace: str = '') -> None:
+        from nav_msgs.msg import Odometry
+        from sensor_msgs.msg import JointState
+        from std_msgs.msg import Header
+
+        from hexa_bench.ledger import RecordLedger
+        from hexa_dynamics.conversions import ns_from_time, time_from_ns
+        from hexa_dynamics.topics import RECORDED_QOS, recorded_topic
+
+        prefix = f'{namespace.rstrip("/")}/' if namespace else ''
+        state, command = f'{prefix}odom', f'{prefix}command/motor_speed'
+        self._ledger = RecordLedger([state], command_topics=[command])
+        self._ns, self._time = ns_from_time, time_from_ns
+        self._word = Header(frame_id=probe.node.get_fully_qualified_name())
+        self._publisher = probe.node.create_publisher(Header, recorded_topic(self._word.frame_id), RECORDED_QOS)
+        self.states = probe.subscribe(state, Odometry, qos=10_000, callback=lambda m: self._heard(state, m))
+        self.commands = probe.subscribe(command, JointState, qos=10_000, callback=lambda m: self._heard(command, m))
+
+    def _heard(self, topic: str, msg: Any) -> None:
+        self._ledger.accept(topic, self._ns(msg.header.stamp))
+        if self._ledger.advance():
+            self._word.stamp = self._time(self._ledger.recorded_ns)
+        if self._ledger.recorded_ns >= 0:
+            self._publisher.publish(self._word)  # again on a repeat: the world may not have heard
+
+
+def status_values(status: Any) -> dict[str, str]:
+    """The key/value pairs of one DiagnosticStatus, with its level and message as `_level`, `_message`."""
+    level = status.level[0] if isinstance(status.level, bytes) else status.level
+    return {kv.key: kv.value for kv in status.values} | {'_level': str(level), '_message': status.message}
+
+
 def diagnostic_values(array: Any, name_contains: str = '') -> dict[str, str]:
     """The key/value pairs of the first status in a DiagnosticArray whose name matches."""
     for status in array.status:
         if name_contains in status.name:
-            return {kv.key: kv.value for kv in status.values} | {'_level': str(status.level[0] if isinstance(
-                status.level, bytes) else status.level), '_message': status.message}
+            return status_values(status)
     return {}
+
+
+def recorded_counts(values: dict[str, str]) -> dict[str, int]:
+    """Messages recorded by topic, from the values of one bench status."""
+    return {k[len('messages '):]: int(v) for k, v in values.items() if k.startswith('messages ')}
 
 
 def bench_counts(diagnostics: Sequence[Any]) -> dict[str, int]:
@@ -292,5 +336,5 @@ def bench_counts(diagnostics: Sequence[Any]) -> dict[str, int]:
     for msg in reversed(diagnostics):
         values = diagnostic_values(msg, 'hexa_bench')
         if values:
-            return {k[len('messages '):]: int(v) for k, v in values.items() if k.startswith('messages ')}
+            return recorded_counts(values)
     return {}

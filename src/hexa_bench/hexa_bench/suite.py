@@ -38,7 +38,7 @@ from scipy.spatial.transform import Rotation
 
 from hexa_bench.bench_node import STATE_TOPICS, topic_in
 from hexa_bench.flight_summary import COMMAND_TOPIC, FlownVehicle, target_at
-from hexa_bench.harness import NodeProcess, RosProbe, bench_counts, private_domain
+from hexa_bench.harness import NodeProcess, RosProbe, private_domain, recorded_counts, status_values
 from hexa_bench.scenario import Scenario, TimedSetpoint
 from hexa_dynamics.conversions import ns_from_time, time_from_ns
 
@@ -80,7 +80,8 @@ class Suite:
         self.world_counts: dict[str, dict[str, str]] = {}  # per vehicle, its newest /diagnostics values
         self._world_status: dict[str, str] = {}
         self._clock_ns = -1
-        self._bench_history: list = []  # the bench's newest /diagnostics, for bench_counts
+        self._bench_counts: dict[str, int] = {}  # messages the bench holds, by topic, as it last said
+        self._queued_setpoints: dict[str, int] = {}  # per controller, as it last said
 
     def __enter__(self) -> Suite:
         self.logs.mkdir(parents=True, exist_ok=True)
@@ -115,8 +116,7 @@ class Suite:
         # poller takes the CPU its peer needs to answer, and the demo flies slower with it.
         nodes = 2 + len(self.controlled)  # the bench, the controllers, the world
         self.busy_wait = LOCKSTEP_BUSY_WAIT if self.lockstep and nodes <= (os.cpu_count() or 1) else 0.0
-        diagnostics = probe.subscribe('/diagnostics', DiagnosticArray, qos=1000, callback=self._on_diagnostics)
-        diagnostics_keep = 50
+        probe.subscribe('/diagnostics', DiagnosticArray, qos=1000, callback=self._on_diagnostics)
         probe.subscribe('/clock', Clock, qos=10, callback=self._on_clock)
         for namespace in self.latest:
             probe.subscribe(topic_in(namespace, 'odom'), Odometry, qos=10,
@@ -135,13 +135,13 @@ class Suite:
         probe.spin_until(lambda: all(p.get_subscription_count() > 0 for p in publishers), self.timeout,
                          'every controller to subscribe to its setpoints', watch=self.processes)
         total = self._queue_setpoints(publishers)
-        probe.spin_until(lambda: self._queued(diagnostics[-diagnostics_keep:]) >= total, self.timeout,
+        probe.spin_until(lambda: sum(self._queued_setpoints.values()) >= total, self.timeout,
                          f'every controller to queue its setpoints ({total} in all)', watch=self.processes)
         self._start_world(vehicle_file)
         if not self.lockstep:
             # Free-running time does not wait for anyone: let the bench hear every vehicle first.
             topics = [topic_in(v.namespace, name) for v in self.flown for name in STATE_TOPICS]
-            probe.spin_until(lambda: all(bench_counts(self._bench_history).get(t, 0) > 0 for t in topics),
+            probe.spin_until(lambda: all(self._bench_counts.get(t, 0) > 0 for t in topics),
                              self.timeout, 'the bench to hear every vehicle at t = 0', watch=self.processes)
             result = probe.set_parameter(WORLD, 'paused', False)
             if not result.successful:
@@ -186,30 +186,23 @@ class Suite:
         msg.pose.orientation.x, msg.pose.orientation.y, msg.pose.orientation.z, msg.pose.orientation.w = q
         return msg
 
-    @staticmethod
-    def _queued(diagnostics: list) -> int:
-        latest: dict[str, int] = {}
-        for msg in diagnostics:
-            for status in msg.status:
-                if 'hexa_controller' in status.name:
-                    values = {kv.key: kv.value for kv in status.values}
-                    latest[status.hardware_id] = int(values.get('queued_setpoints', 0))
-        return sum(latest.values())
-
     # -- listening ------------------------------------------------------------------------
 
     def _on_clock(self, msg: Clock) -> None:
         self._clock_ns = max(self._clock_ns, ns_from_time(msg.clock))
 
     def _on_diagnostics(self, msg: DiagnosticArray) -> None:
+        """Keep the newest word of the world, its vehicles, the controllers and the bench."""
         for status in msg.status:
-            values = {kv.key: kv.value for kv in status.values}
+            values = status_values(status)
             if status.name == 'hexa_dynamics: simulation':
-                self.world_counts[status.hardware_id] = values | {'_message': status.message}
+                self.world_counts[status.hardware_id] = values
             elif status.name == 'hexa_dynamics: world':
                 self._world_status = values
+            elif 'hexa_controller' in status.name:
+                self._queued_setpoints[status.hardware_id] = int(values.get('queued_setpoints', 0))
             elif 'hexa_bench' in status.name:
-                self._bench_history = (self._bench_history + [msg])[-3:]
+                self._bench_counts = recorded_counts(values)
 
     def sim_time(self) -> float:
         """The world's newest sim time, s (from /clock)."""
@@ -281,7 +274,7 @@ class Suite:
         last = {'counts': None, 'since': time.monotonic()}
 
         def settled() -> bool:
-            counts = bench_counts(self._bench_history)
+            counts = self._bench_counts
             if all(counts.get(topic, 0) >= n for topic, n in expected.items()):
                 return True
             if counts != last['counts']:
