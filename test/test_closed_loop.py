@@ -15,7 +15,7 @@ from nav_msgs.msg import Odometry
 from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import JointState
 
-from hexa_bench.harness import diagnostic_values
+from hexa_bench.harness import LockstepRecorder, diagnostic_values
 from hexa_dynamics.conversions import ns_from_time, time_from_ns
 from hexa_dynamics.params import VehicleParameters
 
@@ -38,9 +38,9 @@ class Flight:
     """One lockstep vehicle with its controller, flown by a scenario script.
 
     The whole setpoint script is queued in the controller (setpoints take effect at their
-    stamps) before the dynamics node starts the clock, and the clock starts (the node is
-    started paused) only once this probe receives the t = 0 state, so the flight is the
-    same and recorded whole, however slowly this test process keeps up.
+    stamps) before the dynamics node starts the clock, and the probe is one of the node's
+    lockstep recorders, so time waits for it: the flight is the same and recorded whole,
+    however slowly this test process keeps up.
     """
 
     def __init__(self, probe, start_node, dynamics=None, controller=None):
@@ -64,15 +64,10 @@ class Flight:
             self.setpoint_pub.publish(setpoint)
         self.probe.spin_until(lambda: self._queued() >= len(setpoints), STARTUP, 'the controller to queue the script',
                               watch=self.nodes)
-        self.states = self.probe.subscribe('odom', Odometry)
-        self.commands = self.probe.subscribe('command/motor_speed', JointState)
-        # Paused at t = 0 until this probe has the first state and the controller's answer:
-        # DDS may match the probe to the new node seconds after the controller.
-        self.nodes.append(self.start_node('hexa_dynamics', 'dynamics_node',
-                                          parameters={'lockstep': True, 'paused': True, **self.dynamics}))
-        self.probe.spin_until(lambda: self.states and self.commands, STARTUP, 'the t = 0 state and its answer',
-                              watch=self.nodes)
-        assert self.probe.set_parameter('hexa_dynamics', 'paused', False).successful
+        recorder = LockstepRecorder(self.probe)
+        self.states, self.commands = recorder.states, recorder.commands
+        self.nodes.append(self.start_node('hexa_dynamics', 'dynamics_node', parameters={
+            'lockstep': True, 'lockstep_recorders': [self.probe.node.get_fully_qualified_name()], **self.dynamics}))
         self.probe.spin_until(lambda: self.states and ns_from_time(self.states[-1].header.stamp) >= seconds * 1e9,
                               STARTUP + 10 * seconds, f'{seconds} s of sim time', watch=self.nodes)
 
@@ -211,14 +206,19 @@ def test_flip_through_ninety_degrees_pitch(probe, start_node):
     flight.fly(6.0, script)
     t, p, r = _series(flight)
     pitch = np.degrees(r.as_euler('ZYX')[:, 1])
-    thrusts = np.array([[VEHICLE.thrust_coefficient * w * w for w in m.velocity] for m in flight.commands
-                        if len(m.velocity) == 6])
-    jump = np.abs(np.diff(thrusts, axis=0)).max()
+    # Answers to consecutive states, each once (the recorder also keeps the answers to republished states).
+    by_stamp = {}
+    for m in flight.commands:
+        by_stamp.setdefault(ns_from_time(m.header.stamp), [VEHICLE.thrust_coefficient * w * w for w in m.velocity])
+    pairs = [(by_stamp[s], by_stamp[s + PERIOD_NS]) for s in sorted(by_stamp) if s + PERIOD_NS in by_stamp]
+    # Every answer but perhaps the last (the flight ends when the last state is heard).
+    assert len(pairs) >= round(6.0e9 / PERIOD_NS) - 1, f'{len(pairs)} consecutive answers recorded'
+    jump = max(np.abs(np.subtract(b, a)).max() for a, b in pairs)
     limit = VEHICLE.thrust_coefficient * VEHICLE.max_rotor_speed**2
     tilt_after = np.degrees(r[-1].magnitude())
     print(f'flip: pitch spans {pitch.min():.1f}° to {pitch.max():.1f}°, largest rotor-thrust change between commands '
-          f'{jump:.2f} N ({jump / limit:.0%} of a rotor\'s range), final tilt {tilt_after:.2f}°, '
-          f'final altitude {p[-1, 2]:.2f} m')
+          f'{jump:.2f} N ({jump / limit:.0%} of a rotor\'s range; {len(pairs)} consecutive pairs), final tilt '
+          f'{tilt_after:.2f}°, final altitude {p[-1, 2]:.2f} m')
     assert pitch.max() > 85.0 or pitch.min() < -85.0
     assert jump < 0.15 * limit
     assert tilt_after < 1.0 and abs(p[-1, 2] - 10.0) < 0.5

@@ -109,8 +109,7 @@ def test_two_runs_of_three_vehicles_record_identical_states(busy_cores, domain_i
         result = _suite(domain_id, 'waypoints', '--vehicles', '3', '--output', str(tmp_path / run))
         assert result.returncode == 0, result.stderr
         bag = _bag(tmp_path / run)
-        recorded.append({topic: [(stamp, data) for stamp, _, data in messages] for topic, messages in bag.items()
-                         if topic != '/clock'})
+        recorded.append({topic: [(stamp, data) for stamp, _, data in messages] for topic, messages in bag.items()})
     assert sorted(recorded[0]) == sorted(recorded[1])
     for topic in recorded[0]:
         assert recorded[0][topic] == recorded[1][topic], f'{topic} differs between two runs'
