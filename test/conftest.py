@@ -6,6 +6,8 @@ that are all stopped, bounded, when the test ends.
 """
 
 import os
+import subprocess
+import sys
 
 import pytest
 
@@ -40,3 +42,13 @@ def start_node(domain_id, tmp_path):
     yield start
     for process in started:
         process.stop()
+
+
+@pytest.fixture
+def busy_cores():
+    """Two busy loops, one per core, for the length of a test: CI shares its cores like this."""
+    loops = [subprocess.Popen([sys.executable, '-c', 'while True: pass']) for _ in range(2)]
+    yield
+    for loop in loops:
+        loop.kill()
+        loop.wait()

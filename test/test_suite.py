@@ -105,10 +105,10 @@ def _suite_processes(domain_id):
     return found
 
 
-def _start_in_background(domain_id, tmp_path, scenario='waypoints'):
-    process = subprocess.Popen([SUITE, scenario, '--domain-id', str(domain_id), '--quiet', '--output',
-                                str(tmp_path / 'run')], env=ros_environment(domain_id), stdout=subprocess.PIPE,
-                               stderr=subprocess.PIPE, text=True)
+def _start_in_background(domain_id, tmp_path, scenario='waypoints', output=None, vehicles=1):
+    process = subprocess.Popen([SUITE, scenario, '--domain-id', str(domain_id), '--quiet', '--vehicles', str(vehicles),
+                                '--output', str(output or tmp_path / 'run')], env=ros_environment(domain_id),
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 60.0
     while len(_suite_processes(domain_id)) < 3:  # bench, controller, and the dynamics world
         assert process.poll() is None, process.communicate()
@@ -128,14 +128,39 @@ def test_interrupt_mid_run_leaves_no_process(domain_id, tmp_path, sig):
     assert _suite_processes(domain_id) == []
 
 
-def test_a_killed_suite_takes_every_node_with_it(domain_id, tmp_path):
-    process = _start_in_background(domain_id, tmp_path, 'flip')
-    process.kill()  # SIGKILL: the suite cannot clean up; its nodes must follow it by themselves
-    process.communicate(timeout=10)
-    deadline = time.monotonic() + 2.0
-    while _suite_processes(domain_id) and time.monotonic() < deadline:
-        time.sleep(0.05)  # polling /proc
-    assert _suite_processes(domain_id) == []
+def test_a_suite_killed_at_random_moments_under_load_leaves_nothing_running_and_a_whole_bag(busy_cores, tmp_path):
+    """SIGKILL mid-flight: every node follows within 2 s and the bag holds every state up to the end, for all."""
+    import random
+
+    from hexa_bench.harness import private_domain
+
+    seed = random.randrange(10**6)
+    print(f'seed {seed}')  # a failure reproduces with random.Random(seed)
+    moments = random.Random(seed)
+    for attempt in range(3):
+        with private_domain() as domain_id:
+            output = tmp_path / f'run{attempt}'
+            process = _start_in_background(domain_id, tmp_path, 'waypoints', output=output, vehicles=2)
+            deadline = time.monotonic() + 60.0
+            while not (output / 'recording' / 'bag').exists():  # the flight has begun
+                assert process.poll() is None and time.monotonic() < deadline, 'the flight never began'
+                time.sleep(0.05)  # polling the file system
+            time.sleep(moments.uniform(0.0, 3.0))  # the random moment itself, not a synchronisation
+            process.kill()  # SIGKILL: the suite cannot clean up; its nodes must follow it by themselves
+            process.communicate(timeout=10)
+            gone_by = time.monotonic() + 2.0
+            while _suite_processes(domain_id) and time.monotonic() < gone_by:
+                time.sleep(0.05)  # polling /proc
+            assert _suite_processes(domain_id) == [], f'seed {seed}, kill {attempt}'
+        stamps = {}
+        for topic, _time, message in read_recording(output / 'recording' / 'bag'):
+            if topic.endswith('/odom'):
+                stamps.setdefault(topic, []).append(message.header.stamp.sec * 10**9 + message.header.stamp.nanosec)
+        assert sorted(stamps) == ['/hexa1/odom', '/hexa2/odom'], f'seed {seed}, kill {attempt}'
+        for topic, found in stamps.items():
+            # In lockstep the world never outruns the bench: every state from t = 0, once, no gap.
+            assert found == [k * 4_000_000 for k in range(len(found))], f'seed {seed}, kill {attempt}: {topic}'
+        print(f'kill {attempt}: {len(stamps["/hexa1/odom"])} states of each vehicle in the bag, nothing left running')
 
 
 def test_a_dead_node_fails_the_run_and_is_named(domain_id, tmp_path):

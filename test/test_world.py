@@ -8,12 +8,10 @@ import json
 import os
 import signal
 import subprocess
-import sys
 import time
 from collections import defaultdict
 from pathlib import Path
 
-import pytest
 from rosbags.highlevel import AnyReader
 
 from hexa_bench.harness import RosProbe, executable_path, ros_environment
@@ -24,16 +22,6 @@ SUITE = executable_path('hexa_bench', 'hexa_suite')
 SCENARIOS = Path(executable_path('hexa_bench', 'hexa_suite')).parents[2] / 'share' / 'hexa_bench' / 'scenarios'
 PERIOD_NS = 4_000_000  # 250 Hz publish rate
 STATE_TOPICS = ('odom', 'pose', 'imu', 'motor_speed')
-
-
-@pytest.fixture
-def busy_cores():
-    """Two busy loops, one per core, for the length of a test."""
-    loops = [subprocess.Popen([sys.executable, '-c', 'while True: pass']) for _ in range(2)]
-    yield
-    for loop in loops:
-        loop.kill()
-        loop.wait()
 
 
 def _suite(domain_id, *args, timeout=900):
