@@ -168,7 +168,7 @@ def summarise(scenario: Scenario, vehicles: Sequence[FlownVehicle], bag: Path,
                 summary.notes.append(line + ' (expected by the scenario)')
             else:
                 summary.problems.append(line)
-        reached = float(world.get('sim_time', 0.0))
+        reached = float(world.get('sim_time', scenario.duration))  # no counts: said above, once
         if reached + 1e-9 < scenario.duration:
             summary.problems.append(f'{vehicle.namespace}: the world stopped at {reached:.3f} s of the '
                                     f'{scenario.duration:g} s flight')

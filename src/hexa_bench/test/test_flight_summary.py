@@ -1,0 +1,85 @@
+"""The run summary counts what the bag holds, against the world's counts, and names every shortfall."""
+
+from pathlib import Path
+
+from nav_msgs.msg import Odometry
+from rclpy.serialization import serialize_message
+from sensor_msgs.msg import Imu, JointState
+
+from hexa_bench.flight_summary import FlownVehicle, summarise, summary_table
+from hexa_bench.recorder import BagRecorder
+from hexa_bench.scenario import Scenario, TimedSetpoint
+from hexa_dynamics.conversions import time_from_ns
+
+PERIOD_NS = 4_000_000
+SCENARIO = Scenario('test', '', 0.04, 'position', (TimedSetpoint(0.0, (0.0, 0.0, 1.0)),), euler_shadow=True)
+VEHICLES = (FlownVehicle('/hexa1', (0.0, 0.0, 0.0)), FlownVehicle('/hexa1_euler', (0.0, 0.0, 0.0), False, True))
+TYPES = {'odom': (Odometry, 'nav_msgs/msg/Odometry'), 'pose': (Odometry, 'nav_msgs/msg/Odometry'),
+         'imu': (Imu, 'sensor_msgs/msg/Imu'), 'motor_speed': (JointState, 'sensor_msgs/msg/JointState'),
+         'command/motor_speed': (JointState, 'sensor_msgs/msg/JointState')}
+
+
+def _bag(folder: Path, missing: dict[str, set[int]]) -> Path:
+    """A bag of 11 states (0 to 40 ms) per topic of both vehicles, less the `missing` periods per topic."""
+    recorder = BagRecorder(folder / 'bag')
+    for k in range(11):
+        for vehicle in VEHICLES:
+            for name, (kind, type_name) in TYPES.items():
+                topic = f'{vehicle.namespace}/{name}'
+                if k in missing.get(topic, set()) or (name.startswith('command') and not vehicle.own_commands):
+                    continue
+                msg = kind()
+                msg.header.stamp = time_from_ns(k * PERIOD_NS)
+                if name == 'odom':
+                    msg.pose.pose.position.z = 1.0
+                    msg.pose.pose.orientation.w = 1.0
+                recorder.write(topic, 'nav_msgs/msg/Odometry' if name == 'pose' else type_name, serialize_message(msg),
+                               k * PERIOD_NS)
+                if k == 3:  # a republished copy is one state, not two
+                    recorder.write(topic, type_name, serialize_message(msg), k * PERIOD_NS)
+    recorder.close()
+    return folder / 'bag'
+
+
+def _world(halted: str = '') -> dict[str, dict[str, str]]:
+    counts = {'states_published': '11', 'command_stamps_accepted': '11', 'sim_time': '0.040000000',
+              'dropped_steps': '0', 'failsafe_events': '0', 'halted_reason': ''}
+    return {'/hexa1': counts, '/hexa1_euler': counts | {'halted_reason': halted}}
+
+
+def test_a_whole_bag_is_counted_once_per_stamp_and_passes(tmp_path):
+    summary = summarise(SCENARIO, VEHICLES, _bag(tmp_path, {}), _world(), lockstep=True, strict=False)
+    assert summary.problems == [] and summary.warnings == [] and not summary.failed
+    hexa1 = summary.vehicles['/hexa1']
+    assert hexa1.recorded == {name: 11 for name in TYPES} and hexa1.published == {name: 11 for name in TYPES}
+    assert summary.vehicles['/hexa1_euler'].published['command/motor_speed'] is None  # flies /hexa1's commands
+    assert hexa1.states == 11 and hexa1.sim_time_s == 0.04 and abs(hexa1.final_position_error_m) < 1e-12
+    assert '11/11' in summary_table(summary)
+
+
+def test_a_lost_state_fails_lockstep_and_warns_free_running_unless_strict(tmp_path):
+    bag = _bag(tmp_path, {'/hexa1_euler/imu': {4, 5}})
+    line = '/hexa1_euler/imu: the bag holds 9 of the 11 published (2 lost)'
+    assert summarise(SCENARIO, VEHICLES, bag, _world(), lockstep=True, strict=False).problems == [line]
+    free = summarise(SCENARIO, VEHICLES, bag, _world(), lockstep=False, strict=False)
+    assert free.problems == [] and free.warnings == [line] and not free.failed
+    assert summarise(SCENARIO, VEHICLES, bag, _world(), lockstep=False, strict=True).problems == [line]
+
+
+def test_halts_stops_and_short_runs_are_named(tmp_path):
+    bag = _bag(tmp_path, {})
+    world = _world(halted='gimbal lock at t = 0.02 s')
+    world['/hexa1'] = world['/hexa1'] | {'sim_time': '0.020000000'}
+    summary = summarise(SCENARIO, VEHICLES, bag, world, lockstep=True, strict=False, stop_codes=[('bench', -9)])
+    assert summary.problems == ['/hexa1: the world stopped at 0.020 s of the 0.04 s flight',
+                                '/hexa1_euler: model halted: gimbal lock at t = 0.02 s',
+                                'bench did not stop cleanly (status -9)']
+    expected = Scenario(**{**SCENARIO.__dict__, 'expect_euler_halt': True})
+    summary = summarise(expected, VEHICLES, bag, _world(halted='gimbal lock'), lockstep=True, strict=False)
+    assert summary.problems == []
+    assert summary.notes == ['/hexa1_euler: model halted: gimbal lock (expected by the scenario)']
+
+
+def test_a_world_that_never_reported_is_named_once(tmp_path):
+    summary = summarise(SCENARIO, VEHICLES[:1], _bag(tmp_path, {}), {}, lockstep=True, strict=False)
+    assert summary.problems == ['/hexa1: the dynamics world never reported its counts']
