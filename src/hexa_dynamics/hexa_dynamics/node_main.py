@@ -1,8 +1,8 @@
 """The `main()` every node of the suite shares, in the rclpy Jazzy shape.
 
-rclpy.init, build the node and spin inside try; Ctrl-C and an external shutdown end it
-cleanly with status 0; a parameter the node refuses ends it with status 1 and the message;
-finally the node is destroyed and rclpy shut down. A node may host others in the same
+rclpy.init, build the node and spin inside try; Ctrl-C, SIGTERM and an external shutdown
+end it cleanly with status 0, between two callbacks; a parameter the node refuses ends it
+with status 1 and the message; finally the node is destroyed and rclpy shut down. A node may host others in the same
 process (`hosted_nodes`, as the dynamics world hosts one node per vehicle): they spin on
 the same executor, and the node's `destroy_node` destroys them.
 
@@ -14,6 +14,7 @@ instead (the benchmark compares the two; it is also the way back if the lean one
 from __future__ import annotations
 
 import ctypes
+import faulthandler
 import os
 import signal
 import sys
@@ -23,6 +24,7 @@ from collections.abc import Callable
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
 
 from hexa_dynamics.lean_executor import LeanExecutor
 from hexa_dynamics.ros_parameters import ParameterError
@@ -30,6 +32,7 @@ from hexa_dynamics.ros_parameters import ParameterError
 EXECUTORS = {'lean': LeanExecutor, 'single_threaded': SingleThreadedExecutor}
 PARENT_PID_ENV = 'HEXA_PARENT_PID'  # set by whoever starts the node and wants it to die with it
 _PR_SET_PDEATHSIG = 1  # linux/prctl.h
+STOP_POLL = 0.1  # s: the longest a wait may last before the loop looks at a stop request
 
 
 def follow_parent() -> None:
@@ -48,32 +51,32 @@ def follow_parent() -> None:
 
 def run(make_node: Callable[[], Node], label: str, args: list[str] | None = None) -> int:
     """Spin the node make_node() builds until shutdown; the process exit status."""
+    faulthandler.enable()  # a crash in rclpy's C++ prints where Python was, into the node's log
     follow_parent()
     executor_name = os.environ.get('HEXA_EXECUTOR', 'lean')
     if executor_name not in EXECUTORS:
         print(f'{label}: HEXA_EXECUTOR must be one of {sorted(EXECUTORS)}, got {executor_name!r}', file=sys.stderr)
         return 1
-    stopping = threading.Event()
+    stop = threading.Event()
 
-    def note_interrupt(signum: int, frame: object) -> None:
-        stopping.set()
-        signal.default_int_handler(signum, frame)
+    def request_stop(_signum: int, _frame: object) -> None:
+        stop.set()  # nothing else here: the loop below ends between two callbacks, never inside one
 
-    # rclpy chains to this handler; the flag tells a shutdown apart from a real failure below.
-    signal.signal(signal.SIGINT, note_interrupt)
-    rclpy.init(args=args)
+    # rclpy's own handlers shut the context down from a thread of theirs, whenever the signal
+    # lands: inside a take or a publish (pybind11 'Unable to convert call argument'), or while
+    # the executor destroys the guard condition that thread is about to trigger (a SIGSEGV in
+    # librcl). So the node handles SIGINT and SIGTERM itself and stops at a callback boundary.
+    signal.signal(signal.SIGINT, request_stop)
+    signal.signal(signal.SIGTERM, request_stop)
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     node = None
     executor = EXECUTORS[executor_name]()
     try:
         node = make_node()
-        for hosted in getattr(node, 'hosted_nodes', ()):
-            executor.add_node(hosted)
-        rclpy.spin(node, executor=executor)
-    except RuntimeError:
-        # A signal that lands inside an rclpy C++ call (taking a message, say) surfaces as a
-        # RuntimeError from pybind11 rather than KeyboardInterrupt; that is a stop, not a failure.
-        if not (stopping.is_set() or not rclpy.ok()):
-            raise
+        for spun in (node, *getattr(node, 'hosted_nodes', ())):
+            executor.add_node(spun)
+        while not stop.is_set():
+            executor.spin_once(timeout_sec=STOP_POLL)
     except ParameterError as error:
         print(f'{label}: invalid parameter: {error}', file=sys.stderr)
         return 1
