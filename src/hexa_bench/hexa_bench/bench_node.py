@@ -137,7 +137,7 @@ class BenchNode(Node):
                     p, q = odometry.pose.pose.position, odometry.pose.pose.orientation
                     self._poses[pose_of].append(
                         (ns_from_time(odometry.header.stamp), (p.x, p.y, p.z, q.x, q.y, q.z, q.w)))
-            if self._ledger.advance():  # only once the message is in the bag
+            if self._ledger.advance(lambda t: self.count_publishers(t) > 0):  # only once the message is in the bag
                 self._recorded_msg.stamp = time_from_ns(self._ledger.recorded_ns)
                 self._recorded_pub.publish(self._recorded_msg)
         return on_message

@@ -298,7 +298,7 @@ class LockstepRecorder:
         prefix = f'{namespace.rstrip("/")}/' if namespace else ''
         state, command = f'{prefix}odom', f'{prefix}command/motor_speed'
         self._ledger = RecordLedger([state], command_topics=[command])
-        self._ns, self._time = ns_from_time, time_from_ns
+        self._ns, self._time, self._node = ns_from_time, time_from_ns, probe.node
         self._word = Header(frame_id=probe.node.get_fully_qualified_name())
         self._publisher = probe.node.create_publisher(Header, recorded_topic(self._word.frame_id), RECORDED_QOS)
         self.states = probe.subscribe(state, Odometry, qos=10_000, callback=lambda m: self._heard(state, m))
@@ -306,7 +306,7 @@ class LockstepRecorder:
 
     def _heard(self, topic: str, msg: Any) -> None:
         self._ledger.accept(topic, self._ns(msg.header.stamp))
-        if self._ledger.advance():
+        if self._ledger.advance(lambda t: self._node.count_publishers(t) > 0):
             self._word.stamp = self._time(self._ledger.recorded_ns)
         if self._ledger.recorded_ns >= 0:
             self._publisher.publish(self._word)  # again on a repeat: the world may not have heard

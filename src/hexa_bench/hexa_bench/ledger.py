@@ -5,16 +5,16 @@ answers each copy, so a recorder sees repeats. The ledger keeps the first messag
 stamp per topic and says, as one stamp, up to where the recorder holds every vehicle's
 state: the world waits for that word before it steps on (`lockstep_recorders`).
 
-The rule: every state topic has reached the stamp; `/clock`, once heard, has too; and every
-command topic, once heard, holds the answer to the state before it (the world took that
-answer before it stepped). Topics first heard late are gated from then on; until then a
-reliable queue holds their messages.
+The rule: every state topic has reached the stamp; `/clock` has too; and every command
+topic holds the answer to the state before it (the world took that answer before it
+stepped). A clock or command topic that nobody publishes (an Euler shadow flies another
+vehicle's commands) is not waited for: the recorder says which have publishers.
 """
 
 from __future__ import annotations
 
 import struct
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 
 
 def stamp_ns(data: bytes) -> int:
@@ -45,16 +45,23 @@ class RecordLedger:
         self.counts[topic] = self.counts.get(topic, 0) + 1
         return True
 
-    def advance(self) -> bool:
-        """Move `recorded_ns` as far as the rule allows; whether it moved."""
+    def advance(self, published: Callable[[str], bool] = lambda _topic: True) -> bool:
+        """Move `recorded_ns` as far as the rule allows; whether it moved.
+
+        `published(topic)` says whether a clock or command topic not heard yet has a publisher;
+        a heard one is waited for without asking.
+        """
         if not self._states:
             return False
         candidate = min(self.newest[t] for t in self._states)
         if candidate <= self.recorded_ns:
             return False
-        if any(0 <= self.newest[t] < candidate for t in self._clocks):
-            return False
-        if any(0 <= self.newest[t] < self.recorded_ns for t in self._commands):
+
+        def behind(topic: str, bound: int) -> bool:
+            newest = self.newest[topic]
+            return newest < bound and (newest >= 0 or published(topic))
+
+        if any(behind(t, candidate) for t in self._clocks) or any(behind(t, self.recorded_ns) for t in self._commands):
             return False
         self.recorded_ns = candidate
         return True

@@ -32,21 +32,28 @@ def test_recorded_stamp_waits_for_every_state_topic():
     assert not ledger.advance()  # nothing new
 
 
-def test_clock_and_commands_are_waited_for_once_heard():
-    ledger = RecordLedger(STATES, ['/clock'], ['/a/command'])
+def test_clock_and_commands_are_waited_for_when_someone_publishes_them():
+    ledger = RecordLedger(STATES, ['/clock'], ['/a/command', '/shadow/command'])
     for topic in STATES:
         ledger.accept(topic, 0)
-    assert ledger.advance() and ledger.recorded_ns == 0  # neither heard yet: not waited for
+    assert not ledger.advance()  # the clock has a publisher and is not heard yet
+    assert ledger.advance(lambda topic: False) and ledger.recorded_ns == 0  # nobody publishes: not waited for
+    ledger = RecordLedger(STATES, ['/clock'], ['/a/command', '/shadow/command'])
+    for topic in STATES:
+        ledger.accept(topic, 0)
+    published = {'/clock', '/a/command'}.__contains__  # nobody publishes the shadow's commands
     ledger.accept('/clock', 0)
-    ledger.accept('/a/command', 0)
+    assert ledger.advance(published) and ledger.recorded_ns == 0  # no answer is due yet at t = 0
     for topic in STATES:
         ledger.accept(topic, 4)
-    assert not ledger.advance()  # the /clock of stamp 4 is missing
     ledger.accept('/clock', 4)
-    assert ledger.advance() and ledger.recorded_ns == 4
+    assert not ledger.advance(published)  # the answer to the state at 0 has a publisher and is missing
+    ledger.accept('/a/command', 0)
+    assert ledger.advance(published) and ledger.recorded_ns == 4
     for topic in STATES:
         ledger.accept(topic, 8)
+    assert not ledger.advance(published)  # the /clock of stamp 8 is missing
     ledger.accept('/clock', 8)
-    assert not ledger.advance()  # the answer to the state at 4 is missing
+    assert not ledger.advance(published)  # the answer to the state at 4 is missing
     ledger.accept('/a/command', 4)
-    assert ledger.advance() and ledger.recorded_ns == 8
+    assert ledger.advance(published) and ledger.recorded_ns == 8
