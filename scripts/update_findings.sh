@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# Publish a demo run's study report, flight report and figures to docs/findings/, which the
+# README links: a deliberate step, to be committed with the run it came from.
+#   bash scripts/update_findings.sh [results/demo-<time>]    (default: the newest demo run)
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$root"
+output="${1:-$(ls -d results/demo-* 2>/dev/null | sort | tail -n 1)}"
+if [ -z "$output" ] || [ ! -f "$output/study/report.md" ] || [ ! -f "$output/report.md" ]; then
+  echo "update_findings: FAILED: no finished demo run${output:+ in $output} (run bash scripts/main.sh first)" >&2
+  exit 1
+fi
+mkdir -p docs/findings
+cp "$output"/study/report.md "$output"/study/*.png docs/findings/
+cp "$output"/report.md docs/findings/flight.md
+cp "$output"/recording/divergence.png docs/findings/divergence.png
+echo "update_findings: docs/findings/ now shows $output"
