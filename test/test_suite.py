@@ -10,9 +10,10 @@ from pathlib import Path
 
 import pytest
 
-from hexa_bench.harness import executable_path, ros_environment
-from hexa_bench.recorder import read_recording
-from hexa_bench.suite import running_suite
+from hexa_bench.bringup.processes import executable_path
+from hexa_bench.bringup.session import running_suite
+from hexa_bench.recording.recorder import read_recording
+from hexa_dynamics.ros.domains import ros_environment
 
 SUITE = executable_path('hexa_bench', 'hexa_suite')
 
@@ -132,7 +133,7 @@ def test_a_suite_killed_at_random_moments_under_load_leaves_nothing_running_and_
     """SIGKILL mid-flight: every node follows within 2 s and the bag holds every state up to the end, for all."""
     import random
 
-    from hexa_bench.harness import private_domain
+    from hexa_dynamics.ros.domains import private_domain
 
     seed = random.randrange(10**6)
     print(f'seed {seed}')  # a failure reproduces with random.Random(seed)
@@ -142,10 +143,13 @@ def test_a_suite_killed_at_random_moments_under_load_leaves_nothing_running_and_
             output = tmp_path / f'run{attempt}'
             process = _start_in_background(domain_id, tmp_path, 'waypoints', output=output, vehicles=2)
             deadline = time.monotonic() + 60.0
-            while not (output / 'recording' / 'bag').exists():  # the flight has begun
+            world_log = output / 'logs' / 'dynamics.log'
+            # The flight has begun once the world has logged its start (its first state goes out
+            # then); the bench's bag appears earlier, before the controllers are even up.
+            while not (world_log.exists() and 'rotors' in world_log.read_text()):
                 assert process.poll() is None and time.monotonic() < deadline, 'the flight never began'
                 time.sleep(0.05)  # polling the file system
-            time.sleep(moments.uniform(0.0, 3.0))  # the random moment itself, not a synchronisation
+            time.sleep(moments.uniform(0.5, 3.5))  # the random moment mid-flight, not a synchronisation
             process.kill()  # SIGKILL: the suite cannot clean up; its nodes must follow it by themselves
             process.communicate(timeout=10)
             gone_by = time.monotonic() + 2.0
