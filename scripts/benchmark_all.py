@@ -31,7 +31,9 @@ from benchmark_node import LOOP_VARIANTS, VARIANT_LABELS, _watch_sim_time, lates
 from benchmark_scale import SECTION as SCALE_SECTION
 from diagnostic_msgs.msg import DiagnosticArray
 
-from hexa_bench.harness import NodeProcess, RosProbe, executable_path, private_domain
+from hexa_bench.bringup.processes import NodeProcess, executable_path
+from hexa_bench.testing.probe import RosProbe
+from hexa_dynamics.ros.domains import private_domain
 
 ROOT = Path(__file__).resolve().parents[1]
 SCRIPTS = ROOT / 'scripts'
@@ -58,7 +60,7 @@ def _loop_nodes(domain: int, folder: str, bench: bool, variant: str = 'lean_busy
             'output_dir': f'{folder}/bench', 'vehicles': ['/'], 'use_sim_time': True}))
     nodes.append(NodeProcess('hexa_dynamics', 'dynamics_node', domain, ros_args=['--params-file', vehicle],
                              parameters={'lockstep': True, 'initial_position': [0.0, 0.0, 2.0],
-                                         'lockstep_busy_wait': busy_wait}, environment=environment))
+                                         'busy_wait': busy_wait}, environment=environment))
     return nodes
 
 

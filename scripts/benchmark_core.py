@@ -20,10 +20,12 @@ import numpy as np
 import scipy
 from scipy.integrate import solve_ivp
 
-from hexa_control.controller import CascadedController, FlightState, Setpoint
-from hexa_dynamics.integrators import solve_ivp_step
-from hexa_dynamics.model import EulerModel, QuaternionModel
-from hexa_dynamics.params import VehicleParameters, allocation_matrix
+from hexa_control.control.closed_loop import flight_state
+from hexa_control.control.controller import CascadedController
+from hexa_control.control.interfaces import Setpoint
+from hexa_dynamics.physics.integrators import solve_ivp_step
+from hexa_dynamics.physics.model import EulerModel, QuaternionModel
+from hexa_dynamics.physics.params import VehicleParameters, allocation_matrix
 
 DT = 1e-3
 
@@ -41,7 +43,7 @@ def per_call_us(function: Callable[[], object], calls: int, repeats: int) -> tup
 
 
 class NumpyQuaternionModel:
-    """The quaternion model of hexa_dynamics.model, in small numpy arrays (baseline only)."""
+    """The quaternion model of hexa_dynamics.physics.model, in small numpy arrays (baseline only)."""
 
     def __init__(self, params: VehicleParameters) -> None:
         self.p = params
@@ -123,9 +125,9 @@ def main() -> int:
           f'({numpy_ivp[1]:.1f}-{numpy_ivp[2]:.1f}), {numpy_ivp[0] / q_rk4:.1f}x the float RK4 step')
     print(f'Euler / quaternion RK4 step cost: {e_rk4 / q_rk4:.2f}')
     controller = CascadedController(params)
-    flight_state = FlightState.from_model(quaternion_model, state)
+    measured = flight_state(quaternion_model, state)
     setpoint = Setpoint((1.0, 0.5, -11.0), 0.3)
-    control = per_call_us(lambda: controller.update(flight_state, setpoint, 4 * DT), args.calls, args.repeats)
+    control = per_call_us(lambda: controller.update(measured, setpoint, 4 * DT), args.calls, args.repeats)
     print(f'controller update (position mode, all loops and allocation): {control[0]:.1f} µs '
           f'({control[1]:.1f}-{control[2]:.1f}), {control[0] / q_rk4:.2f}x one quaternion RK4 step')
     ratio = rows[0][2][0] / q_rk4

@@ -25,9 +25,12 @@ from diagnostic_msgs.msg import DiagnosticArray
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import JointState
 
-from hexa_bench.harness import NodeProcess, RosProbe, diagnostic_values, private_domain, ros_environment
-from hexa_dynamics.conversions import command_to_msg, ns_from_time
-from hexa_dynamics.params import VehicleParameters
+from hexa_bench.bringup.processes import NodeProcess
+from hexa_bench.testing.probe import RosProbe
+from hexa_dynamics.physics.params import VehicleParameters
+from hexa_dynamics.ros.conversions import command_to_msg, ns_from_time
+from hexa_dynamics.ros.diagnostics import diagnostic_values
+from hexa_dynamics.ros.domains import private_domain, ros_environment
 
 TICKS = os.sysconf('SC_CLK_TCK')
 # How the nodes wait, per variant: the executor (HEXA_EXECUTOR) and the busy wait, s.
@@ -37,7 +40,7 @@ LOOP_VARIANTS = {
     'lean_busy_wait': ('lean', 0.002),  # LeanExecutor polling 2 ms before it sleeps
 }
 VARIANT_LABELS = {
-    'lean_busy_wait': 'LeanExecutor with a 2 ms busy wait (lockstep_busy_wait 0.002)',
+    'lean_busy_wait': 'LeanExecutor with a 2 ms busy wait (busy_wait 0.002)',
     'lean': 'LeanExecutor without a busy wait',
     'single_threaded': "rclpy's SingleThreadedExecutor (before)",
 }
@@ -182,7 +185,7 @@ def measure_lockstep(seconds: float, variant: str) -> dict[str, object]:
     with private_domain() as domain:
         probe = RosProbe(domain)
         node = NodeProcess('hexa_dynamics', 'dynamics_node', domain,
-                           parameters={'lockstep': True, 'lockstep_busy_wait': busy_wait},
+                           parameters={'lockstep': True, 'busy_wait': busy_wait},
                            environment={'HEXA_EXECUTOR': executor})
         responder = python_process(RESPONDER, domain, repr(hover))
         try:

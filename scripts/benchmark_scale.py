@@ -23,7 +23,8 @@ import threading
 import time
 from pathlib import Path
 
-from hexa_bench.harness import executable_path, private_domain, ros_environment
+from hexa_bench.bringup.processes import executable_path
+from hexa_dynamics.ros.domains import private_domain, ros_environment
 
 COUNTS = (1, 2, 4, 8, 16)
 SECTION = '## Many vehicles in one world (`benchmark.sh scale`)'

@@ -13,7 +13,9 @@ import pytest
 
 os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
 
-from hexa_bench.harness import NodeProcess, RosProbe, private_domain  # noqa: E402
+from hexa_bench.bringup.processes import NodeProcess  # noqa: E402
+from hexa_bench.testing.probe import RosProbe  # noqa: E402
+from hexa_dynamics.ros.domains import private_domain  # noqa: E402
 
 
 @pytest.fixture

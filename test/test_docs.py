@@ -3,16 +3,19 @@
 import pathlib
 import re
 
-from hexa_dynamics.parameter_table import load, markdown_table
+from hexa_dynamics.ros.parameter_table import load, markdown_table
 
 DOCS = pathlib.Path(__file__).resolve().parents[1] / 'docs'
 TABLES = {
-    'hexa_dynamics': ('dynamics_node.md', ['hexa_dynamics.params:VehicleParameters',
-                                            'hexa_dynamics.simulation:VehicleSetup',
-                                            'hexa_dynamics.world_parameters:WorldParameters']),
-    'hexa_control': ('controller_node.md', ['hexa_control.controller:ControllerGains',
-                                            'hexa_control.controller_node:ControlNodeParameters']),
-    'hexa_bench': ('bench_node.md', ['hexa_bench.bench_node:BenchParameters']),
+    'hexa_dynamics': ('dynamics_node.md', ['hexa_dynamics.physics.params:VehicleParameters',
+                                            'hexa_dynamics.physics.simulation:VehicleSetup',
+                                            'hexa_dynamics.physics.world_parameters:WorldParameters',
+                                            'hexa_dynamics.ros.node_main:SpinParameters']),
+    'hexa_control': ('controller_node.md', ['hexa_control.control.controller:ControllerGains',
+                                            'hexa_control.node.controller_node:ControlNodeParameters',
+                                            'hexa_dynamics.ros.node_main:SpinParameters']),
+    'hexa_bench': ('bench_node.md', ['hexa_bench.recording.bench_node:BenchParameters',
+                                     'hexa_dynamics.ros.node_main:SpinParameters']),
 }
 
 
@@ -22,4 +25,4 @@ def test_parameter_tables_match_the_code():
         match = re.search(rf'<!-- parameter-table:{key} -->\n(.*?)\n<!-- /parameter-table -->', text, re.S)
         assert match, f'{document} has no parameter table for {key}'
         assert match.group(1) == markdown_table([load(spec) for spec in specs]), (
-            f'{document} is stale: regenerate with python -m hexa_dynamics.parameter_table {" ".join(specs)}')
+            f'{document} is stale: regenerate with python -m hexa_dynamics.ros.parameter_table {" ".join(specs)}')

@@ -19,9 +19,10 @@ from rosgraph_msgs.msg import Clock
 from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import Imu, JointState
 
-from hexa_bench.harness import LockstepResponder, diagnostic_values
-from hexa_dynamics.conversions import command_to_msg, ns_from_time
-from hexa_dynamics.params import VehicleParameters
+from hexa_bench.testing.lockstep import LockstepResponder
+from hexa_dynamics.physics.params import VehicleParameters
+from hexa_dynamics.ros.conversions import command_to_msg, ns_from_time
+from hexa_dynamics.ros.diagnostics import diagnostic_values
 
 VEHICLE = VehicleParameters()
 HOVER = VEHICLE.hover_rotor_speed
@@ -159,7 +160,8 @@ def _lockstep_record(probe, start_node, count):
 
 
 def test_lockstep_runs_are_bit_identical(domain_id, tmp_path):
-    from hexa_bench.harness import NodeProcess, RosProbe
+    from hexa_bench.bringup.processes import NodeProcess
+    from hexa_bench.testing.probe import RosProbe
     runs = []
     for run in range(2):
         probe = RosProbe(domain_id)

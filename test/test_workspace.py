@@ -33,7 +33,7 @@ def test_executables_are_where_ros2_run_looks():
 
 
 def test_default_vehicle_file_is_installed_and_loads():
-    from hexa_dynamics.params import VehicleParameters, load_vehicle_file
+    from hexa_dynamics.physics.params import VehicleParameters, load_vehicle_file
 
     installed = INSTALL / 'hexa_dynamics' / 'share' / 'hexa_dynamics' / 'config' / 'firefly.yaml'
     assert load_vehicle_file(str(installed)) == VehicleParameters()

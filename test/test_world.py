@@ -14,9 +14,11 @@ from pathlib import Path
 
 from rosbags.highlevel import AnyReader
 
-from hexa_bench.harness import RosProbe, executable_path, ros_environment
-from hexa_bench.ledger import stamp_ns
-from hexa_bench.recorder import TYPESTORE, recording_parts
+from hexa_bench.bringup.processes import executable_path
+from hexa_bench.recording.ledger import stamp_ns
+from hexa_bench.recording.recorder import TYPESTORE, recording_parts
+from hexa_bench.testing.probe import RosProbe
+from hexa_dynamics.ros.domains import ros_environment
 
 SUITE = executable_path('hexa_bench', 'hexa_suite')
 SCENARIOS = Path(executable_path('hexa_bench', 'hexa_suite')).parents[2] / 'share' / 'hexa_bench' / 'scenarios'

@@ -22,9 +22,9 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
-            'bench_node = hexa_bench.bench_node:main',
-            'bench_study = hexa_bench.report:main',
-            'hexa_suite = hexa_bench.launcher:main',
+            'bench_node = hexa_bench.recording.bench_node:main',
+            'bench_study = hexa_bench.study.cli:main',
+            'hexa_suite = hexa_bench.bringup.launcher:main',
         ],
     },
 )

@@ -22,8 +22,8 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
-            'dynamics_node = hexa_dynamics.dynamics_node:main',
-            'open_loop_flight = hexa_dynamics.open_loop_flight:main',
+            'dynamics_node = hexa_dynamics.node.dynamics_node:main',
+            'open_loop_flight = hexa_dynamics.physics.open_loop_flight:main',
         ],
     },
 )

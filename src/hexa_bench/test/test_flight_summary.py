@@ -6,10 +6,10 @@ from nav_msgs.msg import Odometry
 from rclpy.serialization import serialize_message
 from sensor_msgs.msg import Imu, JointState
 
-from hexa_bench.flight_summary import FlownVehicle, summarise, summary_table
-from hexa_bench.recorder import BagRecorder
-from hexa_bench.scenario import Scenario, TimedSetpoint
-from hexa_dynamics.conversions import time_from_ns
+from hexa_bench.bringup.flight_summary import FlownVehicle, summarise, summary_table
+from hexa_bench.bringup.scenario import Scenario, TimedSetpoint
+from hexa_bench.recording.recorder import BagRecorder
+from hexa_dynamics.ros.conversions import time_from_ns
 
 PERIOD_NS = 4_000_000
 SCENARIO = Scenario('test', '', 0.04, 'position', (TimedSetpoint(0.0, (0.0, 0.0, 1.0)),), euler_shadow=True)

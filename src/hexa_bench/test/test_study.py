@@ -6,38 +6,42 @@ import math
 
 import pytest
 
-from hexa_bench import report, study
+from hexa_bench.study import cli
+from hexa_bench.study.cost import cost_study, observed_order
+from hexa_bench.study.gimbal_lock import gimbal_lock_prescribed, near_misses
+from hexa_bench.study.manoeuvres import LOOP_RATE, ordinary_flight
+from hexa_bench.study.runner import run
 
 
 def test_prescribed_gimbal_lock_quaternion_exact_euler_flagged():
-    result = study.gimbal_lock_prescribed(points=2000)
-    print(f'quaternion error {result["quaternion_max_error_rad"]:.2e} rad through pitch '
-          f'{result["quaternion_peak_pitch_deg"]:.3f}°; Euler model: {result["euler_flag_message"]}')
-    assert result['quaternion_peak_pitch_deg'] > 89.9
-    assert result['quaternion_max_error_rad'] < 1e-6
+    result = gimbal_lock_prescribed(points=2000)
+    print(f'quaternion error {result.quaternion_max_error_rad:.2e} rad through pitch '
+          f'{result.quaternion_peak_pitch_deg:.3f}°; Euler model: {result.euler_flag_message}')
+    assert result.quaternion_peak_pitch_deg > 89.9
+    assert result.quaternion_max_error_rad < 1e-6
     # This project's fixed-step Euler model flags the singularity rather than return garbage.
-    assert result['euler_flagged']
-    assert result['euler_stopped_at_s'] == pytest.approx((math.pi / 2) / math.hypot(*study.LOOP_RATE), abs=2e-3)
-    assert result['euler_angle_jump_deg'] == pytest.approx(180.0, abs=1.0)
+    assert result.euler_flagged
+    assert result.euler_stopped_at_s == pytest.approx((math.pi / 2) / math.hypot(*LOOP_RATE), abs=2e-3)
+    assert result.euler_angle_jump_deg == pytest.approx(180.0, abs=1.0)
 
 
 def test_near_misses_cost_the_euler_model_and_not_the_quaternion_model():
-    rows = {(r['miss_deg'], r['model']): r for r in study.near_misses(2000, (1.0, 0.1))}
-    assert rows[(0.1, 'euler')]['rk4_error_rad'] > 100 * rows[(1.0, 'euler')]['rk4_error_rad']
-    assert rows[(0.1, 'quaternion')]['rk4_error_rad'] < 1e-12
-    assert rows[(0.1, 'euler')]['adaptive_rhs_evaluations'] > 2 * rows[(0.1, 'quaternion')]['adaptive_rhs_evaluations']
+    rows = {(r.miss_deg, r.model): r for r in near_misses(2000, (1.0, 0.1))}
+    assert rows[(0.1, 'euler')].rk4_error_rad > 100 * rows[(1.0, 'euler')].rk4_error_rad
+    assert rows[(0.1, 'quaternion')].rk4_error_rad < 1e-12
+    assert rows[(0.1, 'euler')].adaptive_rhs_evaluations > 2 * rows[(0.1, 'quaternion')].adaptive_rhs_evaluations
 
 
 def test_rk4_converges_at_fourth_order_on_the_ordinary_flight():
-    rows = study.cost_study(study.ordinary_flight(), [400, 800, 1600], repeats=1)
+    rows = cost_study(ordinary_flight(), [400, 800, 1600], repeats=1)
     for model in ('quaternion', 'euler'):
-        order = study.observed_order(rows, model)
+        order = observed_order(rows, model)
         print(f'{model}: observed order {order:.2f}')
         assert 3.5 < order < 5.0  # a held command would give 1, a wrong stage 2 or 3
 
 
 def test_small_sweep_writes_every_file_with_its_columns(tmp_path):
-    summary = report.run(tmp_path, max_points=400, repeats=2, min_points=100, count=3)
+    summary = run(tmp_path, max_points=400, repeats=2, min_points=100, count=3)
     with (tmp_path / 'timing.csv').open() as stream:
         timing = list(csv.DictReader(stream))
     assert {'manoeuvre', 'model', 'integrator', 'points', 'wall_median_s', 'wall_q1_s', 'wall_q3_s',
@@ -57,12 +61,12 @@ def test_small_sweep_writes_every_file_with_its_columns(tmp_path):
     for figure in ('timing.png', 'euler_angles.png', 'quaternion.png', 'convergence.png'):
         assert (tmp_path / figure).read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
     text = (tmp_path / 'report.md').read_text()
-    assert f'{summary["gimbal_lock_prescribed"]["quaternion_max_error_rad"]:.1e}' in text
+    assert f'{summary.gimbal_lock_prescribed.quaternion_max_error_rad:.1e}' in text
     assert 'Where the paper holds' in text
 
 
 def test_unwritable_output_is_a_clear_error(tmp_path, capsys):
     blocker = tmp_path / 'file'
     blocker.write_text('')
-    assert report.main(['--output', str(blocker / 'results'), '--max-n', '200', '--count', '2']) == 2
+    assert cli.main(['--output', str(blocker / 'results'), '--max-n', '200', '--count', '2']) == 2
     assert 'cannot write the results folder' in capsys.readouterr().err

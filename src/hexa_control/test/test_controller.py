@@ -5,11 +5,14 @@ import math
 import numpy as np
 import pytest
 
-from hexa_control.closed_loop import fly
-from hexa_control.controller import CascadedController, ControllerGains, FlightState, Setpoint
-from hexa_dynamics.model import QuaternionModel
-from hexa_dynamics.params import VehicleParameters
-from hexa_dynamics.rotations import euler_to_quaternion, quaternion_exp, yaw_quaternion
+from hexa_control.control.closed_loop import flight_state, fly
+from hexa_control.control.controller import CascadedController, ControllerGains
+from hexa_control.control.interfaces import Controller, FlightState, Setpoint
+from hexa_control.control.setpoints import SetpointSchedule
+from hexa_dynamics.physics.interfaces import DynamicsModel
+from hexa_dynamics.physics.model import EulerModel, QuaternionModel
+from hexa_dynamics.physics.params import VehicleParameters
+from hexa_dynamics.physics.rotations import euler_to_quaternion, quaternion_exp, yaw_quaternion
 
 VEHICLE = VehicleParameters()
 HOVER = VEHICLE.hover_rotor_speed
@@ -43,7 +46,7 @@ def test_attitude_error_is_regular_at_ninety_degrees_pitch():
 def test_idle_on_the_ground_without_a_setpoint_above_it():
     model = QuaternionModel()
     controller = CascadedController(VEHICLE)
-    output = controller.update(FlightState.from_model(model, model.initial_state()), Setpoint((0.0, 0.0, 0.0)), 0.004)
+    output = controller.update(flight_state(model, model.initial_state()), Setpoint((0.0, 0.0, 0.0)), 0.004)
     assert output.idle and output.rotor_speeds == (0.0,) * 6
 
 
@@ -115,3 +118,36 @@ def test_flip_through_ninety_degrees_is_tracked_smoothly():
 def test_invalid_gains_raise_naming_the_field(field, value):
     with pytest.raises(ValueError, match=field):
         ControllerGains(**{field: value})
+
+
+def test_setpoints_take_effect_at_their_stamps_in_stamp_order():
+    schedule = SetpointSchedule()
+    later, sooner, same_stamp = Setpoint((0.0, 0.0, -2.0)), Setpoint((0.0, 0.0, -1.0)), Setpoint((1.0, 0.0, -1.0))
+    assert schedule.push(2_000, later) and schedule.push(1_000, sooner) and schedule.push(1_000, same_stamp)
+    assert schedule.take_due(999) is None and len(schedule) == 3
+    assert schedule.take_due(1_000) is same_stamp  # both of stamp 1000, in arrival order: the later arrival wins
+    assert schedule.take_due(1_999) is same_stamp and len(schedule) == 1
+    assert schedule.take_due(5_000) is later and len(schedule) == 0
+    schedule.clear()
+    assert schedule.current is None
+
+
+def test_a_full_setpoint_queue_refuses_and_keeps_what_it_has():
+    schedule = SetpointSchedule(capacity=2)
+    assert schedule.push(1, Setpoint((0.0, 0.0, -1.0))) and schedule.push(2, Setpoint((0.0, 0.0, -1.0)))
+    assert not schedule.push(3, Setpoint((0.0, 0.0, -1.0)))
+    assert len(schedule) == 2
+
+
+def test_consecutive_attitude_setpoints_feed_their_body_rate_forward():
+    schedule = SetpointSchedule()
+    start, turned = (1.0, 0.0, 0.0, 0.0), quaternion_exp((0.1, 0.0, 0.0))  # 0.1 rad about body x
+    schedule.push(0, Setpoint((0.0, 0.0, -1.0), attitude=start))
+    schedule.push(100_000_000, Setpoint((0.0, 0.0, -1.0), attitude=turned))
+    assert schedule.take_due(0).angular_velocity == (0.0, 0.0, 0.0)
+    assert schedule.take_due(100_000_000).angular_velocity == pytest.approx((1.0, 0.0, 0.0), abs=1e-12)
+
+
+def test_models_and_controller_offer_the_two_interfaces():
+    assert isinstance(QuaternionModel(), DynamicsModel) and isinstance(EulerModel(), DynamicsModel)
+    assert isinstance(CascadedController(VehicleParameters()), Controller)

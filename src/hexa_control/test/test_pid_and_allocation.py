@@ -5,9 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from hexa_control.allocation import ControlAllocator
-from hexa_control.pid import Pid, PidGains
-from hexa_dynamics.params import VehicleParameters, allocation_matrix
+from hexa_control.control.allocation import ControlAllocator
+from hexa_control.control.pid import Pid, PidGains
+from hexa_dynamics.physics.params import VehicleParameters, allocation_matrix
 
 VEHICLE = VehicleParameters()
 

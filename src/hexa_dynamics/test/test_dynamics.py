@@ -6,17 +6,14 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from hexa_dynamics.integrators import integrate_adaptive, solve_ivp_step
-from hexa_dynamics.model import (
-    EULER_SINGULARITY_COS,
-    EulerModel,
-    GimbalLockError,
-    NonFiniteStateError,
-    QuaternionModel,
-    make_model,
-)
-from hexa_dynamics.params import VehicleParameters, allocation_matrix, allocation_pseudo_inverse
-from hexa_dynamics.rotations import quaternion_exp, quaternion_multiply
+from hexa_dynamics.physics.integrators import integrate_adaptive, solve_ivp_step
+from hexa_dynamics.physics.model import EULER_SINGULARITY_COS, EulerModel, QuaternionModel, make_model
+from hexa_dynamics.physics.parameter_spec import parameter_fields
+from hexa_dynamics.physics.params import VehicleParameters, allocation_matrix, allocation_pseudo_inverse
+from hexa_dynamics.physics.rotations import quaternion_exp, quaternion_multiply
+from hexa_dynamics.physics.simulation import VehicleSetup
+from hexa_dynamics.physics.state import GimbalLockError, NonFiniteStateError
+from hexa_dynamics.physics.world_parameters import WorldParameters
 
 DT = 1e-3
 FIREFLY = VehicleParameters()
@@ -234,6 +231,7 @@ def test_vehicle_stays_on_ground_until_thrust_exceeds_weight():
         ('inertia', (0.03, 0.04)), ('arm_length', 0.0),
         ('thrust_coefficient', -1e-6), ('moment_constant', -0.01), ('motor_time_constant', -0.1),
         ('max_rotor_speed', 0.0), ('rotor_inertia', -1e-5), ('gravity', -9.81), ('linear_drag', -0.1),
+        ('gravity', 500.0), ('motor_time_constant', 11.0),  # above the range the node's descriptors give
         ('rotor_angles', (0.0,) * 6), ('rotor_directions', (1, 1, 1, 1, 1, 1)),
         ('rotor_directions', (1, -1, 1)), ('rotor_directions', (1, 2, 1, -1, 1, -1)), ('rotor_angles', 'abc'),
     ],
@@ -241,6 +239,22 @@ def test_vehicle_stays_on_ground_until_thrust_exceeds_weight():
 def test_invalid_parameter_raises_naming_the_field(field, value):
     with pytest.raises(ValueError, match=field):
         VehicleParameters(**{field: value})
+
+
+@pytest.mark.parametrize('cls', [VehicleParameters, WorldParameters, VehicleSetup])
+def test_every_described_range_is_enforced_by_the_dataclass(cls):
+    """The node's descriptors and the dataclass take their ranges from one place: each bound holds in both."""
+    checked = 0
+    for f in parameter_fields(cls):
+        low, high = f.metadata['minimum'], f.metadata['maximum']
+        for outside in ([low - 1.0 - abs(low)] if low is not None else []) + ([2.0 * high + 1.0] if high else []):
+            with pytest.raises(ValueError, match=f.name):
+                cls(**{f.name: outside})
+            checked += 1
+        if f.metadata['positive']:
+            with pytest.raises(ValueError, match=f.name):
+                cls(**{f.name: low})
+    assert checked > 0
 
 
 def test_allocation_matrix_and_its_pseudo_inverse():

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from hexa_dynamics import rotations as rot
+from hexa_dynamics.physics import rotations as rot
 
 RNG = np.random.default_rng(20261214)
 RANDOM_ROTATIONS = Rotation.random(200, random_state=RNG)

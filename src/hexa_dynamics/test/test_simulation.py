@@ -1,15 +1,17 @@
 """The dynamics node's ROS-free core: sim clock, command checks, lockstep stamps, failsafe."""
 
 import math
+import threading
+import time
 
 import pytest
 
-from hexa_dynamics.free_running import Pacer
-from hexa_dynamics.parameter_spec import parameter_fields
-from hexa_dynamics.params import VehicleParameters
-from hexa_dynamics.simulation import Rejection, Simulator, VehicleSetup
-from hexa_dynamics.world import World
-from hexa_dynamics.world_parameters import WorldParameters
+from hexa_dynamics.physics.free_running import Pacer
+from hexa_dynamics.physics.parameter_spec import parameter_fields
+from hexa_dynamics.physics.params import VehicleParameters
+from hexa_dynamics.physics.simulation import Rejection, Simulator, VehicleSetup
+from hexa_dynamics.physics.world import World
+from hexa_dynamics.physics.world_parameters import WorldParameters
 
 HOVER = VehicleParameters().hover_rotor_speed
 SETUP_FIELDS = {f.name for f in parameter_fields(VehicleSetup)}
@@ -133,7 +135,8 @@ def test_reconfigure_carries_the_state_into_the_other_model():
     ({'command_timeout': -0.1}, 'command_timeout'), ({'frame_convention': 'nwu'}, 'frame_convention'),
     ({'attitude_representation': 'rodrigues'}, 'attitude_representation'),
     ({'initial_position': (0.0, 0.0)}, 'initial_position'), ({'initial_yaw': math.nan}, 'initial_yaw'),
-    ({'lockstep_busy_wait': -0.001}, 'lockstep_busy_wait'), ({'lockstep_busy_wait': 0.5}, 'lockstep_busy_wait'),
+    # Ranges come from the fields' descriptors, so the dataclass refuses what the node refuses.
+    ({'physics_rate': 1e6}, 'physics_rate'), ({'real_time_factor': 5000.0}, 'real_time_factor'),
 ])
 def test_invalid_simulation_parameters_name_the_field(overrides, field):
     with pytest.raises(ValueError, match=field):
@@ -184,6 +187,22 @@ def test_free_running_pacer_keeps_one_clock_and_stops_at_the_end():
         pacer.tick(float(second))
     assert world.finished and world.time_ns == 10**9
     assert {sim.time_ns for sim in world.vehicles.values()} == {10**9} and pacer.dropped_steps > 0
+
+
+def test_the_pacer_thread_flies_to_the_end_and_stops_when_told():
+    world = _world(real_time_factor=50.0, end_time=0.2)
+    published = []
+    stopping, lock = threading.Event(), threading.Lock()
+    pacer = Pacer(world, lambda: published.append(world.time_ns))
+    thread = threading.Thread(target=pacer.run, args=(stopping, lock), daemon=True)
+    thread.start()
+    deadline = time.monotonic() + 30.0
+    while not world.finished and time.monotonic() < deadline:  # bounded poll: 4 ms of wall time at x50
+        stopping.wait(0.01)
+    stopping.set()
+    thread.join(timeout=5.0)
+    assert not thread.is_alive() and world.finished and world.time_ns == 200_000_000
+    assert published[-1] == 200_000_000 and len(published) == 50  # one state per publish period, no repeat
 
 
 def test_invalid_world_names_are_refused():

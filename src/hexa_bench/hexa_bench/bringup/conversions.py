@@ -1,0 +1,28 @@
+"""Every conversion between the bring-up's values and ROS messages, in one place.
+
+Scenario setpoints are ENU (`<ns>/odom`), relative to the vehicle's start; attitudes are
+ZYX angles (roll, pitch, yaw) in that frame. Quaternions go through the physics core's
+scalar-first functions and into the message's x, y, z, w at the boundary.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from geometry_msgs.msg import PoseStamped
+
+from hexa_bench.bringup.scenario import TimedSetpoint
+from hexa_dynamics.physics.rotations import euler_to_quaternion, yaw_quaternion
+from hexa_dynamics.ros.conversions import quaternion_to_msg, time_from_ns
+
+
+def setpoint_pose(frame_id: str, start: Sequence[float], setpoint: TimedSetpoint) -> PoseStamped:
+    """The PoseStamped of a scenario setpoint for a vehicle that starts at `start` (m, ENU)."""
+    msg = PoseStamped()
+    msg.header.frame_id = frame_id
+    msg.header.stamp = time_from_ns(round(setpoint.t * 1e9))
+    msg.pose.position.x, msg.pose.position.y, msg.pose.position.z = (s + o for s, o in zip(start, setpoint.position))
+    attitude = euler_to_quaternion(setpoint.attitude) if setpoint.attitude is not None \
+        else yaw_quaternion(setpoint.yaw)
+    quaternion_to_msg(attitude, msg.pose.orientation)
+    return msg

@@ -1,0 +1,207 @@
+"""What a suite run flew and recorded, from its bag, and what went wrong, by name.
+
+The figures and the counts come from the bag the bench wrote, not from anything heard on
+the way: a state the recorder lost is a state the summary does not count. Each count is
+set against what the dynamics world says it published (its own counters), and every
+shortfall, dropped step, failsafe, model halt or unclean stop is named. In lockstep any of
+them fails the run; free-running they are warnings unless the run is strict.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+from rosbags.highlevel import AnyReader
+
+from hexa_bench.bringup.scenario import Scenario
+from hexa_bench.recording.ledger import stamp_ns
+from hexa_bench.recording.recorder import TYPESTORE, recording_parts
+from hexa_bench.recording.topics import COMMAND_TOPIC, STATE_TOPICS, topic_in
+from hexa_dynamics.physics.rotations import IDENTITY_QUATERNION, quaternion_angle_between, quaternion_to_euler
+from hexa_dynamics.ros.conversions import ns_from_time, quaternion_from_msg
+
+
+@dataclass(frozen=True)
+class FlownVehicle:
+    """One vehicle of the run as the suite set it up."""
+
+    namespace: str
+    start: tuple[float, float, float]  # m, ENU
+    own_commands: bool = True  # False for a shadow flying another vehicle's commands
+    shadow: bool = False
+
+
+@dataclass
+class VehicleResult:
+    """One vehicle's flight, as recorded, and the world's own counts beside it."""
+
+    states: int = 0
+    first_state_s: float = math.nan
+    sim_time_s: float = 0.0
+    final_position_error_m: float = math.nan
+    settled_rms_error_m: float = math.nan
+    max_error_m: float = math.nan
+    peak_pitch_deg: float = math.nan
+    final_tilt_deg: float = math.nan
+    recorded: dict[str, int] = field(default_factory=dict)  # distinct stamps in the bag, by topic name
+    published: dict[str, int | None] = field(default_factory=dict)  # the world's count; None = not its topic
+    dropped_steps: int = 0
+    failsafe_events: int = 0
+    halted_reason: str = ''
+
+
+@dataclass
+class RunSummary:
+    """A whole run: per-vehicle results, and the problems and warnings that name what went wrong."""
+
+    vehicles: dict[str, VehicleResult]
+    problems: list[str] = field(default_factory=list)  # fail the run
+    warnings: list[str] = field(default_factory=list)  # reported; fail it only when strict
+    notes: list[str] = field(default_factory=list)  # expected events, e.g. a declared Euler halt
+
+    @property
+    def failed(self) -> bool:
+        return bool(self.problems)
+
+
+def read_bag(path: Path) -> tuple[dict[str, int], dict[str, list]]:
+    """Distinct stamps per topic, and every odometry message by topic, from a recording."""
+    counts: dict[str, set[int]] = {}
+    odometry: dict[str, list] = {}
+    parts = recording_parts(path)
+    if not parts:
+        return {}, {}
+    with AnyReader(parts, default_typestore=TYPESTORE) as reader:
+        for connection, _time, data in reader.messages():
+            topic = connection.topic
+            stamp = stamp_ns(data)
+            seen = counts.setdefault(topic, set())
+            if stamp in seen:
+                continue
+            seen.add(stamp)
+            if topic.endswith('/odom'):
+                odometry.setdefault(topic, []).append(reader.deserialize(data, connection.msgtype))
+    return {topic: len(stamps) for topic, stamps in counts.items()}, odometry
+
+
+def target_at(scenario: Scenario, start: Sequence[float], t: float) -> tuple[float, float, float]:
+    """The setpoint position in force at sim time t, ENU, for a vehicle starting at `start`."""
+    if not scenario.setpoints:
+        return tuple(start)  # type: ignore[return-value]
+    current = scenario.setpoints[0]
+    for setpoint in scenario.setpoints:
+        if setpoint.t <= t:
+            current = setpoint
+    return tuple(s + o for s, o in zip(start, current.position))  # type: ignore[return-value]
+
+
+def flight_figures(scenario: Scenario, vehicle: FlownVehicle, messages: list, result: VehicleResult) -> None:
+    """Errors, tilt and pitch from a vehicle's recorded odometry, into result."""
+    if not messages:
+        return
+    stamps = np.array([ns_from_time(m.header.stamp) for m in messages])
+    order = np.argsort(stamps)
+    t = stamps[order] * 1e-9
+    ordered = [messages[i] for i in order]
+    p = np.array([[m.pose.pose.position.x, m.pose.pose.position.y, m.pose.pose.position.z] for m in ordered])
+    attitudes = [quaternion_from_msg(m.pose.pose.orientation) for m in ordered]
+    targets = np.array([target_at(scenario, vehicle.start, ti) for ti in t])
+    # Attitude mode holds only the altitude: its error is vertical; position mode's is 3-D.
+    errors = np.abs(p[:, 2] - targets[:, 2]) if scenario.mode == 'attitude' else np.linalg.norm(p - targets, axis=1)
+    last_change = max((s.t for s in scenario.setpoints), default=0.0)
+    settled = t >= min(last_change + 3.0, t[-1] - 1.0)
+    result.states = len(t)
+    result.first_state_s = float(t[0])  # 0 when the run is recorded from its start
+    result.sim_time_s = float(t[-1])
+    result.final_position_error_m = float(errors[-1])
+    result.settled_rms_error_m = float(np.sqrt(np.mean(errors[settled] ** 2)))
+    result.max_error_m = float(errors.max())
+    result.peak_pitch_deg = math.degrees(max(abs(quaternion_to_euler(q)[1]) for q in attitudes))
+    result.final_tilt_deg = math.degrees(quaternion_angle_between(IDENTITY_QUATERNION, attitudes[-1]))
+
+
+def summarise(scenario: Scenario, vehicles: Sequence[FlownVehicle], bag: Path,
+              world_counts: Mapping[str, Mapping[str, str]], *, lockstep: bool, strict: bool,
+              stop_codes: Sequence[tuple[str, int]] = ()) -> RunSummary:
+    """Results and verdicts of a run from its bag and the world's last per-vehicle counters."""
+    counts, odometry = read_bag(bag)
+    summary = RunSummary({})
+    losses = summary.problems if lockstep or strict else summary.warnings
+    for vehicle in vehicles:
+        result = VehicleResult()
+        summary.vehicles[vehicle.namespace] = result
+        flight_figures(scenario, vehicle, odometry.get(topic_in(vehicle.namespace, 'odom'), []), result)
+        world = world_counts.get(vehicle.namespace)
+        if world is None:
+            summary.problems.append(f'{vehicle.namespace}: the dynamics world never reported its counts')
+            world = {}
+        states = int(world.get('states_published', 0))
+        for name in (*STATE_TOPICS, COMMAND_TOPIC):
+            topic = topic_in(vehicle.namespace, name)
+            result.recorded[name] = counts.get(topic, 0)
+            if name == COMMAND_TOPIC:
+                result.published[name] = int(world.get('command_stamps_accepted', 0)) if vehicle.own_commands else None
+            else:
+                result.published[name] = states
+            expected = result.published[name]
+            if expected is not None and result.recorded[name] < expected:
+                losses.append(f'{topic}: the bag holds {result.recorded[name]} of the {expected} published '
+                              f'({expected - result.recorded[name]} lost)')
+        result.dropped_steps = int(world.get('dropped_steps', 0))
+        result.failsafe_events = int(world.get('failsafe_events', 0))
+        result.halted_reason = world.get('halted_reason', '')
+        if result.dropped_steps:
+            losses.append(f'{vehicle.namespace}: {result.dropped_steps} physics steps dropped (could not keep pace)')
+        if result.failsafe_events:
+            losses.append(f'{vehicle.namespace}: {result.failsafe_events} command-timeout failsafe(s)')
+        if result.halted_reason:
+            line = f'{vehicle.namespace}: model halted: {result.halted_reason}'
+            if vehicle.shadow and scenario.expect_euler_halt:
+                summary.notes.append(line + ' (expected by the scenario)')
+            else:
+                summary.problems.append(line)
+        reached = float(world.get('sim_time', scenario.duration))  # no counts: said above, once
+        if reached + 1e-9 < scenario.duration:
+            summary.problems.append(f'{vehicle.namespace}: the world stopped at {reached:.3f} s of the '
+                                    f'{scenario.duration:g} s flight')
+    for name, code in stop_codes:
+        if code != 0:
+            summary.problems.append(f'{name} did not stop cleanly (status {code})')
+    return summary
+
+
+def summary_table(summary: RunSummary) -> str:
+    header = (f'{"vehicle":<13} {"sim s":>7} {"final err m":>12} {"settled RMS m":>14} {"max err m":>10} '
+              f'{"peak pitch °":>13} {"final tilt °":>13} {"odom in bag":>13}')
+    rows = [header, '-' * len(header)]
+    for name, r in summary.vehicles.items():
+        recorded = f'{r.recorded.get("odom", 0)}/{r.published.get("odom")}'
+        rows.append(f'{name:<13} {r.sim_time_s:7.2f} {r.final_position_error_m:12.4f} '
+                    f'{r.settled_rms_error_m:14.4f} {r.max_error_m:10.3f} {r.peak_pitch_deg:13.1f} '
+                    f'{r.final_tilt_deg:13.2f} {recorded:>13}')
+    for label, lines in (('FAILED', summary.problems), ('WARN', summary.warnings), ('note', summary.notes)):
+        rows += [f'{label}: {line}' for line in lines]
+    return '\n'.join(rows)
+
+
+def write_results(output: Path, scenario: Scenario, summary: RunSummary, wall: float, *, mode: str,
+                  timing: Mapping[str, float]) -> None:
+    """summary.json and report.md in the results folder; timing: wall s of start-up, flight and teardown."""
+    document = {'scenario': scenario.name, 'description': scenario.description, 'duration_s': scenario.duration,
+                'mode': mode, 'wall_time_s': wall, 'timing_s': dict(timing), 'status': 'failed' if summary.failed else (
+                    'warn' if summary.warnings else 'ok'),
+                'problems': summary.problems, 'warnings': summary.warnings, 'notes': summary.notes,
+                'vehicles': {name: asdict(result) for name, result in summary.vehicles.items()}}
+    (output / 'summary.json').write_text(json.dumps(document, indent=2) + '\n')
+    lines = [f'# Scenario `{scenario.name}`', '', scenario.description, '',
+             f'Flown {mode} for {scenario.duration:g} s of sim time in {wall:.1f} s of wall time (start-up '
+             f'{timing.get("startup", 0.0):.1f} s, flight {timing.get("flight", 0.0):.1f} s, teardown '
+             f'{timing.get("teardown", 0.0):.1f} s). Figures and '
+             'counts from the recorded bag (`summary.json`), against what the dynamics world published; the bag, '
+             'poses and divergence are in `recording/`.', '', '```', summary_table(summary), '```', '']
+    (output / 'report.md').write_text('\n'.join(lines))

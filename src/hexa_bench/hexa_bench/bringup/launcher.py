@@ -1,0 +1,142 @@
+"""`hexa_suite`: fly a scenario with the whole suite, as separate node processes.
+
+    hexa_suite hover                       # an installed scenario, in lockstep
+    hexa_suite my_scenario.yaml --vehicles 3 --output results/mine
+    hexa_suite waypoints --real-time       # free-running at real time
+    hexa_suite --list
+
+Exit status: 0 when the scenario ran to its end, the bag holds every state the world
+published, and every node stopped cleanly; 1 when anything failed, each cause on a
+`FAILED:` line (a node that died or did not stop, a lost state, a dropped step, a failsafe,
+an unexpected model halt; free-running, losses are `WARN:` lines unless `--strict`); 2 for
+bad input, before anything starts; 130 on Ctrl-C or SIGTERM, after stopping everything.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import os
+import signal
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+
+from hexa_bench.bringup.flight_summary import summarise, summary_table, write_results
+from hexa_bench.bringup.scenario import ScenarioError, load
+from hexa_bench.bringup.suite import Suite, share
+from hexa_bench.folders import ensure_writable
+from hexa_dynamics.ros.domains import private_domain
+
+
+def installed_scenarios() -> dict[str, Path]:
+    return {p.stem: p for p in sorted(share('hexa_bench', 'scenarios').glob('*.yaml'))}
+
+
+def resolve(name: str) -> Path:
+    path = Path(name)
+    if path.suffix in ('.yaml', '.yml') or path.exists():
+        if not path.is_file():
+            raise ScenarioError(f'{name}: no such scenario file')
+        return path
+    known = installed_scenarios()
+    if name not in known:
+        raise ScenarioError(f'unknown scenario {name!r}; installed: {", ".join(known)} (or give a .yaml path)')
+    return known[name]
+
+
+def check_output(folder: Path) -> None:
+    try:
+        ensure_writable(folder)
+    except OSError as error:
+        raise ScenarioError(f'output folder {folder} cannot be written: {error}') from None
+    if (folder / 'recording').exists():
+        raise ScenarioError(f'output folder {folder} already holds a recording; choose a new one')
+
+
+def _terminate(_signum: int, _frame: object) -> None:
+    raise KeyboardInterrupt
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog='hexa_suite', description=__doc__.splitlines()[0])
+    parser.add_argument('scenario', nargs='?', help='installed scenario name or path to a scenario YAML')
+    parser.add_argument('--vehicles', type=int, default=1, help='number of vehicles, /hexa1 ... /hexaN')
+    parser.add_argument('--real-time', action='store_true', help='free-running at real time instead of lockstep')
+    parser.add_argument('--output', type=Path, help='results folder (default results/<scenario>-<time>)')
+    parser.add_argument('--domain-id', type=int, help='ROS_DOMAIN_ID to use (default: a free one, locked)')
+    parser.add_argument('--quiet', action='store_true', help='no live status line')
+    parser.add_argument('--strict', action='store_true',
+                        help='free-running: fail on lost states, dropped steps and failsafes (lockstep always does)')
+    parser.add_argument('--list', action='store_true', help='list the installed scenarios')
+    args = parser.parse_args(argv)
+    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    if args.list:
+        for name, path in installed_scenarios().items():
+            print(f'{name:16} {path}')
+        return 0
+    try:
+        if not args.scenario:
+            raise ScenarioError('name a scenario (hexa_suite --list shows the installed ones)')
+        if not 1 <= args.vehicles <= 20:
+            raise ScenarioError(f'--vehicles must be between 1 and 20, got {args.vehicles}')
+        if args.domain_id is not None and not 1 <= args.domain_id <= 100:
+            raise ScenarioError(f'--domain-id must be between 1 and 100, got {args.domain_id}')
+        scenario = load(resolve(args.scenario))
+        output = args.output or Path('results') / f'{scenario.name}-{time.strftime("%Y%m%d-%H%M%S")}'
+        check_output(output)
+    except ScenarioError as error:
+        print(f'hexa_suite: {error}', file=sys.stderr)
+        return 2
+
+    signal.signal(signal.SIGTERM, _terminate)
+    domain = contextlib.nullcontext(args.domain_id) if args.domain_id else private_domain()
+    started = time.monotonic()
+    mode = 'real time' if args.real_time else 'lockstep'
+    print(f'hexa_suite: {scenario.name}: {scenario.description} ({args.vehicles} vehicle(s), {mode}, '
+          f'results in {output})', flush=True)
+    failure = ''
+    marks = [time.monotonic()]  # start-up begins, flight begins, flight ends, teardown ends
+    try:
+        with domain as domain_id, Suite(scenario, domain_id, output, vehicles=args.vehicles,
+                                        lockstep=not args.real_time) as suite:
+            try:
+                suite.start()
+                marks.append(time.monotonic())
+                suite.run(progress=not args.quiet)
+            except (RuntimeError, TimeoutError) as error:  # a node exited, or the graph never connected
+                failure = str(error)
+            marks += [time.monotonic()] * (3 - len(marks))
+            codes = suite.stop()
+            marks.append(time.monotonic())
+            flown, world_counts = suite.flown, suite.watch.world_counts
+    except KeyboardInterrupt:
+        print('\nhexa_suite: interrupted; every node stopped', file=sys.stderr)
+        return 130
+    summary = summarise(scenario, flown, output / 'recording' / 'bag', world_counts, lockstep=not args.real_time,
+                        strict=args.strict, stop_codes=codes)
+    if failure:
+        head, _, detail = failure.partition('\n')
+        summary.problems.insert(0, head)
+        if detail:
+            print(detail[-2000:], file=sys.stderr)
+    timing = dict(zip(('startup', 'flight', 'teardown'), (b - a for a, b in zip(marks, marks[1:]))))
+    write_results(output, scenario, summary, time.monotonic() - started, mode=mode, timing=timing)
+    print(summary_table(summary))
+    for problem in summary.problems:
+        print(f'hexa_suite: FAILED: {problem}', file=sys.stderr)
+    if summary.failed:
+        print(f'hexa_suite: results in {output}', file=sys.stderr)
+        return 1
+    if scenario.study.get('enabled'):
+        from hexa_bench.study.runner import run as run_study  # only now: it imports matplotlib
+
+        run_study(output / 'study', float(scenario.study.get('max_n', 1e5)), int(scenario.study.get('repeats', 2)),
+                   count=int(scenario.study.get('count', 9)))
+        print(f'study report: {output / "study" / "report.md"}')
+    print(f'hexa_suite: done in {time.monotonic() - started:.1f} s; results in {output}')
+    return 0
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,96 @@
+"""Installed node executables run as child processes, the way `ros2 run` starts them.
+
+Each `NodeProcess` is its own process group on one ROS domain, asks Linux to end it when its
+parent dies (HEXA_PARENT_PID), logs to a file and stops with a signal, bounded.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import tempfile
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from ament_index_python.packages import get_package_prefix
+
+from hexa_dynamics.ros.domains import ros_environment
+
+
+def executable_path(package: str, executable: str) -> str:
+    """Where `ros2 run package executable` finds the program."""
+    path = Path(get_package_prefix(package)) / 'lib' / package / executable
+    if not os.access(path, os.X_OK):
+        raise FileNotFoundError(f'{path} is not an executable; was the workspace built?')
+    return str(path)
+
+
+class NodeProcess:
+    """One installed node executable running as a child process."""
+
+    def __init__(
+        self,
+        package: str,
+        executable: str,
+        domain_id: int,
+        *,
+        ros_args: Sequence[str] = (),
+        parameters: dict[str, Any] | None = None,
+        log_path: Path | None = None,
+        environment: dict[str, str] | None = None,
+    ) -> None:
+        arguments = [executable_path(package, executable), '--ros-args', *ros_args]
+        for name, value in (parameters or {}).items():
+            arguments += ['-p', f'{name}:={_parameter_text(value)}']
+        self.name = f'{package}/{executable}'
+        self.arguments = arguments
+        self.log_path = log_path or Path(tempfile.mkstemp(prefix=f'{executable}-', suffix='.log')[1])
+        self._log = open(self.log_path, 'w')  # noqa: SIM115 - closed in stop()
+        # HEXA_PARENT_PID: the node asks Linux to end it when this process dies, even by SIGKILL.
+        self.process = subprocess.Popen(
+            arguments, env=ros_environment(domain_id) | {'HEXA_PARENT_PID': str(os.getpid())} | (environment or {}),
+            stdout=self._log, stderr=subprocess.STDOUT, start_new_session=True,
+        )
+
+    @property
+    def output(self) -> str:
+        """Everything the node printed so far."""
+        if not self._log.closed:
+            self._log.flush()
+        return self.log_path.read_text()
+
+    def poll(self) -> int | None:
+        return self.process.poll()
+
+    def wait(self, timeout: float) -> int:
+        return self.process.wait(timeout=timeout)
+
+    def stop(self, sig: int = signal.SIGINT, timeout: float = 5.0) -> int:
+        """Signal the node and wait for it; kill its whole process group if it hangs."""
+        self.signal(sig)
+        return self.reap(timeout)
+
+    def signal(self, sig: int = signal.SIGINT) -> None:
+        """Send sig if the node still runs (the first half of a stop, so many can stop at once)."""
+        if self.process.poll() is None:
+            self.process.send_signal(sig)
+
+    def reap(self, timeout: float) -> int:
+        """Wait up to timeout s for the node to end, then kill its process group; its exit status."""
+        try:
+            self.process.wait(timeout=max(0.0, timeout))
+        except subprocess.TimeoutExpired:
+            os.killpg(self.process.pid, signal.SIGKILL)
+            self.process.wait(timeout=5.0)
+        self._log.close()
+        return self.process.returncode
+
+
+def _parameter_text(value: Any) -> str:
+    if isinstance(value, bool):
+        return 'true' if value else 'false'
+    if isinstance(value, (list, tuple)):
+        return '[' + ', '.join(_parameter_text(v) for v in value) + ']'
+    return str(value)

@@ -1,0 +1,175 @@
+"""Scenario files: a timed list of setpoints plus options, checked before anything starts.
+
+A scenario is YAML a user can copy and edit::
+
+    description: Take off to 1 m and hold it.
+    duration: 10.0            # s of sim time
+    mode: position            # controller mode: position or attitude
+    euler_shadow: false       # also fly an Euler-model copy of vehicle 1, recorded by the bench
+    expect_euler_halt: false  # the shadow's gimbal-lock halt is expected (a flip), not a failure
+    study: false              # afterwards run the Euler-vs-quaternion study (true, or {max_n: ..})
+    setpoints:                # each holds until the next; positions relative to the start, ENU
+      - {t: 0.0, position: [0.0, 0.0, 1.0], yaw_deg: 0.0}
+
+Attitude mode takes `{t, attitude_deg: [roll, pitch, yaw], altitude}`, and
+`{t, flip_duration, altitude}` flies a full pitch flip as a smooth trajectory. Errors name
+the file and the line.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+KEYS = {'description', 'duration', 'mode', 'euler_shadow', 'expect_euler_halt', 'study', 'setpoints'}
+SETPOINT_KEYS = {'t', 'position', 'yaw_deg', 'attitude_deg', 'altitude', 'flip_duration'}
+
+
+class ScenarioError(ValueError):
+    """A scenario that cannot be flown; the message names the file and, where known, the line."""
+
+
+@dataclass(frozen=True)
+class TimedSetpoint:
+    """One setpoint, in ENU relative to the vehicle's start, taking effect at t."""
+
+    t: float  # s of sim time
+    position: tuple[float, float, float]  # m, offset from the start (position mode)
+    yaw: float = 0.0  # rad, ENU heading
+    attitude: tuple[float, float, float] | None = None  # rad, roll, pitch, yaw (attitude mode)
+
+
+@dataclass(frozen=True)
+class Scenario:
+    name: str
+    description: str
+    duration: float  # s
+    mode: str
+    setpoints: tuple[TimedSetpoint, ...]
+    euler_shadow: bool = False
+    study: dict[str, Any] = field(default_factory=dict)  # empty: no study
+    expect_euler_halt: bool = False  # the Euler shadow's gimbal-lock halt does not fail the run
+
+
+def load(path: Path) -> Scenario:
+    """Parse and check one scenario file."""
+    try:
+        text = path.read_text()
+    except OSError as error:
+        raise ScenarioError(f'{path}: cannot read: {error}') from None
+    try:
+        document = yaml.compose(text)
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as error:
+        mark = getattr(error, 'problem_mark', None)
+        where = f' line {mark.line + 1}' if mark is not None else ''
+        raise ScenarioError(f'{path}:{where}: not valid YAML: {getattr(error, "problem", error)}') from None
+    if not isinstance(data, dict):
+        raise ScenarioError(f'{path}: line 1: expected a mapping with duration, mode and setpoints')
+    lines = _line_numbers(document)
+
+    def fail(key: str, message: str) -> ScenarioError:
+        return ScenarioError(f'{path}: line {lines.get(key, 1)}: {message}')
+
+    unknown = set(data) - KEYS
+    if unknown:
+        key = sorted(unknown)[0]
+        raise fail(key, f'unknown key {key!r}; known: {sorted(KEYS)}')
+    duration = data.get('duration')
+    if not isinstance(duration, (int, float)) or isinstance(duration, bool) or not 0 < duration <= 3600:
+        raise fail('duration', f'duration must be a number of seconds in (0, 3600], got {duration!r}')
+    mode = data.get('mode', 'position')
+    if mode not in ('position', 'attitude'):
+        raise fail('mode', f"mode must be 'position' or 'attitude', got {mode!r}")
+    entries = data.get('setpoints')
+    if not isinstance(entries, list) or not entries:
+        raise fail('setpoints', 'setpoints must be a non-empty list')
+    setpoints: list[TimedSetpoint] = []
+    for index, entry in enumerate(entries):
+        setpoints.extend(_setpoint(path, lines.get(f'setpoints.{index}', lines.get('setpoints', 1)), entry, mode,
+                                   setpoints[-1].t if setpoints else -1.0))
+    flags = {}
+    for key in ('euler_shadow', 'expect_euler_halt'):
+        flags[key] = data.get(key, False)
+        if not isinstance(flags[key], bool):
+            raise fail(key, f'{key} must be true or false, got {flags[key]!r}')
+    study = data.get('study', False)
+    if study is True:
+        study = {}
+    elif study is False:
+        study = None
+    elif not isinstance(study, dict) or set(study) - {'max_n', 'repeats', 'count'}:
+        raise fail('study', 'study must be true, false or a mapping of max_n, repeats, count')
+    return Scenario(path.stem, str(data.get('description', '')), float(duration), mode, tuple(setpoints),
+                    flags['euler_shadow'], {'enabled': study is not None, **(study or {})},
+                    flags['expect_euler_halt'])
+
+
+def _setpoint(path: Path, line: int, entry: Any, mode: str, previous_t: float) -> list[TimedSetpoint]:
+    def fail(message: str) -> ScenarioError:
+        return ScenarioError(f'{path}: line {line}: {message}')
+
+    if not isinstance(entry, dict) or 't' not in entry:
+        raise fail(f'each setpoint needs a time t, got {entry!r}')
+    unknown = set(entry) - SETPOINT_KEYS
+    if unknown:
+        raise fail(f'unknown setpoint key {sorted(unknown)[0]!r}; known: {sorted(SETPOINT_KEYS)}')
+    t = _number(entry['t'], 't', fail)
+    if t <= previous_t:
+        raise fail(f'setpoint times must increase; t = {t} comes after t = {previous_t}')
+    if mode == 'position':
+        if 'position' not in entry or 'attitude_deg' in entry or 'flip_duration' in entry:
+            raise fail('position mode setpoints take position: [x, y, z] and optionally yaw_deg')
+        return [TimedSetpoint(t, _vector(entry['position'], 'position', fail),
+                              math.radians(_number(entry.get('yaw_deg', 0.0), 'yaw_deg', fail)))]
+    altitude = _number(entry.get('altitude', 0.0), 'altitude', fail)
+    if 'flip_duration' in entry:
+        duration = _number(entry['flip_duration'], 'flip_duration', fail)
+        if not 0.5 <= duration <= 10.0:
+            raise fail(f'flip_duration must be in [0.5, 10] s, got {duration}')
+        return flip_trajectory(t, duration, altitude)
+    if 'attitude_deg' not in entry:
+        raise fail('attitude mode setpoints take attitude_deg: [roll, pitch, yaw] and altitude, or flip_duration')
+    roll, pitch, yaw = (math.radians(v) for v in _vector(entry['attitude_deg'], 'attitude_deg', fail))
+    return [TimedSetpoint(t, (0.0, 0.0, altitude), yaw, (roll, pitch, yaw))]
+
+
+def flip_trajectory(start: float, duration: float, altitude: float, rate: float = 250.0) -> list[TimedSetpoint]:
+    """A full turn about the pitch axis along a minimum-jerk profile, then level."""
+    points = []
+    steps = round(duration * rate)
+    for k in range(steps + 1):
+        x = k / steps
+        angle = 2.0 * math.pi * (10 * x**3 - 15 * x**4 + 6 * x**5)
+        # Nose up is negative pitch about y in FLU; the attitude is given as ENU roll, pitch, yaw.
+        points.append(TimedSetpoint(start + k / rate, (0.0, 0.0, altitude), 0.0, (0.0, -angle, 0.0)))
+    return points
+
+
+def _number(value: Any, name: str, fail) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise fail(f'{name} must be a finite number, got {value!r}')
+    return float(value)
+
+
+def _vector(value: Any, name: str, fail) -> tuple[float, float, float]:
+    if not isinstance(value, list) or len(value) != 3:
+        raise fail(f'{name} must be a list of three numbers, got {value!r}')
+    return tuple(_number(v, name, fail) for v in value)  # type: ignore[return-value]
+
+
+def _line_numbers(node: Any) -> dict[str, int]:
+    """1-based line of each top-level key, and of each setpoint entry ('setpoints.<i>')."""
+    lines: dict[str, int] = {}
+    if not isinstance(node, yaml.MappingNode):
+        return lines
+    for key, value in node.value:
+        lines[str(key.value)] = key.start_mark.line + 1
+        if key.value == 'setpoints' and isinstance(value, yaml.SequenceNode):
+            for index, item in enumerate(value.value):
+                lines[f'setpoints.{index}'] = item.start_mark.line + 1
+    return lines

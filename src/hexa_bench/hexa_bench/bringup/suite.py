@@ -1,0 +1,261 @@
+"""Start the whole suite as processes, fly a scenario, stop everything: the suite's launcher.
+
+ROS launch is not available here, so this is the front door. It starts the executables
+`ros2 run` would: one `bench_node` recording every vehicle, one `controller_node` per
+vehicle (`/hexa1`, ...), and one `dynamics_node` world that simulates every vehicle on one
+clock, plus, when the scenario asks, an Euler-model shadow of vehicle 1 in the same world
+(`/hexa1_euler`, flying /hexa1's commands). Every process gets its own process group; all
+are stopped together at the end, on SIGINT or SIGTERM, and when any node dies.
+
+The start is deterministic in lockstep: the controllers come up first and queue the whole
+timed setpoint list (setpoints take effect at their stamps); the world then waits at t = 0,
+and at every state after, for every controller's answer and for the bench's word that it
+holds the state, and stops at the scenario's duration. Free-running, the world starts
+paused and goes once the bench hears every vehicle.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import yaml
+from ament_index_python.packages import get_package_share_directory
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import Odometry
+from rosgraph_msgs.msg import Clock
+
+from hexa_bench.bringup.conversions import setpoint_pose
+from hexa_bench.bringup.flight_summary import FlownVehicle
+from hexa_bench.bringup.processes import NodeProcess
+from hexa_bench.bringup.scenario import Scenario, TimedSetpoint
+from hexa_bench.bringup.watch import RunWatch, status_line
+from hexa_bench.recording.topics import STATE_TOPICS, topic_in
+from hexa_bench.testing.probe import RosProbe
+
+SPACING = 2.0  # m between the start positions of neighbouring vehicles (ENU x)
+SETPOINT_QOS_DEPTH = 10_000
+LOCKSTEP_BUSY_WAIT = 0.002  # s a lockstep node polls for its next message before it sleeps
+WORLD = '/hexa_dynamics'  # the world node of the dynamics process
+BENCH = '/hexa_bench'
+
+
+def share(package: str, *parts: str) -> Path:
+    return Path(get_package_share_directory(package)).joinpath(*parts)
+
+
+def lockstep_busy_wait(lockstep: bool, nodes: int) -> float:
+    """The busy wait each node of a run gets, s: only in lockstep, and only with a core per node.
+
+    With more nodes than cores a poller takes the CPU its peer needs to answer, and the loop
+    flies slower for it.
+    """
+    return LOCKSTEP_BUSY_WAIT if lockstep and nodes <= (os.cpu_count() or 1) else 0.0
+
+
+def startup_timeout(vehicles: int) -> float:
+    """Wall time, s, for the graph of a run with this many vehicles to connect."""
+    return 30.0 + 5.0 * vehicles
+
+
+class Suite:
+    """The processes and the probe of one run; a context manager that always tears down."""
+
+    def __init__(self, scenario: Scenario, domain_id: int, output: Path, *, vehicles: int = 1,
+                 lockstep: bool = True, follow_every_vehicle: bool = False) -> None:
+        self.scenario, self.domain_id, self.output, self.lockstep = scenario, domain_id, output, lockstep
+        self.flown = [FlownVehicle(f'/hexa{k + 1}', (SPACING * k, 0.0, 0.0)) for k in range(vehicles)]
+        if scenario.euler_shadow:
+            first = self.flown[0]
+            self.flown.append(FlownVehicle(f'{first.namespace}_euler', first.start, own_commands=False, shadow=True))
+        self.controlled = [v for v in self.flown if v.own_commands]
+        self.timeout = startup_timeout(len(self.flown))
+        self.processes: list[NodeProcess] = []
+        self.busy_wait = 0.0  # s each lockstep node polls before it sleeps; chosen in start()
+        self.probe: RosProbe | None = None
+        self.logs = output / 'logs'
+        # Newest odometry per vehicle (every vehicle, or only the first, which the status line shows)
+        self.latest: dict[str, Odometry | None] = {
+            v.namespace: None for v in (self.flown if follow_every_vehicle else self.flown[:1])}
+        self.watch = RunWatch(self.flown, scenario.duration)
+
+    def __enter__(self) -> Suite:
+        self.logs.mkdir(parents=True, exist_ok=True)
+        self.probe = RosProbe(self.domain_id, 'hexa_suite')
+        return self
+
+    def __exit__(self, *_exc: object) -> None:
+        self.stop()
+
+    # -- processes ------------------------------------------------------------------------
+
+    def _start(self, package: str, executable: str, label: str, ros_args: list[str],
+               sections: dict[str, dict[str, Any]]) -> NodeProcess:
+        # Each process's own parameters go to a file of its own, after the shared files, so a
+        # run's configuration can be read, and replayed with `ros2 run ... --params-file`.
+        own = self.logs / f'{label}.params.yaml'
+        own.write_text(yaml.safe_dump({name: {'ros__parameters': values} for name, values in sections.items()},
+                                      sort_keys=False))
+        process = NodeProcess(package, executable, self.domain_id, ros_args=[*ros_args, '--params-file', str(own)],
+                              log_path=self.logs / f'{label}.log')
+        process.name = label
+        self.processes.append(process)
+        return process
+
+    def start(self) -> None:
+        """Bring the graph up, queue the setpoints, then start the world."""
+        vehicle_file = str(share('hexa_dynamics', 'config', 'firefly.yaml'))
+        gains_file = str(share('hexa_control', 'config', 'controller.yaml'))
+        probe = self.probe
+        assert probe is not None
+        self.busy_wait = lockstep_busy_wait(self.lockstep, 2 + len(self.controlled))  # bench, controllers, world
+        probe.subscribe('/diagnostics', DiagnosticArray, qos=1000, callback=self.watch.on_diagnostics)
+        probe.subscribe('/clock', Clock, qos=10, callback=self.watch.on_clock)
+        for namespace in self.latest:
+            probe.subscribe(topic_in(namespace, 'odom'), Odometry, qos=10,
+                            callback=lambda msg, ns=namespace: self.latest.__setitem__(ns, msg))
+        self._start('hexa_bench', 'bench_node', 'bench', [], {'/**': {
+            'output_dir': str(self.output / 'recording'), 'vehicles': [v.namespace for v in self.flown],
+            'use_sim_time': self.lockstep}})
+        for vehicle in self.controlled:
+            name = vehicle.namespace.strip('/')
+            self._start('hexa_control', 'controller_node', f'{name}_controller', [
+                '-r', f'__ns:={vehicle.namespace}', '--params-file', vehicle_file, '--params-file', gains_file,
+            ], {'/**': {'mode': self.scenario.mode, 'use_sim_time': self.lockstep, 'frame_prefix': f'{name}/',
+                        'busy_wait': self.busy_wait}})
+        publishers = [probe.publisher(f'{v.namespace}/setpoint', PoseStamped, SETPOINT_QOS_DEPTH)
+                      for v in self.controlled]
+        probe.spin_until(lambda: all(p.get_subscription_count() > 0 for p in publishers), self.timeout,
+                         'every controller to subscribe to its setpoints', watch=self.processes)
+        total = self._queue_setpoints(publishers)
+        probe.spin_until(lambda: sum(self.watch.queued_setpoints.values()) >= total, self.timeout,
+                         f'every controller to queue its setpoints ({total} in all)', watch=self.processes)
+        self._start_world(vehicle_file)
+        if not self.lockstep:
+            # Free-running time does not wait for anyone: let the bench hear every vehicle first.
+            topics = [topic_in(v.namespace, name) for v in self.flown for name in STATE_TOPICS]
+            probe.spin_until(lambda: all(self.watch.bench_counts.get(t, 0) > 0 for t in topics),
+                             self.timeout, 'the bench to hear every vehicle at t = 0', watch=self.processes)
+            result = probe.set_parameter(WORLD, 'paused', False)
+            if not result.successful:
+                raise RuntimeError(f'{WORLD} refused to resume: {result.reason}')
+
+    def _start_world(self, vehicle_file: str) -> None:
+        world = {'vehicles': [v.namespace for v in self.flown], 'lockstep': self.lockstep,
+                 'paused': not self.lockstep, 'end_time': self.scenario.duration,
+                 'busy_wait': self.busy_wait}
+        if self.lockstep:
+            world['lockstep_recorders'] = [BENCH]
+        sections: dict[str, dict[str, Any]] = {WORLD: world}
+        for vehicle in self.flown:
+            setup = {'initial_position': list(vehicle.start), 'frame_prefix': f'{vehicle.namespace.strip("/")}/'}
+            if vehicle.shadow:
+                setup |= {'attitude_representation': 'euler', 'command_source': self.flown[0].namespace}
+            sections[f'{vehicle.namespace}/hexa_dynamics'] = setup
+        self._start('hexa_dynamics', 'dynamics_node', 'dynamics', ['--params-file', vehicle_file], sections)
+
+    def _queue_setpoints(self, publishers: list) -> int:
+        count = 0
+        for vehicle, publisher in zip(self.controlled, publishers):
+            for setpoint in self.scenario.setpoints:
+                publisher.publish(self._pose(vehicle, setpoint))
+                count += 1
+                if count % 200 == 0:
+                    self.probe.executor.spin_once(timeout_sec=0)  # let the writer drain
+        return count
+
+    def _pose(self, vehicle: FlownVehicle, setpoint: TimedSetpoint) -> PoseStamped:
+        return setpoint_pose(f'{vehicle.namespace.strip("/")}/odom', vehicle.start, setpoint)
+
+    # -- listening ------------------------------------------------------------------------
+
+    def sim_time(self) -> float:
+        """The world's newest sim time, s (from /clock)."""
+        return self.watch.sim_time
+
+    def latest_odometry(self, vehicle: int = 1) -> Odometry | None:
+        """The newest odometry of vehicle k (1-based), or None before the first."""
+        return self.latest.get(self.flown[vehicle - 1].namespace)
+
+    def publish_setpoint(self, position: tuple[float, float, float], yaw: float = 0.0, vehicle: int = 1,
+                         attitude: tuple[float, float, float] | None = None) -> None:
+        """A setpoint now (ENU, relative to the vehicle's start; attitude as roll, pitch, yaw in rad)."""
+        assert self.probe is not None
+        target = self.controlled[vehicle - 1]
+        setpoint = TimedSetpoint(0.0, tuple(position), yaw, attitude)  # stamp 0: at the next odometry
+        self.probe.publisher(f'{target.namespace}/setpoint', PoseStamped, SETPOINT_QOS_DEPTH).publish(
+            self._pose(target, setpoint))
+
+    def wait_sim_time(self, seconds: float, timeout: float | None = None) -> float:
+        """Spin until `seconds` more of sim time have passed; returns the sim time reached."""
+        assert self.probe is not None
+        target = self.sim_time() + seconds
+        self.probe.spin_until(lambda: self.sim_time() >= target - 1e-9, timeout or self.timeout + 50.0 * seconds,
+                              f'sim time {target:.3f} s', watch=self.processes)
+        return self.sim_time()
+
+    # -- the flight -----------------------------------------------------------------------
+
+    def run(self, progress: bool = True) -> None:
+        """Spin until the world has flown the scenario and the bench holds what it will get of it."""
+        assert self.probe is not None
+        last = [time.monotonic(), 0.0]  # wall, sim time at the last status line
+        duration = self.scenario.duration
+
+        def done() -> bool:
+            now = time.monotonic()
+            if progress and now - last[0] > 0.5:
+                sim = self.sim_time()
+                self._status_line((sim - last[1]) / (now - last[0]))
+                last[:] = [now, sim]
+            return self.watch.world_done()
+
+        self.probe.spin_until(done, self.timeout + 50.0 * duration, f'the world to fly {duration:g} s of sim time',
+                              watch=self.processes)
+        if progress:
+            print(file=sys.stderr)
+        self._wait_for_the_bench()
+
+    def _wait_for_the_bench(self) -> None:
+        """Until the bench holds every message the world counted, or (losing some) has stopped growing."""
+        expected = self.watch.expected_counts()
+        last = {'counts': None, 'since': time.monotonic()}
+
+        def settled() -> bool:
+            counts = self.watch.bench_counts
+            if self.watch.bench_holds(expected):
+                return True
+            if counts != last['counts']:
+                last.update(counts=counts, since=time.monotonic())
+            return time.monotonic() - last['since'] > 1.5  # three bench reports without a change
+
+        self.probe.spin_until(settled, self.timeout, 'the bench to record the end of the flight',
+                              watch=self.processes)
+
+    def _status_line(self, real_time_factor: float) -> None:
+        vehicle = self.flown[0]
+        odometry = self.latest.get(vehicle.namespace)
+        if odometry is not None:
+            print(status_line(self.scenario, vehicle, odometry, self.sim_time(), real_time_factor), end='',
+                  file=sys.stderr, flush=True)
+
+    def stop(self) -> list[tuple[str, int]]:
+        """Stop every process at once (SIGINT, then SIGKILL of any group that hangs); their exit codes."""
+        for process in self.processes:
+            process.signal(signal.SIGINT)
+        started = time.monotonic()
+        codes = []
+        for process in self.processes:
+            # The bench closes the bag and writes its pose and divergence files: it may take longer.
+            allowed = (20.0 + len(self.flown)) if process.name == 'bench' else 10.0
+            codes.append((process.name, process.reap(allowed - (time.monotonic() - started))))
+        self.processes.clear()
+        if self.probe is not None:
+            self.probe.close()
+            self.probe = None
+        return codes

@@ -1,0 +1,84 @@
+"""What the suite hears of a run on /diagnostics and /clock, and what it concludes from it.
+
+The world's per-vehicle counters, its own status, each controller's queue and the bench's
+recorded counts, as each last said them; when the world is done; how many messages the bench
+must hold; and the one-line status a person watches. No rclpy here.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any
+
+from hexa_bench.bringup.flight_summary import FlownVehicle, target_at
+from hexa_bench.bringup.scenario import Scenario
+from hexa_bench.recording.topics import COMMAND_TOPIC, STATE_TOPICS, recorded_counts, topic_in
+from hexa_dynamics.ros.conversions import ns_from_time
+from hexa_dynamics.ros.diagnostics import status_values
+
+WORLD_STATUS = 'hexa_dynamics: world'
+VEHICLE_STATUS = 'hexa_dynamics: simulation'
+
+
+class RunWatch:
+    """The newest word of the world, its vehicles, the controllers and the bench."""
+
+    def __init__(self, flown: Sequence[FlownVehicle], duration: float) -> None:
+        self.flown, self.duration = list(flown), duration
+        self.world_counts: dict[str, dict[str, str]] = {}  # per vehicle, its newest /diagnostics values
+        self.world_status: dict[str, str] = {}
+        self.bench_counts: dict[str, int] = {}  # messages the bench holds, by topic, as it last said
+        self.queued_setpoints: dict[str, int] = {}  # per controller, as it last said
+        self.clock_ns = -1
+
+    def on_clock(self, msg: Any) -> None:
+        self.clock_ns = max(self.clock_ns, ns_from_time(msg.clock))
+
+    def on_diagnostics(self, msg: Any) -> None:
+        for status in msg.status:
+            values = status_values(status)
+            if status.name == VEHICLE_STATUS:
+                self.world_counts[status.hardware_id] = values
+            elif status.name == WORLD_STATUS:
+                self.world_status = values
+            elif 'hexa_controller' in status.name:
+                self.queued_setpoints[status.hardware_id] = int(values.get('queued_setpoints', 0))
+            elif 'hexa_bench' in status.name:
+                self.bench_counts = recorded_counts(values)
+
+    @property
+    def sim_time(self) -> float:
+        """The world's newest sim time, s (from /clock)."""
+        return max(self.clock_ns, 0) * 1e-9
+
+    def world_done(self) -> bool:
+        """The world has stopped at the duration and has said so, with every vehicle's counts."""
+        end = self.duration - 1e-9
+        return (self.world_status.get('finished') == 'True'
+                and all(float(self.world_counts.get(v.namespace, {}).get('sim_time', -1.0)) >= end
+                        for v in self.flown))
+
+    def expected_counts(self) -> dict[str, int]:
+        """Messages the bench must hold per topic: what the world says it published and accepted."""
+        expected = {}
+        for vehicle in self.flown:
+            counts = self.world_counts[vehicle.namespace]
+            for name in STATE_TOPICS:
+                expected[topic_in(vehicle.namespace, name)] = int(counts.get('states_published', 0))
+            if vehicle.own_commands:
+                expected[topic_in(vehicle.namespace, COMMAND_TOPIC)] = int(counts.get('command_stamps_accepted', 0))
+        return expected
+
+    def bench_holds(self, expected: dict[str, int]) -> bool:
+        return all(self.bench_counts.get(topic, 0) >= n for topic, n in expected.items())
+
+
+def status_line(scenario: Scenario, vehicle: FlownVehicle, odometry: Any, sim_time: float,
+                real_time_factor: float) -> str:
+    """Sim time, real-time factor, the vehicle's position (ENU) and its distance from the setpoint."""
+    p = odometry.pose.pose.position
+    t = ns_from_time(odometry.header.stamp) * 1e-9
+    error = math.dist((p.x, p.y, p.z), target_at(scenario, vehicle.start, t))
+    return (f'\rt = {sim_time:6.2f} s  RTF {real_time_factor:5.2f}x  {vehicle.namespace}: '
+            f'({p.x:6.2f}, {p.y:6.2f}, {p.z:6.2f}) m  position error {error:6.3f} m')

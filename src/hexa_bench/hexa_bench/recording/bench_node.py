@@ -1,0 +1,172 @@
+"""The `hexa_bench` node: records live flights of several vehicles into one rosbag2 bag.
+
+For each vehicle namespace in `vehicles` it records `odom`, `pose`, `imu`, `motor_speed`
+and `command/motor_speed`, plus `/clock`, as received (serialised, with receive times) into
+an MCAP bag under `output_dir`. It also keeps every vehicle's poses, and when it stops it
+writes `poses.csv`, and `divergence.csv` with `divergence.png`: how far each vehicle
+drifted from the first one, matched by stamp. The usual pairing is the quaternion vehicle
+and an Euler-model shadow fed the same commands (see docs/bench_node.md).
+
+Recording runs while the `recording` parameter is true; the `~/start_recording` and
+`~/stop_recording` services (std_srvs/Trigger) set it too. SIGINT or SIGTERM close the bag
+cleanly; with `bag_split_seconds` > 0 the bag is written in parts, so even a SIGKILL leaves
+every part but the last readable.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import Odometry
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import Imu, JointState
+from std_msgs.msg import Header
+from std_srvs.srv import Trigger
+
+from hexa_bench.folders import ensure_writable
+from hexa_bench.recording.conversions import pose_sample
+from hexa_bench.recording.divergence import PoseSample, write_divergence, write_poses
+from hexa_bench.recording.ledger import RecordLedger, stamp_ns
+from hexa_bench.recording.recorder import BagRecorder
+from hexa_bench.recording.topics import COMMAND_TOPIC, COUNT_PREFIX, STATE_TOPICS, VEHICLE_TOPICS, topic_in
+from hexa_dynamics.physics.parameter_spec import described
+from hexa_dynamics.ros.conversions import time_from_ns
+from hexa_dynamics.ros.diagnostics import diagnostics_msg
+from hexa_dynamics.ros.node_main import SpinParameters, run
+from hexa_dynamics.ros.ros_parameters import DataclassParameters
+from hexa_dynamics.ros.topics import RECORDED_QOS, recorded_topic
+
+MESSAGE_CLASSES = {'nav_msgs/msg/Odometry': Odometry, 'geometry_msgs/msg/PoseStamped': PoseStamped,
+                   'sensor_msgs/msg/Imu': Imu, 'sensor_msgs/msg/JointState': JointState}
+# Deep reliable queues: what the world does not wait for (commands) still has room.
+RECORD_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+
+
+@dataclass(frozen=True)
+class BenchParameters:
+    """What the bench records, and where."""
+
+    output_dir: str = described('results/bench', 'Folder for the bag, poses.csv and the divergence files.',
+                                read_only=True)
+    vehicles: tuple[str, ...] = described(('/', '/euler'), 'Namespaces of the vehicles to record; the first is '
+                                          'the reference for the divergence.', read_only=True)
+    recording: bool = described(True, 'Record while true (also set by ~/start_recording and ~/stop_recording).')
+    record_clock: bool = described(True, 'Record /clock as well.', read_only=True)
+    bag_split_seconds: float = described(0.0, 'Start a new bag part after this many wall-clock seconds; 0 = one '
+                                         'bag. Parts survive a SIGKILL.', minimum=0.0, maximum=3600.0,
+                                         read_only=True)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, 'vehicles', tuple(self.vehicles))
+        if not self.vehicles or any(not v.startswith('/') for v in self.vehicles):
+            raise ValueError(f'vehicles must be absolute namespaces such as "/" or "/hexa2", got {self.vehicles!r}')
+        if len(set(self.vehicles)) != len(self.vehicles):
+            raise ValueError(f'vehicles must not repeat a namespace, got {self.vehicles!r}')
+        if not self.output_dir:
+            raise ValueError('output_dir must not be empty')
+
+
+class BenchNode(Node):
+    """Records the suite's vehicles into a bag and compares their flights."""
+
+    def __init__(self) -> None:
+        super().__init__('hexa_bench')
+        self._parameter_set = DataclassParameters(self, (BenchParameters, SpinParameters), self._reconfigure)
+        parameters, _ = self._parameter_set.values
+        self._settings: BenchParameters = parameters
+        self._output = Path(parameters.output_dir)
+        try:
+            ensure_writable(self._output)
+            self._recorder = BagRecorder(self._output / 'bag', parameters.bag_split_seconds)
+        except (OSError, FileExistsError) as error:
+            raise ValueError(f'output_dir {str(self._output)!r} cannot take a recording: {error}') from None
+        self._poses: dict[str, list[PoseSample]] = {v: [] for v in parameters.vehicles}
+        self._finished = False
+        self._ledger = RecordLedger(
+            [topic_in(v, name) for v in parameters.vehicles for name in STATE_TOPICS],
+            ['/clock'] if parameters.record_clock else [],
+            [topic_in(v, COMMAND_TOPIC) for v in parameters.vehicles])
+        self._recorded_pub = self.create_publisher(Header, recorded_topic(self.get_fully_qualified_name()),
+                                                   RECORDED_QOS)
+        self._recorded_msg = Header(frame_id=self.get_fully_qualified_name())
+        for vehicle in parameters.vehicles:
+            for name, type_name in VEHICLE_TOPICS:
+                topic = topic_in(vehicle, name)
+                pose_of = vehicle if name == 'odom' else None
+                self.create_subscription(MESSAGE_CLASSES[type_name], topic,
+                                         self._recorder_callback(topic, type_name, pose_of), RECORD_QOS, raw=True)
+        if parameters.record_clock:
+            self.create_subscription(ClockMsg, '/clock', self._recorder_callback('/clock', 'rosgraph_msgs/msg/Clock'),
+                                     RECORD_QOS, raw=True)
+        self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self.create_timer(0.5, self._publish_diagnostics, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.create_service(Trigger, '~/start_recording', lambda _r, response: self._switch(True, response))
+        self.create_service(Trigger, '~/stop_recording', lambda _r, response: self._switch(False, response))
+        self.get_logger().info(f'recording {", ".join(parameters.vehicles)} into {self._output / "bag"}')
+
+    def _recorder_callback(self, topic: str, type_name: str, pose_of: str | None = None) -> Callable[[bytes], None]:
+        def on_message(data: bytes) -> None:
+            if self._finished:
+                return
+            if not self._ledger.accept(topic, stamp_ns(data)):
+                if self._ledger.recorded_ns >= 0:
+                    self._recorded_pub.publish(self._recorded_msg)  # a republish: the world may not have heard
+                return
+            if self._settings.recording:  # paused on purpose, nothing is kept, and the world is not held up
+                self._recorder.write(topic, type_name, data, self.get_clock().now().nanoseconds)
+                if pose_of is not None:
+                    self._poses[pose_of].append(pose_sample(data))
+            if self._ledger.advance(lambda t: self.count_publishers(t) > 0):  # only once the message is in the bag
+                self._recorded_msg.stamp = time_from_ns(self._ledger.recorded_ns)
+                self._recorded_pub.publish(self._recorded_msg)
+        return on_message
+
+    def _switch(self, on: bool, response: Trigger.Response) -> Trigger.Response:
+        result = self.set_parameters([Parameter('recording', value=on)])[0]
+        response.success, response.message = result.successful, ('recording' if on else 'paused') \
+            if result.successful else result.reason
+        return response
+
+    def _publish_diagnostics(self) -> None:
+        values = {'recording': self._settings.recording, 'bag': str(self._output / 'bag'),
+                  'recorded_stamp_ns': self._ledger.recorded_ns,
+                  **{f'{COUNT_PREFIX}{topic}': count for topic, count in sorted(self._recorder.counts.items())},
+                  **{f'repeats {topic}': count for topic, count in sorted(self._ledger.repeats.items()) if count}}
+        self._diagnostics_pub.publish(diagnostics_msg(
+            self.get_clock().now().nanoseconds, f'{self.get_name()}: recorder', self.get_namespace(),
+            DiagnosticStatus.OK, 'recording' if self._settings.recording else 'paused', values=values))
+
+    def _reconfigure(self, values: tuple) -> None:
+        self._settings, _ = values
+        self.get_logger().info('recording' if self._settings.recording else 'recording paused')
+
+    def finish(self) -> None:
+        """Close the bag and write the pose and divergence files (once)."""
+        if self._finished:
+            return
+        self._finished = True
+        self._recorder.close()
+        write_poses(self._output / 'poses.csv', self._poses)
+        write_divergence(self._output, self._poses, self._settings.vehicles)
+
+    def destroy_node(self) -> None:
+        self.finish()
+        super().destroy_node()
+
+
+def main(args: list[str] | None = None) -> int:
+    return run(BenchNode, 'hexa_bench', args)
+
+
+if __name__ == '__main__':
+    import sys
+
+    sys.exit(main())

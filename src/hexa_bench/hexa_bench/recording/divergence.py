@@ -1,0 +1,76 @@
+"""How far each recorded vehicle drifted from the first: poses.csv, divergence.csv, divergence.png.
+
+Pure Python, no rclpy. A pose sample is (stamp ns, position, scalar-first quaternion), in the
+frames the vehicles publish; vehicles are matched by stamp, each stamp counted once.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+from hexa_dynamics.physics.rotations import Quaternion, Vector3, quaternion_angle_between
+
+PoseSample = tuple[int, Vector3, Quaternion]
+# (vehicle, sim time s, position distance m, attitude angle rad)
+DivergenceRow = tuple[str, float, float, float]
+
+
+def write_poses(path: Path, poses: Mapping[str, Sequence[PoseSample]]) -> None:
+    """Every vehicle's poses, one row per sample; the quaternion in the messages' x, y, z, w order."""
+    with path.open('w', newline='') as stream:
+        writer = csv.writer(stream)
+        writer.writerow(['vehicle', 'stamp_s', 'x', 'y', 'z', 'qx', 'qy', 'qz', 'qw'])
+        for vehicle, samples in poses.items():
+            for stamp, position, (qw, qx, qy, qz) in samples:
+                writer.writerow([vehicle, f'{stamp * 1e-9:.9f}', *(repr(v) for v in (*position, qx, qy, qz, qw))])
+
+
+def divergence_rows(poses: Mapping[str, Sequence[PoseSample]], vehicles: Sequence[str]) -> list[DivergenceRow]:
+    """Position and attitude distance of each vehicle from the first, at every stamp both have."""
+    reference = {stamp: (position, attitude) for stamp, position, attitude in poses[vehicles[0]]}
+    rows = []
+    for vehicle in vehicles[1:]:
+        seen = set()
+        for stamp, position, attitude in poses[vehicle]:
+            base = reference.get(stamp)
+            if base is None or stamp in seen:
+                continue
+            seen.add(stamp)
+            rows.append((vehicle, stamp * 1e-9, math.dist(base[0], position),
+                         quaternion_angle_between(base[1], attitude)))
+    return rows
+
+
+def write_divergence(folder: Path, poses: Mapping[str, Sequence[PoseSample]], vehicles: Sequence[str]) -> None:
+    """divergence.csv and divergence.png in folder."""
+    rows = divergence_rows(poses, vehicles)
+    with (folder / 'divergence.csv').open('w', newline='') as stream:
+        writer = csv.writer(stream)
+        writer.writerow(['vehicle', 'stamp_s', 'position_m', 'attitude_rad'])
+        writer.writerows(rows)
+    plot_divergence(folder / 'divergence.png', rows, vehicles)
+
+
+def plot_divergence(path: Path, rows: Sequence[DivergenceRow], vehicles: Sequence[str]) -> None:
+    import matplotlib  # here, so that importing the module needs no plotting backend
+
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+
+    figure, axes = plt.subplots(2, 1, figsize=(8, 5), sharex=True)
+    for vehicle in vehicles[1:]:
+        chosen = [r for r in rows if r[0] == vehicle]
+        axes[0].plot([r[1] for r in chosen], [r[2] for r in chosen], label=vehicle)
+        axes[1].plot([r[1] for r in chosen], [r[3] for r in chosen], label=vehicle)
+    axes[0].set(title=f'Divergence from {vehicles[0]}', ylabel='position [m]')
+    axes[1].set(xlabel='sim time [s]', ylabel='attitude [rad]')
+    for axis in axes:
+        axis.grid(alpha=0.3)
+        if len(vehicles) > 1:
+            axis.legend(fontsize=8)
+    figure.tight_layout()
+    figure.savefig(path, dpi=100)
+    plt.close(figure)

@@ -1,0 +1,1 @@
+"""The Euler-vs-quaternion study of the seed paper: runs, results, report. No rclpy."""

@@ -1,0 +1,77 @@
+"""Run the whole study and write its results folder: CSVs, summary.json, figures, report.md."""
+
+from __future__ import annotations
+
+import math
+import platform
+import time
+from pathlib import Path
+
+import numpy as np
+
+from hexa_bench.study.cost import cost_study, observed_order, point_counts
+from hexa_bench.study.figures import plot_figures
+from hexa_bench.study.gimbal_lock import gimbal_lock_dynamics, gimbal_lock_prescribed, near_misses
+from hexa_bench.study.manoeuvres import ordinary_flight, pitch_over
+from hexa_bench.study.markdown import markdown_report
+from hexa_bench.study.results import CostRow, StudySummary, find_row, series_rows, write_csv
+
+MODELS = ('quaternion', 'euler')
+
+
+def run(folder: Path, max_points: float, repeats: int, min_points: float = 1e2, count: int = 9) -> StudySummary:
+    """Run everything and write the results folder; returns the summary."""
+    folder.mkdir(parents=True, exist_ok=True)
+    counts = point_counts(min_points, max_points, count)
+    started = time.time()
+
+    def log(message: str) -> None:
+        print(f'[{time.time() - started:7.1f} s] {message}', flush=True)
+
+    rows = cost_study(ordinary_flight(), counts, repeats, log)
+    rows += cost_study(pitch_over(), counts, repeats, log)
+    prescribed = gimbal_lock_prescribed()
+    dynamics = gimbal_lock_dynamics()
+    misses = near_misses(prescribed.points)
+    log('gimbal-lock cases done')
+
+    write_csv(folder / 'timing.csv', rows)
+    write_csv(folder / 'euler_angles.csv', series_rows(prescribed.series))
+    write_csv(folder / 'quaternion.csv', series_rows(dynamics.series))
+    write_csv(folder / 'near_miss.csv', misses)
+    write_csv(folder / 'convergence.csv', [
+        {'model': r.model, 'integrator': r.integrator, 'points': r.points, 'position_error_m': r.position_error_m,
+         'attitude_error_rad': r.attitude_error_rad} for r in rows if r.manoeuvre == 'ordinary'])
+
+    def fixed(model: str) -> list[CostRow]:
+        return [r for r in rows if r.manoeuvre == 'ordinary' and r.model == model and r.integrator == 'rk4']
+
+    ratios = [e.wall_median_s / q.wall_median_s for q, e in zip(fixed('quaternion'), fixed('euler'))]
+    gaps = [math.dist((q.final_x_m, q.final_y_m, q.final_z_m), (e.final_x_m, e.final_y_m, e.final_z_m))
+            for q, e in zip(fixed('quaternion'), fixed('euler'))]
+    slopes = {m: float(np.polyfit(np.log([r.points for r in fixed(m)]), np.log([r.wall_median_s for r in fixed(m)]),
+                                  1)[0]) for m in MODELS}
+    n_max = max(counts)
+    summary = StudySummary(
+        machine=f'{platform.machine()}, Python {platform.python_version()}',
+        date=time.strftime('%Y-%m-%d'),
+        points=counts,
+        repeats=repeats,
+        euler_over_quaternion_rk4_time=ratios,
+        time_slope=slopes,
+        largest_model_gap_m=max(gaps),
+        observed_order={m: observed_order(rows, m) for m in MODELS},
+        adaptive_evaluations={m: find_row(rows, manoeuvre='ordinary', model=m, integrator='solve_ivp RK45',
+                                          points=n_max).rhs_evaluations for m in MODELS},
+        pitch_over_quaternion_error_at_max_n=find_row(rows, manoeuvre='pitch_over', model='quaternion',
+                                                      integrator='rk4', points=n_max).attitude_error_rad,
+        gimbal_lock_prescribed=prescribed,
+        gimbal_lock_dynamics=dynamics,
+        near_miss=misses,
+        wall_time_s=time.time() - started,
+    )
+    (folder / 'summary.json').write_text(summary.to_json())
+    summary.figures = plot_figures(folder, rows, prescribed, dynamics)
+    (folder / 'report.md').write_text(markdown_report(summary, rows, misses))
+    log(f'wrote {folder}')
+    return summary

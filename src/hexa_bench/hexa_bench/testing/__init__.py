@@ -1,0 +1,1 @@
+"""Tools for tests that run the real executables over real topics."""

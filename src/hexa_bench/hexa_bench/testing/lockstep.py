@@ -1,0 +1,68 @@
+"""A probe in the lockstep loop: as the controller that answers states, or as a recorder the world waits for."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from typing import Any
+
+from hexa_bench.testing.probe import RosProbe
+
+
+class LockstepResponder:
+    """Answers each odometry message with a rotor command stamped with its stamp.
+
+    `command(odometry)` returns the rotor speeds; every message received is answered,
+    republished duplicates included, as a simple controller would.
+    """
+
+    def __init__(self, probe: RosProbe, command: Callable[[Any], Sequence[float]], namespace: str = '') -> None:
+        from nav_msgs.msg import Odometry
+        from sensor_msgs.msg import JointState
+
+        from hexa_dynamics.ros.conversions import command_to_msg, ns_from_time
+
+        prefix = f'{namespace.rstrip("/")}/' if namespace else ''
+        self._publisher = probe.publisher(f'{prefix}command/motor_speed', JointState)
+        self._to_msg, self._ns = command_to_msg, ns_from_time
+        self._command = command
+        self.states = probe.subscribe(f'{prefix}odom', Odometry, callback=self._answer)
+
+    def _answer(self, odometry: Any) -> None:
+        self._publisher.publish(self._to_msg(self._command(odometry), self._ns(odometry.header.stamp)))
+
+    def stamps_ns(self) -> list[int]:
+        return [self._ns(msg.header.stamp) for msg in self.states]
+
+
+class LockstepRecorder:
+    """Makes a probe a lockstep recorder: a world that names it waits until the probe holds each state.
+
+    Start the dynamics node with `lockstep_recorders: [probe.node.get_fully_qualified_name()]`;
+    `states` and `commands` then hold every state and every answer of the flight (repeats
+    included, as received), however slowly the test process keeps up.
+    """
+
+    def __init__(self, probe: RosProbe, namespace: str = '') -> None:
+        from nav_msgs.msg import Odometry
+        from sensor_msgs.msg import JointState
+        from std_msgs.msg import Header
+
+        from hexa_bench.recording.ledger import RecordLedger
+        from hexa_dynamics.ros.conversions import ns_from_time, time_from_ns
+        from hexa_dynamics.ros.topics import RECORDED_QOS, recorded_topic
+
+        prefix = f'{namespace.rstrip("/")}/' if namespace else ''
+        state, command = f'{prefix}odom', f'{prefix}command/motor_speed'
+        self._ledger = RecordLedger([state], command_topics=[command])
+        self._ns, self._time, self._node = ns_from_time, time_from_ns, probe.node
+        self._word = Header(frame_id=probe.node.get_fully_qualified_name())
+        self._publisher = probe.node.create_publisher(Header, recorded_topic(self._word.frame_id), RECORDED_QOS)
+        self.states = probe.subscribe(state, Odometry, qos=10_000, callback=lambda m: self._heard(state, m))
+        self.commands = probe.subscribe(command, JointState, qos=10_000, callback=lambda m: self._heard(command, m))
+
+    def _heard(self, topic: str, msg: Any) -> None:
+        self._ledger.accept(topic, self._ns(msg.header.stamp))
+        if self._ledger.advance(lambda t: self._node.count_publishers(t) > 0):
+            self._word.stamp = self._time(self._ledger.recorded_ns)
+        if self._ledger.recorded_ns >= 0:
+            self._publisher.publish(self._word)  # again on a repeat: the world may not have heard

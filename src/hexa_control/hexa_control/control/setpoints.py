@@ -1,0 +1,66 @@
+"""Setpoints that take effect at their stamps, and the body rate a stamped attitude trajectory implies.
+
+Pure Python, no rclpy. Stamps are sim time in integer nanoseconds. A setpoint stamped ahead
+waits until the state's time reaches it, so a trajectory sent in one burst is flown to the
+period; one stamped 0 or in the past takes effect at the next state. Two consecutive
+attitude setpoints give the trajectory's own body rate, which is fed forward to the rate loop.
+"""
+
+from __future__ import annotations
+
+import heapq
+import itertools
+
+from hexa_control.control.interfaces import Setpoint
+from hexa_dynamics.physics.rotations import quaternion_conjugate, quaternion_log, quaternion_multiply
+
+DEFAULT_CAPACITY = 100_000  # queued future setpoints; bounds memory against a flood
+
+
+class SetpointSchedule:
+    """The setpoint in force and the queue of those waiting for their time, in stamp order."""
+
+    def __init__(self, capacity: int = DEFAULT_CAPACITY) -> None:
+        self.capacity = capacity
+        self.current: Setpoint | None = None
+        self._current_stamp: int | None = None  # ns, of the setpoint in force
+        self._pending: list[tuple[int, int, Setpoint]] = []  # heap of (stamp ns, arrival, setpoint)
+        self._arrivals = itertools.count()  # keeps setpoints of one stamp in arrival order
+
+    def __len__(self) -> int:
+        """Setpoints still waiting for their stamp."""
+        return len(self._pending)
+
+    def push(self, stamp_ns: int, setpoint: Setpoint) -> bool:
+        """Queue a setpoint for its stamp; False (and nothing kept) when the queue is full."""
+        if len(self._pending) >= self.capacity:
+            return False
+        heapq.heappush(self._pending, (stamp_ns, next(self._arrivals), setpoint))
+        return True
+
+    def hold(self, setpoint: Setpoint) -> None:
+        """Put a setpoint in force now, with no stamp (e.g. hold where the vehicle is)."""
+        self.current, self._current_stamp = setpoint, None
+
+    def clear(self) -> None:
+        """Forget the setpoint in force and every queued one."""
+        self.current, self._current_stamp, self._pending = None, None, []
+
+    def take_due(self, now_ns: int) -> Setpoint | None:
+        """Put in force every queued setpoint whose stamp has come, in stamp order; the one in force."""
+        while self._pending and self._pending[0][0] <= now_ns:
+            stamp, _, setpoint = heapq.heappop(self._pending)
+            self.current = with_trajectory_rate(self.current, self._current_stamp, setpoint, stamp)
+            self._current_stamp = stamp
+        return self.current
+
+
+def with_trajectory_rate(previous: Setpoint | None, previous_stamp: int | None, setpoint: Setpoint,
+                         stamp: int) -> Setpoint:
+    """An attitude setpoint with the body rate that takes the previous attitude to it in the stamps' interval."""
+    if (setpoint.attitude is None or previous is None or previous.attitude is None or previous_stamp is None
+            or stamp <= previous_stamp):
+        return setpoint
+    step = quaternion_log(quaternion_multiply(quaternion_conjugate(previous.attitude), setpoint.attitude))
+    dt = (stamp - previous_stamp) * 1e-9
+    return Setpoint(setpoint.position, setpoint.yaw, setpoint.attitude, tuple(component / dt for component in step))

@@ -1,0 +1,1 @@
+"""The controller node: a thin ROS adapter around the control core."""

@@ -1,0 +1,181 @@
+"""The `hexa_controller` node: odometry and setpoints in, six rotor speeds out.
+
+A thin adapter around `controller.CascadedController`. For each odometry message it
+computes one command and publishes it on `command/motor_speed` with the odometry's stamp,
+so a lockstep dynamics node takes it as the answer to that state. A repeated odometry
+(the same stamp, as lockstep republishes it) is answered with the same command again.
+The time step is the difference of odometry stamps, which are sim time.
+
+Modes (`mode`): `position` tracks the setpoint position and heading; `attitude` tracks the
+setpoint orientation and holds the setpoint altitude. Before any setpoint it holds where it
+is, or idles on the ground.
+
+Setpoints take effect at their `header.stamp` (sim time): one stamped ahead waits in a
+queue until the odometry reaches its time, so a script can send a trajectory ahead and
+have it flown to the period, whatever the message timing. A setpoint stamped 0, or in the
+past, takes effect at the next odometry. Consecutive attitude setpoints also give the
+trajectory's body rate, fed forward to the rate loop.
+"""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import dataclass
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import Odometry
+from rclpy.clock import Clock, ClockType
+from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+
+from hexa_control.control.controller import MODES, CascadedController, ControllerGains
+from hexa_control.control.interfaces import Setpoint
+from hexa_control.control.setpoints import SetpointSchedule
+from hexa_control.node.conversions import (
+    Refusal,
+    RefusedInputError,
+    WorldFrames,
+    flight_state_from_odometry,
+    setpoint_from_pose,
+)
+from hexa_dynamics.physics.parameter_spec import check_described, described
+from hexa_dynamics.physics.params import VehicleParameters
+from hexa_dynamics.physics.rotations import heading
+from hexa_dynamics.ros.conversions import command_to_msg
+from hexa_dynamics.ros.diagnostics import diagnostics_msg
+from hexa_dynamics.ros.node_main import SpinParameters, run
+from hexa_dynamics.ros.ros_parameters import DataclassParameters
+from hexa_dynamics.ros.topics import STATE_QOS
+
+# Reliable and deep: every subscriber (the world, its Euler shadow, the bench) gets every command.
+COMMAND_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+# Deep enough for a trajectory sent ahead in one burst.
+SETPOINT_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+DIAGNOSTICS_PERIOD = 0.5  # s of wall time
+COUNTERS = (*(refusal.value for refusal in Refusal), 'repeated_odometry', 'saturated_commands',
+            'integrator_clamped_commands')
+
+
+@dataclass(frozen=True)
+class ControlNodeParameters:
+    """How the node reads its inputs."""
+
+    mode: str = described('position', 'position: track position and heading; attitude: orientation and altitude.',
+                          choices=MODES)
+    frame_prefix: str = described('', "Prefix of the frame ids, as the dynamics node's frame_prefix.",
+                                  read_only=True)
+
+    def __post_init__(self) -> None:
+        check_described(self)
+
+
+class ControllerNode(Node):
+    """Closes the loop for one vehicle."""
+
+    def __init__(self) -> None:
+        super().__init__('hexa_controller')
+        self._parameter_set = DataclassParameters(
+            self, (VehicleParameters, ControllerGains, ControlNodeParameters, SpinParameters), self._reconfigure)
+        vehicle, gains, node_parameters, _ = self._parameter_set.values
+        self._controller = CascadedController(vehicle, gains)
+        self._mode = node_parameters.mode
+        self._frames = WorldFrames.with_prefix(node_parameters.frame_prefix)
+        self._setpoints = SetpointSchedule()
+        self._odometry_convention = None
+        self._last_stamp: int | None = None
+        self._last_command: JointState | None = None
+        self._last_output = None
+        self._counters = dict.fromkeys(COUNTERS, 0)
+        self._commands = 0
+        # RELIABLE, VOLATILE endpoints match any volatile peer: QoS events could never fire, and
+        # their waitables would cost every executor iteration of the control loop.
+        self._command_pub = self.create_publisher(JointState, 'command/motor_speed', COMMAND_QOS,
+                                                  event_callbacks=PublisherEventCallbacks(use_default_callbacks=False))
+        self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self.create_subscription(Odometry, 'odom', self._on_odometry, STATE_QOS,
+                                 event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False))
+        self.create_subscription(PoseStamped, 'setpoint', self._on_setpoint, SETPOINT_QOS)
+        self.create_timer(DIAGNOSTICS_PERIOD, self._publish_diagnostics,
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.get_logger().info(f'{self._mode} mode, {vehicle.rotor_count} rotors')
+
+    def _refuse(self, refusal: RefusedInputError) -> None:
+        self._counters[refusal.counter.value] += 1
+        self.get_logger().warning(str(refusal), throttle_duration_sec=1.0)
+
+    def _on_setpoint(self, msg: PoseStamped) -> None:
+        try:
+            setpoint, stamp = setpoint_from_pose(msg, self._frames, self._odometry_convention,
+                                                 self._mode == 'attitude')
+        except RefusedInputError as refusal:
+            self._refuse(refusal)
+            return
+        if not self._setpoints.push(stamp, setpoint):
+            self._refuse(RefusedInputError(Refusal.SETPOINT_QUEUE_FULL,
+                                           f'{self._setpoints.capacity} setpoints already wait for their time'))
+
+    def _on_odometry(self, msg: Odometry) -> None:
+        try:
+            state, convention, stamp = flight_state_from_odometry(msg, self._frames)
+        except RefusedInputError as refusal:
+            self._refuse(refusal)
+            return
+        if stamp == self._last_stamp and self._last_command is not None:
+            self._counters['repeated_odometry'] += 1
+            self._command_pub.publish(self._last_command)
+            return
+        self._odometry_convention = convention
+        setpoint = self._setpoints.take_due(stamp)
+        if setpoint is None:
+            # Hold where it is; on the ground that is the idle setpoint.
+            setpoint = Setpoint(state.position, yaw=heading(state.quaternion),
+                                attitude=state.quaternion if self._mode == 'attitude' else None)
+            self._setpoints.hold(setpoint)
+        dt = 0.0 if self._last_stamp is None or stamp < self._last_stamp else (stamp - self._last_stamp) * 1e-9
+        output = self._controller.update(state, setpoint, dt)
+        self._last_stamp, self._last_output = stamp, output
+        self._commands += 1
+        self._counters['saturated_commands'] += bool(output.allocation and output.allocation.saturated)
+        self._counters['integrator_clamped_commands'] += output.integrators_clamped
+        self._last_command = command_to_msg(output.rotor_speeds, stamp, self._controller.vehicle.rotor_names)
+        self._command_pub.publish(self._last_command)
+
+    def _publish_diagnostics(self) -> None:
+        output = self._last_output
+        saturated = bool(output and output.allocation and output.allocation.saturated)
+        level = DiagnosticStatus.WARN if saturated else DiagnosticStatus.OK
+        values = {'mode': self._mode, 'commands': self._commands, 'has_setpoint': self._setpoints.current is not None,
+                  'queued_setpoints': len(self._setpoints),
+                  'idle': bool(output and output.idle), 'saturated': saturated, **self._counters}
+        if output is not None:
+            values['integrators'] = ' '.join(f'{v:.4g}' for v in output.integrators)
+            if output.allocation is not None:
+                values['roll_pitch_scale'] = f'{output.allocation.roll_pitch_scale:.3f}'
+                values['yaw_scale'] = f'{output.allocation.yaw_scale:.3f}'
+        message = 'actuators saturated' if saturated else ('idle' if values['idle'] else 'running')
+        self._diagnostics_pub.publish(diagnostics_msg(
+            self._last_stamp or 0, f'{self.get_name()}: control', self.get_namespace(), level, message,
+            values=values))
+
+    def _reconfigure(self, values: tuple) -> None:
+        vehicle, gains, node_parameters, _ = values
+        if vehicle != self._controller.vehicle:
+            self._controller = CascadedController(vehicle, gains)
+        elif gains != self._controller.gains:
+            self._controller.configure(gains)
+        if node_parameters.mode != self._mode:
+            self._mode = node_parameters.mode
+            # A setpoint of the other mode means something else: hold where the vehicle is.
+            self._setpoints.clear()
+        self.get_logger().info('parameters updated')
+
+
+def main(args: list[str] | None = None) -> int:
+    return run(ControllerNode, 'hexa_controller', args)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,108 @@
+"""Every conversion between the controller core and ROS messages, in one place.
+
+Odometry and setpoints arrive in ENU/FLU (`odom`) or NED/FRD (`odom_ned`), told apart by
+their frame id; the core wants NED/FRD with scalar-first quaternions. Anything that is not
+finite, or is in a frame this vehicle does not know, is refused with a reason.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass
+
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import Odometry
+
+from hexa_control.control.interfaces import FlightState, Setpoint
+from hexa_dynamics.physics.frames import FrameConvention, frame_convention
+from hexa_dynamics.physics.rotations import Quaternion, heading, quaternion_to_rotation_matrix, rotate
+from hexa_dynamics.ros.conversions import ns_from_time, quaternion_from_msg
+
+
+class Refusal(enum.Enum):
+    """Why an input was not used. The value is its counter name in /diagnostics."""
+
+    ODOMETRY_NON_FINITE = 'rejected_odometry_non_finite'
+    ODOMETRY_FRAME = 'rejected_odometry_frame'
+    SETPOINT_NON_FINITE = 'rejected_setpoint_non_finite'
+    SETPOINT_FRAME = 'rejected_setpoint_frame'
+    SETPOINT_QUEUE_FULL = 'rejected_setpoint_queue_full'
+
+    @classmethod
+    def of(cls, kind: str, problem: str) -> Refusal:
+        """The refusal of a kind of input ('odometry', 'setpoint') for a problem ('non_finite', 'frame')."""
+        return cls(f'rejected_{kind}_{problem}')
+
+
+class RefusedInputError(ValueError):
+    """A message the controller will not use; `counter` says which /diagnostics count it adds to."""
+
+    def __init__(self, counter: Refusal, message: str) -> None:
+        super().__init__(message)
+        self.counter = counter
+
+
+@dataclass(frozen=True)
+class WorldFrames:
+    """The frame ids this vehicle's messages may carry, and how to read each."""
+
+    conventions: dict[str, FrameConvention]
+
+    @classmethod
+    def with_prefix(cls, prefix: str) -> WorldFrames:
+        known = (frame_convention('enu', prefix), frame_convention('ned', prefix))
+        return cls({c.world_frame: c for c in known})
+
+    def convention(self, frame_id: str, kind: str, fallback: FrameConvention | None = None) -> FrameConvention:
+        if frame_id in self.conventions:
+            return self.conventions[frame_id]
+        if not frame_id and fallback is not None:
+            return fallback
+        raise RefusedInputError(Refusal.of(kind, 'frame'), f'{kind} in unknown frame {frame_id!r}; known: '
+                                                f'{sorted(self.conventions)}')
+
+
+def _finite(kind: str, values: tuple[float, ...]) -> None:
+    if not all(math.isfinite(v) for v in values):
+        raise RefusedInputError(Refusal.of(kind, 'non_finite'), f'{kind} has a non-finite field: {values!r}')
+
+
+def _unit_quaternion(kind: str, q: Quaternion) -> Quaternion:
+    norm = math.sqrt(sum(c * c for c in q))
+    if not 0.5 < norm < 1.5:
+        raise RefusedInputError(Refusal.of(kind, 'non_finite'),
+                                f'{kind} orientation is not a unit quaternion (norm {norm:.3g})')
+    return (q[0] / norm, q[1] / norm, q[2] / norm, q[3] / norm)
+
+
+def flight_state_from_odometry(msg: Odometry, frames: WorldFrames) -> tuple[FlightState, FrameConvention, int]:
+    """The measured state in core frames, the convention it came in, and its stamp in ns."""
+    convention = frames.convention(msg.header.frame_id, 'odometry')
+    pose, twist = msg.pose.pose, msg.twist.twist
+    position = (pose.position.x, pose.position.y, pose.position.z)
+    orientation = quaternion_from_msg(pose.orientation)
+    linear = (twist.linear.x, twist.linear.y, twist.linear.z)
+    angular = (twist.angular.x, twist.angular.y, twist.angular.z)
+    _finite('odometry', position + orientation + linear + angular)
+    q = convention.quaternion_to_core(_unit_quaternion('odometry', orientation))
+    # Odometry twist is in the body frame; the core wants world velocity.
+    velocity = rotate(quaternion_to_rotation_matrix(q), convention.body_vector_to_core(linear))
+    state = FlightState(convention.position_to_core(position), velocity, q, convention.body_vector_to_core(angular))
+    return state, convention, ns_from_time(msg.header.stamp)
+
+
+def setpoint_from_pose(msg: PoseStamped, frames: WorldFrames, fallback: FrameConvention | None,
+                       attitude_mode: bool) -> tuple[Setpoint, int]:
+    """A core setpoint from a PoseStamped; an empty frame id means the odometry's frame."""
+    convention = frames.convention(msg.header.frame_id, 'setpoint', fallback)
+    p, o = msg.pose.position, msg.pose.orientation
+    position = (p.x, p.y, p.z)
+    orientation = quaternion_from_msg(o)
+    _finite('setpoint', position + orientation)
+    q = convention.quaternion_to_core(_unit_quaternion('setpoint', orientation))
+    core_position = convention.position_to_core(position)
+    if attitude_mode:
+        return Setpoint(core_position, attitude=q), ns_from_time(msg.header.stamp)
+    # The heading of the body x axis: a direction, not an Euler angle of the attitude loop.
+    return Setpoint(core_position, yaw=heading(q)), ns_from_time(msg.header.stamp)

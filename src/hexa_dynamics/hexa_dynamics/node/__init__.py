@@ -1,0 +1,1 @@
+"""The dynamics node: a thin ROS adapter around the physics world."""

@@ -1,0 +1,277 @@
+"""The `hexa_dynamics` node: one world of simulated hexacopters on one clock.
+
+With no `vehicles` this node is the single vehicle of INTERFACE.md: un-namespaced topics,
+every parameter on `/hexa_dynamics`. With `vehicles: ['/hexa1', ...]` it is the world
+node, holding what is world-wide (rates, lockstep, real-time factor, pause, end time), and
+the process hosts one node per vehicle, `/<ns>/hexa_dynamics`, with that vehicle's figures,
+start pose and attitude model (`vehicle_endpoint`). Either way:
+
+- free-running (default): a physics thread paces sim time at `real_time_factor`; each tick
+  integrates the steps that are due, at the fixed dt, for every vehicle, and publishes at
+  every publish period. Each vehicle uses its latest valid command; after `command_timeout`
+  of sim time without one its motors spin down (failsafe) until commands come back.
+- lockstep (`lockstep: true`): after each publish period the world publishes `/clock` and
+  every vehicle's state, then waits until every vehicle has the command stamped with that
+  state and every node in `lockstep_recorders` has said (`<node>/recorded`) that it holds
+  it, and only then steps. While it waits it republishes the same messages, same stamp,
+  every `lockstep_republish_period` s of wall time, so a late subscriber or a lost message
+  never stalls the loop. Only the first matching command counts.
+
+`paused: true` holds sim time; `end_time` stops it for good at that sim time.
+"""
+
+from __future__ import annotations
+
+import collections
+import statistics
+import sys
+import threading
+import time
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from rclpy.clock import Clock, ClockType
+from rclpy.event_handler import PublisherEventCallbacks
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Header
+
+from hexa_dynamics.node.vehicle_endpoint import VehicleEndpoint
+from hexa_dynamics.physics.free_running import Pacer
+from hexa_dynamics.physics.simulation import Rejection
+from hexa_dynamics.physics.world import World
+from hexa_dynamics.physics.world_parameters import WorldParameters
+from hexa_dynamics.ros.conversions import command_from_msg, ns_from_time, time_from_ns
+from hexa_dynamics.ros.diagnostics import diagnostic_status
+from hexa_dynamics.ros.node_main import SpinParameters, run
+from hexa_dynamics.ros.ros_parameters import DataclassParameters
+from hexa_dynamics.ros.topics import RECORDED_QOS, STATE_QOS, recorded_topic
+
+DIAGNOSTICS_PERIOD = 0.5  # s of wall time between /diagnostics messages
+
+
+class DynamicsNode(Node):
+    """The world: every vehicle of this process, one clock, the lockstep loop."""
+
+    def __init__(self) -> None:
+        super().__init__('hexa_dynamics')
+        self._parameter_set = DataclassParameters(self, (WorldParameters, SpinParameters), self._reconfigure_world)
+        settings, _ = self._parameter_set.values
+        self._lock = threading.Lock()
+        nodes = [Node('hexa_dynamics', namespace=ns) for ns in settings.vehicles] if settings.vehicles else [self]
+        self.hosted_nodes = [node for node in nodes if node is not self]
+        self._endpoints = [VehicleEndpoint(node, settings, self._on_command, self._reconfigure_vehicle)
+                           for node in nodes]
+        self._world = World(settings, {e.namespace: e.sim for e in self._endpoints})
+        quiet = PublisherEventCallbacks(use_default_callbacks=False)
+        self._clock_pub = self.create_publisher(ClockMsg, '/clock', STATE_QOS, event_callbacks=quiet) \
+            if settings.publish_clock else None
+        self._clock_msg = ClockMsg()
+        self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        for recorder in settings.lockstep_recorders:
+            self.create_subscription(Header, recorded_topic(recorder),
+                                     lambda msg, r=recorder: self._on_recorded(r, msg), RECORDED_QOS)
+        self._steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self._last_publish_wall = 0.0
+        self._wait_started_wall = time.monotonic()
+        self._longest_wait = 0.0
+        self._republishes = 0
+        self._stopping = threading.Event()
+        # Lockstep periods, s: (waiting for the answers, physics, building and publishing the states)
+        self._period_costs: collections.deque[tuple[float, float, float]] = collections.deque(maxlen=2_000)
+        self.create_timer(DIAGNOSTICS_PERIOD, self._publish_diagnostics, clock=self._steady)
+        self._republish_timer = self.create_timer(settings.lockstep_republish_period, self._republish_if_waiting,
+                                                  clock=self._steady)
+        self._pacer: Pacer | None = None
+        self._physics_thread: threading.Thread | None = None
+        if not settings.lockstep:
+            self._pacer = Pacer(self._world, self._publish_states)
+            self._physics_thread = threading.Thread(target=self._pacer.run, args=(self._stopping, self._lock),
+                                                    name='hexa_physics', daemon=True)
+            self._physics_thread.start()
+        with self._lock:
+            self._publish_states()
+        mode = 'lockstep' if settings.lockstep else f'free-running x{settings.real_time_factor:g}'
+        for endpoint in self._endpoints:
+            sim = endpoint.sim
+            endpoint.node.get_logger().info(
+                f'{sim.setup.attitude_representation} model, {sim.vehicle.rotor_count} rotors, '
+                f'{settings.physics_rate:g} Hz physics, {settings.publish_rate:g} Hz publish, {mode}, '
+                f'frames {sim.frames.world_frame} -> {sim.frames.body_frame}, commands from {endpoint.command_topic}')
+
+    # -- input ----------------------------------------------------------------------------
+
+    def _on_command(self, endpoint: VehicleEndpoint, msg: JointState) -> None:
+        names, speeds, stamp_ns = command_from_msg(msg)
+        with self._lock:
+            verdict = endpoint.sim.submit(names, speeds, stamp_ns)
+            if verdict.accepted and self._world.settings.lockstep:
+                self._step_lockstep()
+        if not verdict.accepted and verdict.rejection is not Rejection.DUPLICATE_STAMP:
+            # Duplicates are routine: a client answering republished states sends them.
+            endpoint.node.get_logger().warning(
+                f'command rejected ({verdict.rejection.value}): {verdict.detail}', throttle_duration_sec=1.0)
+        elif verdict.clamped:
+            endpoint.node.get_logger().warning(
+                f'command speeds clamped to [0, {endpoint.sim.vehicle.max_rotor_speed:g}] rad/s: {speeds}',
+                throttle_duration_sec=1.0)
+
+    def _on_recorded(self, recorder: str, msg: Header) -> None:
+        with self._lock:
+            self._world.acknowledge(recorder, ns_from_time(msg.stamp))
+            if self._world.settings.lockstep:
+                self._step_lockstep()
+
+    # -- time -----------------------------------------------------------------------------
+
+    def _step_lockstep(self) -> None:
+        """Step every publish period that has all its answers. Holds the lock."""
+        world = self._world
+        while world.ready_to_step:
+            started = time.monotonic()
+            wait = started - self._wait_started_wall
+            self._longest_wait = max(self._longest_wait, wait)
+            world.advance(world.settings.steps_per_publish)
+            stepped = time.monotonic()
+            self._publish_states()
+            self._period_costs.append((wait, stepped - started, time.monotonic() - stepped))
+
+    def stop_physics(self) -> None:
+        """Stop the physics thread; done before the nodes and the rclpy context go."""
+        self._stopping.set()
+        if self._physics_thread is not None:
+            self._physics_thread.join(timeout=2.0)
+
+    def destroy_node(self) -> None:
+        self.stop_physics()
+        for node in self.hosted_nodes:
+            node.destroy_node()
+        super().destroy_node()
+
+    def _republish_if_waiting(self) -> None:
+        """Send the current state again while the world waits for someone (lockstep) or is paused."""
+        now = time.monotonic()
+        settings = self._world.settings
+        # Half a period of slack: the timer and the last publish are never exactly one period apart.
+        if now - self._last_publish_wall < 0.5 * settings.lockstep_republish_period:
+            return
+        with self._lock:
+            awaiting = self._world.awaiting()
+            if not (awaiting or settings.paused):
+                return  # free-running, or a finished world that everyone has answered
+            self._republishes += 1
+            self._send()
+            wait = now - self._wait_started_wall
+            self._longest_wait = max(self._longest_wait, wait)
+        if wait > settings.lockstep_warn_after and awaiting and not settings.paused:
+            self.get_logger().warning(
+                f'lockstep: waiting {wait:.1f} s at t = {self._world.time_ns / 1e9:.3f} s for: {", ".join(awaiting)}',
+                throttle_duration_sec=5.0)
+
+    # -- output ---------------------------------------------------------------------------
+
+    def _publish_states(self) -> None:
+        """Fill and send the clock and every vehicle's state. Holds the lock."""
+        for endpoint in self._endpoints:
+            endpoint.fill()
+        self._clock_msg.clock = time_from_ns(self._world.time_ns)
+        self._send()
+        self._wait_started_wall = self._last_publish_wall
+
+    def _send(self) -> None:
+        if self._clock_pub is not None:
+            self._clock_pub.publish(self._clock_msg)
+        for endpoint in self._endpoints:
+            endpoint.send()
+        self._last_publish_wall = time.monotonic()
+
+    def _publish_diagnostics(self) -> None:
+        with self._lock:
+            statuses = self._statuses()
+        array = DiagnosticArray()
+        array.header.stamp = self._clock_msg.clock
+        array.status = statuses
+        self._diagnostics_pub.publish(array)
+
+    def _world_status(self) -> tuple[bytes, str, dict[str, object]]:
+        world, settings = self._world, self._world.settings
+        waiting = time.monotonic() - self._wait_started_wall if settings.lockstep else 0.0
+        awaiting = world.awaiting() if settings.lockstep and not world.finished else []
+        level, message = DiagnosticStatus.OK, 'running'
+        if world.finished:
+            message = f'finished: holding at end_time {settings.end_time:g} s'
+        elif settings.paused:
+            message = 'paused: sim time held'
+        elif awaiting and waiting > settings.lockstep_warn_after:
+            level = DiagnosticStatus.WARN
+            message = f'lockstep stalled {waiting:.1f} s, waiting for {", ".join(awaiting)}'
+        values: dict[str, object] = {
+            'sim_time': f'{world.time_ns / 1e9:.9f}', 'vehicles': len(self._endpoints),
+            'lockstep': settings.lockstep, 'paused': settings.paused, 'finished': world.finished,
+            'lockstep_awaited_stamp_ns': world.time_ns if settings.lockstep else '',
+            'lockstep_waiting_for': ' '.join(awaiting), 'lockstep_current_wait': f'{waiting:.3f}',
+            'lockstep_longest_wait': f'{self._longest_wait:.3f}', 'lockstep_republishes': self._republishes,
+            **{f'recorded {r}': stamp for r, stamp in world.recorded_ns.items()},
+        }
+        if self._period_costs:
+            for index, name in enumerate(('wait', 'physics', 'publish')):
+                median = statistics.median(cost[index] for cost in self._period_costs)
+                values[f'lockstep_{name}_median_us'] = f'{1e6 * median:.0f}'
+        if self._pacer is not None:
+            values.update(self._pacer.status_values())
+        return level, message, values
+
+    def _statuses(self) -> list[DiagnosticStatus]:
+        """One status for the world and one per vehicle; merged into one for the single vehicle."""
+        world_level, world_message, world_values = self._world_status()
+        dropped = self._pacer.dropped_steps if self._pacer is not None else 0
+        statuses = [] if not self.hosted_nodes else [diagnostic_status(
+            'hexa_dynamics: world', self.get_namespace(), world_level, world_message, world_values)]
+        for endpoint in self._endpoints:
+            sim = endpoint.sim
+            if sim.halted_reason:
+                level, message = DiagnosticStatus.ERROR, f'model halted: {sim.halted_reason}'
+            elif sim.failsafe_active and sim.counters['commands_accepted'] and not self._world.settings.lockstep:
+                level, message = DiagnosticStatus.WARN, 'failsafe: command timeout, motors spun down'
+            elif sim.failsafe_active:
+                level, message = DiagnosticStatus.OK, 'waiting for the first command; motors off'
+            else:
+                level, message = world_level, world_message
+            values = {**endpoint.status_values(), 'dropped_steps': dropped}
+            if not self.hosted_nodes:  # the single vehicle carries the world's figures, and its worse state
+                values = {**world_values, **values}
+                if world_level > level:
+                    level, message = world_level, world_message
+            statuses.append(diagnostic_status('hexa_dynamics: simulation', endpoint.namespace, level, message,
+                                              values))
+        return statuses
+
+    # -- parameters -----------------------------------------------------------------------
+
+    def _reconfigure_world(self, values: tuple) -> None:
+        settings, _ = values
+        with self._lock:
+            period_changed = settings.lockstep_republish_period != self._world.settings.lockstep_republish_period
+            self._world.reconfigure(settings)
+            if settings.lockstep:
+                self._step_lockstep()  # resumed with the awaited answers already in
+        if period_changed:
+            self._republish_timer.cancel()
+            self.destroy_timer(self._republish_timer)
+            self._republish_timer = self.create_timer(settings.lockstep_republish_period, self._republish_if_waiting,
+                                                      clock=self._steady)
+        self.get_logger().info('parameters updated')
+
+    def _reconfigure_vehicle(self, endpoint: VehicleEndpoint, values: tuple) -> None:
+        vehicle, setup = values
+        with self._lock:
+            endpoint.sim.reconfigure(vehicle, setup, self._world.settings)
+        endpoint.node.get_logger().info('parameters updated')
+
+
+def main(args: list[str] | None = None) -> int:
+    return run(DynamicsNode, 'hexa_dynamics', args)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

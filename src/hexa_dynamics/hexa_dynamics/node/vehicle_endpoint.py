@@ -1,0 +1,81 @@
+"""One vehicle's ROS side in the dynamics process: its parameters, command input and state output.
+
+The world node (`dynamics_node`) owns time; an endpoint lives on the node of its vehicle
+(`/<ns>/hexa_dynamics`, or the world node itself for the single, un-namespaced vehicle),
+declares that vehicle's parameters, hands every command to the world and publishes the
+vehicle's state when asked, with the QoS of `topics`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import Odometry
+from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
+from rclpy.node import Node
+from sensor_msgs.msg import Imu, JointState
+
+from hexa_dynamics.physics.params import VehicleParameters
+from hexa_dynamics.physics.simulation import COUNTER_NAMES, Simulator, VehicleSetup
+from hexa_dynamics.physics.world_parameters import WorldParameters
+from hexa_dynamics.ros.conversions import StateMessages
+from hexa_dynamics.ros.ros_parameters import DataclassParameters
+from hexa_dynamics.ros.topics import COMMAND_QOS, STATE_QOS
+
+
+class VehicleEndpoint:
+    """The parameters, subscription and publishers of one simulated vehicle."""
+
+    def __init__(self, node: Node, world: WorldParameters, on_command: Callable[[VehicleEndpoint, JointState], None],
+                 on_change: Callable[[VehicleEndpoint, tuple], None]) -> None:
+        self.node = node
+        self.namespace = node.get_namespace()
+        self._on_change = on_change
+        self._parameters = DataclassParameters(node, (VehicleParameters, VehicleSetup), self._reconfigure)
+        vehicle, setup = self._parameters.values
+        self.sim = Simulator(vehicle, setup, world)
+        self.messages = StateMessages(self.sim.frames, vehicle.rotor_names)
+        # A RELIABLE, VOLATILE publisher matches any volatile subscriber, so the default QoS-event
+        # handlers would only add waitables that every executor iteration has to scan.
+        quiet = {'qos_profile': STATE_QOS, 'event_callbacks': PublisherEventCallbacks(use_default_callbacks=False)}
+        self._publishers = [
+            (node.create_publisher(Odometry, 'odom', **quiet), self.messages.odometry),
+            (node.create_publisher(PoseStamped, 'pose', **quiet), self.messages.pose),
+            (node.create_publisher(Imu, 'imu', **quiet), self.messages.imu),
+            (node.create_publisher(JointState, 'motor_speed', **quiet), self.messages.motor_speed),
+        ]
+        # Any publisher matches a BEST_EFFORT, VOLATILE subscription: QoS events cannot fire.
+        self.command_topic = node.resolve_topic_name(setup.command_topic)
+        node.create_subscription(JointState, setup.command_topic, lambda msg: on_command(self, msg), COMMAND_QOS,
+                                 event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False))
+
+    def fill(self) -> None:
+        """Write the current state into the messages; counts it as one more state published."""
+        self.messages.fill(self.sim.model, self.sim.state, self.sim.time_ns)
+        self.sim.counters['states_published'] += 1
+
+    def send(self) -> None:
+        """Publish the current messages; serialising one that nobody subscribes to is wasted time."""
+        for publisher, message in self._publishers:
+            if publisher.get_subscription_count():
+                publisher.publish(message)
+
+    def status_values(self) -> dict[str, object]:
+        """This vehicle's figures for /diagnostics."""
+        sim = self.sim
+        values: dict[str, object] = {
+            'sim_time': f'{sim.time_ns / 1e9:.9f}',
+            'physics_steps': sim.step_index,
+            'attitude_representation': sim.setup.attitude_representation,
+            'command_topic': self.command_topic,
+            'failsafe_active': sim.failsafe_active,
+            'on_ground': sim.state.on_ground,
+            'halted_reason': sim.halted_reason,
+        }
+        for key in COUNTER_NAMES:
+            values[key] = sim.counters[key]
+        return values
+
+    def _reconfigure(self, values: tuple) -> None:
+        self._on_change(self, values)

@@ -1,0 +1,1 @@
+"""The physics core: vehicle figures, attitude maths, the models, the world. Pure Python + numpy/scipy, no rclpy."""

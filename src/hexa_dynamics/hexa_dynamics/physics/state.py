@@ -1,0 +1,39 @@
+"""The state of one vehicle in the physics core, and the errors a model step can raise.
+
+Frames: world NED, body FRD; quaternions scalar-first (q0, q1, q2, q3), body-to-world.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from hexa_dynamics.physics.rotations import Vector3
+
+
+class GimbalLockError(ArithmeticError):
+    """The Euler model reached pitch ±90°, where its kinematics are undefined."""
+
+    def __init__(self, pitch: float, message: str) -> None:
+        super().__init__(message)
+        self.pitch = pitch
+
+
+class NonFiniteStateError(ArithmeticError):
+    """An integration step produced NaN or infinity; the state was not updated."""
+
+
+@dataclass(frozen=True, slots=True)
+class VehicleState:
+    """The full state of one vehicle, in the core's frames (world NED, body FRD).
+
+    `attitude` holds the coordinates of the model that made the state: (q0, q1, q2, q3) for
+    `QuaternionModel`, (φ, θ, ψ) for `EulerModel`. Read it through the model's
+    `quaternion()` or `euler()` when the representation should not matter.
+    """
+
+    position: Vector3  # m, world NED
+    velocity: Vector3  # m/s, world NED
+    attitude: tuple[float, ...]  # the model's attitude coordinates
+    angular_velocity: Vector3  # rad/s, body FRD
+    rotor_speeds: tuple[float, ...]  # rad/s, rotor 1..n
+    on_ground: bool = False  # resting on the ground plane z = 0

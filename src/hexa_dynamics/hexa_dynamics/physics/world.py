@@ -1,0 +1,91 @@
+"""Many vehicles on one sim clock, free of ROS: the lockstep rule and the recorders' word.
+
+A `World` advances every `Simulator` it holds by the same steps, so all vehicles share
+one time. In lockstep it steps past a state only when every vehicle has taken the command
+stamped with it and every recorder named in `WorldParameters.lockstep_recorders` has said
+it holds that state: a slow recorder slows the loop instead of losing states. With
+`end_time` it stops stepping there and holds, in either mode.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+from hexa_dynamics.physics.simulation import Simulator
+from hexa_dynamics.physics.world_parameters import WorldParameters
+
+
+class World:
+    """The vehicles of one process, stepped together."""
+
+    def __init__(self, settings: WorldParameters, vehicles: Mapping[str, Simulator]) -> None:
+        if not vehicles:
+            raise ValueError('a world needs at least one vehicle')
+        self.settings = settings
+        self.vehicles = dict(vehicles)  # namespace -> simulator, in the order given
+        self.recorded_ns = {recorder: -1 for recorder in settings.lockstep_recorders}
+        self._clock = next(iter(self.vehicles.values()))
+
+    @property
+    def step_index(self) -> int:
+        return self._clock.step_index
+
+    @property
+    def time_ns(self) -> int:
+        """Sim time of the current state, exact integer nanoseconds."""
+        return self._clock.time_ns
+
+    @property
+    def period_ns(self) -> int:
+        return self._clock.period_ns
+
+    @property
+    def end_step(self) -> int | None:
+        """The physics step at which the world holds, or None when it never does."""
+        if self.settings.end_time <= 0.0:
+            return None
+        return round(self.settings.end_time * self.settings.physics_rate)
+
+    @property
+    def finished(self) -> bool:
+        end = self.end_step
+        return end is not None and self.step_index >= end
+
+    def steps_to_end(self, steps: int) -> int:
+        """How many of `steps` the world may take before it reaches end_time."""
+        end = self.end_step
+        return steps if end is None else max(0, min(steps, end - self.step_index))
+
+    def acknowledge(self, recorder: str, stamp_ns: int) -> None:
+        """A recorder holds every state up to stamp_ns; unknown recorders are ignored."""
+        if recorder in self.recorded_ns and stamp_ns > self.recorded_ns[recorder]:
+            self.recorded_ns[recorder] = stamp_ns
+
+    def awaiting(self) -> list[str]:
+        """Lockstep: what the current state still waits for, e.g. ['/hexa2 command', '/hexa_bench recorded']."""
+        if not self.settings.lockstep:
+            return []
+        now = self.time_ns
+        waiting = [f'{namespace} command' for namespace, sim in self.vehicles.items() if not sim.answered]
+        waiting += [f'{recorder} recorded' for recorder, stamp in self.recorded_ns.items() if stamp < now]
+        return waiting
+
+    @property
+    def ready_to_step(self) -> bool:
+        """Lockstep: every answer and every recorder is in, and time is neither held nor at its end."""
+        if self.settings.paused or self.finished:
+            return False
+        now = self.time_ns
+        return (all(sim.answered for sim in self.vehicles.values())
+                and all(stamp >= now for stamp in self.recorded_ns.values()))
+
+    def advance(self, steps: int) -> None:
+        """Integrate every vehicle `steps` physics steps."""
+        for sim in self.vehicles.values():
+            sim.advance(steps)
+
+    def reconfigure(self, settings: WorldParameters) -> None:
+        """New world-wide settings (the read-only ones cannot change while the node runs)."""
+        self.settings = settings
+        for sim in self.vehicles.values():
+            sim.world = settings

@@ -1,0 +1,93 @@
+"""What every vehicle of one simulated world shares: rates, time, lockstep, pause, its vehicles.
+
+No rclpy here: the dynamics node declares one ROS parameter per field (`described`), and
+`__post_init__` is the one validator at start-up and at run time.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from hexa_dynamics.physics.parameter_spec import check_described, described
+
+_RATE_TOLERANCE = 1e-9
+
+
+@dataclass(frozen=True)
+class WorldParameters:
+    """World-wide settings: one clock, one lockstep loop, one pause for every vehicle."""
+
+    vehicles: tuple[str, ...] = described(
+        (), "Namespaces of the vehicles this process simulates on one clock, e.g. ['/hexa1', '/hexa2']; each is "
+        "a node /<ns>/hexa_dynamics with its own vehicle parameters. Empty: this node is the one, un-namespaced "
+        'vehicle.', read_only=True,
+    )
+    physics_rate: float = described(
+        1000.0, 'Physics steps per second of sim time, Hz.', minimum=1.0, maximum=100000.0, read_only=True
+    )  # Hz
+    publish_rate: float = described(
+        250.0, 'State messages per second of sim time, Hz; must divide physics_rate.', minimum=0.1,
+        maximum=100000.0, read_only=True,
+    )  # Hz
+    lockstep: bool = described(
+        False, 'Own /clock and wait, after each publish period, for the command stamped with that state '
+        '(from every vehicle) and for every lockstep recorder.', read_only=True,
+    )
+    lockstep_recorders: tuple[str, ...] = described(
+        (), "Lockstep: nodes (e.g. ['/hexa_bench']) whose <node>/recorded stamp must reach each state before "
+        'the world steps past it, so a recorder never loses a state.', read_only=True,
+    )
+    end_time: float = described(
+        0.0, 'Sim time at which the world stops stepping and holds, s; 0 = never.', minimum=0.0, maximum=1e6,
+    )  # s
+    real_time_factor: float = described(
+        1.0, 'Free-running pace: sim seconds per wall-clock second.', minimum=0.01, maximum=1000.0
+    )
+    command_timeout: float = described(
+        0.5, 'Free-running failsafe: sim seconds without a valid command before the motors spin down; 0 = never.',
+        minimum=0.0, maximum=3600.0,
+    )  # s
+    publish_clock: bool = described(
+        True, 'Publish /clock; turn off when another node owns the clock.', read_only=True
+    )
+    lockstep_republish_period: float = described(
+        0.05, 'Wall-clock interval at which the awaited state is sent again in lockstep, and the current one '
+        'while paused, s.', minimum=0.001,
+        maximum=10.0,
+    )  # s
+    paused: bool = described(
+        False, 'Hold sim time: no steps, commands kept for when it resumes; in lockstep the awaited state is '
+        'still republished. Start paused to let every subscriber join before t = 0 moves.',
+    )
+    lockstep_warn_after: float = described(
+        2.0, 'Lockstep: wall-clock wait after which a (throttled) warning is logged and /diagnostics says WARN '
+        'with what the loop waits for, s.', minimum=0.01, maximum=3600.0,
+    )  # s
+
+    def __post_init__(self) -> None:
+        # An empty list in a parameters file arrives untyped, as None.
+        object.__setattr__(self, 'vehicles', tuple(self.vehicles or ()))
+        object.__setattr__(self, 'lockstep_recorders', tuple(self.lockstep_recorders or ()))
+        for name in ('vehicles', 'lockstep_recorders'):
+            names = getattr(self, name)
+            absolute = all(isinstance(n, str) and n.startswith('/') and n != '/' for n in names)
+            if not absolute or len(set(names)) != len(names):
+                raise ValueError(f"{name} must be distinct absolute names such as '/hexa1', got {list(names)!r}")
+        check_described(self)
+        if self.publish_rate > self.physics_rate:
+            raise ValueError(f'publish_rate ({self.publish_rate}) must not exceed physics_rate ({self.physics_rate})')
+        ratio = self.physics_rate / self.publish_rate
+        if abs(ratio - round(ratio)) > _RATE_TOLERANCE * ratio:
+            raise ValueError(
+                f'publish_rate ({self.publish_rate} Hz) must divide physics_rate ({self.physics_rate} Hz) '
+                f'into a whole number of steps'
+            )
+
+    @property
+    def steps_per_publish(self) -> int:
+        return round(self.physics_rate / self.publish_rate)
+
+    @property
+    def dt(self) -> float:
+        """Physics step, s."""
+        return 1.0 / self.physics_rate

@@ -1,0 +1,108 @@
+"""Every conversion between the core's values and ROS messages, in one place.
+
+The core is NED/FRD with scalar-first quaternions (q0, q1, q2, q3); messages carry named
+x, y, z, w fields in the node's output frames (ENU/FLU by default). The state messages are
+built into objects that live as long as the node, so a lockstep republish sends exactly
+what was sent before, with the same stamp.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from builtin_interfaces.msg import Time
+from geometry_msgs.msg import PoseStamped, Quaternion
+from nav_msgs.msg import Odometry
+from sensor_msgs.msg import Imu, JointState
+
+from hexa_dynamics.physics.frames import FrameConvention
+from hexa_dynamics.physics.rigid_body import MultirotorModel
+from hexa_dynamics.physics.rotations import rotate_transposed
+from hexa_dynamics.physics.state import VehicleState
+
+NS_PER_S = 1_000_000_000
+
+
+def time_from_ns(ns: int) -> Time:
+    return Time(sec=ns // NS_PER_S, nanosec=ns % NS_PER_S)
+
+
+def ns_from_time(stamp: Time) -> int:
+    return stamp.sec * NS_PER_S + stamp.nanosec
+
+
+def quaternion_to_msg(q: Sequence[float], msg: Quaternion | None = None) -> Quaternion:
+    """Scalar-first (q0, q1, q2, q3) into a message's w, x, y, z."""
+    msg = msg if msg is not None else Quaternion()
+    msg.w, msg.x, msg.y, msg.z = float(q[0]), float(q[1]), float(q[2]), float(q[3])
+    return msg
+
+
+def quaternion_from_msg(msg: Quaternion) -> tuple[float, float, float, float]:
+    """A message's x, y, z, w as a scalar-first (q0, q1, q2, q3)."""
+    return (msg.w, msg.x, msg.y, msg.z)
+
+
+def command_from_msg(msg: JointState) -> tuple[list[str], list[float], int]:
+    """Names, velocities and stamp of a rotor speed command, unchecked."""
+    return list(msg.name), list(msg.velocity), ns_from_time(msg.header.stamp)
+
+
+def command_to_msg(speeds: Sequence[float], stamp_ns: int, names: Sequence[str] = ()) -> JointState:
+    msg = JointState()
+    msg.header.stamp = time_from_ns(stamp_ns)
+    msg.name = list(names)
+    msg.velocity = [float(w) for w in speeds]
+    return msg
+
+
+class StateMessages:
+    """The messages one vehicle publishes each period, refilled in place."""
+
+    def __init__(self, frames: FrameConvention, rotor_names: Sequence[str]) -> None:
+        self.frames = frames
+        self.odometry = Odometry()
+        self.odometry.header.frame_id = frames.world_frame
+        self.odometry.child_frame_id = frames.body_frame
+        self.pose = PoseStamped()
+        self.pose.header.frame_id = frames.world_frame
+        self.imu = Imu()
+        self.imu.header.frame_id = frames.body_frame
+        self.motor_speed = JointState()
+        self.motor_speed.name = list(rotor_names)
+        self.stamp_ns = -1
+
+    def fill(self, model: MultirotorModel, state: VehicleState, stamp_ns: int) -> None:
+        """Write one state, stamped stamp_ns, into every message."""
+        frames = self.frames
+        stamp = time_from_ns(stamp_ns)
+        self.stamp_ns = stamp_ns
+        position = frames.position_from_core(state.position)
+        orientation = frames.quaternion_from_core(model.quaternion(state))
+        rotation = model.rotation_matrix(state)
+        body_velocity = frames.body_vector_from_core(rotate_transposed(rotation, state.velocity))
+        body_rate = frames.body_vector_from_core(state.angular_velocity)
+
+        odometry = self.odometry
+        odometry.header.stamp = stamp
+        pose = odometry.pose.pose
+        pose.position.x, pose.position.y, pose.position.z = position
+        quaternion_to_msg(orientation, pose.orientation)
+        twist = odometry.twist.twist
+        twist.linear.x, twist.linear.y, twist.linear.z = body_velocity
+        twist.angular.x, twist.angular.y, twist.angular.z = body_rate
+
+        self.pose.header.stamp = stamp
+        self.pose.pose = pose
+
+        imu = self.imu
+        imu.header.stamp = stamp
+        imu.orientation = pose.orientation
+        imu.angular_velocity.x, imu.angular_velocity.y, imu.angular_velocity.z = body_rate
+        force = frames.body_vector_from_core(model.specific_force(state))
+        imu.linear_acceleration.x, imu.linear_acceleration.y, imu.linear_acceleration.z = force
+
+        motor = self.motor_speed
+        motor.header.stamp = stamp
+        motor.velocity = list(state.rotor_speeds)
+        motor.effort = [model.params.rotor_thrust(w) for w in state.rotor_speeds]  # N

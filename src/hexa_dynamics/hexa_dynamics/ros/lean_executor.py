@@ -1,0 +1,202 @@
+"""A single-threaded rclpy executor that runs ready callbacks in place, for the lockstep loop.
+
+rclpy's `SingleThreadedExecutor` (Jazzy) rebuilds its wait set in Python for every wait,
+wraps each callback in a `Task`, and wakes itself through a guard condition after every
+callback, so one message costs three wait-set builds in Python. In lockstep every period
+is a message round trip, so that cost bounds the loop's speed. `LeanExecutor` builds the
+wait set once and rebuilds it only when the nodes' entities change, waits, and calls each
+ready callback directly.
+
+The executor may also busy-wait: with `busy_wait` > 0 (s of wall time, given to the
+constructor or set later; `node_main.run` passes the node's `busy_wait` parameter) it first
+polls the subscriptions for that long, taking a message the moment it
+lands, and only then sleeps in the wait set. On a VM a sleeping process is slow to wake
+and then runs on cold caches; in lockstep, where each period waits for the other process's
+answer, polling buys speed with CPU (BENCHMARKS.md measures both ways). Between polls it
+yields the core to any process with work. Timers and services wait until the poll ends,
+so keep it to a few ms.
+
+It serves what a node can hold: subscriptions, timers, services, clients, guard conditions
+and waitables (QoS event handlers), with plain or `async def` callbacks that do not await
+anything still pending. Callback groups do not matter with one thread; everything runs in
+the thread that spins, in the order subscriptions, timers, services, clients, guard
+conditions, waitables.
+"""
+
+from __future__ import annotations
+
+import inspect
+import os
+import time
+from typing import Any
+
+from rclpy.executors import Executor, ExternalShutdownException
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+from rclpy.subscription import Subscription
+from rclpy.utilities import timeout_sec_to_nsec
+from rclpy.waitable import NumberOfEntities
+
+
+def _finish(result: Any) -> Any:
+    """The value of a callback; an `async def` one is run to its end here."""
+    if not inspect.iscoroutine(result):
+        return result
+    try:
+        result.send(None)
+    except StopIteration as done:
+        return done.value
+    result.close()
+    raise RuntimeError('LeanExecutor cannot run a coroutine callback that awaits a pending future')
+
+
+class _Entities:
+    """The waitable entities of a set of nodes, and a wait set sized for them."""
+
+    def __init__(self, nodes: list, extra_guards: list, context: Any) -> None:
+        self.subscriptions = [s for n in nodes for s in n.subscriptions]
+        self.timers = [t for n in nodes for t in n.timers]
+        self.clients = [c for n in nodes for c in n.clients]
+        self.services = [s for n in nodes for s in n.services]
+        self.node_guards = [g for n in nodes for g in n.guards]
+        self.waitables = [w for n in nodes for w in n.waitables]
+        self.guards = self.node_guards + extra_guards
+        self.key = self.signature(nodes, extra_guards)
+        count = NumberOfEntities(len(self.subscriptions), len(self.guards), len(self.timers), len(self.clients),
+                                 len(self.services))
+        for waitable in self.waitables:
+            count += waitable.get_num_entities()
+        self.wait_set = _rclpy.WaitSet(count.num_subscriptions, count.num_guard_conditions, count.num_timers,
+                                       count.num_clients, count.num_services, count.num_events, context.handle)
+        self.by_subscription = {s.handle.pointer: s for s in self.subscriptions}
+        self.by_timer = {t.handle.pointer: t for t in self.timers}
+        self.by_client = {c.handle.pointer: c for c in self.clients}
+        self.by_service = {s.handle.pointer: s for s in self.services}
+
+    @staticmethod
+    def signature(nodes: list, extra_guards: list) -> tuple:
+        """Identity of every entity: a new or destroyed one changes it."""
+        return tuple(id(e) for n in nodes for group in (n.subscriptions, n.timers, n.clients, n.services, n.guards,
+                                                         n.waitables) for e in group) + tuple(map(id, extra_guards))
+
+    def fill(self) -> None:
+        wait_set = self.wait_set
+        wait_set.clear_entities()
+        for subscription in self.subscriptions:
+            wait_set.add_subscription(subscription.handle)
+        for timer in self.timers:
+            wait_set.add_timer(timer.handle)
+        for client in self.clients:
+            wait_set.add_client(client.handle)
+        for service in self.services:
+            wait_set.add_service(service.handle)
+        for guard in self.guards:
+            wait_set.add_guard_condition(guard.handle)
+        for waitable in self.waitables:
+            waitable.add_to_wait_set(wait_set)
+
+
+class LeanExecutor(Executor):
+    """Waits on every entity of its nodes and runs each ready callback directly."""
+
+    def __init__(self, *, busy_wait: float = 0.0, context: Any = None) -> None:
+        super().__init__(context=context)
+        self.busy_wait = busy_wait  # s of wall time to poll the subscriptions before sleeping
+        self._entities: _Entities | None = None
+
+    def remove_node(self, node: Any) -> None:
+        super().remove_node(node)
+        self._entities = None  # the wait set must not outlive the entities it points at
+
+    def shutdown(self, timeout_sec: float | None = None) -> bool:
+        self._entities = None
+        return super().shutdown(timeout_sec)
+
+    def _current_entities(self) -> _Entities:
+        nodes = self.get_nodes()
+        extra = [self._guard, self._sigint_gc]
+        if self._entities is None or self._entities.key != _Entities.signature(nodes, extra):
+            self._entities = _Entities(nodes, extra, self._context)
+        return self._entities
+
+    def spin_once(self, timeout_sec: float | None = None) -> None:
+        """Wait up to timeout_sec (forever if None) and run every callback that is ready."""
+        if self._is_shutdown:
+            return
+        entities = self._current_entities()
+        if self._poll(entities.subscriptions):
+            return
+        entities.fill()
+        entities.wait_set.wait(timeout_sec_to_nsec(timeout_sec))
+        if self._is_shutdown:
+            return
+        if not self._context.ok():
+            raise ExternalShutdownException()
+        wait_set = entities.wait_set
+        ready_waitables = [w for w in entities.waitables if w.is_ready(wait_set)]
+        ready_guards = set(wait_set.get_ready_entities('guard_condition'))
+        for pointer in wait_set.get_ready_entities('subscription'):
+            self._run_subscription(entities.by_subscription[pointer])
+        for pointer in wait_set.get_ready_entities('timer'):
+            timer = entities.by_timer[pointer]
+            if timer.handle.is_timer_ready():  # a cancelled timer can still wake the wait set
+                timer.handle.call_timer()
+                _finish(timer.callback())
+        for pointer in wait_set.get_ready_entities('service'):
+            self._run_service(entities.by_service[pointer])
+        for pointer in wait_set.get_ready_entities('client'):
+            self._run_client(entities.by_client[pointer])
+        for guard in entities.node_guards:
+            if guard.handle.pointer in ready_guards and guard.callback is not None:
+                _finish(guard.callback())
+        for waitable in ready_waitables:
+            _finish(waitable.execute(waitable.take_data()))
+
+    def _poll(self, subscriptions: list[Subscription]) -> bool:
+        """Take and run the first message to arrive within busy_wait; whether one came."""
+        budget = self.busy_wait
+        if budget <= 0.0 or not subscriptions:
+            return False
+        deadline = time.perf_counter() + budget
+        while time.perf_counter() < deadline:
+            for subscription in subscriptions:
+                if self._run_subscription(subscription):
+                    return True
+            os.sched_yield()  # a process with work to do on this core goes first
+        return False
+
+    def spin_once_until_future_complete(self, future: Any, timeout_sec: Any = None) -> None:
+        # Executor.spin_until_future_complete wakes the executor when the future completes.
+        timeout = getattr(timeout_sec, 'timeout', timeout_sec)
+        self.spin_once(timeout)
+
+    @staticmethod
+    def _run_subscription(subscription: Subscription) -> bool:
+        """Take one message and run the callback on it; whether there was one."""
+        taken = subscription.handle.take_message(subscription.msg_type, subscription.raw)
+        if taken is None:
+            return False
+        if subscription._callback_type is Subscription.CallbackType.MessageOnly:
+            _finish(subscription.callback(taken[0]))
+        else:
+            _finish(subscription.callback(*taken))
+        return True
+
+    @staticmethod
+    def _run_service(service: Any) -> None:
+        request, header = service.handle.service_take_request(service.srv_type.Request)
+        if header is None:
+            return
+        response = _finish(service.callback(request, service.srv_type.Response()))
+        service.send_response(response, header)
+
+    def _run_client(self, client: Any) -> None:
+        header, response = client.handle.take_response(client.srv_type.Response)
+        if header is None:
+            return
+        try:
+            future = client.get_pending_request(header.request_id.sequence_number)
+        except KeyError:
+            return  # the request was withdrawn
+        future._set_executor(self)
+        future.set_result(response)
+
