@@ -1,0 +1,119 @@
+"""The layering holds: pure cores import no ROS, nothing imports in a loop, and every
+package.xml declares what its modules import."""
+
+import ast
+import pathlib
+import subprocess
+import sys
+from xml.etree import ElementTree
+
+import pytest
+
+SRC = pathlib.Path(__file__).resolve().parents[1] / 'src'
+PACKAGES = ('hexa_dynamics', 'hexa_control', 'hexa_bench')
+# The physics and control cores and the study: pure Python + numpy/scipy (+ matplotlib for the figures).
+PURE = ('hexa_dynamics.physics', 'hexa_control.control', 'hexa_bench.study')
+ROS_PACKAGES = {'rclpy', 'rcl_interfaces', 'ament_index_python', 'builtin_interfaces', 'std_srvs'}
+PYTHON_KEYS = {'numpy': 'python3-numpy', 'scipy': 'python3-scipy', 'yaml': 'python3-yaml',
+               'matplotlib': 'python3-matplotlib'}
+ADAPTERS = ('hexa_dynamics.ros', 'hexa_dynamics.node', 'hexa_control.node', 'hexa_bench.recording',
+            'hexa_bench.testing', 'hexa_bench.bringup')
+PIP_ONLY = {'rosbags'}  # no rosdep key: pinned in requirements.txt, and the package.xml says so
+# Needed without an import: the bring-up starts these packages' executables and reads their share/.
+RUNS = {'hexa_bench': {'hexa_control', 'hexa_dynamics'}}
+
+
+def _modules():
+    """(dotted name, path) of every source module of the three packages, tests aside."""
+    for package in PACKAGES:
+        root = SRC / package
+        for path in sorted((root / package).rglob('*.py')):
+            parts = path.relative_to(root).with_suffix('').parts
+            yield '.'.join(parts[:-1] if parts[-1] == '__init__' else parts), path
+
+
+MODULES = dict(_modules())
+
+
+def _imports(path: pathlib.Path) -> set[str]:
+    """Every absolute module a file imports, anywhere in it (function-level imports too)."""
+    found = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            found.update(alias.name for alias in node.names)
+        elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+            found.add(node.module)
+            found.update(f'{node.module}.{alias.name}' for alias in node.names
+                         if f'{node.module}.{alias.name}' in MODULES)
+    return found
+
+
+def _is_ros(module: str) -> bool:
+    top = module.split('.', maxsplit=1)[0]
+    return top in ROS_PACKAGES or top.endswith('_msgs') or top.endswith('_srvs')
+
+
+@pytest.mark.parametrize('core', PURE)
+def test_pure_cores_import_nothing_of_ros_or_of_the_adapters(core):
+    offenders = {}
+    for name, path in MODULES.items():
+        if name == core or name.startswith(core + '.'):
+            bad = sorted(m for m in _imports(path)
+                         if _is_ros(m) or any(m == a or m.startswith(a + '.') for a in ADAPTERS))
+            if bad:
+                offenders[name] = bad
+    assert not offenders, f'pure modules importing ROS or adapter code: {offenders}'
+
+
+def test_importing_every_pure_module_loads_no_rclpy():
+    """The same, transitively, as Python really imports them."""
+    names = [n for n in MODULES if any(n == c or n.startswith(c + '.') for c in PURE)]
+    script = ('import importlib, sys\n'
+              f'for name in {names!r}: importlib.import_module(name)\n'
+              'print(sorted(m for m in sys.modules if m.split(".")[0] in ("rclpy", "rcl_interfaces") '
+              'or m.split(".")[0].endswith("_msgs")))')
+    result = subprocess.run([sys.executable, '-c', script], capture_output=True, text=True, timeout=120,
+                            check=False)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip() == '[]', f'{len(names)} pure modules pulled in: {result.stdout}'
+
+
+def test_no_module_imports_itself_through_a_loop():
+    graph = {name: {m for m in _imports(path) if m in MODULES and m != name} for name, path in MODULES.items()}
+    state: dict[str, int] = {}  # 1 on the current path, 2 done
+
+    def visit(name, path):
+        state[name] = 1
+        for child in sorted(graph[name]):
+            if state.get(child) == 1:
+                raise AssertionError('import loop: ' + ' -> '.join([*path, name, child]))
+            if child not in state:
+                visit(child, [*path, name])
+        state[name] = 2
+
+    for name in sorted(graph):
+        if name not in state:
+            visit(name, [])
+
+
+@pytest.mark.parametrize('package', PACKAGES)
+def test_package_xml_declares_every_import(package):
+    manifest = ElementTree.parse(SRC / package / 'package.xml').getroot()
+    declared = {e.text for e in manifest if e.tag in ('depend', 'exec_depend')}
+    needed = set(RUNS.get(package, ()))
+    for name, path in MODULES.items():
+        if not name.startswith(package):
+            continue
+        for module in _imports(path):
+            top = module.split('.')[0]
+            if top in sys.stdlib_module_names or top in (package, '__future__'):
+                continue
+            if top in PIP_ONLY:
+                assert top in (SRC / package / 'package.xml').read_text(), f'{package}: say where {top} comes from'
+                assert top in (SRC.parent / 'requirements.txt').read_text()
+                continue
+            needed.add(PYTHON_KEYS.get(top, top))
+    missing = sorted(needed - declared)
+    assert not missing, f'{package}/package.xml lacks <exec_depend> for {missing}'
+    unused = sorted(d for d in declared - needed if not d.startswith('ros-'))
+    assert not unused, f'{package}/package.xml declares {unused}, which no module imports'
