@@ -1,0 +1,36 @@
+"""How far a recorded vehicle drifted from the first: matched by stamp, each stamp once, both files written."""
+
+import csv
+import math
+
+from hexa_bench.recording.divergence import divergence_rows, write_divergence, write_poses
+from hexa_dynamics.physics.rotations import quaternion_exp
+
+IDENTITY = (1.0, 0.0, 0.0, 0.0)
+
+
+def test_vehicles_are_compared_at_the_stamps_they_share_each_once():
+    poses = {
+        '/a': [(0, (0.0, 0.0, 0.0), IDENTITY), (4, (1.0, 0.0, 0.0), IDENTITY), (8, (2.0, 0.0, 0.0), IDENTITY)],
+        '/b': [(0, (0.0, 3.0, 4.0), quaternion_exp((0.0, 0.0, 0.25))),  # 5 m away, 0.25 rad of yaw
+               (4, (1.0, 0.0, 0.0), IDENTITY), (4, (9.0, 9.0, 9.0), IDENTITY),  # a repeat: the first counts
+               (12, (0.0, 0.0, 0.0), IDENTITY)],  # no reference state at 12
+    }
+    rows = divergence_rows(poses, ('/a', '/b'))
+    assert [(v, t) for v, t, _, _ in rows] == [('/b', 0.0), ('/b', 4e-9)]
+    assert rows[0][2] == 5.0 and math.isclose(rows[0][3], 0.25, rel_tol=1e-12)
+    assert rows[1][2:] == (0.0, 0.0)
+
+
+def test_pose_and_divergence_files_keep_the_messages_quaternion_order(tmp_path):
+    q = quaternion_exp((0.1, 0.0, 0.0))
+    poses = {'/a': [(1_000_000_000, (1.0, 2.0, 3.0), IDENTITY)], '/b': [(1_000_000_000, (1.0, 2.0, 3.0), q)]}
+    write_poses(tmp_path / 'poses.csv', poses)
+    with (tmp_path / 'poses.csv').open() as stream:
+        rows = list(csv.DictReader(stream))
+    assert rows[1]['stamp_s'] == '1.000000000' and float(rows[1]['qw']) == q[0] and float(rows[1]['qx']) == q[1]
+    write_divergence(tmp_path, poses, ('/a', '/b'))
+    with (tmp_path / 'divergence.csv').open() as stream:
+        (row,) = list(csv.DictReader(stream))
+    assert math.isclose(float(row['attitude_rad']), 0.1, rel_tol=1e-12) and float(row['position_m']) == 0.0
+    assert (tmp_path / 'divergence.png').read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
