@@ -9,8 +9,9 @@ and an Euler-model shadow fed the same commands (see docs/bench_node.md).
 
 Recording runs while the `recording` parameter is true; the `~/start_recording` and
 `~/stop_recording` services (std_srvs/Trigger) set it too. SIGINT or SIGTERM close the bag
-cleanly; with `bag_split_seconds` > 0 the bag is written in parts, so even a SIGKILL leaves
-every part but the last readable.
+cleanly; a SIGKILL leaves a bag that opens as it is, holding all but the last quarter second
+(`recorder` makes it whole on disk four times a second). With `bag_split_seconds` > 0 the
+bag is written in parts of that length.
 """
 
 from __future__ import annotations
@@ -35,7 +36,7 @@ from hexa_bench.folders import ensure_writable
 from hexa_bench.recording.conversions import pose_sample
 from hexa_bench.recording.divergence import PoseSample, write_divergence, write_poses
 from hexa_bench.recording.ledger import RecordLedger, stamp_ns
-from hexa_bench.recording.recorder import BagRecorder
+from hexa_bench.recording.recorder import CHECKPOINT_PERIOD, BagRecorder
 from hexa_bench.recording.topics import COMMAND_TOPIC, COUNT_PREFIX, STATE_TOPICS, VEHICLE_TOPICS, topic_in
 from hexa_dynamics.physics.parameter_spec import described
 from hexa_dynamics.ros.conversions import time_from_ns
@@ -61,8 +62,7 @@ class BenchParameters:
     recording: bool = described(True, 'Record while true (also set by ~/start_recording and ~/stop_recording).')
     record_clock: bool = described(True, 'Record /clock as well.', read_only=True)
     bag_split_seconds: float = described(0.0, 'Start a new bag part after this many wall-clock seconds; 0 = one '
-                                         'bag. Parts survive a SIGKILL.', minimum=0.0, maximum=3600.0,
-                                         read_only=True)
+                                         'bag.', minimum=0.0, maximum=3600.0, read_only=True)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, 'vehicles', tuple(self.vehicles))
@@ -107,7 +107,10 @@ class BenchNode(Node):
             self.create_subscription(ClockMsg, '/clock', self._recorder_callback('/clock', 'rosgraph_msgs/msg/Clock'),
                                      RECORD_QOS, raw=True)
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
-        self.create_timer(0.5, self._publish_diagnostics, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(0.5, self._publish_diagnostics, clock=steady)
+        # Also while no message comes: the bag on disk never lags what was received by much more.
+        self.create_timer(CHECKPOINT_PERIOD, self._recorder.checkpoint, clock=steady)
         self.create_service(Trigger, '~/start_recording', lambda _r, response: self._switch(True, response))
         self.create_service(Trigger, '~/stop_recording', lambda _r, response: self._switch(False, response))
         self.get_logger().info(f'recording {", ".join(parameters.vehicles)} into {self._output / "bag"}')

@@ -1,22 +1,74 @@
 """Recording to rosbag2 (MCAP storage) with the pure-Python `rosbags` writer, no rosbag2 needed.
 
 Messages are stored as they arrived, serialised (CDR), with their receive times. A
-recording is one bag, or with `split_seconds` > 0 a folder of bags (`part_0000`, ...), each
-closed and complete when the next begins, so a process killed without warning loses at
-most the part it was writing. `read_recording` reads either layout back.
+recording is one bag, or with `split_seconds` > 0 a folder of bags (`part_0000`, ...).
+
+Crash-safe: the MCAP writer's records reach the disk only with an interim footer after them,
+in one write (`_CommittedFile`), so the file on disk is always a whole MCAP file. Every
+`CHECKPOINT_PERIOD` s of wall time the pending chunk is closed and committed, and
+metadata.yaml is rewritten (atomically) with the counts so far. A process killed with
+SIGKILL therefore leaves a bag that rosbags' `AnyReader` (or `ros2 bag`) opens as it is,
+holding everything up to the last commit. `close` writes the real index and summary over
+the interim footer.
+
+This reaches into the pinned rosbags writer (`Writer.storage`, its file and pending chunk,
+and the metadata layout of `Writer.close`); test_recorder fails if an upgrade moves them.
 """
 
 from __future__ import annotations
 
+import struct
 import time
 from collections.abc import Iterator
 from pathlib import Path
+from typing import BinaryIO
 
+import yaml
 from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.rosbag2.metadata import dump_qos_v9
 from rosbags.typesys import Stores, get_typestore
 
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
+CHECKPOINT_PERIOD = 0.25  # s of wall time between two states of the open bag that a reader can open
+BAG_VERSION = 9
+# An MCAP footer with no summary section (summary start 0): readers then scan the data records.
+_INTERIM_FOOTER = b'\x02' + struct.pack('<QQQI', 20, 0, 0, 0) + b'\x89MCAP0\r\n'
+
+
+class _CommittedFile:
+    """Stands in for the MCAP writer's file: what it writes stays in memory until `commit`,
+    which puts it on disk followed by an interim footer, in one write."""
+
+    def __init__(self, raw: BinaryIO) -> None:
+        self._raw = raw
+        self._base = raw.tell()  # bytes on disk that belong to the bag; the interim footer follows
+        self._pending = bytearray()
+
+    def write(self, data: bytes) -> int:
+        self._pending += data
+        return len(data)
+
+    def tell(self) -> int:
+        return self._base + len(self._pending)
+
+    @property
+    def has_pending(self) -> bool:
+        return bool(self._pending)
+
+    def commit(self) -> None:
+        self._raw.seek(self._base)
+        self._raw.write(bytes(self._pending) + _INTERIM_FOOTER)
+        self._raw.flush()
+        self._base += len(self._pending)
+        self._pending.clear()
+
+    def close(self) -> None:
+        """The writer's own summary and footer are pending: write them over the interim footer, end there."""
+        self._raw.seek(self._base)
+        self._raw.write(bytes(self._pending))
+        self._raw.truncate()
+        self._raw.close()
 
 
 class BagRecorder:
@@ -31,6 +83,8 @@ class BagRecorder:
         self._connections: dict[str, object] = {}
         self._part = 0
         self._opened_at = 0.0
+        self._checkpointed_at = 0.0
+        self._dirty = False  # messages written since the last checkpoint
         if path.exists():
             raise FileExistsError(f'{path} already exists; choose a new output folder')
 
@@ -38,18 +92,21 @@ class BagRecorder:
         target = self.path / f'part_{self._part:04d}' if self.split_seconds > 0 else self.path
         if self.split_seconds > 0:
             self.path.mkdir(parents=True, exist_ok=True)
-        self._writer = Writer(target, version=9, storage_plugin=StoragePlugin.MCAP)
+        self._writer = Writer(target, version=BAG_VERSION, storage_plugin=StoragePlugin.MCAP)
         self._writer.open()
+        self._writer.storage.bio = _CommittedFile(self._writer.storage.bio)
         self._connections = {topic: self._writer.add_connection(topic, kind, typestore=TYPESTORE)
                              for topic, kind in self._types.items()}
-        self._opened_at = time.monotonic()
+        self._opened_at = self._checkpointed_at = time.monotonic()
+        self._dirty = True
+        self.checkpoint()  # a bag that opens from the very start, even before its first message
 
     def write(self, topic: str, message_type: str, data: bytes, receive_time_ns: int) -> None:
         """Store one message; message_type as 'nav_msgs/msg/Odometry'."""
         if self._writer is None:
             self._open()
         elif self.split_seconds > 0 and time.monotonic() - self._opened_at >= self.split_seconds:
-            self._writer.close()
+            self._close_writer()
             self._part += 1
             self._open()
         if topic not in self._connections:
@@ -57,11 +114,65 @@ class BagRecorder:
             self._connections[topic] = self._writer.add_connection(topic, message_type, typestore=TYPESTORE)
         self._writer.write(self._connections[topic], receive_time_ns, data)
         self.counts[topic] = self.counts.get(topic, 0) + 1
+        self._dirty = True
+        if time.monotonic() - self._checkpointed_at >= CHECKPOINT_PERIOD:
+            self.checkpoint()
+        elif self._writer.storage.bio.has_pending:
+            self._writer.storage.bio.commit()  # the writer closed a full (1 MiB) chunk
+
+    def checkpoint(self) -> None:
+        """Make the open bag whole on disk as it stands: what a SIGKILL now would leave."""
+        writer = self._writer
+        if writer is None or not self._dirty:
+            return
+        storage = writer.storage
+        if storage.chunk.bio.tell():
+            storage.close_chunk()
+        storage.bio.commit()
+        metadata = writer.metapath.with_suffix('.yaml.tmp')
+        metadata.write_text(_metadata_text(writer), 'utf8')
+        metadata.replace(writer.metapath)
+        self._checkpointed_at, self._dirty = time.monotonic(), False
+
+    def _close_writer(self) -> None:
+        writer = self._writer
+        if writer is not None:
+            writer.close()
+            self._writer = None
 
     def close(self) -> None:
-        if self._writer is not None:
-            self._writer.close()
-            self._writer = None
+        self._close_writer()
+
+
+def _metadata_text(writer: Writer) -> str:
+    """metadata.yaml of an open bag as `Writer.close` would write it now (version 9, MCAP, uncompressed)."""
+    start = writer.min_timestamp if writer.counts and any(writer.counts.values()) else 0
+    duration = max(0, writer.max_timestamp - writer.min_timestamp) if start else 0
+    count = sum(writer.counts.values())
+    name = writer.storage.path.name
+    information = {
+        'version': BAG_VERSION,
+        'storage_identifier': 'mcap',
+        'relative_file_paths': [name],
+        'duration': {'nanoseconds': duration},
+        'starting_time': {'nanoseconds_since_epoch': start},
+        'message_count': count,
+        'topics_with_message_count': [
+            {'topic_metadata': {'name': c.topic, 'type': c.msgtype,
+                                'serialization_format': c.ext.serialization_format,
+                                'offered_qos_profiles': dump_qos_v9(c.ext.offered_qos_profiles),
+                                'type_description_hash': c.digest},
+             'message_count': writer.counts[c.id]}
+            for c in writer.connections
+        ],
+        'compression_format': '',
+        'compression_mode': '',
+        'files': [{'path': name, 'starting_time': {'nanoseconds_since_epoch': start},
+                   'duration': {'nanoseconds': duration}, 'message_count': count}],
+        'custom_data': None,
+        'ros_distro': 'rosbags',
+    }
+    return yaml.safe_dump({'rosbag2_bagfile_information': information}, default_flow_style=False, sort_keys=False)
 
 
 def recording_parts(path: Path) -> list[Path]:

@@ -1,0 +1,89 @@
+"""The bench's bag writer: a clean close gives a normal bag, a SIGKILL at any moment a bag that opens."""
+
+import pathlib
+import random
+import subprocess
+import sys
+import threading
+import time
+
+from rosbags.highlevel import AnyReader
+
+from hexa_bench.recording.recorder import CHECKPOINT_PERIOD, TYPESTORE, BagRecorder
+
+WRITER = '''
+import sys, time, pathlib
+from hexa_bench.recording.recorder import BagRecorder, TYPESTORE
+Header, Time = TYPESTORE.types['std_msgs/msg/Header'], TYPESTORE.types['builtin_interfaces/msg/Time']
+recorder = BagRecorder(pathlib.Path(sys.argv[1]))
+k = 0
+while True:
+    data = TYPESTORE.serialize_cdr(Header(stamp=Time(sec=0, nanosec=k), frame_id='hexa' * 50), 'std_msgs/msg/Header')
+    recorder.write('/header', 'std_msgs/msg/Header', bytes(data), k)
+    print(k, time.monotonic(), flush=True)  # written at this moment (CLOCK_MONOTONIC is system-wide)
+    k += 1
+    time.sleep(float(sys.argv[2]))  # 0: as fast as it can, a full 1 MiB chunk every few ms
+'''
+
+
+def _header(k: int) -> bytes:
+    header = TYPESTORE.types['std_msgs/msg/Header'](stamp=TYPESTORE.types['builtin_interfaces/msg/Time'](
+        sec=0, nanosec=k), frame_id='x')
+    return bytes(TYPESTORE.serialize_cdr(header, 'std_msgs/msg/Header'))
+
+
+def _stamps(bag: pathlib.Path) -> list[int]:
+    with AnyReader([bag], default_typestore=TYPESTORE) as reader:
+        return [reader.deserialize(data, c.msgtype).stamp.nanosec for c, _t, data in reader.messages()]
+
+
+def test_a_closed_bag_holds_every_message_once(tmp_path):
+    recorder = BagRecorder(tmp_path / 'bag')
+    for k in range(3000):
+        recorder.write('/header', 'std_msgs/msg/Header', _header(k), k)
+        if k % 700 == 0:
+            recorder.checkpoint()  # interim footers in between must not survive the close
+    recorder.close()
+    assert _stamps(tmp_path / 'bag') == list(range(3000))
+
+
+def test_a_bag_opens_before_its_first_message_and_between_checkpoints(tmp_path):
+    recorder = BagRecorder(tmp_path / 'bag')
+    recorder.write('/header', 'std_msgs/msg/Header', _header(0), 0)
+    recorder.checkpoint()
+    assert _stamps(tmp_path / 'bag') == [0]  # the open bag, as a SIGKILL now would leave it
+    recorder.write('/header', 'std_msgs/msg/Header', _header(1), 1)
+    recorder.close()
+    assert _stamps(tmp_path / 'bag') == [0, 1]
+
+
+def test_a_writer_killed_at_random_moments_leaves_a_bag_with_all_but_its_last_moments(tmp_path):
+    seed = random.randrange(10**6)
+    print(f'seed {seed}')  # a failure reproduces with random.Random(seed)
+    moments = random.Random(seed)
+    for attempt in range(3):
+        bag = tmp_path / f'bag{attempt}'
+        pause = '0' if attempt == 2 else '0.001'
+        writer = subprocess.Popen([sys.executable, '-c', WRITER, str(bag), pause], stdout=subprocess.PIPE, text=True)
+        lines = []  # read as they come, so the writer never waits on a full pipe
+        reader = threading.Thread(target=lambda out=writer.stdout, got=lines: got.extend(out), daemon=True)
+        reader.start()
+        deadline = time.monotonic() + 30.0
+        while not lines:
+            assert writer.poll() is None and time.monotonic() < deadline, 'the writer did not start'
+            time.sleep(0.01)  # polling for its first line
+        time.sleep(moments.uniform(1.2, 2.5))  # the random moment of the kill, not a synchronisation
+        writer.kill()
+        killed_at = time.monotonic()
+        writer.wait(timeout=10)
+        reader.join(timeout=10)
+        written = [line.split() for line in lines if len(line.split()) == 2]
+        stamps = _stamps(bag)  # opens as it is: no repair step
+        before = [int(k) for k, at in written if float(at) < killed_at - 1.0]
+        assert before, 'nothing was written a second before the kill'
+        assert stamps == list(range(len(stamps))), f'seed {seed}: a gap or a repeat'
+        assert len(stamps) >= len(before), f'seed {seed}: lost {len(before) - len(stamps)} messages older than 1 s'
+        lost = [float(at) for k, at in written if int(k) >= len(stamps)]
+        oldest_lost = killed_at - min(lost) if lost else 0.0
+        print(f'kill {attempt}: {len(stamps)} of {len(written)} messages readable; the {len(lost)} lost were '
+              f'written in the last {oldest_lost:.3f} s (checkpoints every {CHECKPOINT_PERIOD} s)')
