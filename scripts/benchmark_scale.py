@@ -25,27 +25,10 @@ from pathlib import Path
 
 from hexa_bench.bringup.processes import executable_path
 from hexa_dynamics.ros.domains import private_domain, ros_environment
+from hexa_dynamics.ros.process_table import descendants
 
 COUNTS = (1, 2, 4, 8, 16)
 SECTION = '## Many vehicles in one world (`benchmark.sh scale`)'
-
-
-def descendants(pid: int) -> list[int]:
-    """pid and every process below it, from /proc."""
-    children: dict[int, list[int]] = {}
-    for entry in Path('/proc').iterdir():
-        if entry.name.isdigit():
-            try:
-                parent = int((entry / 'stat').read_text().rsplit(')', 1)[1].split()[1])
-            except (OSError, IndexError, ValueError):
-                continue
-            children.setdefault(parent, []).append(int(entry.name))
-    found, pending = [], [pid]
-    while pending:
-        current = pending.pop()
-        found.append(current)
-        pending += children.get(current, [])
-    return found
 
 
 def memory_mb(pids: list[int]) -> tuple[float, float]:

@@ -14,6 +14,7 @@ from hexa_bench.bringup.processes import executable_path
 from hexa_bench.bringup.session import running_suite
 from hexa_bench.recording.recorder import read_recording
 from hexa_dynamics.ros.domains import ros_environment
+from hexa_dynamics.ros.process_table import node_processes
 
 SUITE = executable_path('hexa_bench', 'hexa_suite')
 
@@ -89,29 +90,12 @@ def test_three_vehicles_fly_and_are_recorded(domain_id, tmp_path):
     assert {f'/hexa{k}/odom' for k in (1, 2, 3)} <= topics
 
 
-def _suite_processes(domain_id):
-    """PIDs of node processes on this domain (from /proc), the launcher excluded."""
-    found = []
-    for entry in Path('/proc').iterdir():
-        if not entry.name.isdigit():
-            continue
-        try:
-            environ = (entry / 'environ').read_bytes().split(b'\0')
-            cmdline = (entry / 'cmdline').read_bytes()
-        except OSError:
-            continue
-        if f'ROS_DOMAIN_ID={domain_id}'.encode() in environ and any(
-                name in cmdline for name in (b'dynamics_node', b'controller_node', b'bench_node')):
-            found.append(int(entry.name))
-    return found
-
-
 def _start_in_background(domain_id, tmp_path, scenario='waypoints', output=None, vehicles=1):
     process = subprocess.Popen([SUITE, scenario, '--domain-id', str(domain_id), '--quiet', '--vehicles', str(vehicles),
                                 '--output', str(output or tmp_path / 'run')], env=ros_environment(domain_id),
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 60.0
-    while len(_suite_processes(domain_id)) < 3:  # bench, controller, and the dynamics world
+    while len(node_processes(domain_id)) < 3:  # bench, controller, and the dynamics world
         assert process.poll() is None, process.communicate()
         assert time.monotonic() < deadline, 'the suite did not start its nodes'
         time.sleep(0.1)  # polling /proc; nothing here synchronises on the sleep
@@ -121,12 +105,12 @@ def _start_in_background(domain_id, tmp_path, scenario='waypoints', output=None,
 @pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM])
 def test_interrupt_mid_run_leaves_no_process(domain_id, tmp_path, sig):
     process = _start_in_background(domain_id, tmp_path, 'flip')
-    assert _suite_processes(domain_id)
+    assert node_processes(domain_id)
     process.send_signal(sig)
     _, stderr = process.communicate(timeout=60)
-    assert process.returncode == 130, stderr
-    assert 'interrupted' in stderr
-    assert _suite_processes(domain_id) == []
+    assert process.returncode == 128 + sig, stderr  # 130 for SIGINT, 143 for SIGTERM
+    assert 'interrupted' in stderr and 'Traceback' not in stderr
+    assert node_processes(domain_id) == []
 
 
 def test_a_suite_killed_at_random_moments_under_load_leaves_nothing_running_and_a_whole_bag(busy_cores, tmp_path):
@@ -153,9 +137,9 @@ def test_a_suite_killed_at_random_moments_under_load_leaves_nothing_running_and_
             process.kill()  # SIGKILL: the suite cannot clean up; its nodes must follow it by themselves
             process.communicate(timeout=10)
             gone_by = time.monotonic() + 2.0
-            while _suite_processes(domain_id) and time.monotonic() < gone_by:
+            while node_processes(domain_id) and time.monotonic() < gone_by:
                 time.sleep(0.05)  # polling /proc
-            assert _suite_processes(domain_id) == [], f'seed {seed}, kill {attempt}'
+            assert node_processes(domain_id) == [], f'seed {seed}, kill {attempt}'
         stamps = {}
         for topic, _time, message in read_recording(output / 'recording' / 'bag'):
             if topic.endswith('/odom'):
@@ -169,14 +153,14 @@ def test_a_suite_killed_at_random_moments_under_load_leaves_nothing_running_and_
 
 def test_a_dead_node_fails_the_run_and_is_named(domain_id, tmp_path):
     process = _start_in_background(domain_id, tmp_path, 'flip')
-    controller = next(pid for pid in _suite_processes(domain_id)
+    controller = next(pid for pid in node_processes(domain_id)
                       if b'controller_node' in Path(f'/proc/{pid}/cmdline').read_bytes())
     os.kill(controller, signal.SIGKILL)
     _, stderr = process.communicate(timeout=60)
     print(stderr)
     assert process.returncode == 1
     assert 'hexa1_controller' in stderr
-    assert _suite_processes(domain_id) == []
+    assert node_processes(domain_id) == []
 
 
 @pytest.mark.parametrize('content, message', [

@@ -19,6 +19,7 @@ from hexa_bench.recording.ledger import stamp_ns
 from hexa_bench.recording.recorder import TYPESTORE, recording_parts
 from hexa_bench.testing.probe import RosProbe
 from hexa_dynamics.ros.domains import ros_environment
+from hexa_dynamics.ros.process_table import child_running
 
 SUITE = executable_path('hexa_bench', 'hexa_suite')
 SCENARIOS = Path(executable_path('hexa_bench', 'hexa_suite')).parents[2] / 'share' / 'hexa_bench' / 'scenarios'
@@ -130,7 +131,7 @@ def _fly_with_a_stalled_bench(domain_id, tmp_path, name, *extra):
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         probe.spin_until(lambda: clock and clock[-1].clock.sec >= 1, 60.0, 'one second of flight')
-        bench = _child_running(process.pid, 'bench_node')
+        bench = child_running(process.pid, 'bench_node')
         os.kill(bench, signal.SIGSTOP)
         deadline = time.monotonic() + 1.5
         probe.spin_until(lambda: time.monotonic() > deadline, 5.0, 'the stall')  # spins; the wait is the point
@@ -141,18 +142,6 @@ def _fly_with_a_stalled_bench(domain_id, tmp_path, name, *extra):
         if process.poll() is None:
             process.kill()
     return process.returncode, stderr, json.loads((tmp_path / name / 'summary.json').read_text())
-
-
-def _child_running(pid, program):
-    """The PID of the child of pid whose command line names program."""
-    for entry in Path('/proc').iterdir():
-        try:
-            parent = int((entry / 'stat').read_text().rsplit(')', 1)[1].split()[1])
-            if parent == pid and program.encode() in (entry / 'cmdline').read_bytes():
-                return int(entry.name)
-        except (OSError, ValueError, IndexError):
-            continue
-    raise LookupError(f'no {program} under {pid}')
 
 
 def test_a_slow_recorder_free_running_is_reported_and_fails_strict(domain_id, tmp_path):

@@ -22,9 +22,9 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
-            'bench_node = hexa_bench.recording.bench_node:main',
-            'bench_study = hexa_bench.study.cli:main',
-            'hexa_suite = hexa_bench.bringup.launcher:main',
+            'bench_node = hexa_bench.entry:bench_node',
+            'bench_study = hexa_bench.entry:bench_study',
+            'hexa_suite = hexa_bench.entry:hexa_suite',
         ],
     },
 )

@@ -20,7 +20,7 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
-            'controller_node = hexa_control.node.controller_node:main',
+            'controller_node = hexa_control.node.entry:controller_node',
         ],
     },
 )

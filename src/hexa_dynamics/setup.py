@@ -22,7 +22,7 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
-            'dynamics_node = hexa_dynamics.node.dynamics_node:main',
+            'dynamics_node = hexa_dynamics.node.entry:dynamics_node',
             'open_loop_flight = hexa_dynamics.physics.open_loop_flight:main',
         ],
     },

@@ -9,7 +9,12 @@ Exit status: 0 when the scenario ran to its end, the bag holds every state the w
 published, and every node stopped cleanly; 1 when anything failed, each cause on a
 `FAILED:` line (a node that died or did not stop, a lost state, a dropped step, a failsafe,
 an unexpected model halt; free-running, losses are `WARN:` lines unless `--strict`); 2 for
-bad input, before anything starts; 130 on Ctrl-C or SIGTERM, after stopping everything.
+bad input, before anything starts (a ROS domain another run holds included); 130 on Ctrl-C and
+143 on SIGTERM, at any moment, after stopping everything (the console script's entry,
+`hexa_bench.entry`, turns the signals into `Interrupted`, which unwinds through the suite).
+
+The ROS domain: `--domain-id`, else `ROS_DOMAIN_ID` when set, else a free one in 1-100; it is
+locked for the run (and its nodes) and printed, so `ros2 topic echo` can join it.
 """
 
 from __future__ import annotations
@@ -17,7 +22,6 @@ from __future__ import annotations
 import argparse
 import contextlib
 import os
-import signal
 import sys
 import time
 from collections.abc import Sequence
@@ -27,7 +31,8 @@ from hexa_bench.bringup.flight_summary import summarise, summary_table, write_re
 from hexa_bench.bringup.scenario import ScenarioError, load
 from hexa_bench.bringup.suite import Suite, share
 from hexa_bench.folders import ensure_writable
-from hexa_dynamics.ros.domains import private_domain
+from hexa_dynamics.ros import stop_signals
+from hexa_dynamics.ros.domains import VALID_DOMAIN_IDS, DomainBusyError, private_domain
 
 
 def installed_scenarios() -> dict[str, Path]:
@@ -55,8 +60,15 @@ def check_output(folder: Path) -> None:
         raise ScenarioError(f'output folder {folder} already holds a recording; choose a new one')
 
 
-def _terminate(_signum: int, _frame: object) -> None:
-    raise KeyboardInterrupt
+def _requested_domain(option: int | None) -> int | None:
+    """The domain asked for on the command line or in the environment; None lets a free one be picked."""
+    text = str(option) if option is not None else os.environ.get('ROS_DOMAIN_ID', '').strip()
+    source = '--domain-id' if option is not None else 'ROS_DOMAIN_ID'
+    if not text:
+        return None
+    if not text.isdigit() or int(text) not in VALID_DOMAIN_IDS:
+        raise ScenarioError(f'{source} must be a ROS domain id in 0-101 or 215-232, got {text!r}')
+    return int(text)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -65,7 +77,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument('--vehicles', type=int, default=1, help='number of vehicles, /hexa1 ... /hexaN')
     parser.add_argument('--real-time', action='store_true', help='free-running at real time instead of lockstep')
     parser.add_argument('--output', type=Path, help='results folder (default results/<scenario>-<time>)')
-    parser.add_argument('--domain-id', type=int, help='ROS_DOMAIN_ID to use (default: a free one, locked)')
+    parser.add_argument('--domain-id', type=int,
+                        help='ROS_DOMAIN_ID to use, 0-101 or 215-232 (default: $ROS_DOMAIN_ID if set, else a free '
+                        'one); locked for the run')
     parser.add_argument('--quiet', action='store_true', help='no live status line')
     parser.add_argument('--strict', action='store_true',
                         help='free-running: fail on lost states, dropped steps and failsafes (lockstep always does)')
@@ -81,8 +95,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             raise ScenarioError('name a scenario (hexa_suite --list shows the installed ones)')
         if not 1 <= args.vehicles <= 20:
             raise ScenarioError(f'--vehicles must be between 1 and 20, got {args.vehicles}')
-        if args.domain_id is not None and not 1 <= args.domain_id <= 100:
-            raise ScenarioError(f'--domain-id must be between 1 and 100, got {args.domain_id}')
+        requested_domain = _requested_domain(args.domain_id)
         scenario = load(resolve(args.scenario))
         output = args.output or Path('results') / f'{scenario.name}-{time.strftime("%Y%m%d-%H%M%S")}'
         check_output(output)
@@ -90,30 +103,33 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f'hexa_suite: {error}', file=sys.stderr)
         return 2
 
-    signal.signal(signal.SIGTERM, _terminate)
-    domain = contextlib.nullcontext(args.domain_id) if args.domain_id else private_domain()
     started = time.monotonic()
     mode = 'real time' if args.real_time else 'lockstep'
     print(f'hexa_suite: {scenario.name}: {scenario.description} ({args.vehicles} vehicle(s), {mode}, '
           f'results in {output})', flush=True)
     failure = ''
     marks = [time.monotonic()]  # start-up begins, flight begins, flight ends, teardown ends
-    try:
-        with domain as domain_id, Suite(scenario, domain_id, output, vehicles=args.vehicles,
-                                        lockstep=not args.real_time) as suite:
-            try:
-                suite.start()
-                marks.append(time.monotonic())
-                suite.run(progress=not args.quiet)
-            except (RuntimeError, TimeoutError) as error:  # a node exited, or the graph never connected
-                failure = str(error)
-            marks += [time.monotonic()] * (3 - len(marks))
-            codes = suite.stop()
+    # Inside, a signal becomes Interrupted only at the suite's safe points (its waits poll for it).
+    with stop_signals.deferred(), contextlib.ExitStack() as held:  # left in reverse, whatever happens
+        try:
+            domain_id = held.enter_context(private_domain(requested_domain))
+        except (DomainBusyError, RuntimeError) as error:
+            print(f'hexa_suite: {error}', file=sys.stderr)
+            return 2
+        print(f'hexa_suite: ROS_DOMAIN_ID={domain_id} (export it to watch: ros2 topic echo /hexa1/odom)', flush=True)
+        suite = held.enter_context(Suite(scenario, domain_id, output, vehicles=args.vehicles,
+                                         lockstep=not args.real_time))
+        try:
+            suite.start()
             marks.append(time.monotonic())
-            flown, world_counts = suite.flown, suite.watch.world_counts
-    except KeyboardInterrupt:
-        print('\nhexa_suite: interrupted; every node stopped', file=sys.stderr)
-        return 130
+            suite.run(progress=not args.quiet)
+        except (RuntimeError, TimeoutError) as error:  # a node exited, or the graph never connected
+            failure = str(error)
+        marks += [time.monotonic()] * (3 - len(marks))
+        codes = suite.stop()
+        marks.append(time.monotonic())
+        flown, world_counts = suite.flown, suite.watch.world_counts
+    stop_signals.raise_if_stopped()  # a signal during the stop: every node is down now
     summary = summarise(scenario, flown, output / 'recording' / 'bag', world_counts, lockstep=not args.real_time,
                         strict=args.strict, stop_codes=codes)
     if failure:
@@ -132,6 +148,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     if scenario.study.get('enabled'):
         from hexa_bench.study.runner import run as run_study  # only now: it imports matplotlib
 
+        stop_signals.raise_if_stopped()  # the study is pure computation: a signal may stop it anywhere
+
         run_study(output / 'study', float(scenario.study.get('max_n', 1e5)), int(scenario.study.get('repeats', 2)),
                    count=int(scenario.study.get('count', 9)))
         print(f'study report: {output / "study" / "report.md"}')
@@ -139,4 +157,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     return 0
 
 if __name__ == '__main__':
-    sys.exit(main())
+    from hexa_bench.entry import hexa_suite
+
+    sys.exit(hexa_suite())

@@ -16,7 +16,8 @@ from typing import Any
 
 from ament_index_python.packages import get_package_prefix
 
-from hexa_dynamics.ros.domains import ros_environment
+from hexa_dynamics.ros.domains import held_lock_fds, ros_environment
+from hexa_dynamics.ros.stop_signals import blocked_while_starting
 
 
 def executable_path(package: str, executable: str) -> str:
@@ -49,10 +50,12 @@ class NodeProcess:
         self.log_path = log_path or Path(tempfile.mkstemp(prefix=f'{executable}-', suffix='.log')[1])
         self._log = open(self.log_path, 'w')  # noqa: SIM115 - closed in stop()
         # HEXA_PARENT_PID: the node asks Linux to end it when this process dies, even by SIGKILL.
-        self.process = subprocess.Popen(
-            arguments, env=ros_environment(domain_id) | {'HEXA_PARENT_PID': str(os.getpid())} | (environment or {}),
-            stdout=self._log, stderr=subprocess.STDOUT, start_new_session=True,
-        )
+        with blocked_while_starting():
+            self.process = subprocess.Popen(
+                arguments, env=ros_environment(domain_id) | {'HEXA_PARENT_PID': str(os.getpid())} | (environment or {}),
+                stdout=self._log, stderr=subprocess.STDOUT, start_new_session=True,
+                pass_fds=held_lock_fds(),  # the domain stays locked until this node is gone, whatever happens to us
+            )
 
     @property
     def output(self) -> str:

@@ -141,7 +141,7 @@ class Suite:
             topics = [topic_in(v.namespace, name) for v in self.flown for name in STATE_TOPICS]
             probe.spin_until(lambda: all(self.watch.bench_counts.get(t, 0) > 0 for t in topics),
                              self.timeout, 'the bench to hear every vehicle at t = 0', watch=self.processes)
-            result = probe.set_parameter(WORLD, 'paused', False)
+            result = probe.set_parameter(WORLD, 'paused', False, timeout=self.timeout)
             if not result.successful:
                 raise RuntimeError(f'{WORLD} refused to resume: {result.reason}')
 

@@ -18,6 +18,7 @@ from rclpy.qos import QoSProfile
 from rclpy.signals import SignalHandlerOptions
 
 from hexa_bench.bringup.processes import NodeProcess
+from hexa_dynamics.ros.stop_signals import raise_if_stopped
 
 
 class RosProbe:
@@ -62,6 +63,7 @@ class RosProbe:
         """
         deadline = time.monotonic() + timeout
         while not condition():
+            raise_if_stopped()  # a command's SIGINT or SIGTERM ends the wait here, at a safe point
             for process in watch:
                 if process.poll() is not None:
                     raise RuntimeError(f'{process.name} exited with {process.poll()} while waiting for {what}:\n'
@@ -111,6 +113,7 @@ class RosProbe:
                 future = client.call_async(request)
                 attempt_end = min(deadline, time.monotonic() + retry_after)
                 while not future.done() and time.monotonic() < attempt_end:
+                    raise_if_stopped()
                     self.executor.spin_once(timeout_sec=0.01)
                 if future.done():
                     return future.result()

@@ -20,7 +20,6 @@ import faulthandler
 import os
 import signal
 import sys
-import threading
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -33,6 +32,7 @@ from rclpy.signals import SignalHandlerOptions
 from hexa_dynamics.physics.parameter_spec import check_described, described
 from hexa_dynamics.ros.lean_executor import LeanExecutor
 from hexa_dynamics.ros.ros_parameters import ParameterError
+from hexa_dynamics.ros.stop_signals import STOP, catch_stop_signals
 
 EXECUTORS = {'lean': LeanExecutor, 'single_threaded': SingleThreadedExecutor}
 PARENT_PID_ENV = 'HEXA_PARENT_PID'  # set by whoever starts the node and wants it to die with it
@@ -89,17 +89,14 @@ def run(make_node: Callable[[], Node], label: str, args: list[str] | None = None
     if executor_name not in EXECUTORS:
         print(f'{label}: HEXA_EXECUTOR must be one of {sorted(EXECUTORS)}, got {executor_name!r}', file=sys.stderr)
         return 1
-    stop = threading.Event()
-
-    def request_stop(_signum: int, _frame: object) -> None:
-        stop.set()  # nothing else here: the loop below ends between two callbacks, never inside one
-
     # rclpy's own handlers shut the context down from a thread of theirs, whenever the signal
     # lands: inside a take or a publish (pybind11 'Unable to convert call argument'), or while
     # the executor destroys the guard condition that thread is about to trigger (a SIGSEGV in
     # librcl). So the node handles SIGINT and SIGTERM itself and stops at a callback boundary.
-    signal.signal(signal.SIGINT, request_stop)
-    signal.signal(signal.SIGTERM, request_stop)
+    catch_stop_signals()  # already done by the console script's entry, before the imports
+    stop = STOP
+    if stop.is_set():
+        return 0  # stopped while it was starting: nothing to undo
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     node = None
     executor = EXECUTORS[executor_name]()

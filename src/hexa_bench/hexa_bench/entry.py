@@ -1,0 +1,38 @@
+"""Console-script entries of hexa_bench, each catching SIGINT and SIGTERM from its first instruction.
+
+`bench_node` stops at a callback boundary, like every node (`stop_signals.launch`). The two
+commands, `hexa_suite` and `bench_study`, end on the first signal with one line and status
+128 + the signal (130 for SIGINT, 143 for SIGTERM), never a traceback, after stopping
+whatever they started (see `stop_signals` for where the signal becomes `Interrupted`).
+Both signals are caught even when the parent shell ignores SIGINT (a script's `hexa_suite &`).
+"""
+
+from __future__ import annotations
+
+import importlib
+import sys
+
+from hexa_dynamics.ros.stop_signals import Interrupted, catch_stop_signals, ignore_stop_signals, launch
+
+
+def _command(label: str, module: str) -> int:
+    catch_stop_signals(immediate=True)
+    try:
+        return importlib.import_module(module).main()
+    except Interrupted as interrupted:
+        print(f'\n{label}: interrupted by {interrupted}; everything it started has stopped', file=sys.stderr)
+        return 128 + interrupted.signum
+    finally:
+        ignore_stop_signals()  # done: a late signal must not kill the interpreter as it exits
+
+
+def hexa_suite() -> int:
+    return _command('hexa_suite', 'hexa_bench.bringup.launcher')
+
+
+def bench_study() -> int:
+    return _command('bench_study', 'hexa_bench.study.cli')
+
+
+def bench_node() -> int:
+    return launch('hexa_bench.recording.bench_node')

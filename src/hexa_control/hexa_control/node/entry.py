@@ -1,0 +1,7 @@
+"""Console-script entries of hexa_control: stop signals are caught before the heavy imports."""
+
+from hexa_dynamics.ros.stop_signals import launch
+
+
+def controller_node() -> int:
+    return launch('hexa_control.node.controller_node')

@@ -1,0 +1,97 @@
+"""SIGINT and SIGTERM as a request to stop, caught from a process's first instruction.
+
+Importing rclpy and the message packages takes most of a second; a signal in that time
+would otherwise kill a node with a traceback (SIGINT) or status -15 (SIGTERM). The console
+scripts therefore enter through `launch` (nodes) or `catch_stop_signals(immediate=True)`
+(commands) before importing anything heavy. No rclpy here.
+
+A signal sets `STOP`. Nodes stop at the next callback boundary (`node_main.run`). Commands
+get `Interrupted` (a KeyboardInterrupt carrying the signal), raised either by the handler
+itself while `immediate` (pure computation: imports, the study) or, inside `deferred()`, by
+`raise_if_stopped()` at a safe point: an exception raised from a handler in the middle of
+subprocess or rclpy code can leave a lock held and hang the stop that follows. Only the
+first signal is raised; later ones are noted, so a second Ctrl-C never breaks a stop.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import importlib
+import signal
+import threading
+from collections.abc import Iterator
+
+STOP_SIGNALS = frozenset({signal.SIGINT, signal.SIGTERM})
+STOP = threading.Event()  # set by SIGINT or SIGTERM
+RECEIVED: list[int] = []  # the signals, in order
+_immediate = [False]  # raise from the handler itself
+
+
+class Interrupted(KeyboardInterrupt):
+    """SIGINT or SIGTERM arrived; `signum` says which. Exit with 128 + signum."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
+def _request_stop(signum: int, _frame: object) -> None:
+    RECEIVED.append(signum)
+    STOP.set()
+    if _immediate[0] and len(RECEIVED) == 1:
+        raise Interrupted(signum)
+
+
+def catch_stop_signals(*, immediate: bool = False) -> None:
+    """SIGINT and SIGTERM set STOP from now on (also when the parent shell ignored SIGINT).
+
+    A process started with both blocked (`blocked_while_starting`, as the suite starts its
+    nodes) gets, now, any that arrived while the interpreter was still starting.
+    """
+    _immediate[0] = immediate
+    signal.signal(signal.SIGINT, _request_stop)
+    signal.signal(signal.SIGTERM, _request_stop)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, STOP_SIGNALS)
+
+
+@contextlib.contextmanager
+def blocked_while_starting() -> Iterator[None]:
+    """Start child processes in this block: they inherit SIGINT and SIGTERM blocked, so a signal
+    during their interpreter's start waits for `catch_stop_signals` instead of a traceback."""
+    before = signal.pthread_sigmask(signal.SIG_BLOCK, STOP_SIGNALS)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, before)  # any signal that came meanwhile lands now
+
+
+def raise_if_stopped() -> None:
+    """Raise Interrupted for the first signal received, if one was; a safe point to stop at."""
+    if RECEIVED:
+        raise Interrupted(RECEIVED[0])
+
+
+@contextlib.contextmanager
+def deferred() -> Iterator[None]:
+    """Within the block a signal only sets STOP; `raise_if_stopped()` turns it into Interrupted."""
+    before, _immediate[0] = _immediate[0], False
+    try:
+        yield
+    finally:
+        _immediate[0] = before
+
+
+def launch(module: str) -> int:
+    """A node's entry: catch the stop signals, then import `module` and return what its `main()` returns."""
+    catch_stop_signals()
+    try:
+        return importlib.import_module(module).main()
+    finally:
+        ignore_stop_signals()
+
+
+def ignore_stop_signals() -> None:
+    """The process has stopped: a late signal must not kill it while the interpreter exits
+    (Python puts back the default action of the handlers it installed, not of ignored signals)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
