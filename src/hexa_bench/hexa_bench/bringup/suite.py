@@ -20,6 +20,7 @@ import os
 import signal
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -130,20 +131,39 @@ class Suite:
                         'busy_wait': self.busy_wait}})
         publishers = [probe.publisher(f'{v.namespace}/setpoint', PoseStamped, SETPOINT_QOS_DEPTH)
                       for v in self.controlled]
-        probe.spin_until(lambda: all(p.get_subscription_count() > 0 for p in publishers), self.timeout,
-                         'every controller to subscribe to its setpoints', watch=self.processes)
-        total = self._queue_setpoints(publishers)
-        probe.spin_until(lambda: sum(self.watch.queued_setpoints.values()) >= total, self.timeout,
-                         f'every controller to queue its setpoints ({total} in all)', watch=self.processes)
+        def unsubscribed() -> list[str]:
+            return [f'{v.namespace.strip("/")}_controller' for v, p in zip(self.controlled, publishers)
+                    if p.get_subscription_count() == 0]
+
+        self._wait_naming(unsubscribed, 'to subscribe to its setpoint topic')
+        self._queue_setpoints(publishers)
+        each = len(self.scenario.setpoints)
+
+        def short() -> list[str]:
+            return [f'{v.namespace.strip("/")}_controller' for v in self.controlled
+                    if self.watch.queued_setpoints.get(v.namespace, 0) < each]
+
+        self._wait_naming(short, f'to queue its {each} setpoints')
         self._start_world(vehicle_file)
         if not self.lockstep:
             # Free-running time does not wait for anyone: let the bench hear every vehicle first.
             topics = [topic_in(v.namespace, name) for v in self.flown for name in STATE_TOPICS]
-            probe.spin_until(lambda: all(self.watch.bench_counts.get(t, 0) > 0 for t in topics),
-                             self.timeout, 'the bench to hear every vehicle at t = 0', watch=self.processes)
+            self._wait_naming(lambda: [f'bench, for {t}' for t in topics if not self.watch.bench_counts.get(t, 0)],
+                              'to hear the state at t = 0')
             result = probe.set_parameter(WORLD, 'paused', False, timeout=self.timeout)
             if not result.successful:
                 raise RuntimeError(f'{WORLD} refused to resume: {result.reason}')
+
+    def _wait_naming(self, missing: Callable[[], list[str]], what: str) -> None:
+        """Spin until missing() is empty; a timeout names each node still missing and what it did not do."""
+        assert self.probe is not None
+        try:
+            self.probe.spin_until(lambda: not missing(), self.timeout, what, watch=self.processes)
+        except TimeoutError:
+            late = missing()
+            raise TimeoutError(f'{", ".join(late[:8])}{" and others" if len(late) > 8 else ""}: no answer '
+                               f'{what} within {self.timeout:g} s (the start-up timeout for {len(self.flown)} '
+                               'vehicle(s))') from None
 
     def _start_world(self, vehicle_file: str) -> None:
         world = {'vehicles': [v.namespace for v in self.flown], 'lockstep': self.lockstep,
