@@ -69,8 +69,12 @@ class Flight:
         self.states, self.commands = recorder.states, recorder.commands
         self.nodes.append(self.start_node('hexa_dynamics', 'dynamics_node', parameters={
             'lockstep': True, 'lockstep_recorders': [self.probe.node.get_fully_qualified_name()], **self.dynamics}))
-        self.probe.spin_until(lambda: self.states and ns_from_time(self.states[-1].header.stamp) >= seconds * 1e9,
-                              STARTUP + 10 * seconds, f'{seconds} s of sim time', watch=self.nodes)
+        end = round(seconds * 1e9)
+        # The state at `seconds` and the answer to the one before it: the world steps past a state
+        # once its recorder holds the answer to the previous one, so that last answer can come later.
+        self.probe.spin_until(lambda: self.states and ns_from_time(self.states[-1].header.stamp) >= end
+                              and self.commands and ns_from_time(self.commands[-1].header.stamp) >= end - PERIOD_NS,
+                              STARTUP + 10 * seconds, f'{seconds} s of sim time, answered', watch=self.nodes)
 
     def _queued(self):
         for msg in reversed(self.diagnostics):
