@@ -304,6 +304,9 @@ def test_invalid_parameter_at_run_time_is_refused_and_old_value_kept(probe, star
     assert not refused.successful and 'attitude_representation' in refused.reason
     refused = _set_parameter(probe, 'physics_rate', 500.0)
     assert not refused.successful  # read-only: fixed for the node's lifetime
+    for stiff in (1e-12, 1e-4):  # inside the field's range, but faster than the 1 ms step can integrate
+        refused = _set_parameter(probe, 'motor_time_constant', stiff)
+        assert not refused.successful and 'motor_time_constant' in refused.reason and 'physics step' in refused.reason
     accepted = _set_parameter(probe, 'mass', 1.6)
     assert accepted.successful and _get_parameter(probe, 'mass') == 1.6
     accepted = _set_parameter(probe, 'attitude_representation', 'euler')

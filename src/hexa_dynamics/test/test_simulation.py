@@ -3,6 +3,7 @@
 import math
 import threading
 import time
+from dataclasses import replace
 
 import pytest
 
@@ -217,3 +218,25 @@ def test_invalid_world_names_are_refused():
 
 def test_an_untyped_empty_list_from_a_parameters_file_means_none():
     assert WorldParameters(vehicles=None, lockstep_recorders=None).vehicles == ()
+
+
+def test_a_motor_lag_shorter_than_the_step_is_refused_and_one_step_long_flies_stably():
+    with pytest.raises(ValueError, match='motor_time_constant'):
+        Simulator(VehicleParameters(motor_time_constant=1e-4), VehicleSetup(), WorldParameters())
+    for tau in (0.0, 1e-3):  # ideal motors, and a lag of exactly one step
+        sim = Simulator(VehicleParameters(motor_time_constant=tau), VehicleSetup(initial_position=(0.0, 0.0, 1.0)),
+                        WorldParameters(lockstep=True))  # lockstep: no command-timeout failsafe
+        sim.submit([], [HOVER] * 6, stamp_ns=0)
+        sim.advance(1000)
+        assert not sim.halted_reason and abs(sim.state.position[2] + 1.0) < 1e-6  # still hovering at 1 m (NED)
+
+
+def test_a_state_that_leaves_the_physical_bounds_halts_the_vehicle_and_is_not_kept():
+    sim = Simulator(VehicleParameters(), VehicleSetup(initial_position=(0.0, 0.0, 100.0)),
+                    WorldParameters(lockstep=True))
+    sim.state = replace(sim.state, velocity=(0.0, 0.0, 999.99))  # falling (NED z down), just inside 1000 m/s
+    sim.submit([], [0.0] * 6, stamp_ns=0)  # motors off: gravity takes it past the bound within 2 ms
+    sim.advance(50)
+    assert sim.halted_reason.startswith('integration left the physical bounds'), sim.halted_reason
+    assert sim.counters['model_halted'] == 1
+    assert sim.state.velocity[2] <= 1e3  # the last state inside the bounds is what stays (and is published)

@@ -32,7 +32,11 @@ class VehicleEndpoint:
         self.node = node
         self.namespace = node.get_namespace()
         self._on_change = on_change
-        self._parameters = DataclassParameters(node, (VehicleParameters, VehicleSetup), self._reconfigure)
+        self.sim: Simulator | None = None
+        self._parameters = DataclassParameters(node, (VehicleParameters, VehicleSetup), self._reconfigure,
+                                               check=lambda values: Simulator.check(
+                                                   values[0], self.sim.world if self.sim else world,
+                                                   self.sim.vehicle.rotor_count if self.sim else None))
         vehicle, setup = self._parameters.values
         self.sim = Simulator(vehicle, setup, world)
         self.messages = StateMessages(self.sim.frames, vehicle.rotor_names)

@@ -33,7 +33,14 @@ from hexa_dynamics.physics.rotations import (
     quaternion_normalize,
     yaw_quaternion,
 )
-from hexa_dynamics.physics.state import NonFiniteStateError, VehicleState
+from hexa_dynamics.physics.state import (
+    MAX_BODY_RATE,
+    MAX_POSITION,
+    MAX_SPEED,
+    NonFiniteStateError,
+    StateOutOfBoundsError,
+    VehicleState,
+)
 
 _ZERO3: Vector3 = (0.0, 0.0, 0.0)
 
@@ -203,6 +210,13 @@ class MultirotorModel:
         """Checks, normalisation, motor limits and ground contact after any integrator step."""
         if not math.isfinite(sum(y)):
             raise NonFiniteStateError(f'integration produced a non-finite state from {previous!r}')
+        oi = self._omega_index
+        if (max(abs(y[0]), abs(y[1]), abs(y[2])) > MAX_POSITION or max(abs(y[3]), abs(y[4]), abs(y[5])) > MAX_SPEED
+                or max(abs(y[oi]), abs(y[oi + 1]), abs(y[oi + 2])) > MAX_BODY_RATE):
+            raise StateOutOfBoundsError(
+                f'integration left the physical bounds (|position| {MAX_POSITION:g} m, |velocity| {MAX_SPEED:g} m/s, '
+                f'|body rate| {MAX_BODY_RATE:g} rad/s per axis): position {y[0:3]}, velocity {y[3:6]}, '
+                f'body rate {y[oi:oi + 3]}')
         self.normalize_attitude(y)
         wi, top = self._rotor_index, self._max_speed
         y[wi:] = [0.0 if w < 0.0 else (top if w > top else w) for w in y[wi:]]

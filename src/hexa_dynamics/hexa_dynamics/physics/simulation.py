@@ -104,6 +104,7 @@ class Simulator:
         self.vehicle = vehicle
         self.setup = setup if setup is not None else VehicleSetup()
         self.world = world if world is not None else WorldParameters()
+        self.check(vehicle, self.world)
         self.frames: FrameConvention = frame_convention(self.setup.frame_convention, self.setup.frame_prefix)
         self.model: MultirotorModel = make_model(self.setup.attitude_representation, vehicle)
         start = self.frames.position_to_core(self.setup.initial_position)
@@ -214,10 +215,20 @@ class Simulator:
                 self.failsafe_active = True
                 self.counters['failsafe_events'] += 1
 
+    @staticmethod
+    def check(vehicle: VehicleParameters, world: WorldParameters, rotor_count: int | None = None) -> None:
+        """Refuse, naming the parameter, figures the fixed step cannot integrate or a running node cannot take."""
+        tau = vehicle.motor_time_constant
+        if 0.0 < tau < world.dt:
+            raise ValueError(
+                f'motor_time_constant {tau:g} s is shorter than the physics step {world.dt:g} s, which cannot '
+                f'integrate it stably; use 0 (ideal motors) or at least {world.dt:g} s (or raise physics_rate)')
+        if rotor_count is not None and vehicle.rotor_count != rotor_count:
+            raise ValueError(f'rotor_angles: the number of rotors ({rotor_count}) cannot change while the node runs')
+
     def reconfigure(self, vehicle: VehicleParameters, setup: VehicleSetup, world: WorldParameters) -> None:
         """Apply run-time parameter changes, carrying the state across a model change."""
-        if vehicle.rotor_count != self.vehicle.rotor_count:
-            raise ValueError('the number of rotors cannot change while the node runs')
+        self.check(vehicle, world, self.vehicle.rotor_count)
         model = make_model(setup.attitude_representation, vehicle)
         old = self.model
         state = model.initial_state(

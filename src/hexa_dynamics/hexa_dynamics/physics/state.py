@@ -22,6 +22,16 @@ class NonFiniteStateError(ArithmeticError):
     """An integration step produced NaN or infinity; the state was not updated."""
 
 
+class StateOutOfBoundsError(NonFiniteStateError):
+    """An integration step left the physical bounds below; the state was not updated."""
+
+
+# No flight of a multirotor comes near these; a state beyond them is a blown-up integration.
+MAX_POSITION = 1e6  # m from the origin, per axis
+MAX_SPEED = 1e3  # m/s, per axis
+MAX_BODY_RATE = 1e3  # rad/s, per axis (a rotor-failure yaw spin stays below 100)
+
+
 @dataclass(frozen=True, slots=True)
 class VehicleState:
     """The full state of one vehicle, in the core's frames (world NED, body FRD).

@@ -36,10 +36,13 @@ class DataclassParameters:
         node: Node,
         classes: Sequence[type],
         on_change: Callable[[tuple[Any, ...]], None] | None = None,
+        check: Callable[[tuple[Any, ...]], None] | None = None,
     ) -> None:
+        """`check(values)` may refuse a combination the dataclasses accept one by one (ValueError)."""
         self._node = node
         self._classes = tuple(classes)
         self._on_change = on_change
+        self._check_values = check
         self._fields: dict[str, tuple[type, Field]] = {}
         for cls in self._classes:
             instance = cls()
@@ -84,6 +87,11 @@ class DataclassParameters:
             try:
                 built.append(cls(**kwargs))
             except (TypeError, ValueError) as error:
+                raise ParameterError(str(error)) from None
+        if self._check_values is not None:
+            try:
+                self._check_values(tuple(built))
+            except ValueError as error:
                 raise ParameterError(str(error)) from None
         return tuple(built)
 
