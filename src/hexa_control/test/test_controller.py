@@ -146,6 +146,17 @@ def test_consecutive_attitude_setpoints_feed_their_body_rate_forward():
     schedule.push(100_000_000, Setpoint((0.0, 0.0, -1.0), attitude=turned))
     assert schedule.take_due(0).angular_velocity == (0.0, 0.0, 0.0)
     assert schedule.take_due(100_000_000).angular_velocity == pytest.approx((1.0, 0.0, 0.0), abs=1e-12)
+    assert schedule.take_due(200_000_000).angular_velocity == pytest.approx((1.0, 0.0, 0.0), abs=1e-12)
+    assert schedule.take_due(200_000_001).angular_velocity == (0.0, 0.0, 0.0)  # no newer setpoint: it stopped
+    assert schedule.current.attitude == turned
+
+
+def test_attitude_setpoints_far_apart_are_steps_with_no_feed_forward():
+    schedule = SetpointSchedule()
+    schedule.push(0, Setpoint((0.0, 0.0, -1.0), attitude=(1.0, 0.0, 0.0, 0.0)))
+    schedule.push(5_000_000_000, Setpoint((0.0, 0.0, -1.0), attitude=quaternion_exp((0.5, 0.0, 0.0))))
+    schedule.take_due(0)
+    assert schedule.take_due(5_000_000_000).angular_velocity == (0.0, 0.0, 0.0)
 
 
 def test_models_and_controller_offer_the_two_interfaces():

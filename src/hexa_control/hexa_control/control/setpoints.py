@@ -3,7 +3,10 @@
 Pure Python, no rclpy. Stamps are sim time in integer nanoseconds. A setpoint stamped ahead
 waits until the state's time reaches it, so a trajectory sent in one burst is flown to the
 period; one stamped 0 or in the past takes effect at the next state. Two consecutive
-attitude setpoints give the trajectory's own body rate, which is fed forward to the rate loop.
+attitude setpoints of a stream (at most `TRAJECTORY_INTERVAL` apart) give the trajectory's
+own body rate, which is fed forward to the rate loop for one interval; after that, with no
+newer setpoint, the trajectory has stopped and so does the feed-forward. Setpoints further
+apart are steps, not a trajectory: the controller turns to them on its own.
 """
 
 from __future__ import annotations
@@ -15,6 +18,7 @@ from hexa_control.control.interfaces import Setpoint
 from hexa_dynamics.physics.rotations import quaternion_conjugate, quaternion_log, quaternion_multiply
 
 DEFAULT_CAPACITY = 100_000  # queued future setpoints; bounds memory against a flood
+TRAJECTORY_INTERVAL = 100_000_000  # ns: setpoints this close or closer are one stream (10 Hz and faster)
 
 
 class SetpointSchedule:
@@ -24,6 +28,7 @@ class SetpointSchedule:
         self.capacity = capacity
         self.current: Setpoint | None = None
         self._current_stamp: int | None = None  # ns, of the setpoint in force
+        self._feed_forward_until: int | None = None  # ns: the current rate feed-forward ends then
         self._pending: list[tuple[int, int, Setpoint]] = []  # heap of (stamp ns, arrival, setpoint)
         self._arrivals = itertools.count()  # keeps setpoints of one stamp in arrival order
 
@@ -40,18 +45,24 @@ class SetpointSchedule:
 
     def hold(self, setpoint: Setpoint) -> None:
         """Put a setpoint in force now, with no stamp (e.g. hold where the vehicle is)."""
-        self.current, self._current_stamp = setpoint, None
+        self.current, self._current_stamp, self._feed_forward_until = setpoint, None, None
 
     def clear(self) -> None:
         """Forget the setpoint in force and every queued one."""
-        self.current, self._current_stamp, self._pending = None, None, []
+        self.current, self._current_stamp, self._feed_forward_until, self._pending = None, None, None, []
 
     def take_due(self, now_ns: int) -> Setpoint | None:
         """Put in force every queued setpoint whose stamp has come, in stamp order; the one in force."""
         while self._pending and self._pending[0][0] <= now_ns:
             stamp, _, setpoint = heapq.heappop(self._pending)
-            self.current = with_trajectory_rate(self.current, self._current_stamp, setpoint, stamp)
+            previous_stamp = self._current_stamp
+            self.current = with_trajectory_rate(self.current, previous_stamp, setpoint, stamp)
             self._current_stamp = stamp
+            self._feed_forward_until = None if previous_stamp is None else stamp + (stamp - previous_stamp)
+        if (self.current is not None and self._feed_forward_until is not None and now_ns > self._feed_forward_until
+                and any(self.current.angular_velocity)):
+            # The stream stopped: hold the last attitude, without turning.
+            self.current = Setpoint(self.current.position, self.current.yaw, self.current.attitude)
         return self.current
 
 
@@ -59,7 +70,7 @@ def with_trajectory_rate(previous: Setpoint | None, previous_stamp: int | None, 
                          stamp: int) -> Setpoint:
     """An attitude setpoint with the body rate that takes the previous attitude to it in the stamps' interval."""
     if (setpoint.attitude is None or previous is None or previous.attitude is None or previous_stamp is None
-            or stamp <= previous_stamp):
+            or not 0 < stamp - previous_stamp <= TRAJECTORY_INTERVAL):
         return setpoint
     step = quaternion_log(quaternion_multiply(quaternion_conjugate(previous.attitude), setpoint.attitude))
     dt = (stamp - previous_stamp) * 1e-9

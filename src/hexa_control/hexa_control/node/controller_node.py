@@ -13,8 +13,11 @@ is, or idles on the ground.
 Setpoints take effect at their `header.stamp` (sim time): one stamped ahead waits in a
 queue until the odometry reaches its time, so a script can send a trajectory ahead and
 have it flown to the period, whatever the message timing. A setpoint stamped 0, or in the
-past, takes effect at the next odometry. Consecutive attitude setpoints also give the
-trajectory's body rate, fed forward to the rate loop.
+past, takes effect at the next odometry. Consecutive attitude setpoints of a stream also
+give the trajectory's body rate, fed forward to the rate loop (`control.setpoints`).
+
+Finite but absurd odometry and setpoints (beyond the `input_max_*` parameters) are refused
+and counted, as NaN is. The handling of each input is `control.loop.ControlLoop`, free of ROS.
 """
 
 from __future__ import annotations
@@ -31,10 +34,10 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 
-from hexa_control.control.controller import MODES, CascadedController, ControllerGains
-from hexa_control.control.interfaces import Setpoint
-from hexa_control.control.setpoints import SetpointSchedule
+from hexa_control.control.controller import MODES, ControllerGains
+from hexa_control.control.loop import ControlLoop
 from hexa_control.node.conversions import (
+    InputBounds,
     Refusal,
     RefusedInputError,
     WorldFrames,
@@ -43,7 +46,6 @@ from hexa_control.node.conversions import (
 )
 from hexa_dynamics.physics.parameter_spec import check_described, described
 from hexa_dynamics.physics.params import VehicleParameters
-from hexa_dynamics.physics.rotations import heading
 from hexa_dynamics.ros.conversions import command_to_msg
 from hexa_dynamics.ros.diagnostics import diagnostics_msg
 from hexa_dynamics.ros.node_main import SpinParameters, run
@@ -67,6 +69,13 @@ class ControlNodeParameters:
                           choices=MODES)
     frame_prefix: str = described('', "Prefix of the frame ids, as the dynamics node's frame_prefix.",
                                   read_only=True)
+    # Finite but absurd inputs are refused as NaN is: far beyond any flight, a rotor-failure spin included.
+    input_max_position: float = described(1e6, 'Odometry and setpoints farther than this from the origin, on any '
+                                          'axis, are refused and counted, m.', positive=True, maximum=1e9)  # m
+    input_max_speed: float = described(1e3, 'Odometry faster than this on any body axis is refused and counted, m/s.',
+                                       positive=True, maximum=1e6)  # m/s
+    input_max_body_rate: float = described(100.0, 'Odometry turning faster than this about any body axis is refused '
+                                           'and counted, rad/s.', positive=True, maximum=1e4)  # rad/s
 
     def __post_init__(self) -> None:
         check_described(self)
@@ -80,14 +89,11 @@ class ControllerNode(Node):
         self._parameter_set = DataclassParameters(
             self, (VehicleParameters, ControllerGains, ControlNodeParameters, SpinParameters), self._reconfigure)
         vehicle, gains, node_parameters, _ = self._parameter_set.values
-        self._controller = CascadedController(vehicle, gains)
-        self._mode = node_parameters.mode
+        self._loop = ControlLoop(vehicle, gains, node_parameters.mode)
+        self._inputs = InputBounds.of(node_parameters)
         self._frames = WorldFrames.with_prefix(node_parameters.frame_prefix)
-        self._setpoints = SetpointSchedule()
         self._odometry_convention = None
-        self._last_stamp: int | None = None
         self._last_command: JointState | None = None
-        self._last_output = None
         self._counters = dict.fromkeys(COUNTERS, 0)
         self._commands = 0
         # RELIABLE, VOLATILE endpoints match any volatile peer: QoS events could never fire, and
@@ -100,7 +106,7 @@ class ControllerNode(Node):
         self.create_subscription(PoseStamped, 'setpoint', self._on_setpoint, SETPOINT_QOS)
         self.create_timer(DIAGNOSTICS_PERIOD, self._publish_diagnostics,
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
-        self.get_logger().info(f'{self._mode} mode, {vehicle.rotor_count} rotors')
+        self.get_logger().info(f'{self._loop.mode} mode, {vehicle.rotor_count} rotors')
 
     def _refuse(self, refusal: RefusedInputError) -> None:
         self._counters[refusal.counter.value] += 1
@@ -109,46 +115,39 @@ class ControllerNode(Node):
     def _on_setpoint(self, msg: PoseStamped) -> None:
         try:
             setpoint, stamp = setpoint_from_pose(msg, self._frames, self._odometry_convention,
-                                                 self._mode == 'attitude')
+                                                 self._loop.mode == 'attitude', self._inputs)
         except RefusedInputError as refusal:
             self._refuse(refusal)
             return
-        if not self._setpoints.push(stamp, setpoint):
+        if not self._loop.on_setpoint(setpoint, stamp):
             self._refuse(RefusedInputError(Refusal.SETPOINT_QUEUE_FULL,
-                                           f'{self._setpoints.capacity} setpoints already wait for their time'))
+                                           f'{self._loop.setpoints.capacity} setpoints already wait for their time'))
 
     def _on_odometry(self, msg: Odometry) -> None:
         try:
-            state, convention, stamp = flight_state_from_odometry(msg, self._frames)
+            state, convention, stamp = flight_state_from_odometry(msg, self._frames, self._inputs)
         except RefusedInputError as refusal:
             self._refuse(refusal)
             return
-        if stamp == self._last_stamp and self._last_command is not None:
+        output = self._loop.on_state(state, stamp)
+        if output is None:  # the same state again: the same answer
             self._counters['repeated_odometry'] += 1
             self._command_pub.publish(self._last_command)
             return
         self._odometry_convention = convention
-        setpoint = self._setpoints.take_due(stamp)
-        if setpoint is None:
-            # Hold where it is; on the ground that is the idle setpoint.
-            setpoint = Setpoint(state.position, yaw=heading(state.quaternion),
-                                attitude=state.quaternion if self._mode == 'attitude' else None)
-            self._setpoints.hold(setpoint)
-        dt = 0.0 if self._last_stamp is None or stamp < self._last_stamp else (stamp - self._last_stamp) * 1e-9
-        output = self._controller.update(state, setpoint, dt)
-        self._last_stamp, self._last_output = stamp, output
         self._commands += 1
         self._counters['saturated_commands'] += bool(output.allocation and output.allocation.saturated)
         self._counters['integrator_clamped_commands'] += output.integrators_clamped
-        self._last_command = command_to_msg(output.rotor_speeds, stamp, self._controller.vehicle.rotor_names)
+        self._last_command = command_to_msg(output.rotor_speeds, stamp, self._loop.controller.vehicle.rotor_names)
         self._command_pub.publish(self._last_command)
 
     def _publish_diagnostics(self) -> None:
-        output = self._last_output
+        output = self._loop.last_output
         saturated = bool(output and output.allocation and output.allocation.saturated)
         level = DiagnosticStatus.WARN if saturated else DiagnosticStatus.OK
-        values = {'mode': self._mode, 'commands': self._commands, 'has_setpoint': self._setpoints.current is not None,
-                  'queued_setpoints': len(self._setpoints),
+        values = {'mode': self._loop.mode, 'commands': self._commands,
+                  'has_setpoint': self._loop.setpoints.current is not None,
+                  'queued_setpoints': len(self._loop.setpoints),
                   'idle': bool(output and output.idle), 'saturated': saturated, **self._counters}
         if output is not None:
             values['integrators'] = ' '.join(f'{v:.4g}' for v in output.integrators)
@@ -157,19 +156,13 @@ class ControllerNode(Node):
                 values['yaw_scale'] = f'{output.allocation.yaw_scale:.3f}'
         message = 'actuators saturated' if saturated else ('idle' if values['idle'] else 'running')
         self._diagnostics_pub.publish(diagnostics_msg(
-            self._last_stamp or 0, f'{self.get_name()}: control', self.get_namespace(), level, message,
+            self._loop.last_stamp or 0, f'{self.get_name()}: control', self.get_namespace(), level, message,
             values=values))
 
     def _reconfigure(self, values: tuple) -> None:
         vehicle, gains, node_parameters, _ = values
-        if vehicle != self._controller.vehicle:
-            self._controller = CascadedController(vehicle, gains)
-        elif gains != self._controller.gains:
-            self._controller.configure(gains)
-        if node_parameters.mode != self._mode:
-            self._mode = node_parameters.mode
-            # A setpoint of the other mode means something else: hold where the vehicle is.
-            self._setpoints.clear()
+        self._loop.configure(vehicle, gains, node_parameters.mode)
+        self._inputs = InputBounds.of(node_parameters)
         self.get_logger().info('parameters updated')
 
 

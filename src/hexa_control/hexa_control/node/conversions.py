@@ -10,6 +10,7 @@ from __future__ import annotations
 import enum
 import math
 from dataclasses import dataclass
+from typing import Any
 
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
@@ -28,6 +29,8 @@ class Refusal(enum.Enum):
     SETPOINT_NON_FINITE = 'rejected_setpoint_non_finite'
     SETPOINT_FRAME = 'rejected_setpoint_frame'
     SETPOINT_QUEUE_FULL = 'rejected_setpoint_queue_full'
+    ODOMETRY_OUT_OF_BOUNDS = 'rejected_odometry_out_of_bounds'
+    SETPOINT_OUT_OF_BOUNDS = 'rejected_setpoint_out_of_bounds'
 
     @classmethod
     def of(cls, kind: str, problem: str) -> Refusal:
@@ -41,6 +44,25 @@ class RefusedInputError(ValueError):
     def __init__(self, counter: Refusal, message: str) -> None:
         super().__init__(message)
         self.counter = counter
+
+
+@dataclass(frozen=True)
+class InputBounds:
+    """The largest input values taken as physical, per axis (the node's input_max_* parameters)."""
+
+    position: float = 1e6  # m
+    speed: float = 1e3  # m/s
+    body_rate: float = 100.0  # rad/s
+
+    @classmethod
+    def of(cls, parameters: Any) -> InputBounds:
+        return cls(parameters.input_max_position, parameters.input_max_speed, parameters.input_max_body_rate)
+
+
+def _within(kind: str, what: str, values: tuple[float, ...], bound: float, unit: str) -> None:
+    if max(abs(v) for v in values) > bound:
+        raise RefusedInputError(Refusal.of(kind, 'out_of_bounds'),
+                                f'{kind} {what} {values!r} is beyond {bound:g} {unit} on an axis; not physical')
 
 
 @dataclass(frozen=True)
@@ -76,7 +98,8 @@ def _unit_quaternion(kind: str, q: Quaternion) -> Quaternion:
     return (q[0] / norm, q[1] / norm, q[2] / norm, q[3] / norm)
 
 
-def flight_state_from_odometry(msg: Odometry, frames: WorldFrames) -> tuple[FlightState, FrameConvention, int]:
+def flight_state_from_odometry(msg: Odometry, frames: WorldFrames,
+                               bounds: InputBounds = InputBounds()) -> tuple[FlightState, FrameConvention, int]:
     """The measured state in core frames, the convention it came in, and its stamp in ns."""
     convention = frames.convention(msg.header.frame_id, 'odometry')
     pose, twist = msg.pose.pose, msg.twist.twist
@@ -85,6 +108,9 @@ def flight_state_from_odometry(msg: Odometry, frames: WorldFrames) -> tuple[Flig
     linear = (twist.linear.x, twist.linear.y, twist.linear.z)
     angular = (twist.angular.x, twist.angular.y, twist.angular.z)
     _finite('odometry', position + orientation + linear + angular)
+    _within('odometry', 'position', position, bounds.position, 'm')
+    _within('odometry', 'velocity', linear, bounds.speed, 'm/s')
+    _within('odometry', 'body rate', angular, bounds.body_rate, 'rad/s')
     q = convention.quaternion_to_core(_unit_quaternion('odometry', orientation))
     # Odometry twist is in the body frame; the core wants world velocity.
     velocity = rotate(quaternion_to_rotation_matrix(q), convention.body_vector_to_core(linear))
@@ -93,13 +119,14 @@ def flight_state_from_odometry(msg: Odometry, frames: WorldFrames) -> tuple[Flig
 
 
 def setpoint_from_pose(msg: PoseStamped, frames: WorldFrames, fallback: FrameConvention | None,
-                       attitude_mode: bool) -> tuple[Setpoint, int]:
+                       attitude_mode: bool, bounds: InputBounds = InputBounds()) -> tuple[Setpoint, int]:
     """A core setpoint from a PoseStamped; an empty frame id means the odometry's frame."""
     convention = frames.convention(msg.header.frame_id, 'setpoint', fallback)
     p, o = msg.pose.position, msg.pose.orientation
     position = (p.x, p.y, p.z)
     orientation = quaternion_from_msg(o)
     _finite('setpoint', position + orientation)
+    _within('setpoint', 'position', position, bounds.position, 'm')
     q = convention.quaternion_to_core(_unit_quaternion('setpoint', orientation))
     core_position = convention.position_to_core(position)
     if attitude_mode:

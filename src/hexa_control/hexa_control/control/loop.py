@@ -1,0 +1,55 @@
+"""What the controller node does with each input, free of ROS: the loop the fuzz tests drive.
+
+States and setpoints arrive converted to the core's frames (NED/FRD, scalar-first), stamped
+in sim-time nanoseconds. Each new state gets one command; a repeated stamp (a lockstep
+republish) is answered with the previous command; setpoints wait in a `SetpointSchedule`
+for their stamps. Before any setpoint the vehicle holds where it is (on the ground: idle).
+"""
+
+from __future__ import annotations
+
+from hexa_control.control.controller import CascadedController, ControllerGains
+from hexa_control.control.interfaces import ControlOutput, FlightState, Setpoint
+from hexa_control.control.setpoints import SetpointSchedule
+from hexa_dynamics.physics.params import VehicleParameters
+from hexa_dynamics.physics.rotations import heading
+
+
+class ControlLoop:
+    """One vehicle's controller, setpoint schedule and last command."""
+
+    def __init__(self, vehicle: VehicleParameters, gains: ControllerGains, mode: str) -> None:
+        self.controller = CascadedController(vehicle, gains)
+        self.mode = mode
+        self.setpoints = SetpointSchedule()
+        self.last_stamp: int | None = None  # ns, of the state last answered
+        self.last_output: ControlOutput | None = None
+
+    def on_setpoint(self, setpoint: Setpoint, stamp_ns: int) -> bool:
+        """Queue a setpoint for its stamp; False when the queue is full (and it is dropped)."""
+        return self.setpoints.push(stamp_ns, setpoint)
+
+    def on_state(self, state: FlightState, stamp_ns: int) -> ControlOutput | None:
+        """The command for a new state; None for a repeat of the last one (send the last command again)."""
+        if stamp_ns == self.last_stamp and self.last_output is not None:
+            return None
+        setpoint = self.setpoints.take_due(stamp_ns)
+        if setpoint is None:
+            setpoint = Setpoint(state.position, yaw=heading(state.quaternion),
+                                attitude=state.quaternion if self.mode == 'attitude' else None)
+            self.setpoints.hold(setpoint)
+        last = self.last_stamp
+        dt = 0.0 if last is None or stamp_ns < last else (stamp_ns - last) * 1e-9
+        output = self.controller.update(state, setpoint, dt)
+        self.last_stamp, self.last_output = stamp_ns, output
+        return output
+
+    def configure(self, vehicle: VehicleParameters, gains: ControllerGains, mode: str) -> None:
+        """New figures, gains or mode; a new mode forgets the setpoints (they meant something else)."""
+        if vehicle != self.controller.vehicle:
+            self.controller = CascadedController(vehicle, gains)
+        elif gains != self.controller.gains:
+            self.controller.configure(gains)
+        if mode != self.mode:
+            self.mode = mode
+            self.setpoints.clear()
