@@ -1,7 +1,10 @@
-"""Each test that talks over DDS gets a ROS_DOMAIN_ID of its own, on localhost only."""
+"""Each test that talks over DDS gets a ROS_DOMAIN_ID of its own, on localhost only; Hypothesis
+keeps its caches outside the source tree (a change under src/ would make bootstrap rebuild)."""
 
 import os
+import tempfile
 import time
+from pathlib import Path
 
 import pytest
 import rclpy
@@ -11,6 +14,7 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
 os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+os.environ.setdefault('HYPOTHESIS_STORAGE_DIRECTORY', str(Path(tempfile.gettempdir()) / 'hexa_hypothesis'))
 
 from hexa_dynamics.ros.domains import private_domain  # noqa: E402
 
