@@ -240,3 +240,17 @@ def test_a_state_that_leaves_the_physical_bounds_halts_the_vehicle_and_is_not_ke
     assert sim.halted_reason.startswith('integration left the physical bounds'), sim.halted_reason
     assert sim.counters['model_halted'] == 1
     assert sim.state.velocity[2] <= 1e3  # the last state inside the bounds is what stays (and is published)
+
+
+def test_free_running_applies_the_stamp_rules_and_zero_means_now():
+    sim = Simulator(VehicleParameters(), VehicleSetup(initial_position=(0.0, 0.0, 1.0)), WorldParameters())
+    sim.advance(40)  # t = 40 ms
+    hover = [HOVER] * 6
+    assert sim.submit([], hover, 0).accepted and sim.submit([], hover, 0).accepted  # 0: "now", every time
+    assert sim.submit([], hover, 20_000_000).accepted
+    verdicts = [sim.submit([], hover, stamp) for stamp in (60_000_000, 20_000_000, 12_000_000)]
+    assert [v.rejection for v in verdicts] == [Rejection.FUTURE_STAMP, Rejection.DUPLICATE_STAMP,
+                                               Rejection.STALE_STAMP]
+    assert sim.submit([], hover, 36_000_000).accepted  # newer, and not ahead of sim time
+    assert (sim.counters['rejected_future_stamp'], sim.counters['duplicate_answer'],
+            sim.counters['rejected_stale_stamp'], sim.counters['commands_accepted']) == (1, 1, 1, 4)

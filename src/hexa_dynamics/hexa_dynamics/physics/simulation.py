@@ -161,11 +161,21 @@ class Simulator:
         return CommandVerdict(True, clamped=clamped != tuple(float(v) for v in ordered)), clamped
 
     def submit(self, names: Sequence[str], speeds: Sequence[float], stamp_ns: int | None = None) -> CommandVerdict:
-        """Take a command. In lockstep, only one stamped with the current state's time counts."""
+        """Take a command. In lockstep, only one stamped with the current state's time counts.
+
+        Free-running, a stamp of 0 (or none) means "now"; any other stamp must be no later
+        than the current sim time and later than the last command's: a future, an older or
+        a repeated stamp is refused and counted, as in lockstep.
+        """
         if self.world.lockstep and (stamp_ns is None or stamp_ns != self.time_ns or self.answered):
             verdict = self._stamp_rejection(stamp_ns)
             self.counters[verdict.rejection.value] += 1
             return verdict
+        if not self.world.lockstep and stamp_ns:
+            verdict = self._free_running_stamp_rejection(stamp_ns)
+            if verdict is not None:
+                self.counters[verdict.rejection.value] += 1
+                return verdict
         verdict, command = self.check_command(names, speeds)
         if not verdict.accepted:
             self.counters[verdict.rejection.value] += 1
@@ -182,6 +192,18 @@ class Simulator:
         if self.failsafe_active:
             self.failsafe_active = False
         return verdict
+
+    def _free_running_stamp_rejection(self, stamp_ns: int) -> CommandVerdict | None:
+        last = self._last_command_stamp
+        if stamp_ns > self.time_ns:
+            return CommandVerdict(False, Rejection.FUTURE_STAMP, f'stamp {stamp_ns} ns is ahead of sim time '
+                                  f'{self.time_ns} ns')
+        if last and stamp_ns == last:
+            return CommandVerdict(False, Rejection.DUPLICATE_STAMP, f'stamp {stamp_ns} ns was already taken')
+        if last and stamp_ns < last:
+            return CommandVerdict(False, Rejection.STALE_STAMP, f'stamp {stamp_ns} ns is older than the last '
+                                  f'command ({last} ns)')
+        return None
 
     def _stamp_rejection(self, stamp_ns: int | None) -> CommandVerdict:
         now = self.time_ns
