@@ -452,3 +452,21 @@ def test_euler_representation_flies_the_same_away_from_gimbal_lock(probe, start_
     moved = np.linalg.norm(_position(quaternion.states[-1]) - [0.0, 0.0, 5.0])
     print(f'euler vs quaternion node: {compared} states, largest position gap {worst:.3e} m, moved {moved:.3f} m')
     assert compared > 700 and moved > 0.05 and worst < 1e-9
+
+
+def test_a_waiting_world_republishes_at_the_period_it_is_given(probe, start_node):
+    """Nobody answers: the awaited state goes out again every lockstep_republish_period s, also after a change."""
+    arrivals = []
+    probe.subscribe('/clock', Clock, qos=10, callback=lambda _msg: arrivals.append(time.monotonic()))
+    node = _lockstep(start_node, lockstep_republish_period=0.05)
+    probe.spin_until(lambda: len(arrivals) >= 3, STARTUP, 'the republished clock', watch=[node])
+    for period in (0.05, 0.12):
+        if period != 0.05:
+            assert probe.set_parameter('/hexa_dynamics', 'lockstep_republish_period', period).successful
+            arrivals.clear()
+            probe.spin_until(lambda: len(arrivals) >= 2, 5.0, 'a republish after the change')  # let it settle
+        arrivals.clear()
+        probe.spin_until(lambda: len(arrivals) >= 21, 20.0, '20 republish intervals', watch=[node])
+        median = float(np.median(np.diff(arrivals)))
+        print(f'lockstep_republish_period {period} s: median interval {median:.4f} s over 20')
+        assert abs(median - period) < 0.2 * period
