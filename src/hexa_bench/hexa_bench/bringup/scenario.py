@@ -25,6 +25,9 @@ from typing import Any
 
 import yaml
 
+MAX_OFFSET = 1e4  # m: setpoint positions and altitudes, relative to the start
+# The study's settings: (smallest, largest, type)
+STUDY_RANGES = {'max_n': (100.0, 1e7, float), 'repeats': (1, 50, int), 'count': (2, 50, int)}
 KEYS = {'description', 'duration', 'mode', 'euler_shadow', 'expect_euler_halt', 'study', 'setpoints'}
 SETPOINT_KEYS = {'t', 'position', 'yaw_deg', 'attitude_deg', 'altitude', 'flip_duration'}
 
@@ -91,7 +94,7 @@ def load(path: Path) -> Scenario:
     setpoints: list[TimedSetpoint] = []
     for index, entry in enumerate(entries):
         setpoints.extend(_setpoint(path, lines.get(f'setpoints.{index}', lines.get('setpoints', 1)), entry, mode,
-                                   setpoints[-1].t if setpoints else -1.0))
+                                   previous_t=setpoints[-1].t if setpoints else -1.0, duration=float(duration)))
     flags = {}
     for key in ('euler_shadow', 'expect_euler_halt'):
         flags[key] = data.get(key, False)
@@ -102,14 +105,21 @@ def load(path: Path) -> Scenario:
         study = {}
     elif study is False:
         study = None
-    elif not isinstance(study, dict) or set(study) - {'max_n', 'repeats', 'count'}:
-        raise fail('study', 'study must be true, false or a mapping of max_n, repeats, count')
+    elif not isinstance(study, dict) or set(study) - set(STUDY_RANGES):
+        raise fail('study', f'study must be true, false or a mapping of {", ".join(STUDY_RANGES)}')
+    for key, (low, high, kind) in STUDY_RANGES.items():
+        value = (study or {}).get(key)
+        if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float))
+                                  or (kind is int and value != int(value)) or not low <= value <= high):
+            raise fail('study', f'study: {key} must be {"a whole number" if kind is int else "a number"} in '
+                                f'[{low:g}, {high:g}], got {value!r}')
     return Scenario(path.stem, str(data.get('description', '')), float(duration), mode, tuple(setpoints),
                     flags['euler_shadow'], {'enabled': study is not None, **(study or {})},
                     flags['expect_euler_halt'])
 
 
-def _setpoint(path: Path, line: int, entry: Any, mode: str, previous_t: float) -> list[TimedSetpoint]:
+def _setpoint(path: Path, line: int, entry: Any, mode: str, *, previous_t: float,
+              duration: float) -> list[TimedSetpoint]:
     def fail(message: str) -> ScenarioError:
         return ScenarioError(f'{path}: line {line}: {message}')
 
@@ -119,22 +129,27 @@ def _setpoint(path: Path, line: int, entry: Any, mode: str, previous_t: float) -
     if unknown:
         raise fail(f'unknown setpoint key {sorted(unknown)[0]!r}; known: {sorted(SETPOINT_KEYS)}')
     t = _number(entry['t'], 't', fail)
+    if not 0.0 <= t <= duration:
+        raise fail(f't must be in [0, duration = {duration:g}] s (a later setpoint would never be flown), got {t}')
     if t <= previous_t:
         raise fail(f'setpoint times must increase; t = {t} comes after t = {previous_t}')
+    flight = duration
     if mode == 'position':
         if 'position' not in entry or 'attitude_deg' in entry or 'flip_duration' in entry:
             raise fail('position mode setpoints take position: [x, y, z] and optionally yaw_deg')
-        return [TimedSetpoint(t, _vector(entry['position'], 'position', fail),
-                              math.radians(_number(entry.get('yaw_deg', 0.0), 'yaw_deg', fail)))]
-    altitude = _number(entry.get('altitude', 0.0), 'altitude', fail)
+        return [TimedSetpoint(t, _vector(entry['position'], 'position', fail, MAX_OFFSET),
+                              math.radians(_number(entry.get('yaw_deg', 0.0), 'yaw_deg', fail, 720.0)))]
+    altitude = _number(entry.get('altitude', 0.0), 'altitude', fail, MAX_OFFSET)
     if 'flip_duration' in entry:
         duration = _number(entry['flip_duration'], 'flip_duration', fail)
         if not 0.5 <= duration <= 10.0:
             raise fail(f'flip_duration must be in [0.5, 10] s, got {duration}')
+        if t + duration > flight:
+            raise fail(f'flip_duration: the flip would end at {t + duration:g} s, after duration = {flight:g} s')
         return flip_trajectory(t, duration, altitude)
     if 'attitude_deg' not in entry:
         raise fail('attitude mode setpoints take attitude_deg: [roll, pitch, yaw] and altitude, or flip_duration')
-    roll, pitch, yaw = (math.radians(v) for v in _vector(entry['attitude_deg'], 'attitude_deg', fail))
+    roll, pitch, yaw = (math.radians(v) for v in _vector(entry['attitude_deg'], 'attitude_deg', fail, 720.0))
     return [TimedSetpoint(t, (0.0, 0.0, altitude), yaw, (roll, pitch, yaw))]
 
 
@@ -150,16 +165,18 @@ def flip_trajectory(start: float, duration: float, altitude: float, rate: float 
     return points
 
 
-def _number(value: Any, name: str, fail) -> float:
+def _number(value: Any, name: str, fail, bound: float = math.inf) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
         raise fail(f'{name} must be a finite number, got {value!r}')
+    if abs(value) > bound:
+        raise fail(f'{name} must be within ±{bound:g}, got {value!r}')
     return float(value)
 
 
-def _vector(value: Any, name: str, fail) -> tuple[float, float, float]:
+def _vector(value: Any, name: str, fail, bound: float = math.inf) -> tuple[float, float, float]:
     if not isinstance(value, list) or len(value) != 3:
         raise fail(f'{name} must be a list of three numbers, got {value!r}')
-    return tuple(_number(v, name, fail) for v in value)  # type: ignore[return-value]
+    return tuple(_number(v, name, fail, bound) for v in value)  # type: ignore[return-value]
 
 
 def _line_numbers(node: Any) -> dict[str, int]:
