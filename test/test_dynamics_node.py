@@ -470,3 +470,19 @@ def test_a_waiting_world_republishes_at_the_period_it_is_given(probe, start_node
         median = float(np.median(np.diff(arrivals)))
         print(f'lockstep_republish_period {period} s: median interval {median:.4f} s over 20')
         assert abs(median - period) < 0.2 * period
+
+
+@pytest.mark.parametrize('content, words', [
+    ('/**:\n  ros__parameters:\n    mass: [1.5\n', 'near line 3'),  # not YAML
+    (None, 'Error opening YAML file'),  # no such file
+])
+def test_a_bad_parameters_file_ends_in_one_line_naming_it(start_node, tmp_path, content, words):
+    path = tmp_path / 'vehicle.yaml'
+    if content is not None:
+        path.write_text(content)
+    node = start_node('hexa_dynamics', 'dynamics_node', ros_args=['--params-file', str(path)])
+    assert node.wait(timeout=STARTUP) == 1
+    lines = [line for line in node.output.splitlines() if line.strip()]
+    # rcl logs its own '[ERROR] [rcl]: Failed to parse global arguments' first; the node's line ends it.
+    assert 'Traceback' not in node.output and len(lines) <= 2, node.output
+    assert lines[-1].startswith('hexa_dynamics: cannot start:') and str(path) in lines[-1] and words in lines[-1]

@@ -18,12 +18,14 @@ from __future__ import annotations
 import ctypes
 import faulthandler
 import os
+import re
 import signal
 import sys
 from collections.abc import Callable
 from dataclasses import dataclass
 
 import rclpy
+from rclpy._rclpy_pybind11 import RCLError
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -51,6 +53,12 @@ class SpinParameters:
 
     def __post_init__(self) -> None:
         check_described(self)
+
+
+def rcl_reason(error: Exception) -> str:
+    """rcl's message without its C source locations: 'Couldn't parse params file: ... near line 3'."""
+    text = str(error).removeprefix('failed to initialize rcl: ')
+    return re.sub(r',? at /\S+:\d+', '', text).strip()
 
 
 def _follow_busy_wait(node: Node, executor: LeanExecutor) -> None:
@@ -97,7 +105,11 @@ def run(make_node: Callable[[], Node], label: str, args: list[str] | None = None
     stop = STOP
     if stop.is_set():
         return 0  # stopped while it was starting: nothing to undo
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    try:
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    except RCLError as error:  # a --params-file that is missing or not YAML, a malformed --ros-args
+        print(f'{label}: cannot start: {rcl_reason(error)}', file=sys.stderr)
+        return 1
     node = None
     executor = EXECUTORS[executor_name]()
     try:
