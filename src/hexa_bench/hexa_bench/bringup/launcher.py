@@ -10,8 +10,8 @@ published, and every node stopped cleanly; 1 when anything failed, each cause on
 `FAILED:` line (a node that died or did not stop, a lost state, a dropped step, a failsafe,
 an unexpected model halt; free-running, losses are `WARN:` lines unless `--strict`); 2 for
 bad input, before anything starts (a ROS domain another run holds included); 130 on Ctrl-C and
-143 on SIGTERM, at any moment, after stopping everything (the console script's entry,
-`hexa_bench.entry`, turns the signals into `Interrupted`, which unwinds through the suite).
+143 on SIGTERM, at any moment, after stopping everything (`hexa_bench.entry` catches the
+signals; inside the suite they become `Interrupted` at its safe points, see `stop_signals`).
 
 The ROS domain: `--domain-id`, else `ROS_DOMAIN_ID` when set, else a free one in 1-100; it is
 locked for the run (and its nodes) and printed, so `ros2 topic echo` can join it.
@@ -32,7 +32,7 @@ from hexa_bench.bringup.scenario import ScenarioError, load
 from hexa_bench.bringup.suite import Suite, share
 from hexa_bench.folders import ensure_writable
 from hexa_dynamics.ros import stop_signals
-from hexa_dynamics.ros.domains import VALID_DOMAIN_IDS, DomainBusyError, private_domain
+from hexa_dynamics.ros.domains import VALID_DOMAIN_IDS, VALID_DOMAIN_TEXT, DomainBusyError, private_domain
 
 
 def installed_scenarios() -> dict[str, Path]:
@@ -67,7 +67,7 @@ def _requested_domain(option: int | None) -> int | None:
     if not text:
         return None
     if not text.isdigit() or int(text) not in VALID_DOMAIN_IDS:
-        raise ScenarioError(f'{source} must be a ROS domain id in 0-101 or 215-232, got {text!r}')
+        raise ScenarioError(f'{source} must be a ROS domain id in {VALID_DOMAIN_TEXT}, got {text!r}')
     return int(text)
 
 

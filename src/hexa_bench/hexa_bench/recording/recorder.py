@@ -146,9 +146,9 @@ class BagRecorder:
 
 def _metadata_text(writer: Writer) -> str:
     """metadata.yaml of an open bag as `Writer.close` would write it now (version 9, MCAP, uncompressed)."""
-    start = writer.min_timestamp if writer.counts and any(writer.counts.values()) else 0
-    duration = max(0, writer.max_timestamp - writer.min_timestamp) if start else 0
     count = sum(writer.counts.values())
+    start = writer.min_timestamp if count else 0
+    duration = writer.max_timestamp - writer.min_timestamp if count else 0
     name = writer.storage.path.name
     information = {
         'version': BAG_VERSION,

@@ -34,9 +34,7 @@ class VehicleEndpoint:
         self._on_change = on_change
         self.sim: Simulator | None = None
         self._parameters = DataclassParameters(node, (VehicleParameters, VehicleSetup), self._reconfigure,
-                                               check=lambda values: Simulator.check(
-                                                   values[0], self.sim.world if self.sim else world,
-                                                   self.sim.vehicle.rotor_count if self.sim else None))
+                                               check=self._check_change)
         vehicle, setup = self._parameters.values
         self.sim = Simulator(vehicle, setup, world)
         self.messages = StateMessages(self.sim.frames, vehicle.rotor_names)
@@ -80,6 +78,11 @@ class VehicleEndpoint:
         for key in COUNTER_NAMES:
             values[key] = sim.counters[key]
         return values
+
+    def _check_change(self, values: tuple) -> None:
+        """Refuse a run-time change the simulator cannot take; at start-up `Simulator` checks for itself."""
+        if self.sim is not None:
+            Simulator.check(values[0], self.sim.world, self.sim.vehicle.rotor_count)
 
     def _reconfigure(self, values: tuple) -> None:
         self._on_change(self, values)

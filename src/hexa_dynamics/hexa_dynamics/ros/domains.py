@@ -25,6 +25,7 @@ from hexa_dynamics.ros.process_table import ancestors
 
 DOMAIN_RANGE = range(1, 101)  # where a free domain is looked for
 VALID_DOMAIN_IDS = frozenset((*range(0, 102), *range(215, 233)))  # what DDS accepts with the default ports
+VALID_DOMAIN_TEXT = '0-101 or 215-232'
 _LOCK_DIR = Path(tempfile.gettempdir()) / 'hexa_ros_domains'
 _HELD: dict[int, IO[str]] = {}  # domain -> the open lock file this process holds
 
@@ -44,7 +45,7 @@ def private_domain(requested: int | None = None) -> Iterator[int]:
     _LOCK_DIR.mkdir(exist_ok=True)
     if requested is not None:
         if requested not in VALID_DOMAIN_IDS:
-            raise ValueError(f'ROS_DOMAIN_ID must be in 0-101 or 215-232, got {requested}')
+            raise ValueError(f'ROS_DOMAIN_ID must be in {VALID_DOMAIN_TEXT}, got {requested}')
         handle = _try_lock(requested)
         if handle is None:
             holder = _holder(requested)
