@@ -5,9 +5,12 @@ a probe node in its own rclpy context on that domain, and a factory for node pro
 that are all stopped, bounded, when the test ends.
 """
 
+import contextlib
 import os
+import signal
 import subprocess
 import sys
+import time
 
 import pytest
 
@@ -16,12 +19,35 @@ os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
 from hexa_bench.bringup.processes import NodeProcess  # noqa: E402
 from hexa_bench.testing.probe import RosProbe  # noqa: E402
 from hexa_dynamics.ros.domains import private_domain  # noqa: E402
+from hexa_dynamics.ros.process_table import node_processes  # noqa: E402
+
+
+@contextlib.contextmanager
+def _test_domain():
+    """A private domain; a node a failed test left on it is killed before the domain is
+    released, so that it cannot answer, or be mistaken for a node of, the next test there."""
+    with private_domain() as domain:
+        try:
+            yield domain
+        finally:
+            for pid in node_processes(domain):
+                with contextlib.suppress(ProcessLookupError):
+                    os.kill(pid, signal.SIGKILL)
+            deadline = time.monotonic() + 10.0
+            while node_processes(domain) and time.monotonic() < deadline:
+                time.sleep(0.05)  # polling /proc
 
 
 @pytest.fixture
 def domain_id():
-    with private_domain() as domain:
+    with _test_domain() as domain:
         yield domain
+
+
+@pytest.fixture
+def test_domain():
+    """For a test that runs several suites one after another, each on a fresh private domain."""
+    return _test_domain
 
 
 @pytest.fixture

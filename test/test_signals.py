@@ -13,7 +13,7 @@ from hexa_bench.bringup.processes import executable_path
 from hexa_bench.recording.recorder import read_recording
 from hexa_bench.testing.probe import RosProbe
 from hexa_dynamics.ros.conversions import ns_from_time
-from hexa_dynamics.ros.domains import private_domain, ros_environment
+from hexa_dynamics.ros.domains import ros_environment
 from hexa_dynamics.ros.process_table import catches, node_processes
 
 SUITE = executable_path('hexa_bench', 'hexa_suite')
@@ -50,7 +50,7 @@ def _sigint_ignored(ignored):
             signal.signal(signal.SIGINT, previous)
 
 
-def test_twenty_signals_at_random_moments_stop_everything_without_a_traceback(tmp_path):
+def test_twenty_signals_at_random_moments_stop_everything_without_a_traceback(tmp_path, test_domain):
     seed = random.randrange(10**6)
     print(f'seed {seed}')  # a failure reproduces with random.Random(seed)
     chance = random.Random(seed)
@@ -63,7 +63,7 @@ def test_twenty_signals_at_random_moments_stop_everything_without_a_traceback(tm
         background = chance.random() < 0.3
         moment, gap = chance.uniform(0.0, 6.0), chance.uniform(0.0, 0.5)
         output = tmp_path / f'run{attempt}'
-        with private_domain() as domain_id:
+        with test_domain() as domain_id:
             with _sigint_ignored(background):
                 process = subprocess.Popen([SUITE, str(scenario), '--domain-id', str(domain_id), '--quiet',
                                             '--output', str(output)], env=ros_environment(domain_id),
@@ -156,7 +156,7 @@ with contextlib.ExitStack() as stack:
 """
 
 
-def test_an_explicit_domain_is_honoured_locked_and_checked(tmp_path):
+def test_an_explicit_domain_is_honoured_locked_and_checked(tmp_path, test_domain):
     holder = subprocess.Popen([sys.executable, '-c', HOLDER], env=ros_environment(7), stdout=subprocess.PIPE, text=True)
     try:
         held = int(holder.stdout.readline())  # another run, not an ancestor of the suite, holds this domain
@@ -176,7 +176,7 @@ def test_an_explicit_domain_is_honoured_locked_and_checked(tmp_path):
         result = subprocess.run([SUITE, 'hover', '--domain-id', invalid], env=ros_environment(7),
                                 capture_output=True, text=True, timeout=60, check=False)
         assert result.returncode == 2 and '0-101 or 215-232' in result.stderr, (invalid, result.stderr)
-    with private_domain() as domain_id:
+    with test_domain() as domain_id:
         result = subprocess.run([SUITE, 'hover', '--quiet', '--output', str(tmp_path / 'hover')],
                                 env=ros_environment(domain_id), capture_output=True, text=True, timeout=300,
                                 check=False)
@@ -184,13 +184,13 @@ def test_an_explicit_domain_is_honoured_locked_and_checked(tmp_path):
         assert f'ROS_DOMAIN_ID={domain_id}' in result.stdout  # taken from the environment, and said
 
 
-def test_a_bench_killed_at_random_moments_leaves_a_bag_that_opens_with_every_older_state(tmp_path):
+def test_a_bench_killed_at_random_moments_leaves_a_bag_that_opens_with_every_older_state(tmp_path, test_domain):
     seed = random.randrange(10**6)
     print(f'seed {seed}')
     moments = random.Random(seed)
     for attempt in range(3):
         output = tmp_path / f'run{attempt}'
-        with private_domain() as domain_id:
+        with test_domain() as domain_id:
             process = subprocess.Popen([SUITE, 'waypoints', '--domain-id', str(domain_id), '--quiet', '--output',
                                         str(output)], env=ros_environment(domain_id), stdout=subprocess.PIPE,
                                        stderr=subprocess.PIPE, text=True)

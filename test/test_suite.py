@@ -113,17 +113,16 @@ def test_interrupt_mid_run_leaves_no_process(domain_id, tmp_path, sig):
     assert node_processes(domain_id) == []
 
 
-def test_a_suite_killed_at_random_moments_under_load_leaves_nothing_running_and_a_whole_bag(busy_cores, tmp_path):
+def test_a_suite_killed_at_random_moments_under_load_leaves_nothing_running_and_a_whole_bag(busy_cores, tmp_path,
+                                                                                            test_domain):
     """SIGKILL mid-flight: every node follows within 2 s and the bag holds every state up to the end, for all."""
     import random
-
-    from hexa_dynamics.ros.domains import private_domain
 
     seed = random.randrange(10**6)
     print(f'seed {seed}')  # a failure reproduces with random.Random(seed)
     moments = random.Random(seed)
     for attempt in range(3):
-        with private_domain() as domain_id:
+        with test_domain() as domain_id:
             output = tmp_path / f'run{attempt}'
             process = _start_in_background(domain_id, tmp_path, 'waypoints', output=output, vehicles=2)
             deadline = time.monotonic() + 60.0

@@ -18,13 +18,34 @@ from __future__ import annotations
 import contextlib
 import importlib
 import signal
-import threading
 from collections.abc import Iterator
 
 STOP_SIGNALS = frozenset({signal.SIGINT, signal.SIGTERM})
-STOP = threading.Event()  # set by SIGINT or SIGTERM
-RECEIVED: list[int] = []  # the signals, in order
 _immediate = [False]  # raise from the handler itself
+
+
+class StopRequest:
+    """Whether SIGINT or SIGTERM came, the first of them, and how many.
+
+    The signal handler writes it, so it takes no lock: a handler may run in the middle of
+    another (a parent killed with SIGKILL sends its children one SIGTERM per thread it had),
+    and `threading.Event.set` would then wait forever for the lock its own thread holds.
+    """
+
+    def __init__(self) -> None:
+        self.first = 0  # the first signal's number; 0 = none yet
+        self.count = 0
+
+    def is_set(self) -> bool:
+        return self.count > 0
+
+    def note(self, signum: int) -> None:
+        if not self.first:
+            self.first = signum
+        self.count += 1
+
+
+STOP = StopRequest()  # noted by SIGINT or SIGTERM
 
 
 class Interrupted(KeyboardInterrupt):
@@ -36,9 +57,8 @@ class Interrupted(KeyboardInterrupt):
 
 
 def _request_stop(signum: int, _frame: object) -> None:
-    RECEIVED.append(signum)
-    STOP.set()
-    if _immediate[0] and len(RECEIVED) == 1:
+    STOP.note(signum)
+    if _immediate[0] and STOP.count == 1:
         raise Interrupted(signum)
 
 
@@ -67,8 +87,8 @@ def blocked_while_starting() -> Iterator[None]:
 
 def raise_if_stopped() -> None:
     """Raise Interrupted for the first signal received, if one was; a safe point to stop at."""
-    if RECEIVED:
-        raise Interrupted(RECEIVED[0])
+    if STOP.first:
+        raise Interrupted(STOP.first)
 
 
 @contextlib.contextmanager

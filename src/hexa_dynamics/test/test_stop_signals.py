@@ -1,0 +1,87 @@
+"""A stop signal is a request that always lands: a flood of them, or many at once from a dying
+parent, never hangs the process that catches them."""
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+
+# The child spins in Python (so handlers run between its bytecodes, nested in one another),
+# notes that a stop came, and keeps spinning for a while under whatever still arrives.
+_CATCHER = textwrap.dedent('''
+    import sys, time
+    from hexa_dynamics.ros.node_main import follow_parent
+    from hexa_dynamics.ros.stop_signals import STOP, catch_stop_signals, ignore_stop_signals
+    catch_stop_signals()
+    follow_parent()
+    print('ready', flush=True)
+    while not STOP.is_set():
+        pass
+    end = time.monotonic() + float(sys.argv[1])
+    while time.monotonic() < end:
+        pass
+    print(f'stopped by {STOP.first} after {STOP.count} signals', flush=True)
+    ignore_stop_signals()  # as a node's entry does: the interpreter's exit is not interrupted
+''')
+
+
+def _wait_ready(process: subprocess.Popen) -> None:
+    assert process.stdout.readline() == 'ready\n', process.communicate(timeout=10)
+
+
+def test_a_flood_of_sigterm_is_noted_and_never_hangs_the_handler():
+    # Before StopRequest the handler took threading.Event's lock, and one nested in another
+    # waited for it forever: this flood hung the child every time.
+    child = subprocess.Popen([sys.executable, '-c', _CATCHER, '1.0'], stdout=subprocess.PIPE, text=True)
+    _wait_ready(child)
+    sent, until = 0, time.monotonic() + 1.5
+    while time.monotonic() < until and child.poll() is None:
+        os.kill(child.pid, signal.SIGTERM)
+        sent += 1
+    try:
+        output, _ = child.communicate(timeout=10)
+    except subprocess.TimeoutExpired:
+        child.kill()
+        raise AssertionError(f'the child hung under {sent} SIGTERMs') from None
+    assert child.returncode == 0 and output.startswith(f'stopped by {int(signal.SIGTERM)} after '), output
+
+
+def test_a_many_threaded_parent_killed_with_sigkill_stops_its_child_within_2_s():
+    # Linux hands the orphan from one dying thread of the parent to the next, with the
+    # PR_SET_PDEATHSIG signal each time: here 1 to 3 SIGTERMs land almost at once (a SIGKILLed
+    # hexa_suite sent a controller 3, and the old handler hung on them).
+    counts = []
+    for _ in range(5):
+        parent = subprocess.Popen([sys.executable, '-c', textwrap.dedent(f'''
+            import os, subprocess, sys, threading, time
+            def tick():
+                while True:
+                    time.sleep(0.0001)
+            for _ in range(16):
+                threading.Thread(target=tick, daemon=True).start()
+            child = subprocess.Popen([sys.executable, '-c', {_CATCHER!r}, '0.5'],
+                                     env=os.environ | {{'HEXA_PARENT_PID': str(os.getpid())}})
+            print(child.pid, flush=True)
+            child.wait()
+        ''')], stdout=subprocess.PIPE, text=True)
+        child_pid = int(parent.stdout.readline())
+        assert parent.stdout.readline() == 'ready\n'  # the child shares the parent's stdout
+        parent.kill()
+        parent.wait(timeout=10)
+        deadline = time.monotonic() + 2.0
+        while _alive(child_pid) and time.monotonic() < deadline:
+            time.sleep(0.02)  # polling /proc
+        assert not _alive(child_pid), f'child {child_pid} outlived its SIGKILLed parent by 2 s'
+        last_words = parent.stdout.read()
+        assert last_words.startswith(f'stopped by {int(signal.SIGTERM)} after '), last_words
+        counts.append(int(last_words.split()[-2]))
+    print(f'SIGTERMs per orphan: {counts}')
+
+
+def _alive(pid: int) -> bool:
+    try:
+        return b'State:\tZ' not in open(f'/proc/{pid}/status', 'rb').read()
+    except FileNotFoundError:
+        return False
