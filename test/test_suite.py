@@ -139,6 +139,9 @@ def test_a_suite_killed_at_random_moments_under_load_leaves_nothing_running_and_
             while node_processes(domain_id) and time.monotonic() < gone_by:
                 time.sleep(0.05)  # polling /proc
             assert node_processes(domain_id) == [], f'seed {seed}, kill {attempt}'
+        # An orphaned bench closes the bag and skips the derived files, so that it is gone in time.
+        assert 'not written' in (output / 'logs' / 'bench.log').read_text(), f'seed {seed}, kill {attempt}'
+        assert not (output / 'recording' / 'poses.csv').exists()
         stamps = {}
         for topic, _time, message in read_recording(output / 'recording' / 'bag'):
             if topic.endswith('/odom'):

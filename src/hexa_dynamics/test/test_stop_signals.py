@@ -14,7 +14,7 @@ _CATCHER = textwrap.dedent('''
     import sys, time
     from hexa_dynamics.ros.node_main import follow_parent
     from hexa_dynamics.ros.stop_signals import STOP, catch_stop_signals, ignore_stop_signals
-    catch_stop_signals()
+    catch_stop_signals(hangup=True)
     follow_parent()
     print('ready', flush=True)
     while not STOP.is_set():
@@ -50,7 +50,7 @@ def test_a_flood_of_sigterm_is_noted_and_never_hangs_the_handler():
 
 def test_a_many_threaded_parent_killed_with_sigkill_stops_its_child_within_2_s():
     # Linux hands the orphan from one dying thread of the parent to the next, with the
-    # PR_SET_PDEATHSIG signal each time: here 1 to 3 SIGTERMs land almost at once (a SIGKILLed
+    # PR_SET_PDEATHSIG signal each time: here 1 to 5 land almost at once (a SIGKILLed
     # hexa_suite sent a controller 3, and the old handler hung on them).
     counts = []
     for _ in range(5):
@@ -75,9 +75,9 @@ def test_a_many_threaded_parent_killed_with_sigkill_stops_its_child_within_2_s()
             time.sleep(0.02)  # polling /proc
         assert not _alive(child_pid), f'child {child_pid} outlived its SIGKILLed parent by 2 s'
         last_words = parent.stdout.read()
-        assert last_words.startswith(f'stopped by {int(signal.SIGTERM)} after '), last_words
+        assert last_words.startswith(f'stopped by {int(signal.SIGHUP)} after '), last_words  # PARENT_GONE
         counts.append(int(last_words.split()[-2]))
-    print(f'SIGTERMs per orphan: {counts}')
+    print(f'SIGHUPs per orphan: {counts}')
 
 
 def _alive(pid: int) -> bool:

@@ -3,7 +3,8 @@
 For each vehicle namespace in `vehicles` it records `odom`, `pose`, `imu`, `motor_speed`
 and `command/motor_speed`, plus `/clock`, as received (serialised, with receive times) into
 an MCAP bag under `output_dir`. It also keeps every vehicle's poses, and when it stops it
-writes `poses.csv`, and `divergence.csv` with `divergence.png`: how far each vehicle
+writes `poses.csv`, and `divergence.csv` with `divergence.png` (not when the process that started it
+is gone, SIGHUP: it must follow that one at once): how far each vehicle
 drifted from the first one, matched by stamp. The usual pairing is the quaternion vehicle
 and an Euler-model shadow fed the same commands (see docs/bench_node.md).
 
@@ -43,6 +44,7 @@ from hexa_dynamics.ros.conversions import time_from_ns
 from hexa_dynamics.ros.diagnostics import diagnostics_msg
 from hexa_dynamics.ros.node_main import SpinParameters, run
 from hexa_dynamics.ros.ros_parameters import DataclassParameters
+from hexa_dynamics.ros.stop_signals import PARENT_GONE, STOP
 from hexa_dynamics.ros.topics import RECORDED_QOS, recorded_topic
 
 MESSAGE_CLASSES = {'nav_msgs/msg/Odometry': Odometry, 'geometry_msgs/msg/PoseStamped': PoseStamped,
@@ -157,6 +159,10 @@ class BenchNode(Node):
             return
         self._finished = True
         self._recorder.close()
+        if STOP.first == PARENT_GONE:  # nodes must follow a dead suite within 2 s, whatever the flight's length
+            self.get_logger().warning('stopped by SIGHUP, the process that started this bench is gone: the bag '
+                                      'is closed; poses.csv and divergence.csv/png are not written')
+            return
         write_poses(self._output / 'poses.csv', self._poses)
         write_divergence(self._output, self._poses, self._settings.vehicles)
 

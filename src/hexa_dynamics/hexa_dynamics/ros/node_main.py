@@ -19,7 +19,6 @@ import ctypes
 import faulthandler
 import os
 import re
-import signal
 import sys
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -34,7 +33,7 @@ from rclpy.signals import SignalHandlerOptions
 from hexa_dynamics.physics.parameter_spec import check_described, described
 from hexa_dynamics.ros.lean_executor import LeanExecutor
 from hexa_dynamics.ros.ros_parameters import ParameterError
-from hexa_dynamics.ros.stop_signals import STOP, catch_stop_signals
+from hexa_dynamics.ros.stop_signals import PARENT_GONE, STOP, catch_stop_signals
 
 EXECUTORS = {'lean': LeanExecutor, 'single_threaded': SingleThreadedExecutor}
 PARENT_PID_ENV = 'HEXA_PARENT_PID'  # set by whoever starts the node and wants it to die with it
@@ -76,7 +75,7 @@ def _follow_busy_wait(node: Node, executor: LeanExecutor) -> None:
 
 
 def follow_parent() -> None:
-    """Have Linux send this process SIGTERM when its parent dies, if the parent asked for it.
+    """Have Linux send this process SIGHUP (PARENT_GONE) when its parent dies, if the parent asked for it.
 
     hexa_suite and the test harness set HEXA_PARENT_PID to their own PID, so that a suite
     killed with SIGKILL takes its nodes with it; `ros2 run` sets nothing and changes nothing.
@@ -84,9 +83,9 @@ def follow_parent() -> None:
     expected = os.environ.get(PARENT_PID_ENV)
     if not expected or not sys.platform.startswith('linux'):
         return
-    ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
+    ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, PARENT_GONE)
     if os.getppid() != int(expected):  # the parent died before the request took effect
-        os.kill(os.getpid(), signal.SIGTERM)
+        os.kill(os.getpid(), PARENT_GONE)
 
 
 def run(make_node: Callable[[], Node], label: str, args: list[str] | None = None) -> int:
@@ -101,7 +100,7 @@ def run(make_node: Callable[[], Node], label: str, args: list[str] | None = None
     # lands: inside a take or a publish (pybind11 'Unable to convert call argument'), or while
     # the executor destroys the guard condition that thread is about to trigger (a SIGSEGV in
     # librcl). So the node handles SIGINT and SIGTERM itself and stops at a callback boundary.
-    catch_stop_signals()  # already done by the console script's entry, before the imports
+    catch_stop_signals(hangup=True)  # already done by the console script's entry, before the imports
     stop = STOP
     if stop.is_set():
         return 0  # stopped while it was starting: nothing to undo

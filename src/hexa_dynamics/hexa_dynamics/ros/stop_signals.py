@@ -1,4 +1,4 @@
-"""SIGINT and SIGTERM as a request to stop, caught from a process's first instruction.
+"""SIGINT and SIGTERM (and, in nodes, SIGHUP) as a request to stop, caught from a process's first instruction.
 
 Importing rclpy and the message packages takes most of a second; a signal in that time
 would otherwise kill a node with a traceback (SIGINT) or status -15 (SIGTERM). The console
@@ -11,6 +11,10 @@ itself while `immediate` (pure computation: imports, the study) or, inside `defe
 `raise_if_stopped()` at a safe point: an exception raised from a handler in the middle of
 subprocess or rclpy code can leave a lock held and hang the stop that follows. Only the
 first signal is raised; later ones are noted, so a second Ctrl-C never breaks a stop.
+
+Nodes also stop on SIGHUP, `PARENT_GONE`: the signal Linux sends them when the process that
+started them dies (`node_main.follow_parent`), so that a node can tell that stop from one a
+user asked for (the bench then skips its derived files to be gone in time).
 """
 
 from __future__ import annotations
@@ -21,6 +25,8 @@ import signal
 from collections.abc import Iterator
 
 STOP_SIGNALS = frozenset({signal.SIGINT, signal.SIGTERM})
+PARENT_GONE = signal.SIGHUP  # a node's stop signal when the process that started it has died
+_STARTING_BLOCKED = STOP_SIGNALS | {PARENT_GONE}
 _immediate = [False]  # raise from the handler itself
 
 
@@ -62,23 +68,24 @@ def _request_stop(signum: int, _frame: object) -> None:
         raise Interrupted(signum)
 
 
-def catch_stop_signals(*, immediate: bool = False) -> None:
-    """SIGINT and SIGTERM set STOP from now on (also when the parent shell ignored SIGINT).
+def catch_stop_signals(*, immediate: bool = False, hangup: bool = False) -> None:
+    """SIGINT and SIGTERM, and SIGHUP if hangup (nodes), set STOP from now on (also when the
+    parent shell ignored SIGINT; a command leaves SIGHUP as it found it, for nohup).
 
-    A process started with both blocked (`blocked_while_starting`, as the suite starts its
+    A process started with them blocked (`blocked_while_starting`, as the suite starts its
     nodes) gets, now, any that arrived while the interpreter was still starting.
     """
     _immediate[0] = immediate
-    signal.signal(signal.SIGINT, _request_stop)
-    signal.signal(signal.SIGTERM, _request_stop)
-    signal.pthread_sigmask(signal.SIG_UNBLOCK, STOP_SIGNALS)
+    for signum in (*STOP_SIGNALS, *((PARENT_GONE,) if hangup else ())):
+        signal.signal(signum, _request_stop)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, _STARTING_BLOCKED)
 
 
 @contextlib.contextmanager
 def blocked_while_starting() -> Iterator[None]:
-    """Start child processes in this block: they inherit SIGINT and SIGTERM blocked, so a signal
+    """Start child processes in this block: they inherit the stop signals blocked, so a signal
     during their interpreter's start waits for `catch_stop_signals` instead of a traceback."""
-    before = signal.pthread_sigmask(signal.SIG_BLOCK, STOP_SIGNALS)
+    before = signal.pthread_sigmask(signal.SIG_BLOCK, _STARTING_BLOCKED)
     try:
         yield
     finally:
@@ -103,7 +110,7 @@ def deferred() -> Iterator[None]:
 
 def launch(module: str) -> int:
     """A node's entry: catch the stop signals, then import `module` and return what its `main()` returns."""
-    catch_stop_signals()
+    catch_stop_signals(hangup=True)
     try:
         return importlib.import_module(module).main()
     finally:
@@ -113,5 +120,5 @@ def launch(module: str) -> int:
 def ignore_stop_signals() -> None:
     """The process has stopped: a late signal must not kill it while the interpreter exits
     (Python puts back the default action of the handlers it installed, not of ignored signals)."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    for signum in _STARTING_BLOCKED:
+        signal.signal(signum, signal.SIG_IGN)
