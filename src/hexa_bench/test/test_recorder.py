@@ -26,9 +26,9 @@ while True:
 '''
 
 
-def _header(k: int) -> bytes:
+def _header(k: int, frame_id: str = 'x') -> bytes:
     header = TYPESTORE.types['std_msgs/msg/Header'](stamp=TYPESTORE.types['builtin_interfaces/msg/Time'](
-        sec=0, nanosec=k), frame_id='x')
+        sec=0, nanosec=k), frame_id=frame_id)
     return bytes(TYPESTORE.serialize_cdr(header, 'std_msgs/msg/Header'))
 
 
@@ -87,3 +87,51 @@ def test_a_writer_killed_at_random_moments_leaves_a_bag_with_all_but_its_last_mo
         oldest_lost = killed_at - min(lost) if lost else 0.0
         print(f'kill {attempt}: {len(stamps)} of {len(written)} messages readable; the {len(lost)} lost were '
               f'written in the last {oldest_lost:.3f} s (checkpoints every {CHECKPOINT_PERIOD} s)')
+
+
+def test_a_write_cut_at_any_page_boundary_leaves_a_file_that_opens_with_a_prefix_of_the_messages(tmp_path,
+                                                                                                 monkeypatch):
+    """A SIGKILL ends a write at a page boundary: every such cut of every write of a recording is tried."""
+    import os
+
+    from rosbags.rosbag2.storage_mcap import McapReader
+
+    from hexa_bench.recording.committed_file import PAGE
+
+    probe = tmp_path / 'probe.mcap'
+    tried = []
+
+    def opens_with_a_prefix(content: bytes) -> None:
+        probe.write_bytes(content)
+        reader = McapReader(probe)
+        reader.open()
+        try:
+            stamps = [int.from_bytes(data[8:12], 'little') for _c, _t, data in reader.messages(reader.connections)]
+        finally:
+            reader.close()
+        assert stamps == list(range(len(stamps))), f'cut {len(tried)}: not a prefix'
+        tried.append(len(stamps))
+
+    real_pwrite, checking = os.pwrite, [True]
+
+    def pwrite(fd, data, offset):
+        if not checking[0]:
+            return real_pwrite(fd, data, offset)
+        current = pathlib.Path(f'/proc/self/fd/{fd}').read_bytes()  # the writer's file is write-only
+        for boundary in [*range((offset // PAGE + 1) * PAGE, offset + len(data), PAGE), offset + len(data)]:
+            torn = bytearray(current.ljust(offset, b'\0'))
+            torn[offset:boundary] = data[:boundary - offset]
+            opens_with_a_prefix(bytes(torn))
+        return real_pwrite(fd, data, offset)
+
+    monkeypatch.setattr(os, 'pwrite', pwrite)
+    recorder = BagRecorder(tmp_path / 'bag')
+    for k in range(2500):
+        recorder.write('/header', 'std_msgs/msg/Header', _header(k, 'x' * 200), k)
+        if k % 600 == 599:
+            recorder.checkpoint()
+    recorder.checkpoint()
+    checking[0] = False  # the close appends its summary in one plain write, after a last safe commit
+    recorder.close()
+    print(f'{len(tried)} cuts tried; messages readable after them: {sorted(set(tried))}')
+    assert len(tried) > 100 and max(tried) == 2500 and _stamps(tmp_path / 'bag') == list(range(2500))

@@ -3,13 +3,14 @@
 Messages are stored as they arrived, serialised (CDR), with their receive times. A
 recording is one bag, or with `split_seconds` > 0 a folder of bags (`part_0000`, ...).
 
-Crash-safe: the MCAP writer's records reach the disk only with an interim footer after them,
-in one write (`_CommittedFile`), so the file on disk is always a whole MCAP file. Every
+Crash-safe: the MCAP writer's records reach the disk only through `committed_file`, which
+keeps the file on disk a whole MCAP file at every instant, even when a SIGKILL cuts one of
+its writes short. Every
 `CHECKPOINT_PERIOD` s of wall time the pending chunk is closed and committed, and
 metadata.yaml is rewritten (atomically) with the counts so far. A process killed with
 SIGKILL therefore leaves a bag that rosbags' `AnyReader` (or `ros2 bag`) opens as it is,
-holding everything up to the last commit. `close` writes the real index and summary over
-the interim footer.
+holding everything up to the last commit. `close` commits what is left and then appends the
+real index and summary.
 
 This reaches into the pinned rosbags writer (`Writer.storage`, its file and pending chunk,
 and the metadata layout of `Writer.close`); test_recorder fails if an upgrade moves them.
@@ -17,11 +18,9 @@ and the metadata layout of `Writer.close`); test_recorder fails if an upgrade mo
 
 from __future__ import annotations
 
-import struct
 import time
 from collections.abc import Iterator
 from pathlib import Path
-from typing import BinaryIO
 
 import yaml
 from rosbags.highlevel import AnyReader
@@ -29,46 +28,11 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.rosbag2.metadata import dump_qos_v9
 from rosbags.typesys import Stores, get_typestore
 
+from hexa_bench.recording.committed_file import CommittedFile
+
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 CHECKPOINT_PERIOD = 0.25  # s of wall time between two states of the open bag that a reader can open
 BAG_VERSION = 9
-# An MCAP footer with no summary section (summary start 0): readers then scan the data records.
-_INTERIM_FOOTER = b'\x02' + struct.pack('<QQQI', 20, 0, 0, 0) + b'\x89MCAP0\r\n'
-
-
-class _CommittedFile:
-    """Stands in for the MCAP writer's file: what it writes stays in memory until `commit`,
-    which puts it on disk followed by an interim footer, in one write."""
-
-    def __init__(self, raw: BinaryIO) -> None:
-        self._raw = raw
-        self._base = raw.tell()  # bytes on disk that belong to the bag; the interim footer follows
-        self._pending = bytearray()
-
-    def write(self, data: bytes) -> int:
-        self._pending += data
-        return len(data)
-
-    def tell(self) -> int:
-        return self._base + len(self._pending)
-
-    @property
-    def has_pending(self) -> bool:
-        return bool(self._pending)
-
-    def commit(self) -> None:
-        self._raw.seek(self._base)
-        self._raw.write(bytes(self._pending) + _INTERIM_FOOTER)
-        self._raw.flush()
-        self._base += len(self._pending)
-        self._pending.clear()
-
-    def close(self) -> None:
-        """The writer's own summary and footer are pending: write them over the interim footer, end there."""
-        self._raw.seek(self._base)
-        self._raw.write(bytes(self._pending))
-        self._raw.truncate()
-        self._raw.close()
 
 
 class BagRecorder:
@@ -94,7 +58,7 @@ class BagRecorder:
             self.path.mkdir(parents=True, exist_ok=True)
         self._writer = Writer(target, version=BAG_VERSION, storage_plugin=StoragePlugin.MCAP)
         self._writer.open()
-        self._writer.storage.bio = _CommittedFile(self._writer.storage.bio)
+        self._writer.storage.bio = CommittedFile(self._writer.storage.bio)
         self._connections = {topic: self._writer.add_connection(topic, kind, typestore=TYPESTORE)
                              for topic, kind in self._types.items()}
         self._opened_at = self._checkpointed_at = time.monotonic()
@@ -137,6 +101,8 @@ class BagRecorder:
     def _close_writer(self) -> None:
         writer = self._writer
         if writer is not None:
+            self._dirty = True
+            self.checkpoint()  # every record safely in: only the summary goes in one plain write
             writer.close()
             self._writer = None
 
