@@ -117,3 +117,24 @@ def test_package_xml_declares_every_import(package):
     assert not missing, f'{package}/package.xml lacks <exec_depend> for {missing}'
     unused = sorted(d for d in declared - needed if not d.startswith('ros-'))
     assert not unused, f'{package}/package.xml declares {unused}, which no module imports'
+
+
+@pytest.mark.parametrize('package', PACKAGES)
+def test_each_package_registers_exactly_the_parameter_classes_its_nodes_declare(package):
+    """The ament index entry that lets any node tell a typo from another node's key is complete."""
+    import importlib
+
+    from hexa_dynamics.ros.params_files import registered_classes
+
+    registered = set(registered_classes((SRC / package / 'resource' / 'parameter_classes' / package).read_text()))
+    declared = set()
+    for module, path in MODULES.items():
+        if not module.startswith(f'{package}.'):
+            continue
+        for call in ast.walk(ast.parse(path.read_text())):
+            if isinstance(call, ast.Call) and getattr(call.func, 'id', '') == 'DataclassParameters':
+                loaded = importlib.import_module(module)
+                for element in call.args[1].elts:
+                    found = getattr(loaded, element.id)
+                    declared.add(f'{found.__module__}:{found.__qualname__}')
+    assert declared and registered == declared

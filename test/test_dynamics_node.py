@@ -486,3 +486,30 @@ def test_a_bad_parameters_file_ends_in_one_line_naming_it(start_node, tmp_path, 
     # rcl logs its own '[ERROR] [rcl]: Failed to parse global arguments' first; the node's line ends it.
     assert 'Traceback' not in node.output and len(lines) <= 2, node.output
     assert lines[-1].startswith('hexa_dynamics: cannot start:') and str(path) in lines[-1] and words in lines[-1]
+
+
+@pytest.mark.parametrize('entries, words', [
+    ('    masss: 2.0\n', "line 4: unknown parameter 'masss'"),  # a typo
+    ('    mass: heavy\n', "line 4: parameter 'mass'"),  # the wrong type
+    ('    gravity: 500.0\n', "line 4: parameter 'gravity'"),  # out of its range
+])
+def test_a_wrong_key_in_a_parameters_file_is_named_with_its_file_and_line(start_node, tmp_path, entries, words):
+    path = tmp_path / 'vehicle.yaml'
+    path.write_text('# a vehicle\n/**:\n  ros__parameters:\n' + entries)
+    node = start_node('hexa_dynamics', 'dynamics_node', ros_args=['--params-file', str(path)])
+    assert node.wait(timeout=STARTUP) == 1
+    lines = [line for line in node.output.splitlines() if line.strip()]
+    assert 'Traceback' not in node.output and len(lines) == 1, node.output
+    assert f'{path} {words}' in lines[0], lines[0]
+
+
+def test_a_shared_file_with_other_nodes_keys_is_fine_and_a_stray_p_is_not(start_node, probe, tmp_path):
+    # One file for the world and the controller: each node meets the other's keys, and takes them silently.
+    shared = tmp_path / 'shared.yaml'
+    shared.write_text('/**:\n  ros__parameters:\n    mass: 1.6\n    position_kp: 2.0\n    record_clock: false\n'
+                      'hexa_controller:\n  ros__parameters:\n    mode: position\n')
+    start_node('hexa_dynamics', 'dynamics_node', ros_args=['--params-file', str(shared)])
+    assert _get_parameter(probe, 'mass') == 1.6
+    stray = start_node('hexa_dynamics', 'dynamics_node', ros_args=['-r', '__ns:=/other', '-p', 'publish_rat:=100.0'])
+    assert stray.wait(timeout=STARTUP) == 1
+    assert "a -p argument: unknown parameter 'publish_rat'" in stray.output, stray.output

@@ -32,7 +32,8 @@ from rclpy.signals import SignalHandlerOptions
 
 from hexa_dynamics.physics.parameter_spec import check_described, described
 from hexa_dynamics.ros.lean_executor import LeanExecutor
-from hexa_dynamics.ros.ros_parameters import ParameterError
+from hexa_dynamics.ros.params_files import params_file_paths, where_set
+from hexa_dynamics.ros.ros_parameters import ParameterError, UnknownParametersError
 from hexa_dynamics.ros.stop_signals import PARENT_GONE, STOP, catch_stop_signals
 
 EXECUTORS = {'lean': LeanExecutor, 'single_threaded': SingleThreadedExecutor}
@@ -111,6 +112,7 @@ def run(make_node: Callable[[], Node], label: str, args: list[str] | None = None
         return 1
     node = None
     executor = EXECUTORS[executor_name]()
+    arguments = sys.argv if args is None else args
     try:
         node = make_node()
         if isinstance(executor, LeanExecutor):
@@ -119,8 +121,12 @@ def run(make_node: Callable[[], Node], label: str, args: list[str] | None = None
             executor.add_node(spun)
         while not stop.is_set():
             executor.spin_once(timeout_sec=STOP_POLL)
+    except UnknownParametersError as error:
+        print('\n'.join(f'{label}: cannot start: {problem}' for problem in error.problems), file=sys.stderr)
+        return 1
     except ParameterError as error:
-        print(f'{label}: invalid parameter: {error}', file=sys.stderr)
+        where = where_set(error.name, params_file_paths(arguments)) if error.name else None
+        print(f'{label}: invalid parameter: {f"{where}: " if where else ""}{error}', file=sys.stderr)
         return 1
     except ValueError as error:  # a configuration the node cannot start with
         print(f'{label}: cannot start: {error}', file=sys.stderr)

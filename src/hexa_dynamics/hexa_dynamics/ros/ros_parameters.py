@@ -18,6 +18,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from hexa_dynamics.physics.parameter_spec import parameter_fields
+from hexa_dynamics.ros.params_files import undeclared_overrides
 
 _TYPES = {
     bool: Parameter.Type.BOOL, int: Parameter.Type.INTEGER, float: Parameter.Type.DOUBLE, str: Parameter.Type.STRING,
@@ -25,7 +26,19 @@ _TYPES = {
 
 
 class ParameterError(ValueError):
-    """A parameter value the node cannot start with; the message names the parameter."""
+    """A parameter value the node cannot start with; the message names the parameter, `name` too if one."""
+
+    def __init__(self, message: str, name: str = '') -> None:
+        super().__init__(message)
+        self.name = name
+
+
+class UnknownParametersError(ParameterError):
+    """Overrides (--params-file, -p) that no node of the suite declares; `problems` has one line each."""
+
+    def __init__(self, problems: list[str]) -> None:
+        super().__init__('; '.join(problems))
+        self.problems = problems
 
 
 class DataclassParameters:
@@ -39,6 +52,11 @@ class DataclassParameters:
         check: Callable[[tuple[Any, ...]], None] | None = None,
     ) -> None:
         """`check(values)` may refuse a combination the dataclasses accept one by one (ValueError)."""
+        # Before anything is declared or started: a typo in a parameter file ends the node here.
+        # rclpy has no public view of the overrides it holds for a node; they are what matched it.
+        strangers = undeclared_overrides(node._parameter_overrides, sys.argv)  # noqa: SLF001
+        if strangers:
+            raise UnknownParametersError(strangers)
         self._node = node
         self._classes = tuple(classes)
         self._on_change = on_change
@@ -75,7 +93,7 @@ class DataclassParameters:
         try:
             self._node.declare_parameter(f.name, _ros_value(default), descriptor)
         except Exception as error:  # rclpy raises several unrelated types for a bad override
-            raise ParameterError(f'parameter {f.name!r}: {error}') from None
+            raise ParameterError(f'parameter {f.name!r}: {error}', f.name) from None
 
     def _read(self, name: str) -> Any:
         return _python_value(self._node.get_parameter(name).value)
@@ -87,7 +105,8 @@ class DataclassParameters:
             try:
                 built.append(cls(**kwargs))
             except (TypeError, ValueError) as error:
-                raise ParameterError(str(error)) from None
+                named = str(error).split(' ', 1)[0]  # check_described's messages begin with the field's name
+                raise ParameterError(str(error), named if named in kwargs else '') from None
         if self._check_values is not None:
             try:
                 self._check_values(tuple(built))
