@@ -19,8 +19,10 @@ from rosgraph_msgs.msg import Clock
 from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import Imu, JointState
 
+from hexa_bench.testing.flood import CommandFlood
 from hexa_bench.testing.lockstep import LockstepResponder
 from hexa_dynamics.physics.params import VehicleParameters
+from hexa_dynamics.physics.simulation import Rejection
 from hexa_dynamics.ros.conversions import command_to_msg, ns_from_time
 from hexa_dynamics.ros.diagnostics import diagnostic_values
 
@@ -408,6 +410,60 @@ def test_command_flood_at_ten_kilohertz(probe, start_node):
     assert node.poll() is None
     assert all(math.isfinite(m.pose.pose.position.z) for m in states)
     print(f'flood: {sent} commands in 2 s, {values["commands_accepted"]} accepted by the node, still publishing')
+
+
+def test_a_flood_of_stale_commands_is_counted_and_starves_neither_the_loop_nor_its_diagnostics(
+        probe, start_node, domain_id):
+    # busy_wait polls the subscription: before FULL_PASS_PERIOD a flood kept its timers waiting
+    # and /diagnostics fell from 2 Hz to 0.4-0.6 Hz.
+    node = _lockstep(start_node, initial_position=[0.0, 0.0, 5.0], busy_wait=0.002)
+    responder = LockstepResponder(probe, _hover)
+    diagnostics = probe.subscribe('/diagnostics', DiagnosticArray)
+    probe.spin_until(lambda: len(responder.states) > 250, STARTUP, '250 states', watch=[node])
+    flood = CommandFlood(domain_id, 'command/motor_speed', _hover(), rate=20_000, seconds=3.0, stamp_ns=1)
+    try:
+        flood.wait_started()
+        first_diagnostics, first_state = len(diagnostics), len(responder.states)
+        probe.spin_until(flood.done, 30.0, 'the end of the flood', watch=[node])
+        statuses = [m for m in diagnostics[first_diagnostics:] if diagnostic_values(m, 'hexa_dynamics')]
+        states_during = len(responder.states) - first_state
+        sent = flood.sent()
+    finally:
+        flood.close()
+    settled = time.monotonic()  # what is still in flight lands, then one more /diagnostics counts it
+    probe.spin_until(lambda: time.monotonic() - settled > 1.0, 5.0, 'the flood to settle', watch=[node])
+    values = _latest_diagnostics(probe, node, lambda v: int(v['rejected_stale_stamp']) > 0)
+    rejections = sum(int(values[r.value]) for r in Rejection)
+    log = node.output
+    print(f'flood: {sent} sent, {values["rejected_stale_stamp"]} counted as stale, {len(statuses)} /diagnostics '
+          f'and {states_during} states in its 3 s; {log.count("command rejected")} log lines')
+    assert 0 < int(values['rejected_stale_stamp']) <= sent
+    assert int(values['commands_received']) == int(values['commands_accepted']) + rejections  # each counted once
+    assert len(statuses) >= 5  # a 2 Hz timer: 6 due in 3 s (before the fix, 3-4)
+    assert states_during > 0 and node.poll() is None
+    assert log.count('command rejected') <= 6 and 'more since the last such line' in log  # ~1 a second, with counts
+
+
+def test_a_command_with_fifty_thousand_names_is_refused_in_one_short_line(probe, start_node):
+    node = start_node('hexa_dynamics', 'dynamics_node')
+    publisher = probe.publisher('command/motor_speed', JointState)
+    probe.wait_for_subscribers('command/motor_speed')
+    message = command_to_msg(_hover(), 0, names=[f'rotor_{k}' for k in range(50_000)])
+    sent_at = [-1.0]
+
+    def refused() -> bool:  # a 600 kB message on a best-effort topic: sent again until one arrives
+        if time.monotonic() - sent_at[0] > 1.0:
+            publisher.publish(message)
+            sent_at[0] = time.monotonic()
+        return any(int(diagnostic_values(m, 'hexa_dynamics').get('rejected_unknown_rotor_name', 0)) > 0
+                   for m in diagnostics)
+
+    diagnostics = probe.subscribe('/diagnostics', DiagnosticArray)
+    probe.spin_until(refused, 20.0, 'the refusal counted', watch=[node])
+    probe.spin_until(lambda: 'command rejected' in node.output, 10.0, 'the warning', watch=[node])
+    line = next(line for line in node.output.splitlines() if 'command rejected' in line)
+    print(line)
+    assert len(line) < 1_200 and '50000 names' in line and '49992 more' in line
 
 
 def test_resting_imu_reads_plus_g_up_and_odometry_is_at_rest(probe, start_node):

@@ -50,6 +50,7 @@ from hexa_dynamics.ros.conversions import command_to_msg
 from hexa_dynamics.ros.diagnostics import diagnostics_msg
 from hexa_dynamics.ros.node_main import SpinParameters, run
 from hexa_dynamics.ros.ros_parameters import DataclassParameters
+from hexa_dynamics.ros.throttled_log import ThrottledWarnings
 from hexa_dynamics.ros.topics import STATE_QOS
 
 # Reliable and deep: every subscriber (the world, its Euler shadow, the bench) gets every command.
@@ -95,6 +96,7 @@ class ControllerNode(Node):
         self._odometry_convention = None
         self._last_command: JointState | None = None
         self._counters = dict.fromkeys(COUNTERS, 0)
+        self._warnings = ThrottledWarnings(self.get_logger())
         self._commands = 0
         # RELIABLE, VOLATILE endpoints match any volatile peer: QoS events could never fire, and
         # their waitables would cost every executor iteration of the control loop.
@@ -110,7 +112,7 @@ class ControllerNode(Node):
 
     def _refuse(self, refusal: RefusedInputError) -> None:
         self._counters[refusal.counter.value] += 1
-        self.get_logger().warning(str(refusal), throttle_duration_sec=1.0)
+        self._warnings.warning(refusal.counter.value, str(refusal))
 
     def _on_setpoint(self, msg: PoseStamped) -> None:
         try:

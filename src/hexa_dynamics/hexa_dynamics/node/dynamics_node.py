@@ -32,6 +32,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.node import Node
+from rclpy.serialization import deserialize_message
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Header
@@ -41,7 +42,7 @@ from hexa_dynamics.physics.free_running import Pacer
 from hexa_dynamics.physics.simulation import Rejection
 from hexa_dynamics.physics.world import World
 from hexa_dynamics.physics.world_parameters import WorldParameters
-from hexa_dynamics.ros.conversions import command_from_msg, ns_from_time, time_from_ns
+from hexa_dynamics.ros.conversions import command_from_msg, ns_from_time, serialized_stamp_ns, time_from_ns
 from hexa_dynamics.ros.diagnostics import diagnostic_status
 from hexa_dynamics.ros.node_main import SpinParameters, run
 from hexa_dynamics.ros.ros_parameters import DataclassParameters
@@ -101,20 +102,25 @@ class DynamicsNode(Node):
 
     # -- input ----------------------------------------------------------------------------
 
-    def _on_command(self, endpoint: VehicleEndpoint, msg: JointState) -> None:
-        names, speeds, stamp_ns = command_from_msg(msg)
+    def _on_command(self, endpoint: VehicleEndpoint, data: bytes) -> None:
+        decoded: list[list[float]] = []
+
+        def decode() -> tuple[list[str], list[float]]:
+            names, speeds, _ = command_from_msg(deserialize_message(data, JointState))
+            decoded.append(speeds)
+            return names, speeds
+
         with self._lock:
-            verdict = endpoint.sim.submit(names, speeds, stamp_ns)
+            verdict = endpoint.sim.submit_decoded(serialized_stamp_ns(data), decode)
             if verdict.accepted and self._world.settings.lockstep:
                 self._step_lockstep()
         if not verdict.accepted and verdict.rejection is not Rejection.DUPLICATE_STAMP:
             # Duplicates are routine: a client answering republished states sends them.
-            endpoint.node.get_logger().warning(
-                f'command rejected ({verdict.rejection.value}): {verdict.detail}', throttle_duration_sec=1.0)
+            endpoint.warnings.warning(verdict.rejection.value,
+                                      f'command rejected ({verdict.rejection.value}): {verdict.detail}')
         elif verdict.clamped:
-            endpoint.node.get_logger().warning(
-                f'command speeds clamped to [0, {endpoint.sim.vehicle.max_rotor_speed:g}] rad/s: {speeds}',
-                throttle_duration_sec=1.0)
+            endpoint.warnings.warning('clamped', f'command speeds clamped to '
+                                      f'[0, {endpoint.sim.vehicle.max_rotor_speed:g}] rad/s: {decoded[0]}')
 
     def _on_recorded(self, recorder: str, msg: Header) -> None:
         with self._lock:

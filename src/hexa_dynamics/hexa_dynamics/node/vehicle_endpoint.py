@@ -21,17 +21,19 @@ from hexa_dynamics.physics.simulation import COUNTER_NAMES, Simulator, VehicleSe
 from hexa_dynamics.physics.world_parameters import WorldParameters
 from hexa_dynamics.ros.conversions import StateMessages
 from hexa_dynamics.ros.ros_parameters import DataclassParameters
+from hexa_dynamics.ros.throttled_log import ThrottledWarnings
 from hexa_dynamics.ros.topics import COMMAND_QOS, STATE_QOS
 
 
 class VehicleEndpoint:
     """The parameters, subscription and publishers of one simulated vehicle."""
 
-    def __init__(self, node: Node, world: WorldParameters, on_command: Callable[[VehicleEndpoint, JointState], None],
+    def __init__(self, node: Node, world: WorldParameters, on_command: Callable[[VehicleEndpoint, bytes], None],
                  on_change: Callable[[VehicleEndpoint, tuple], None]) -> None:
         self.node = node
         self.namespace = node.get_namespace()
         self._on_change = on_change
+        self.warnings = ThrottledWarnings(node.get_logger())
         self.sim: Simulator | None = None
         self._parameters = DataclassParameters(node, (VehicleParameters, VehicleSetup), self._reconfigure,
                                                check=self._check_change)
@@ -49,8 +51,9 @@ class VehicleEndpoint:
         ]
         # Any publisher matches a BEST_EFFORT, VOLATILE subscription: QoS events cannot fire.
         self.command_topic = node.resolve_topic_name(setup.command_topic)
-        node.create_subscription(JointState, setup.command_topic, lambda msg: on_command(self, msg), COMMAND_QOS,
-                                 event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False))
+        # Serialised (raw): the world reads the stamp first and deserialises only a command it may take.
+        node.create_subscription(JointState, setup.command_topic, lambda data: on_command(self, data), COMMAND_QOS,
+                                 event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False), raw=True)
 
     def fill(self) -> None:
         """Write the current state into the messages; counts it as one more state published."""

@@ -13,7 +13,7 @@ from __future__ import annotations
 import enum
 import math
 from collections import Counter
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from fractions import Fraction
 
@@ -82,8 +82,14 @@ class Rejection(enum.Enum):
 
 
 # Every count a Simulator keeps, in the order /diagnostics lists them.
-COUNTER_NAMES = ('states_published', 'commands_accepted', 'command_stamps_accepted', 'clamped_speeds',
-                 *(rejection.value for rejection in Rejection), 'failsafe_events', 'model_halted')
+COUNTER_NAMES = ('states_published', 'commands_received', 'commands_accepted', 'command_stamps_accepted',
+                 'clamped_speeds', *(rejection.value for rejection in Rejection), 'failsafe_events', 'model_halted')
+
+
+def _abridged(values: Sequence[object], shown: int = 8) -> str:
+    """The first few of values, as a list, and how many more there are: a detail of bounded size."""
+    listed = ', '.join(repr(v)[:40] for v in values[:shown])
+    return f'[{listed}, ... {len(values) - shown} more]' if len(values) > shown else f'[{listed}]'
 
 
 @dataclass(frozen=True)
@@ -151,7 +157,8 @@ class Simulator:
         if names:
             if len(names) != count or sorted(names) != sorted(rotor_names):
                 unknown = sorted(set(names) - set(rotor_names))
-                detail = f'names {list(names)!r}' + (f' (unknown {unknown})' if unknown else '')
+                detail = f'{len(names)} names {_abridged(names)}'
+                detail += f' (unknown {_abridged(unknown)})' if unknown else ''
                 return CommandVerdict(False, Rejection.UNKNOWN_NAME, detail + f', expected {list(rotor_names)}'), ()
             by_name = dict(zip(names, speeds))
             ordered = [by_name[n] for n in rotor_names]
@@ -167,6 +174,13 @@ class Simulator:
         than the current sim time and later than the last command's: a future, an older or
         a repeated stamp is refused and counted, as in lockstep.
         """
+        return self.submit_decoded(stamp_ns, lambda: (names, speeds))
+
+    def submit_decoded(self, stamp_ns: int | None,
+                       decode: Callable[[], tuple[Sequence[str], Sequence[float]]]) -> CommandVerdict:
+        """`submit`, with the names and speeds from decode(), called only once the stamp is acceptable:
+        a node decodes a message only then, so a flood of stale commands costs no deserialisation."""
+        self.counters['commands_received'] += 1  # each is also counted once as accepted or by its rejection
         if self.world.lockstep and (stamp_ns is None or stamp_ns != self.time_ns or self.answered):
             verdict = self._stamp_rejection(stamp_ns)
             self.counters[verdict.rejection.value] += 1
@@ -176,7 +190,7 @@ class Simulator:
             if verdict is not None:
                 self.counters[verdict.rejection.value] += 1
                 return verdict
-        verdict, command = self.check_command(names, speeds)
+        verdict, command = self.check_command(*decode())
         if not verdict.accepted:
             self.counters[verdict.rejection.value] += 1
             return verdict

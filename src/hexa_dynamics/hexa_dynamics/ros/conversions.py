@@ -8,6 +8,7 @@ what was sent before, with the same stamp.
 
 from __future__ import annotations
 
+import struct
 from collections.abc import Sequence
 
 from builtin_interfaces.msg import Time
@@ -29,6 +30,19 @@ def time_from_ns(ns: int) -> Time:
 
 def ns_from_time(stamp: Time) -> int:
     return stamp.sec * NS_PER_S + stamp.nanosec
+
+
+def serialized_stamp_ns(data: bytes) -> int | None:
+    """The header stamp of a CDR-serialised message that begins with a std_msgs/Header, or None.
+
+    The stamp's int32 sec and uint32 nanosec are the first fields after the 4-byte
+    encapsulation header, whose second byte says the byte order: read them without
+    deserialising the rest (a flood of stale commands is refused on this alone).
+    """
+    if len(data) < 12:
+        return None
+    sec, nanosec = struct.unpack_from('<iI' if data[1] & 1 else '>iI', data, 4)
+    return sec * NS_PER_S + nanosec
 
 
 def quaternion_to_msg(q: Sequence[float], msg: Quaternion | None = None) -> Quaternion:

@@ -14,7 +14,9 @@ lands, and only then sleeps in the wait set. On a VM a sleeping process is slow 
 and then runs on cold caches; in lockstep, where each period waits for the other process's
 answer, polling buys speed with CPU (BENCHMARKS.md measures both ways). Between polls it
 yields the core to any process with work. Timers and services wait until the poll ends,
-so keep it to a few ms.
+so keep it to a few ms; and however fast messages come, a full pass over the wait set (no
+waiting) runs at least every `FULL_PASS_PERIOD`, so a flood cannot starve a timer such as
+the 2 Hz /diagnostics.
 
 It serves what a node can hold: subscriptions, timers, services, clients, guard conditions
 and waitables (QoS event handlers), with plain or `async def` callbacks that do not await
@@ -35,6 +37,8 @@ from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.subscription import Subscription
 from rclpy.utilities import timeout_sec_to_nsec
 from rclpy.waitable import NumberOfEntities
+
+FULL_PASS_PERIOD = 0.01  # s of wall time: the longest the busy poll may keep timers and services waiting
 
 
 def _finish(result: Any) -> Any:
@@ -102,6 +106,7 @@ class LeanExecutor(Executor):
         super().__init__(context=context)
         self.busy_wait = busy_wait  # s of wall time to poll the subscriptions before sleeping
         self._entities: _Entities | None = None
+        self._full_pass_due = 0.0  # time.perf_counter() when timers and services must next be looked at
 
     def remove_node(self, node: Any) -> None:
         super().remove_node(node)
@@ -124,7 +129,10 @@ class LeanExecutor(Executor):
             return
         entities = self._current_entities()
         if self._poll(entities.subscriptions):
-            return
+            if time.perf_counter() < self._full_pass_due:
+                return
+            timeout_sec = 0.0  # messages keep coming: look at everything else, without waiting
+        self._full_pass_due = time.perf_counter() + FULL_PASS_PERIOD
         entities.fill()
         entities.wait_set.wait(timeout_sec_to_nsec(timeout_sec))
         if self._is_shutdown:
