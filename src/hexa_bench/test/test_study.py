@@ -63,6 +63,10 @@ def test_small_sweep_writes_every_file_with_its_columns(tmp_path):
     text = (tmp_path / 'report.md').read_text()
     assert f'{summary.gimbal_lock_prescribed.quaternion_max_error_rad:.1e}' in text
     assert 'Where the paper holds' in text
+    with (tmp_path / 'rotor_failures.csv').open() as stream:
+        failures = list(csv.DictReader(stream))
+    assert len(failures) == 2 * (1 + 6 + 15) and {r['layout'] for r in failures} == {'PNPNPN', 'PPNNPN'}
+    assert '## Rotor failures' in text and '| PPNNPN keeps positive authority for some single stops' in text
 
 
 def test_unwritable_output_is_a_clear_error(tmp_path, capsys):

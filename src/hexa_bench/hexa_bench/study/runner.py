@@ -9,12 +9,15 @@ from pathlib import Path
 
 import numpy as np
 
+from hexa_bench.study.authority import layout_tables
 from hexa_bench.study.cost import cost_study, observed_order, point_counts
+from hexa_bench.study.failure_report import failure_markdown, failure_rows
 from hexa_bench.study.figures import plot_figures
 from hexa_bench.study.gimbal_lock import gimbal_lock_dynamics, gimbal_lock_prescribed, near_misses
 from hexa_bench.study.manoeuvres import ordinary_flight, pitch_over
 from hexa_bench.study.markdown import markdown_report
 from hexa_bench.study.results import CostRow, StudySummary, find_row, series_rows, write_csv
+from hexa_dynamics.physics.params import VehicleParameters
 
 MODELS = ('quaternion', 'euler')
 
@@ -72,6 +75,8 @@ def run(folder: Path, max_points: float, repeats: int, min_points: float = 1e2, 
     )
     (folder / 'summary.json').write_text(summary.to_json())
     summary.figures = plot_figures(folder, rows, prescribed, dynamics)
-    (folder / 'report.md').write_text(markdown_report(summary, rows, misses))
+    tables = layout_tables(VehicleParameters())
+    write_csv(folder / 'rotor_failures.csv', failure_rows(tables))
+    (folder / 'report.md').write_text(markdown_report(summary, rows, misses) + '\n'.join(failure_markdown(tables)))
     log(f'wrote {folder}')
     return summary
