@@ -569,3 +569,21 @@ def test_a_shared_file_with_other_nodes_keys_is_fine_and_a_stray_p_is_not(start_
     stray = start_node('hexa_dynamics', 'dynamics_node', ros_args=['-r', '__ns:=/other', '-p', 'publish_rat:=100.0'])
     assert stray.wait(timeout=STARTUP) == 1
     assert "a -p argument: unknown parameter 'publish_rat'" in stray.output, stray.output
+
+
+def test_a_rotor_stopped_at_run_time_spins_down_through_its_lag_and_is_named(probe, start_node):
+    node = _lockstep(start_node, initial_position=[0.0, 0.0, 5.0])
+    responder = LockstepResponder(probe, _hover)
+    speeds = probe.subscribe('motor_speed', JointState)
+    probe.spin_until(lambda: len(responder.states) > 50, STARTUP, '50 states', watch=[node])
+    failed = [False, False, True, False, False, False]
+    assert probe.set_parameter('/hexa_dynamics', 'rotor_failed', failed).successful
+    stopped_at = len(speeds)
+    probe.spin_until(lambda: speeds[-1].velocity[2] < 1.0, 20.0, 'rotor 3 to spin down', watch=[node])
+    after = [m.velocity for m in speeds[stopped_at:]]
+    decay = [v[2] for v in after]
+    assert all(b <= a for a, b in zip(decay, decay[1:])) and min(v[0] for v in after) > 0.9 * HOVER
+    values = _latest_diagnostics(probe, node, lambda v: v['active_faults'] != 'none')
+    assert values['active_faults'] == 'rotor 3 stopped'
+    refused = probe.set_parameter('/hexa_dynamics', 'rotor_efficiency', [1.0, 1.0, 1.0, 1.0, 1.0, 1.5])
+    assert not refused.successful and 'rotor_efficiency' in refused.reason

@@ -364,3 +364,68 @@ def test_make_model_names_the_representation():
     assert isinstance(make_model('euler'), EulerModel)
     with pytest.raises(ValueError, match='attitude_representation'):
         make_model('rodrigues')
+
+
+def test_a_motor_step_yaws_the_body_by_the_reaction_of_its_acceleration():
+    # At trimmed hover the drag torques cancel, so the yaw acceleration right after rotor 1
+    # (counter-clockwise) is commanded up by Δ is all reaction: I_zz ṙ = J_r Δ / τ, clockwise
+    # seen from above, which is +z in FRD.
+    model = QuaternionModel()
+    hover, delta = FIREFLY.hover_rotor_speed, 100.0
+    y = model.to_flat(model.initial_state(position=(0.0, 0.0, -10.0), rotor_speeds=[hover] * 6))
+    command = [hover + delta] + [hover] * 5
+    r_dot = model.derivative(y, command)[model.state_size - 6 - 1]
+    expected = FIREFLY.rotor_inertia * delta / FIREFLY.motor_time_constant / FIREFLY.inertia[2]
+    assert r_dot == pytest.approx(expected, rel=1e-12)
+    # A clockwise rotor spun up yaws the other way; spun down, each reverses.
+    assert model.derivative(y, [hover, hover + delta, *[hover] * 4])[model.state_size - 7] == pytest.approx(-expected)
+
+
+def test_ideal_motors_hand_the_body_the_jump_of_their_momentum():
+    """With motor_time_constant 0 the reaction is an impulse: angular momentum about z_B changes by the
+    jump of the rotors' momentum and then only by the drag torque, constant over the step."""
+    params = VehicleParameters(motor_time_constant=0.0, gravity=0.0)
+    model = QuaternionModel(params, ground=False)
+    start = model.initial_state(rotor_speeds=[400.0] * 6)
+    after = model.step(start, [500.0] + [400.0] * 5, DT)
+    drag_torque = params.moment_constant * (params.rotor_thrust(500.0) - params.rotor_thrust(400.0))
+    impulse = params.rotor_inertia * 100.0 + drag_torque * DT
+    # Rotor 1's extra thrust also rolls and pitches the body; (Iyy - Ixx) p q adds ~1e-8 of r in the step.
+    assert after.angular_velocity[2] == pytest.approx(impulse / params.inertia[2], rel=1e-7)
+    momentum = [params.inertia[2] * s.angular_velocity[2] - params.rotor_inertia * sum(
+        d * w for d, w in zip(params.rotor_directions, s.rotor_speeds)) for s in (start, after)]
+    assert momentum[1] - momentum[0] == pytest.approx(drag_torque * DT, rel=1e-5)
+
+
+def test_a_stopped_motor_spins_down_through_its_lag_whatever_is_commanded():
+    params = VehicleParameters(gravity=0.0, rotor_failed=[False, False, True, False, False, False])
+    model = QuaternionModel(params, ground=False)
+    state = _fly(model, model.initial_state(rotor_speeds=[500.0] * 6), [800.0] * 6, 0.05)
+    assert state.rotor_speeds[2] == pytest.approx(500.0 * math.exp(-0.05 / params.motor_time_constant), rel=1e-7)
+    assert state.rotor_speeds[0] == pytest.approx(800.0 - 300.0 * math.exp(-0.05 / params.motor_time_constant),
+                                                  rel=1e-7)
+    assert params.fault_text() == 'rotor 3 stopped'
+
+
+def test_a_weak_rotor_delivers_its_share_of_thrust_and_drag_torque():
+    weak = VehicleParameters(rotor_efficiency=[1.0, 1.0, 1.0, 1.0, 0.6, 1.0])
+    model, healthy = QuaternionModel(weak), QuaternionModel()
+    speeds = [FIREFLY.hover_rotor_speed] * 6
+    assert model.collective_thrust(speeds) == pytest.approx(healthy.collective_thrust(speeds) * (5.6 / 6), rel=1e-12)
+    y = model.to_flat(model.initial_state(position=(0.0, 0.0, -10.0), rotor_speeds=speeds))
+    r_dot = model.derivative(y, speeds)[model.state_size - 7]  # rotor 5 (counter-clockwise) drags 40 % less
+    expected = -0.4 * FIREFLY.rotor_thrust(speeds[0]) * FIREFLY.moment_constant / FIREFLY.inertia[2]
+    assert r_dot == pytest.approx(expected, rel=1e-12)
+    assert weak.fault_text() == 'rotor 5 at 60 %'
+
+
+@pytest.mark.parametrize('field, value, words', [
+    ('rotor_failed', [True] * 5, 'one entry per rotor'),
+    ('rotor_failed', [1, 0, 0, 0, 0, 0], 'true or false'),
+    ('rotor_efficiency', [1.0] * 5 + [1.5], 'in [0, 1]'),
+    ('rotor_efficiency', [1.0] * 5 + [math.nan], 'in [0, 1]'),
+])
+def test_faults_out_of_shape_are_refused_naming_the_field(field, value, words):
+    with pytest.raises(ValueError, match=field) as refused:
+        VehicleParameters(**{field: value})
+    assert words in str(refused.value)

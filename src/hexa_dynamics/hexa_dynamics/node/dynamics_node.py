@@ -243,6 +243,9 @@ class DynamicsNode(Node):
                 level, message = DiagnosticStatus.OK, 'waiting for the first command; motors off'
             else:
                 level, message = world_level, world_message
+            faults = sim.vehicle.fault_text()
+            if faults and level < DiagnosticStatus.ERROR:  # injected faults are what the user is testing: say so
+                level, message = max(level, DiagnosticStatus.WARN), f'{message}; faults: {faults}'
             values = {**endpoint.status_values(), 'dropped_steps': dropped}
             if not self.hosted_nodes:  # the single vehicle carries the world's figures, and its worse state
                 values = {**world_values, **values}

@@ -77,6 +77,7 @@ class VehicleEndpoint:
             'failsafe_active': sim.failsafe_active,
             'on_ground': sim.state.on_ground,
             'halted_reason': sim.halted_reason,
+            'active_faults': sim.vehicle.fault_text() or 'none',
         }
         for key in COUNTER_NAMES:
             values[key] = sim.counters[key]

@@ -67,6 +67,14 @@ class VehicleParameters:
     linear_drag: float = described(
         0.0, 'Isotropic linear drag: force = -linear_drag * velocity, N/(m/s).', minimum=0.0
     )  # N/(m/s)
+    rotor_failed: tuple[bool, ...] = described(
+        (), 'Stopped motors, one true/false per rotor ([] = none): a stopped motor spins down through its lag '
+        'to 0 whatever is commanded; a controller told of it allocates around it.',
+    )
+    rotor_efficiency: tuple[float, ...] = described(
+        (), 'Share of its thrust and drag torque that each spinning rotor still delivers (a damaged propeller), '
+        'one value in [0, 1] per rotor ([] = all 1).',
+    )  # 1
 
     def __post_init__(self) -> None:
         # Accept lists (from YAML or ROS parameters) but store immutable tuples.
@@ -74,8 +82,14 @@ class VehicleParameters:
         object.__setattr__(self, 'rotor_angles', _as_floats('rotor_angles', self.rotor_angles))
         directions = tuple(_as_direction(v) for v in _as_sequence('rotor_directions', self.rotor_directions))
         object.__setattr__(self, 'rotor_directions', directions)
+        failed = _as_sequence('rotor_failed', self.rotor_failed)
+        if not all(isinstance(v, (bool, np.bool_)) for v in failed):
+            raise ValueError(f'rotor_failed must hold true or false per rotor, got {failed!r}')
+        object.__setattr__(self, 'rotor_failed', tuple(bool(v) for v in failed))
+        object.__setattr__(self, 'rotor_efficiency', _as_floats('rotor_efficiency', self.rotor_efficiency))
         check_described(self)
         self._validate()
+        self._validate_faults()
 
     def _validate(self) -> None:
         if len(self.inertia) != 3 or not all(math.isfinite(v) for v in self.inertia):
@@ -101,6 +115,32 @@ class VehicleParameters:
                 'rotor_angles/rotor_directions: the allocation matrix is not full rank, so thrust, roll, '
                 'pitch and yaw cannot be commanded independently'
             )
+
+    def _validate_faults(self) -> None:
+        for name in ('rotor_failed', 'rotor_efficiency'):
+            values = getattr(self, name)
+            if values and len(values) != self.rotor_count:
+                raise ValueError(f'{name} must be empty or have one entry per rotor ({self.rotor_count}), '
+                                 f'got {len(values)}')
+        if not all(math.isfinite(v) and 0.0 <= v <= 1.0 for v in self.rotor_efficiency):
+            raise ValueError(f'rotor_efficiency must be in [0, 1] for every rotor, got {self.rotor_efficiency!r}')
+
+    @property
+    def stopped_rotors(self) -> tuple[int, ...]:
+        """Indices (from 0) of the rotors whose motors have stopped."""
+        return tuple(i for i, failed in enumerate(self.rotor_failed) if failed)
+
+    @property
+    def efficiencies(self) -> tuple[float, ...]:
+        """Each rotor's share of its healthy thrust and drag torque, 1.0 when healthy."""
+        return self.rotor_efficiency or (1.0,) * self.rotor_count
+
+    def fault_text(self) -> str:
+        """The active faults, e.g. 'rotor 3 stopped, rotor 5 at 60 %'; '' when there are none."""
+        faults = [f'rotor {i + 1} stopped' for i in self.stopped_rotors]
+        faults += [f'rotor {i + 1} at {100 * e:.0f} %' for i, e in enumerate(self.efficiencies)
+                   if e < 1.0 and i not in self.stopped_rotors]
+        return ', '.join(faults)
 
     @property
     def rotor_count(self) -> int:

@@ -4,8 +4,18 @@
 quaternion and the Euler-angle kinematics:
 
     m ξ̈ = m g e3 + R (0, 0, -T) - c_d ξ̇            world NED
-    I ω̇ + ω × (I ω) + ω × h = τ,  h = J_r Ω_r e3     body FRD
+    I ω̇ + ḣ + ω × (I ω + h) = τ,  h = J_r Ω_r e3     body FRD
     τ_m ω̇_i = clamp(u_i, 0, ω_max) - ω_i             first-order motors
+
+Ω_r = -Σ s_i ω_i is the rotors' net spin about z_B (s_i = +1 counter-clockwise seen from
+above, so its momentum points up, -z in FRD); ḣ is the reaction torque of the rotors'
+acceleration: spinning a counter-clockwise rotor up yaws the body clockwise seen from above.
+With ideal motors (motor_time_constant 0) the speeds jump to the command at the start of a
+step and ḣ is an impulse: the body's yaw rate then takes the jump of the rotors' momentum
+(angular momentum about z_B is conserved over the instant), and no torque is integrated.
+Rotor faults (VehicleParameters.rotor_failed, rotor_efficiency): a stopped motor's command
+is 0, so its speed decays through the lag; a rotor's efficiency scales its thrust and drag
+torque (not its momentum).
 
 Quaternions are scalar-first (q0, q1, q2, q3), Hamilton, body-to-world; Euler angles are
 ZYX (φ, θ, ψ). The interface both models offer is `step(state, command, dt)`: one fixed RK4
@@ -60,13 +70,18 @@ class MultirotorModel:
         self._omega_index = 6 + self.attitude_size
         self._rotor_index = self._omega_index + 3
         wrench = allocation_matrix(p).tolist()  # (T, τ_roll, τ_pitch, τ_yaw) per squared rotor speed
-        # Row 0 is the thrust coefficient k for every rotor, so the sum of squares is taken once
-        # and scaled by k. Per rotor: roll, pitch and yaw torque per squared speed, and the
-        # rotor's spin sign about z_B (FRD), for the gyroscopic momentum.
+        # Row 0 is the thrust coefficient k for every rotor, so the efficiency-weighted sum of
+        # squares is taken once and scaled by k. Per rotor: its efficiency, its roll, pitch and yaw
+        # torque per squared speed (efficiency included), and its spin sign about z_B (FRD), for
+        # the gyroscopic momentum and the reaction torque.
+        self._efficiency = p.efficiencies
         self._rotor_coefficients = tuple(
-            (c_roll, c_pitch, c_yaw, -float(d))
-            for c_roll, c_pitch, c_yaw, d in zip(wrench[1], wrench[2], wrench[3], p.rotor_directions)
+            (e, e * c_roll, e * c_pitch, e * c_yaw, -float(d))
+            for e, c_roll, c_pitch, c_yaw, d in zip(self._efficiency, wrench[1], wrench[2], wrench[3],
+                                                     p.rotor_directions)
         )
+        self._spin_signs = tuple(coefficients[4] for coefficients in self._rotor_coefficients)
+        self._stopped = frozenset(p.stopped_rotors)
         k = p.thrust_coefficient
         self._k = k
         self._inv_mass = 1.0 / p.mass
@@ -136,8 +151,8 @@ class MultirotorModel:
         """Rotor speed commands limited to what the motors can do, [0, max_rotor_speed]."""
         if len(command) != self.rotor_count:
             raise ValueError(f'command must have {self.rotor_count} rotor speeds, got {len(command)}')
-        top = self._max_speed
-        return tuple(0.0 if u < 0.0 else (top if u > top else float(u)) for u in command)
+        top, stopped = self._max_speed, self._stopped
+        return tuple(0.0 if u < 0.0 or i in stopped else (top if u > top else float(u)) for i, u in enumerate(command))
 
     def derivative(self, y: Sequence[float], command: Sequence[float]) -> list[float]:
         """dy/dt of the flat state for a clamped command (no ground contact)."""
@@ -152,9 +167,9 @@ class MultirotorModel:
         wi = self._rotor_index
         rotors = y[wi:]
         thrust = roll = pitch = yaw = spin = 0.0
-        for (c_roll, c_pitch, c_yaw, sign), w in zip(self._rotor_coefficients, rotors):
+        for (e, c_roll, c_pitch, c_yaw, sign), w in zip(self._rotor_coefficients, rotors):
             w2 = w * w
-            thrust += w2
+            thrust += e * w2
             roll += c_roll * w2
             pitch += c_pitch * w2
             yaw += c_yaw * w2
@@ -167,14 +182,17 @@ class MultirotorModel:
         # Angular momentum of the body plus the rotors' net spin (ERRATA item 9).
         hx, hy, hz = ixx * wx, iyy * wy, izz * wz + self._rotor_inertia * spin
         inv_tau = self._inv_tau
+        rates = [(u - w) * inv_tau for u, w in zip(command, rotors)] if inv_tau else [0.0] * self.rotor_count
+        # ḣ_z: the reaction torque of the rotors' acceleration.
+        spin_up = self._rotor_inertia * sum(sign * rate for sign, rate in zip(self._spin_signs, rates))
         return (
             -f * b3[0] - drag * y[3],
             -f * b3[1] - drag * y[4],
             self._gravity - f * b3[2] - drag * y[5],
             (roll - (wy * hz - wz * hy)) / ixx,
             (pitch - (wz * hx - wx * hz)) / iyy,
-            (yaw - (wx * hy - wy * hx)) / izz,
-            [(u - w) * inv_tau for u, w in zip(command, rotors)] if inv_tau else [0.0] * self.rotor_count,
+            (yaw - spin_up - (wx * hy - wy * hx)) / izz,
+            rates,
         )
 
     def step(self, state: VehicleState, command: Sequence[float], dt: float) -> VehicleState:
@@ -193,7 +211,11 @@ class MultirotorModel:
             raise ValueError(f'dt must be a positive finite number of seconds, got {dt!r}')
         y = self.to_flat(state)
         if self._inv_tau == 0.0:
-            y[self._rotor_index:] = start
+            # Ideal motors jump to the command; the body takes the jump of their momentum about z_B.
+            wi = self._rotor_index
+            jump = sum(sign * (u - w) for sign, u, w in zip(self._spin_signs, start, y[wi:]))
+            y[self._omega_index + 2] -= self._rotor_inertia * jump / self._izz
+            y[wi:] = start
         f = self.derivative
         k1 = f(y, start)
         half = 0.5 * dt
@@ -245,8 +267,9 @@ class MultirotorModel:
         )
 
     def collective_thrust(self, rotor_speeds: Sequence[float]) -> float:
-        """Total rotor thrust, N: row 0 of the allocation matrix (k per rotor) times the squared speeds."""
-        return self._k * sum(w * w for w in rotor_speeds)
+        """Total rotor thrust, N: row 0 of the allocation matrix (k per rotor) times the squared speeds,
+        each rotor's share weighted by its efficiency."""
+        return self._k * sum(e * w * w for e, w in zip(self._efficiency, rotor_speeds))
 
     def specific_force(self, state: VehicleState) -> Vector3:
         """What an accelerometer at the centre of mass reads, body FRD, m/s².
