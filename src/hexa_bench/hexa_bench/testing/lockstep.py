@@ -55,14 +55,32 @@ class LockstepRecorder:
         state, command = f'{prefix}odom', f'{prefix}command/motor_speed'
         self._ledger = RecordLedger([state], command_topics=[command])
         self._ns, self._time, self._node = ns_from_time, time_from_ns, probe.node
+        self.hold_ns: int | None = None
         self._word = Header(frame_id=probe.node.get_fully_qualified_name())
         self._publisher = probe.node.create_publisher(Header, recorded_topic(self._word.frame_id), RECORDED_QOS)
         self.states = probe.subscribe(state, Odometry, qos=10_000, callback=lambda m: self._heard(state, m))
         self.commands = probe.subscribe(command, JointState, qos=10_000, callback=lambda m: self._heard(command, m))
 
+    def hold(self, stamp_ns: int | None) -> None:
+        """Keep the world at the state stamped stamp_ns (it waits for this recorder); None lets it go on."""
+        self.hold_ns = stamp_ns
+        self._say()
+
+    @property
+    def holding(self) -> bool:
+        """Whether the world has reached the state it is held at (and waits there)."""
+        return self.hold_ns is not None and any(self._ns(m.header.stamp) >= self.hold_ns for m in self.states[-1:])
+
     def _heard(self, topic: str, msg: Any) -> None:
         self._ledger.accept(topic, self._ns(msg.header.stamp))
-        if self._ledger.advance(lambda t: self._node.count_publishers(t) > 0):
-            self._word.stamp = self._time(self._ledger.recorded_ns)
-        if self._ledger.recorded_ns >= 0:
-            self._publisher.publish(self._word)  # again on a repeat: the world may not have heard
+        self._ledger.advance(lambda t: self._node.count_publishers(t) > 0)
+        self._say()
+
+    def _say(self) -> None:
+        recorded = self._ledger.recorded_ns
+        if recorded < 0:
+            return
+        if self.hold_ns is not None:
+            recorded = min(recorded, self.hold_ns - 1)  # not yet the held state: the world waits at it
+        self._word.stamp = self._time(recorded)
+        self._publisher.publish(self._word)  # again on a repeat: the world may not have heard

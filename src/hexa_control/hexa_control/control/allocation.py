@@ -5,15 +5,27 @@ dynamics (`hexa_dynamics.physics.params`), in thrust space (N per rotor). Under 
 pitch keep priority: they are scaled down only if they alone do not fit, then the collective
 is shifted to fit them, and yaw gets whatever headroom is left. No rotor thrust is negative.
 Frames are the core's: torques about the FRD body axes.
+
+With rotors stopped (`failed`, or the vehicle's `rotor_failed`) or weakened
+(`rotor_efficiency`), the mix is a bounded least-squares problem over the healthy rotors
+(0 <= f <= f_max), its rows weighted so that thrust, roll and pitch come first and yaw last
+(`YAW_PRIORITY`). Where the healthy rotors cannot hold the yaw (an alternating hexacopter
+after a stop: the hover lies on the boundary of what they can do), yaw is what gives: the
+vehicle may turn, and keeps its altitude and attitude.
 """
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.optimize import lsq_linear
 
 from hexa_dynamics.physics.params import VehicleParameters, allocation_matrix
+
+YAW_PRIORITY = 1e-3  # weight of a yaw torque error against thrust, roll and pitch ones when rotors fail
 
 
 @dataclass(frozen=True)
@@ -34,11 +46,22 @@ class Allocation:
 class ControlAllocator:
     """Mixes (T, τ_roll, τ_pitch, τ_yaw) into rotor speeds for one vehicle."""
 
-    def __init__(self, params: VehicleParameters) -> None:
+    def __init__(self, params: VehicleParameters, failed: Sequence[int] = ()) -> None:
+        """failed: indices (from 0) of stopped rotors, besides those the vehicle's rotor_failed names."""
         self.params = params
-        # Rotor thrusts f_i = k ω_i², so the wrench is (A / k) f.
-        thrust_space = allocation_matrix(params) / params.thrust_coefficient
+        self.failed = tuple(sorted(set(failed) | set(params.stopped_rotors)))
+        # Rotor thrusts f_i = k ω_i² (as commanded; a weak rotor delivers its efficiency's share),
+        # so the wrench is (A / k) diag(e) f.
+        thrust_space = allocation_matrix(params) / params.thrust_coefficient * np.array(params.efficiencies)
+        self._fault_mix: tuple[np.ndarray, np.ndarray, list[int], np.ndarray] | None = None
         pinv = np.linalg.pinv(thrust_space)
+        if self.failed or min(params.efficiencies) < 1.0:
+            # Bounded least squares over the healthy rotors, rows weighted so that thrust, roll and
+            # pitch come first (torques at the arm count as forces there) and yaw last.
+            healthy = [i for i in range(params.rotor_count) if i not in self.failed]
+            weights = np.array([1.0, 1.0 / params.arm_length, 1.0 / params.arm_length,
+                                YAW_PRIORITY / max(params.moment_constant, 1e-9)])
+            self._fault_mix = (weights[:, None] * thrust_space[:, healthy], weights, healthy, thrust_space)
         self._per_thrust = pinv[:, 0].tolist()
         self._roll_pitch = pinv[:, 1:3].tolist()
         self._per_yaw = pinv[:, 3].tolist()
@@ -48,6 +71,8 @@ class ControlAllocator:
     def allocate(self, thrust: float, roll: float, pitch: float, yaw: float) -> Allocation:
         top = self.max_rotor_thrust
         thrust = min(max(thrust, 0.0), top * self.rotor_count)
+        if self._fault_mix is not None:
+            return self._allocate_around_faults(thrust, roll, pitch, yaw)
         base = [thrust * c for c in self._per_thrust]
         rp = [a * roll + b * pitch for a, b in self._roll_pitch]
         spread = max(rp) - min(rp)
@@ -80,4 +105,20 @@ class ControlAllocator:
             roll_pitch_scale=rp_scale,
             yaw_scale=yaw_scale,
             thrust_shift=shift,
+        )
+
+    def _allocate_around_faults(self, thrust: float, roll: float, pitch: float, yaw: float) -> Allocation:
+        weighted, weights, healthy, thrust_space = self._fault_mix
+        asked = np.array([thrust, roll, pitch, yaw])
+        solved = lsq_linear(weighted, weights * asked, bounds=(0.0, self.max_rotor_thrust), method='bvls').x
+        thrusts = np.zeros(self.rotor_count)
+        thrusts[healthy] = np.clip(solved, 0.0, self.max_rotor_thrust)
+        got = thrust_space @ thrusts
+        asked_rp, got_rp = math.hypot(roll, pitch), math.hypot(got[1], got[2])
+        return Allocation(
+            rotor_speeds=tuple(self.params.rotor_speed_for_thrust(f) for f in thrusts),
+            rotor_thrusts=tuple(float(f) for f in thrusts),
+            roll_pitch_scale=1.0 if asked_rp < 1e-12 or got_rp >= asked_rp * (1.0 - 1e-6) else got_rp / asked_rp,
+            yaw_scale=1.0 if abs(yaw) < 1e-12 else float(min(1.0, max(0.0, got[3] / yaw))),
+            thrust_shift=float(got[0] - thrust) if abs(got[0] - thrust) > 1e-9 * max(thrust, 1.0) else 0.0,
         )

@@ -20,6 +20,7 @@ so nothing is singular at ±90° pitch and nothing wraps at ±180° yaw.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 from hexa_control.control.allocation import Allocation, ControlAllocator
@@ -104,10 +105,15 @@ class ControllerGains:
 class CascadedController:
     """Position/altitude, attitude and rate loops with hexacopter allocation."""
 
-    def __init__(self, vehicle: VehicleParameters, gains: ControllerGains | None = None) -> None:
+    def __init__(self, vehicle: VehicleParameters, gains: ControllerGains | None = None,
+                 failed: Sequence[int] = ()) -> None:
         self.vehicle = vehicle
-        self.allocator = ControlAllocator(vehicle)
+        self.allocator = ControlAllocator(vehicle, failed)
         self.configure(gains if gains is not None else ControllerGains())
+
+    def set_failed_rotors(self, failed: Sequence[int]) -> None:
+        """Mix around these stopped rotors (indices from 0) from now on; the loops keep their state."""
+        self.allocator = ControlAllocator(self.vehicle, failed)
 
     def configure(self, gains: ControllerGains) -> None:
         """New gains; the loops restart from zero integrators."""

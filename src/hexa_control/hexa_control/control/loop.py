@@ -8,7 +8,10 @@ for their stamps. Before any setpoint the vehicle holds where it is (on the grou
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 from hexa_control.control.controller import CascadedController, ControllerGains
+from hexa_control.control.fault_detection import DetectedFailure, FailureDetection, RotorFailureDetector
 from hexa_control.control.interfaces import ControlOutput, FlightState, Setpoint
 from hexa_control.control.setpoints import SetpointSchedule
 from hexa_dynamics.physics.params import VehicleParameters
@@ -18,8 +21,10 @@ from hexa_dynamics.physics.rotations import heading
 class ControlLoop:
     """One vehicle's controller, setpoint schedule and last command."""
 
-    def __init__(self, vehicle: VehicleParameters, gains: ControllerGains, mode: str) -> None:
+    def __init__(self, vehicle: VehicleParameters, gains: ControllerGains, mode: str,
+                 detection: FailureDetection | None = None) -> None:
         self.controller = CascadedController(vehicle, gains)
+        self.detector = RotorFailureDetector(detection or FailureDetection(), vehicle.rotor_count)
         self.mode = mode
         self.setpoints = SetpointSchedule()
         self.last_stamp: int | None = None  # ns, of the state last answered
@@ -44,10 +49,22 @@ class ControlLoop:
         self.last_stamp, self.last_output = stamp_ns, output
         return output
 
-    def configure(self, vehicle: VehicleParameters, gains: ControllerGains, mode: str) -> None:
+    def on_rotor_speeds(self, measured: Sequence[float], stamp_ns: int) -> list[DetectedFailure]:
+        """Measured rotor speeds: rotors newly found stopped, which the mix leaves out from now on."""
+        if self.last_output is None:
+            return []
+        found = self.detector.update(self.last_output.rotor_speeds, measured, stamp_ns)
+        if found:
+            self.controller.set_failed_rotors(sorted(self.detector.detected))
+        return found
+
+    def configure(self, vehicle: VehicleParameters, gains: ControllerGains, mode: str,
+                  detection: FailureDetection | None = None) -> None:
         """New figures, gains or mode; a new mode forgets the setpoints (they meant something else)."""
+        if detection is not None:
+            self.detector.settings = detection
         if vehicle != self.controller.vehicle:
-            self.controller = CascadedController(vehicle, gains)
+            self.controller = CascadedController(vehicle, gains, failed=sorted(self.detector.detected))
         elif gains != self.controller.gains:
             self.controller.configure(gains)
         if mode != self.mode:

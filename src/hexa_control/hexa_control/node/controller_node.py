@@ -18,6 +18,11 @@ give the trajectory's body rate, fed forward to the rate loop (`control.setpoint
 
 Finite but absurd odometry and setpoints (beyond the `input_max_*` parameters) are refused
 and counted, as NaN is. The handling of each input is `control.loop.ControlLoop`, free of ROS.
+
+A stopped rotor is mixed around once the node is told (`rotor_failed`, a vehicle parameter)
+or once it finds it from `motor_speed`, measured far below the command for a while
+(`control.fault_detection`); thrust, roll and pitch come first, yaw last, and /diagnostics
+says which rotors are out and when each was found.
 """
 
 from __future__ import annotations
@@ -35,6 +40,7 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 
 from hexa_control.control.controller import MODES, ControllerGains
+from hexa_control.control.fault_detection import FailureDetection
 from hexa_control.control.loop import ControlLoop
 from hexa_control.node.conversions import (
     InputBounds,
@@ -42,6 +48,7 @@ from hexa_control.node.conversions import (
     RefusedInputError,
     WorldFrames,
     flight_state_from_odometry,
+    rotor_speeds_from_msg,
     setpoint_from_pose,
 )
 from hexa_dynamics.physics.parameter_spec import check_described, described
@@ -88,9 +95,10 @@ class ControllerNode(Node):
     def __init__(self) -> None:
         super().__init__('hexa_controller')
         self._parameter_set = DataclassParameters(
-            self, (VehicleParameters, ControllerGains, ControlNodeParameters, SpinParameters), self._reconfigure)
-        vehicle, gains, node_parameters, _ = self._parameter_set.values
-        self._loop = ControlLoop(vehicle, gains, node_parameters.mode)
+            self, (VehicleParameters, ControllerGains, ControlNodeParameters, FailureDetection, SpinParameters),
+            self._reconfigure)
+        vehicle, gains, node_parameters, detection, _ = self._parameter_set.values
+        self._loop = ControlLoop(vehicle, gains, node_parameters.mode, detection)
         self._inputs = InputBounds.of(node_parameters)
         self._frames = WorldFrames.with_prefix(node_parameters.frame_prefix)
         self._odometry_convention = None
@@ -106,6 +114,9 @@ class ControllerNode(Node):
         self.create_subscription(Odometry, 'odom', self._on_odometry, STATE_QOS,
                                  event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False))
         self.create_subscription(PoseStamped, 'setpoint', self._on_setpoint, SETPOINT_QOS)
+        # The measured rotor speeds, against the commands, tell of a stopped motor.
+        self.create_subscription(JointState, 'motor_speed', self._on_motor_speed, STATE_QOS,
+                                 event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False))
         self.create_timer(DIAGNOSTICS_PERIOD, self._publish_diagnostics,
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f'{self._loop.mode} mode, {vehicle.rotor_count} rotors')
@@ -143,10 +154,21 @@ class ControllerNode(Node):
         self._last_command = command_to_msg(output.rotor_speeds, stamp, self._loop.controller.vehicle.rotor_names)
         self._command_pub.publish(self._last_command)
 
+    def _on_motor_speed(self, msg: JointState) -> None:
+        measured = rotor_speeds_from_msg(msg, self._loop.controller.vehicle.rotor_names)
+        if measured is None:
+            return  # not this vehicle's rotors; the dynamics node is the only publisher
+        for found in self._loop.on_rotor_speeds(*measured):
+            self.get_logger().warning(
+                f'rotor {found.rotor + 1} has stopped (measured far below its command since '
+                f'{found.suspect_since_ns * 1e-9:.3f} s, declared at {found.detected_ns * 1e-9:.3f} s): '
+                'mixing around it, yaw last')
+
     def _publish_diagnostics(self) -> None:
         output = self._loop.last_output
         saturated = bool(output and output.allocation and output.allocation.saturated)
-        level = DiagnosticStatus.WARN if saturated else DiagnosticStatus.OK
+        stopped = self._loop.controller.allocator.failed
+        level = DiagnosticStatus.WARN if saturated or stopped else DiagnosticStatus.OK
         values = {'mode': self._loop.mode, 'commands': self._commands,
                   'has_setpoint': self._loop.setpoints.current is not None,
                   'queued_setpoints': len(self._loop.setpoints),
@@ -156,14 +178,20 @@ class ControllerNode(Node):
             if output.allocation is not None:
                 values['roll_pitch_scale'] = f'{output.allocation.roll_pitch_scale:.3f}'
                 values['yaw_scale'] = f'{output.allocation.yaw_scale:.3f}'
+        values['stopped_rotors'] = ' '.join(str(rotor + 1) for rotor in stopped) or 'none'
+        values['rotor_failures_detected'] = '; '.join(
+            f'rotor {d.rotor + 1} at {d.detected_ns * 1e-9:.3f} s (suspect since {d.suspect_since_ns * 1e-9:.3f} s)'
+            for d in self._loop.detector.detected.values()) or 'none'
         message = 'actuators saturated' if saturated else ('idle' if values['idle'] else 'running')
+        if stopped:
+            message = f'flying without rotor {values["stopped_rotors"]}; {message}'
         self._diagnostics_pub.publish(diagnostics_msg(
             self._loop.last_stamp or 0, f'{self.get_name()}: control', self.get_namespace(), level, message,
             values=values))
 
     def _reconfigure(self, values: tuple) -> None:
-        vehicle, gains, node_parameters, _ = values
-        self._loop.configure(vehicle, gains, node_parameters.mode)
+        vehicle, gains, node_parameters, detection, _ = values
+        self._loop.configure(vehicle, gains, node_parameters.mode, detection)
         self._inputs = InputBounds.of(node_parameters)
         self.get_logger().info('parameters updated')
 

@@ -9,11 +9,13 @@ from __future__ import annotations
 
 import enum
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
+from sensor_msgs.msg import JointState
 
 from hexa_control.control.interfaces import FlightState, Setpoint
 from hexa_dynamics.physics.frames import FrameConvention, frame_convention
@@ -133,3 +135,18 @@ def setpoint_from_pose(msg: PoseStamped, frames: WorldFrames, fallback: FrameCon
         return Setpoint(core_position, attitude=q), ns_from_time(msg.header.stamp)
     # The heading of the body x axis: a direction, not an Euler angle of the attitude loop.
     return Setpoint(core_position, yaw=heading(q)), ns_from_time(msg.header.stamp)
+
+
+def rotor_speeds_from_msg(msg: JointState, rotor_names: Sequence[str]) -> tuple[tuple[float, ...], int] | None:
+    """Measured speeds in rotor order and the stamp, ns, of a motor_speed message; None if it does not fit."""
+    if len(msg.velocity) != len(rotor_names):
+        return None
+    speeds = list(msg.velocity)
+    if msg.name:
+        if sorted(msg.name) != sorted(rotor_names):
+            return None
+        by_name = dict(zip(msg.name, speeds))
+        speeds = [by_name[name] for name in rotor_names]
+    if not all(math.isfinite(v) for v in speeds):
+        return None
+    return tuple(float(v) for v in speeds), ns_from_time(msg.header.stamp)
