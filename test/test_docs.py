@@ -12,10 +12,10 @@ TABLES = {
                                             'hexa_dynamics.physics.world_parameters:WorldParameters',
                                             'hexa_dynamics.ros.node_main:SpinParameters']),
     'hexa_control': ('controller_node.md', ['hexa_control.control.controller:ControllerGains',
-                                            'hexa_control.node.controller_node:ControlNodeParameters',
+                                            'hexa_control.node.parameters:ControlNodeParameters',
                                             'hexa_control.control.fault_detection:FailureDetection',
                                             'hexa_dynamics.ros.node_main:SpinParameters']),
-    'hexa_bench': ('bench_node.md', ['hexa_bench.recording.bench_node:BenchParameters',
+    'hexa_bench': ('bench_node.md', ['hexa_bench.recording.parameters:BenchParameters',
                                      'hexa_dynamics.ros.node_main:SpinParameters']),
 }
 

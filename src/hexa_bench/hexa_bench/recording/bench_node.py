@@ -18,7 +18,6 @@ bag is written in parts of that length.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
 from pathlib import Path
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
@@ -37,9 +36,9 @@ from hexa_bench.folders import ensure_writable
 from hexa_bench.recording.conversions import pose_sample
 from hexa_bench.recording.divergence import PoseSample, write_divergence, write_poses
 from hexa_bench.recording.ledger import RecordLedger, stamp_ns
+from hexa_bench.recording.parameters import BenchParameters
 from hexa_bench.recording.recorder import CHECKPOINT_PERIOD, BagRecorder
 from hexa_bench.recording.topics import COMMAND_TOPIC, COUNT_PREFIX, STATE_TOPICS, VEHICLE_TOPICS, topic_in
-from hexa_dynamics.physics.parameter_spec import described
 from hexa_dynamics.ros.conversions import time_from_ns
 from hexa_dynamics.ros.diagnostics import diagnostics_msg
 from hexa_dynamics.ros.node_main import SpinParameters, run
@@ -51,29 +50,6 @@ MESSAGE_CLASSES = {'nav_msgs/msg/Odometry': Odometry, 'geometry_msgs/msg/PoseSta
                    'sensor_msgs/msg/Imu': Imu, 'sensor_msgs/msg/JointState': JointState}
 # Deep reliable queues: what the world does not wait for (commands) still has room.
 RECORD_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
-
-
-@dataclass(frozen=True)
-class BenchParameters:
-    """What the bench records, and where."""
-
-    output_dir: str = described('results/bench', 'Folder for the bag, poses.csv and the divergence files.',
-                                read_only=True)
-    vehicles: tuple[str, ...] = described(('/', '/euler'), 'Namespaces of the vehicles to record; the first is '
-                                          'the reference for the divergence.', read_only=True)
-    recording: bool = described(True, 'Record while true (also set by ~/start_recording and ~/stop_recording).')
-    record_clock: bool = described(True, 'Record /clock as well.', read_only=True)
-    bag_split_seconds: float = described(0.0, 'Start a new bag part after this many wall-clock seconds; 0 = one '
-                                         'bag.', minimum=0.0, maximum=3600.0, read_only=True)
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, 'vehicles', tuple(self.vehicles))
-        if not self.vehicles or any(not v.startswith('/') for v in self.vehicles):
-            raise ValueError(f'vehicles must be absolute namespaces such as "/" or "/hexa2", got {self.vehicles!r}')
-        if len(set(self.vehicles)) != len(self.vehicles):
-            raise ValueError(f'vehicles must not repeat a namespace, got {self.vehicles!r}')
-        if not self.output_dir:
-            raise ValueError('output_dir must not be empty')
 
 
 class BenchNode(Node):

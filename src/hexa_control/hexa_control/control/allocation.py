@@ -21,7 +21,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import lsq_linear
 
 from hexa_dynamics.physics.params import VehicleParameters, allocation_matrix
 
@@ -56,6 +55,10 @@ class ControlAllocator:
         self._fault_mix: tuple[np.ndarray, np.ndarray, list[int], np.ndarray] | None = None
         pinv = np.linalg.pinv(thrust_space)
         if self.failed or min(params.efficiencies) < 1.0:
+            # Imported here: the healthy vehicle never needs it (the controller node loads it at start).
+            from scipy.optimize import lsq_linear
+
+            self._solve = lsq_linear
             # Bounded least squares over the healthy rotors, rows weighted so that thrust, roll and
             # pitch come first (torques at the arm count as forces there) and yaw last.
             healthy = [i for i in range(params.rotor_count) if i not in self.failed]
@@ -110,7 +113,7 @@ class ControlAllocator:
     def _allocate_around_faults(self, thrust: float, roll: float, pitch: float, yaw: float) -> Allocation:
         weighted, weights, healthy, thrust_space = self._fault_mix
         asked = np.array([thrust, roll, pitch, yaw])
-        solved = lsq_linear(weighted, weights * asked, bounds=(0.0, self.max_rotor_thrust), method='bvls').x
+        solved = self._solve(weighted, weights * asked, bounds=(0.0, self.max_rotor_thrust), method='bvls').x
         thrusts = np.zeros(self.rotor_count)
         thrusts[healthy] = np.clip(solved, 0.0, self.max_rotor_thrust)
         got = thrust_space @ thrusts

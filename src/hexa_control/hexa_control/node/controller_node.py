@@ -28,8 +28,8 @@ says which rotors are out and when each was found.
 from __future__ import annotations
 
 import sys
-from dataclasses import dataclass
 
+import scipy.optimize  # noqa: F401 - the mix around a stopped rotor needs it: loaded at start, not mid-flight
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
@@ -39,7 +39,7 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 
-from hexa_control.control.controller import MODES, ControllerGains
+from hexa_control.control.controller import ControllerGains
 from hexa_control.control.fault_detection import FailureDetection
 from hexa_control.control.loop import ControlLoop
 from hexa_control.node.conversions import (
@@ -51,7 +51,7 @@ from hexa_control.node.conversions import (
     rotor_speeds_from_msg,
     setpoint_from_pose,
 )
-from hexa_dynamics.physics.parameter_spec import check_described, described
+from hexa_control.node.parameters import ControlNodeParameters
 from hexa_dynamics.physics.params import VehicleParameters
 from hexa_dynamics.ros.conversions import command_to_msg
 from hexa_dynamics.ros.diagnostics import diagnostics_msg
@@ -67,26 +67,6 @@ SETPOINT_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
 DIAGNOSTICS_PERIOD = 0.5  # s of wall time
 COUNTERS = (*(refusal.value for refusal in Refusal), 'repeated_odometry', 'saturated_commands',
             'integrator_clamped_commands')
-
-
-@dataclass(frozen=True)
-class ControlNodeParameters:
-    """How the node reads its inputs."""
-
-    mode: str = described('position', 'position: track position and heading; attitude: orientation and altitude.',
-                          choices=MODES)
-    frame_prefix: str = described('', "Prefix of the frame ids, as the dynamics node's frame_prefix.",
-                                  read_only=True)
-    # Finite but absurd inputs are refused as NaN is: far beyond any flight, a rotor-failure spin included.
-    input_max_position: float = described(1e6, 'Odometry and setpoints farther than this from the origin, on any '
-                                          'axis, are refused and counted, m.', positive=True, maximum=1e9)  # m
-    input_max_speed: float = described(1e3, 'Odometry faster than this on any body axis is refused and counted, m/s.',
-                                       positive=True, maximum=1e6)  # m/s
-    input_max_body_rate: float = described(100.0, 'Odometry turning faster than this about any body axis is refused '
-                                           'and counted, rad/s.', positive=True, maximum=1e4)  # rad/s
-
-    def __post_init__(self) -> None:
-        check_described(self)
 
 
 class ControllerNode(Node):

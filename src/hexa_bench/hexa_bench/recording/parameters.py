@@ -1,0 +1,30 @@
+"""The bench node's parameters, in a module of their own: other nodes read their names (params_files)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from hexa_dynamics.physics.parameter_spec import described
+
+
+@dataclass(frozen=True)
+class BenchParameters:
+    """What the bench records, and where."""
+
+    output_dir: str = described('results/bench', 'Folder for the bag, poses.csv and the divergence files.',
+                                read_only=True)
+    vehicles: tuple[str, ...] = described(('/', '/euler'), 'Namespaces of the vehicles to record; the first is '
+                                          'the reference for the divergence.', read_only=True)
+    recording: bool = described(True, 'Record while true (also set by ~/start_recording and ~/stop_recording).')
+    record_clock: bool = described(True, 'Record /clock as well.', read_only=True)
+    bag_split_seconds: float = described(0.0, 'Start a new bag part after this many wall-clock seconds; 0 = one '
+                                         'bag.', minimum=0.0, maximum=3600.0, read_only=True)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, 'vehicles', tuple(self.vehicles))
+        if not self.vehicles or any(not v.startswith('/') for v in self.vehicles):
+            raise ValueError(f'vehicles must be absolute namespaces such as "/" or "/hexa2", got {self.vehicles!r}')
+        if len(set(self.vehicles)) != len(self.vehicles):
+            raise ValueError(f'vehicles must not repeat a namespace, got {self.vehicles!r}')
+        if not self.output_dir:
+            raise ValueError('output_dir must not be empty')

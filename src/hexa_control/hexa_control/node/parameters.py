@@ -1,0 +1,28 @@
+"""The controller node's own parameters, in a module of their own: other nodes read their names (params_files)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from hexa_control.control.controller import MODES
+from hexa_dynamics.physics.parameter_spec import check_described, described
+
+
+@dataclass(frozen=True)
+class ControlNodeParameters:
+    """How the node reads its inputs."""
+
+    mode: str = described('position', 'position: track position and heading; attitude: orientation and altitude.',
+                          choices=MODES)
+    frame_prefix: str = described('', "Prefix of the frame ids, as the dynamics node's frame_prefix.",
+                                  read_only=True)
+    # Finite but absurd inputs are refused as NaN is: far beyond any flight, a rotor-failure spin included.
+    input_max_position: float = described(1e6, 'Odometry and setpoints farther than this from the origin, on any '
+                                          'axis, are refused and counted, m.', positive=True, maximum=1e9)  # m
+    input_max_speed: float = described(1e3, 'Odometry faster than this on any body axis is refused and counted, m/s.',
+                                       positive=True, maximum=1e6)  # m/s
+    input_max_body_rate: float = described(100.0, 'Odometry turning faster than this about any body axis is refused '
+                                           'and counted, rad/s.', positive=True, maximum=1e4)  # rad/s
+
+    def __post_init__(self) -> None:
+        check_described(self)
