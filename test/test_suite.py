@@ -79,6 +79,24 @@ def test_demo_scenario_flies_then_runs_the_study(domain_id, tmp_path):
     assert (tmp_path / 'demo' / 'study' / 'timing.png').exists()
 
 
+@pytest.mark.parametrize('scenario', ['rotor-failure', 'rotor-failure-ppnnpn'])
+def test_a_scenario_stops_a_rotor_on_time_and_the_summary_reports_the_flight_around_it(domain_id, tmp_path,
+                                                                                        scenario):
+    result = _suite(domain_id, scenario, '--output', str(tmp_path / scenario))
+    print(result.stdout)
+    assert result.returncode == 0, result.stderr
+    hexa1 = _summary(tmp_path / scenario)['/hexa1']
+    faults = hexa1['faults']
+    assert faults['fault_at_s'] == 8.0 and 0.0 < faults['detection_latency_s'] < 0.5
+    assert faults['peak_altitude_loss_m'] < 0.1 and hexa1['final_position_error_m'] < 0.05
+    if scenario.endswith('ppnnpn'):  # full control kept: the heading holds
+        assert abs(faults['mean_yaw_rate_after_rad_s']) < 0.01 and hexa1['final_tilt_deg'] < 2.0
+    assert 'found by the controller after' in result.stdout
+    speeds = [m.velocity[0] for topic, _t, m in read_recording(tmp_path / scenario / 'recording' / 'bag')
+              if topic == '/hexa1/motor_speed']
+    assert speeds[-1] == pytest.approx(0.0, abs=1e-6)  # rotor 1 has spun down, as motor_speed shows
+
+
 def test_three_vehicles_fly_and_are_recorded(domain_id, tmp_path):
     result = _suite(domain_id, 'hover', '--vehicles', '3', '--output', str(tmp_path / 'three'))
     print(result.stdout)

@@ -19,6 +19,14 @@ GOOD = 'duration: 5.0\nmode: position\nsetpoints:\n  - {t: 0.0, position: [0.0, 
     (GOOD + 'euler_shadow: "false"\n', 5, 'euler_shadow must be true or false'),
     ('duration: 3.0\nmode: attitude\nsetpoints:\n  - {t: 1.0, altitude: 5.0, flip_duration: 2.5}\n', 4,
      'the flip would end at 3.5 s'),
+    (GOOD + 'faults:\n  - {t: 2.0, rotor: 1, kind: stop}\n  - {t: 9.0, rotor: 2, kind: stop}\n', 7,
+     'fault time t must be in (0, duration = 5)'),
+    (GOOD + 'faults:\n  - {t: 2.0, rotor: 0, kind: stop}\n', 6, 'rotor must be a rotor number'),
+    (GOOD + 'faults:\n  - {t: 2.0, rotor: 1, kind: melt}\n', 6, "kind must be one of ['stop', 'efficiency']"),
+    (GOOD + 'faults:\n  - {t: 2.0, rotor: 1, kind: efficiency, value: 1.5}\n', 6, 'value in [0, 1]'),
+    (GOOD + 'faults:\n  - {t: 2.0, rotor: 1, kind: stop, value: 0.5}\n', 6, 'a stop takes no value'),
+    (GOOD + 'faults: {t: 2.0}\n', 5, 'faults must be a list'),
+    (GOOD + 'vehicle: ../etc/passwd\n', 5, 'vehicle must be a file name'),
 ])
 def test_a_bad_field_is_named_with_its_file_and_line(tmp_path, content, line, words):
     path = tmp_path / 'bad.yaml'
@@ -34,3 +42,20 @@ def test_a_good_file_loads(tmp_path):
     path.write_text(GOOD + 'study: {max_n: 1000, repeats: 1, count: 2}\neuler_shadow: true\n')
     scenario = load(path)
     assert scenario.euler_shadow and scenario.study == {'enabled': True, 'max_n': 1000, 'repeats': 1, 'count': 2}
+
+
+def test_faults_come_sorted_and_turn_into_the_vehicle_parameters(tmp_path):
+    from hexa_bench.bringup.faults import check_rotors, fault_parameters, fault_times
+
+    path = tmp_path / 'faults.yaml'
+    path.write_text(GOOD + 'vehicle: firefly_ppnnpn.yaml\nfaults:\n'
+                    '  - {t: 3.0, rotor: 4, kind: efficiency, value: 0.5}\n'
+                    '  - {t: 1.0, rotor: 2, kind: stop}\n  - {t: 3.0, rotor: 6, kind: stop}\n')
+    scenario = load(path)
+    assert scenario.vehicle == 'firefly_ppnnpn.yaml' and fault_times(scenario.faults) == [1.0, 3.0]
+    assert fault_parameters(scenario.faults, 6, 1.0) == {
+        'rotor_failed': [False, True, False, False, False, False], 'rotor_efficiency': [1.0] * 6}
+    assert fault_parameters(scenario.faults, 6, 3.0) == {
+        'rotor_failed': [False, True, False, False, False, True], 'rotor_efficiency': [1.0, 1.0, 1.0, 0.5, 1.0, 1.0]}
+    with pytest.raises(ValueError, match='rotor 6 at t = 3 s: the vehicle has rotors 1-4'):
+        check_rotors(scenario.faults, 4)

@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 from rosbags.highlevel import AnyReader
 
+from hexa_bench.bringup.faults import fault_figures
 from hexa_bench.bringup.scenario import Scenario
 from hexa_bench.recording.ledger import stamp_ns
 from hexa_bench.recording.recorder import TYPESTORE, recording_parts
@@ -53,6 +54,7 @@ class VehicleResult:
     dropped_steps: int = 0
     failsafe_events: int = 0
     halted_reason: str = ''
+    faults: dict[str, float] = field(default_factory=dict)  # around the scenario's first fault (`faults`)
 
 
 @dataclass
@@ -100,8 +102,9 @@ def target_at(scenario: Scenario, start: Sequence[float], t: float) -> tuple[flo
     return tuple(s + o for s, o in zip(start, current.position))  # type: ignore[return-value]
 
 
-def flight_figures(scenario: Scenario, vehicle: FlownVehicle, messages: list, result: VehicleResult) -> None:
-    """Errors, tilt and pitch from a vehicle's recorded odometry, into result."""
+def flight_figures(scenario: Scenario, vehicle: FlownVehicle, messages: list, result: VehicleResult,
+                   detection: str = '') -> None:
+    """Errors, tilt and pitch (and the figures around a fault) from a vehicle's recorded odometry, into result."""
     if not messages:
         return
     stamps = np.array([ns_from_time(m.header.stamp) for m in messages])
@@ -123,11 +126,13 @@ def flight_figures(scenario: Scenario, vehicle: FlownVehicle, messages: list, re
     result.max_error_m = float(errors.max())
     result.peak_pitch_deg = math.degrees(max(abs(quaternion_to_euler(q)[1]) for q in attitudes))
     result.final_tilt_deg = math.degrees(quaternion_angle_between(IDENTITY_QUATERNION, attitudes[-1]))
+    result.faults = fault_figures(scenario.faults, t.tolist(), p[:, 2].tolist(),
+                                  [m.twist.twist.angular.z for m in ordered], detection)
 
 
 def summarise(scenario: Scenario, vehicles: Sequence[FlownVehicle], bag: Path,
               world_counts: Mapping[str, Mapping[str, str]], *, lockstep: bool, strict: bool,
-              stop_codes: Sequence[tuple[str, int]] = ()) -> RunSummary:
+              stop_codes: Sequence[tuple[str, int]] = (), detections: Mapping[str, str] | None = None) -> RunSummary:
     """Results and verdicts of a run from its bag and the world's last per-vehicle counters."""
     counts, odometry = read_bag(bag)
     summary = RunSummary({})
@@ -135,7 +140,8 @@ def summarise(scenario: Scenario, vehicles: Sequence[FlownVehicle], bag: Path,
     for vehicle in vehicles:
         result = VehicleResult()
         summary.vehicles[vehicle.namespace] = result
-        flight_figures(scenario, vehicle, odometry.get(topic_in(vehicle.namespace, 'odom'), []), result)
+        flight_figures(scenario, vehicle, odometry.get(topic_in(vehicle.namespace, 'odom'), []), result,
+                       (detections or {}).get(vehicle.namespace, ''))
         world = world_counts.get(vehicle.namespace)
         if world is None:
             summary.problems.append(f'{vehicle.namespace}: the dynamics world never reported its counts')
@@ -184,6 +190,12 @@ def summary_table(summary: RunSummary) -> str:
         rows.append(f'{name:<13} {r.sim_time_s:7.2f} {r.final_position_error_m:12.4f} '
                     f'{r.settled_rms_error_m:14.4f} {r.max_error_m:10.3f} {r.peak_pitch_deg:13.1f} '
                     f'{r.final_tilt_deg:13.2f} {recorded:>13}')
+    for name, r in summary.vehicles.items():
+        if r.faults:
+            f = r.faults
+            rows.append(f'{name}: fault at {f["fault_at_s"]:g} s, found by the controller after '
+                        f'{f["detection_latency_s"]:.3f} s, peak altitude loss {f["peak_altitude_loss_m"]:.3f} m, '
+                        f'mean yaw rate after it {f["mean_yaw_rate_after_rad_s"]:+.3f} rad/s')
     for label, lines in (('FAILED', summary.problems), ('WARN', summary.warnings), ('note', summary.notes)):
         rows += [f'{label}: {line}' for line in lines]
     return '\n'.join(rows)

@@ -128,10 +128,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         marks += [time.monotonic()] * (3 - len(marks))
         codes = suite.stop()
         marks.append(time.monotonic())
-        flown, world_counts = suite.flown, suite.watch.world_counts
+        flown, world_counts, detections = suite.flown, suite.watch.world_counts, suite.watch.failures_detected
     stop_signals.raise_if_stopped()  # a signal during the stop: every node is down now
     summary = summarise(scenario, flown, output / 'recording' / 'bag', world_counts, lockstep=not args.real_time,
-                        strict=args.strict, stop_codes=codes)
+                        strict=args.strict, stop_codes=codes, detections=detections)
     if failure:
         head, _, detail = failure.partition('\n')
         summary.problems.insert(0, head)

@@ -8,6 +8,8 @@ A scenario is YAML a user can copy and edit::
     euler_shadow: false       # also fly an Euler-model copy of vehicle 1, recorded by the bench
     expect_euler_halt: false  # the shadow's gimbal-lock halt is expected (a flip), not a failure
     study: false              # afterwards run the Euler-vs-quaternion study (true, or {max_n: ..})
+    vehicle: firefly.yaml     # the vehicle file, from hexa_dynamics' share/config
+    faults: []                # timed rotor faults, {t, rotor, kind: stop | efficiency, value} (`faults`)
     setpoints:                # each holds until the next; positions relative to the start, ENU
       - {t: 0.0, position: [0.0, 0.0, 1.0], yaw_deg: 0.0}
 
@@ -19,16 +21,21 @@ the file and the line.
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import yaml
 
+from hexa_bench.bringup.faults import FaultEvent, parse_faults
+
 MAX_OFFSET = 1e4  # m: setpoint positions and altitudes, relative to the start
 # The study's settings: (smallest, largest, type)
 STUDY_RANGES = {'max_n': (100.0, 1e7, float), 'repeats': (1, 50, int), 'count': (2, 50, int)}
-KEYS = {'description', 'duration', 'mode', 'euler_shadow', 'expect_euler_halt', 'study', 'setpoints'}
+KEYS = {'description', 'duration', 'mode', 'euler_shadow', 'expect_euler_halt', 'study', 'setpoints', 'vehicle',
+        'faults'}
+VEHICLE_FILE = re.compile(r'[A-Za-z0-9_-]+\.yaml')  # a file name in hexa_dynamics' share/config
 SETPOINT_KEYS = {'t', 'position', 'yaw_deg', 'attitude_deg', 'altitude', 'flip_duration'}
 
 
@@ -56,6 +63,8 @@ class Scenario:
     euler_shadow: bool = False
     study: dict[str, Any] = field(default_factory=dict)  # empty: no study
     expect_euler_halt: bool = False  # the Euler shadow's gimbal-lock halt does not fail the run
+    vehicle: str = 'firefly.yaml'  # vehicle file in hexa_dynamics' share/config
+    faults: tuple[FaultEvent, ...] = ()
 
 
 def load(path: Path) -> Scenario:
@@ -113,9 +122,18 @@ def load(path: Path) -> Scenario:
                                   or (kind is int and value != int(value)) or not low <= value <= high):
             raise fail('study', f'study: {key} must be {"a whole number" if kind is int else "a number"} in '
                                 f'[{low:g}, {high:g}], got {value!r}')
+    vehicle = data.get('vehicle', 'firefly.yaml')
+    if not isinstance(vehicle, str) or not VEHICLE_FILE.fullmatch(vehicle):
+        raise fail('vehicle', f"vehicle must be a file name of hexa_dynamics' config, such as 'firefly.yaml', "
+                              f'got {vehicle!r}')
+
+    def fault_error(index: int, message: str) -> ScenarioError:
+        return fail(f'faults.{index}' if index >= 0 else 'faults', message)
+
+    faults = parse_faults(data.get('faults'), float(duration), fault_error)
     return Scenario(path.stem, str(data.get('description', '')), float(duration), mode, tuple(setpoints),
                     flags['euler_shadow'], {'enabled': study is not None, **(study or {})},
-                    flags['expect_euler_halt'])
+                    flags['expect_euler_halt'], vehicle, faults)
 
 
 def _setpoint(path: Path, line: int, entry: Any, mode: str, *, previous_t: float,
@@ -186,7 +204,7 @@ def _line_numbers(node: Any) -> dict[str, int]:
         return lines
     for key, value in node.value:
         lines[str(key.value)] = key.start_mark.line + 1
-        if key.value == 'setpoints' and isinstance(value, yaml.SequenceNode):
+        if key.value in ('setpoints', 'faults') and isinstance(value, yaml.SequenceNode):
             for index, item in enumerate(value.value):
-                lines[f'setpoints.{index}'] = item.start_mark.line + 1
+                lines[f'{key.value}.{index}'] = item.start_mark.line + 1
     return lines

@@ -32,6 +32,7 @@ from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 
 from hexa_bench.bringup.conversions import setpoint_pose
+from hexa_bench.bringup.faults import apply_faults, check_rotors, fault_times, vehicle_rotor_count
 from hexa_bench.bringup.flight_summary import FlownVehicle
 from hexa_bench.bringup.processes import NodeProcess
 from hexa_bench.bringup.scenario import Scenario, TimedSetpoint
@@ -78,6 +79,7 @@ class Suite:
         self.timeout = startup_timeout(len(self.flown))
         self.processes: list[NodeProcess] = []
         self.busy_wait = 0.0  # s each lockstep node polls before it sleeps; chosen in start()
+        self.rotor_count = 0  # of the flown vehicle file; read in start()
         self.probe: RosProbe | None = None
         self.logs = output / 'logs'
         # Newest odometry per vehicle (every vehicle, or only the first, which the status line shows)
@@ -110,7 +112,9 @@ class Suite:
 
     def start(self) -> None:
         """Bring the graph up, queue the setpoints, then start the world."""
-        vehicle_file = str(share('hexa_dynamics', 'config', 'firefly.yaml'))
+        vehicle_file = str(share('hexa_dynamics', 'config', self.scenario.vehicle))
+        self.rotor_count = vehicle_rotor_count(Path(vehicle_file))
+        check_rotors(self.scenario.faults, self.rotor_count)
         gains_file = str(share('hexa_control', 'config', 'controller.yaml'))
         probe = self.probe
         assert probe is not None
@@ -167,7 +171,7 @@ class Suite:
 
     def _start_world(self, vehicle_file: str) -> None:
         world = {'vehicles': [v.namespace for v in self.flown], 'lockstep': self.lockstep,
-                 'paused': not self.lockstep, 'end_time': self.scenario.duration,
+                 'paused': not self.lockstep, 'end_time': self._hold_times()[0],
                  'busy_wait': self.busy_wait}
         if self.lockstep:
             world['lockstep_recorders'] = [BENCH]
@@ -235,11 +239,25 @@ class Suite:
                 last[:] = [now, sim]
             return self.watch.world_done()
 
+        holds = self._hold_times()
+        for held, following in zip(holds, holds[1:]):  # the world holds at each fault's time (its end_time)
+            self.probe.spin_until(lambda t=held: self.sim_time() >= t - 1e-9, self.timeout + 50.0 * held,
+                                  f'the world to reach the fault at {held:g} s', watch=self.processes)
+            apply_faults(lambda *a: self.probe.set_parameter(*a, timeout=self.timeout),
+                         [f'{v.namespace}/hexa_dynamics' for v in self.flown], self.scenario.faults,
+                         self.rotor_count, held)
+            result = self.probe.set_parameter(WORLD, 'end_time', following, timeout=self.timeout)
+            if not result.successful:
+                raise RuntimeError(f'{WORLD} refused end_time {following:g}: {result.reason}')
         self.probe.spin_until(done, self.timeout + 50.0 * duration, f'the world to fly {duration:g} s of sim time',
                               watch=self.processes)
         if progress:
             print(file=sys.stderr)
         self._wait_for_the_bench()
+
+    def _hold_times(self) -> list[float]:
+        """Where the world's end_time stands in turn: each fault's time, then the scenario's end."""
+        return [*fault_times(self.scenario.faults), self.scenario.duration]
 
     def _wait_for_the_bench(self) -> None:
         """Until the bench holds every message the world counted, or (losing some) has stopped growing."""

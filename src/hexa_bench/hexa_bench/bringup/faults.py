@@ -1,0 +1,135 @@
+"""Timed rotor faults of a scenario, and the vehicle parameters they come to.
+
+A scenario's `faults:` list holds events such as
+
+    faults:
+      - {t: 5.0, rotor: 1, kind: stop}                 # rotor 1's motor stops at 5 s
+      - {t: 8.0, rotor: 4, kind: efficiency, value: 0.6}  # rotor 4 delivers 60 % from 8 s
+
+The suite holds the world at each event's time (its `end_time`), sets `rotor_failed` and
+`rotor_efficiency` on every vehicle it flies (an Euler shadow too: it copies vehicle 1),
+and lets the world go on, so a fault lands exactly at its time, in lockstep and free-running.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from hexa_dynamics.physics.params import VehicleParameters
+
+KINDS = ('stop', 'efficiency')
+FAULT_KEYS = {'t', 'rotor', 'kind', 'value'}
+
+
+@dataclass(frozen=True)
+class FaultEvent:
+    """One fault, from sim time t on."""
+
+    t: float  # s of sim time
+    rotor: int  # from 1
+    kind: str  # 'stop' or 'efficiency'
+    value: float = 0.0  # the efficiency, in [0, 1] (kind 'efficiency')
+
+
+def parse_faults(entries: Any, duration: float, fail_at: Callable[[int, str], Exception]) -> tuple[FaultEvent, ...]:
+    """The checked events of a `faults:` list; fail_at(index, message) builds the error for entry index."""
+    if entries is None:
+        return ()
+    if not isinstance(entries, list):
+        raise fail_at(-1, f'faults must be a list of {{t, rotor, kind[, value]}}, got {entries!r}')
+    events = []
+    for index, entry in enumerate(entries):
+        def fail(message: str, index: int = index) -> Exception:
+            return fail_at(index, message)
+
+        if not isinstance(entry, dict) or not {'t', 'rotor', 'kind'} <= set(entry):
+            raise fail(f'each fault needs t, rotor and kind, got {entry!r}')
+        unknown = set(entry) - FAULT_KEYS
+        if unknown:
+            raise fail(f'unknown fault key {sorted(unknown)[0]!r}; known: {sorted(FAULT_KEYS)}')
+        t, rotor, kind = entry['t'], entry['rotor'], entry['kind']
+        if isinstance(t, bool) or not isinstance(t, (int, float)) or not 0.0 < t < duration:
+            raise fail(f'a fault time t must be in (0, duration = {duration:g}) s, got {t!r}')
+        if isinstance(rotor, bool) or not isinstance(rotor, int) or rotor < 1:
+            raise fail(f'rotor must be a rotor number from 1, got {rotor!r}')
+        if kind not in KINDS:
+            raise fail(f'kind must be one of {list(KINDS)}, got {kind!r}')
+        value = entry.get('value', 0.0)
+        if kind == 'efficiency' and (isinstance(value, bool) or not isinstance(value, (int, float))
+                                     or not math.isfinite(value) or not 0.0 <= value <= 1.0):
+            raise fail(f'an efficiency fault takes value in [0, 1], got {value!r}')
+        if kind == 'stop' and 'value' in entry:
+            raise fail('a stop takes no value')
+        events.append(FaultEvent(float(t), rotor, kind, float(value)))
+    return tuple(sorted(events, key=lambda e: e.t))
+
+
+def vehicle_rotor_count(path: Path) -> int:
+    """The number of rotors of a vehicle file (its '/**' section), checked as the nodes will check it."""
+    if not path.is_file():
+        raise ValueError(f'vehicle {path.name!r}: no such file in {path.parent}')
+    return VehicleParameters.from_mapping(yaml.safe_load(path.read_text())['/**']['ros__parameters']).rotor_count
+
+
+def check_rotors(events: Sequence[FaultEvent], rotor_count: int) -> None:
+    """Refuse an event for a rotor the flown vehicle does not have."""
+    for event in events:
+        if event.rotor > rotor_count:
+            raise ValueError(f'faults: rotor {event.rotor} at t = {event.t:g} s: the vehicle has rotors '
+                             f'1-{rotor_count}')
+
+
+def fault_times(events: Sequence[FaultEvent]) -> list[float]:
+    """The distinct times at which the world must hold for faults, in order."""
+    return sorted({event.t for event in events})
+
+
+def fault_parameters(events: Sequence[FaultEvent], rotor_count: int, until: float) -> dict[str, list]:
+    """rotor_failed and rotor_efficiency once every event up to sim time `until` has happened."""
+    failed, efficiency = [False] * rotor_count, [1.0] * rotor_count
+    for event in events:
+        if event.t <= until:
+            if event.kind == 'stop':
+                failed[event.rotor - 1] = True
+            else:
+                efficiency[event.rotor - 1] = event.value
+    return {'rotor_failed': failed, 'rotor_efficiency': efficiency}
+
+
+def apply_faults(set_parameter: Callable[[str, str, Any], Any], nodes: Sequence[str],
+                 events: Sequence[FaultEvent], rotor_count: int, now: float) -> None:
+    """Give every vehicle node (e.g. '/hexa1/hexa_dynamics') the faults due by sim time `now`."""
+    for name, value in fault_parameters(events, rotor_count, now).items():
+        for node in nodes:
+            result = set_parameter(node, name, value)
+            if not result.successful:
+                raise RuntimeError(f'{node} refused {name} = {value}: {result.reason}')
+
+
+def fault_figures(events: Sequence[FaultEvent], times: Sequence[float], altitudes: Sequence[float],
+                  yaw_rates: Sequence[float], detection: str) -> dict[str, Any]:
+    """A vehicle's flight around its first fault: the summary's figures (empty without faults).
+
+    times, altitudes (m, up) and yaw_rates (rad/s) are the recorded states in order; detection
+    is what the controller said in /diagnostics (`rotor_failures_detected`), e.g.
+    'rotor 1 at 8.116 s (suspect since 8.004 s)'.
+    """
+    if not events or not times:
+        return {}
+    at = events[0].t
+    before = [z for t, z in zip(times, altitudes) if t <= at]
+    after = [(z, r) for t, z, r in zip(times, altitudes, yaw_rates) if t >= at]
+    figures: dict[str, Any] = {'fault_at_s': at, 'detection_latency_s': math.nan,
+                               'peak_altitude_loss_m': math.nan, 'mean_yaw_rate_after_rad_s': math.nan}
+    if before and after:
+        figures['peak_altitude_loss_m'] = max(0.0, before[-1] - min(z for z, _r in after))
+        figures['mean_yaw_rate_after_rad_s'] = sum(r for _z, r in after) / len(after)
+    if ' at ' in detection:
+        figures['detection_latency_s'] = float(detection.split(' at ', 1)[1].split(' s', 1)[0]) - at
+    return figures
