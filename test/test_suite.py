@@ -95,6 +95,8 @@ def test_a_scenario_stops_a_rotor_on_time_and_the_summary_reports_the_flight_aro
     speeds = [m.velocity[0] for topic, _t, m in read_recording(tmp_path / scenario / 'recording' / 'bag')
               if topic == '/hexa1/motor_speed']
     assert speeds[-1] == pytest.approx(0.0, abs=1e-6)  # rotor 1 has spun down, as motor_speed shows
+    assert (tmp_path / scenario / 'fault.png').read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
+    assert '![around the fault](fault.png)' in (tmp_path / scenario / 'report.md').read_text()
 
 
 def test_three_vehicles_fly_and_are_recorded(domain_id, tmp_path):

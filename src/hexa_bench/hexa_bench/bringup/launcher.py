@@ -139,6 +139,13 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(detail[-2000:], file=sys.stderr)
     timing = dict(zip(('startup', 'flight', 'teardown'), (b - a for a, b in zip(marks, marks[1:]))))
     write_results(output, scenario, summary, time.monotonic() - started, mode=mode, timing=timing)
+    if scenario.faults and flown:
+        from hexa_bench.bringup.fault_figure import plot_fault  # only now: it imports matplotlib
+
+        if plot_fault(output / 'fault.png', scenario, flown[0], output / 'recording' / 'bag'):
+            with (output / 'report.md').open('a') as report:
+                report.write(f'Around the first fault, {flown[0].namespace}: altitude, horizontal error, heading '
+                             'and the six rotor speeds.\n\n![around the fault](fault.png)\n')
     print(summary_table(summary))
     for problem in summary.problems:
         print(f'hexa_suite: FAILED: {problem}', file=sys.stderr)
