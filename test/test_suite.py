@@ -146,10 +146,10 @@ def test_a_suite_killed_at_random_moments_under_load_leaves_nothing_running_and_
             output = tmp_path / f'run{attempt}'
             process = _start_in_background(domain_id, tmp_path, 'waypoints', output=output, vehicles=2)
             deadline = time.monotonic() + 60.0
-            world_log = output / 'logs' / 'dynamics.log'
-            # The flight has begun once the world has logged its start (its first state goes out
-            # then); the bench's bag appears earlier, before the controllers are even up.
-            while not (world_log.exists() and 'rotors' in world_log.read_text()):
+            # The flight has begun once the bench holds a state of each vehicle: its metadata.yaml,
+            # rewritten four times a second, says so. (The world's first state can go out a second
+            # or more before the bench has matched it, under load: fresh-clone run at 4d0eb44.)
+            while not _bench_holds_states(output, ['/hexa1/odom', '/hexa2/odom']):
                 assert process.poll() is None and time.monotonic() < deadline, 'the flight never began'
                 time.sleep(0.05)  # polling the file system
             time.sleep(moments.uniform(0.5, 3.5))  # the random moment mid-flight, not a synchronisation
@@ -171,6 +171,20 @@ def test_a_suite_killed_at_random_moments_under_load_leaves_nothing_running_and_
             # In lockstep the world never outruns the bench: every state from t = 0, once, no gap.
             assert found == [k * 4_000_000 for k in range(len(found))], f'seed {seed}, kill {attempt}: {topic}'
         print(f'kill {attempt}: {len(stamps["/hexa1/odom"])} states of each vehicle in the bag, nothing left running')
+
+
+def _bench_holds_states(output, topics):
+    """Whether the bench's open bag already holds a message of each topic (from its metadata.yaml)."""
+    import yaml
+
+    try:
+        metadata = yaml.safe_load((output / 'recording' / 'bag' / 'metadata.yaml').read_text())
+    except (OSError, yaml.YAMLError):
+        return False  # not there yet, or being replaced
+    information = (metadata or {}).get('rosbag2_bagfile_information', {})
+    counts = {entry['topic_metadata']['name']: entry['message_count']
+              for entry in information.get('topics_with_message_count', [])}
+    return all(counts.get(topic, 0) > 0 for topic in topics)
 
 
 def test_a_dead_node_fails_the_run_and_is_named(domain_id, tmp_path):
