@@ -20,11 +20,10 @@ from rosbags.highlevel import AnyReader
 
 from hexa_bench.bringup.faults import fault_figures
 from hexa_bench.bringup.scenario import Scenario
-from hexa_bench.recording.ledger import stamp_ns
 from hexa_bench.recording.recorder import TYPESTORE, recording_parts
 from hexa_bench.recording.topics import COMMAND_TOPIC, STATE_TOPICS, topic_in
 from hexa_dynamics.physics.rotations import IDENTITY_QUATERNION, quaternion_angle_between, quaternion_to_euler
-from hexa_dynamics.ros.conversions import ns_from_time, quaternion_from_msg
+from hexa_dynamics.ros.conversions import ns_from_time, quaternion_from_msg, serialized_stamp_ns
 
 
 @dataclass(frozen=True)
@@ -81,7 +80,7 @@ def read_bag(path: Path) -> tuple[dict[str, int], dict[str, list]]:
     with AnyReader(parts, default_typestore=TYPESTORE) as reader:
         for connection, _time, data in reader.messages():
             topic = connection.topic
-            stamp = stamp_ns(data)
+            stamp = serialized_stamp_ns(data)
             seen = counts.setdefault(topic, set())
             if stamp in seen:
                 continue

@@ -35,11 +35,11 @@ from std_srvs.srv import Trigger
 from hexa_bench.folders import ensure_writable
 from hexa_bench.recording.conversions import pose_sample
 from hexa_bench.recording.divergence import PoseSample, write_divergence, write_poses
-from hexa_bench.recording.ledger import RecordLedger, stamp_ns
+from hexa_bench.recording.ledger import RecordLedger
 from hexa_bench.recording.parameters import BenchParameters
 from hexa_bench.recording.recorder import CHECKPOINT_PERIOD, BagRecorder
 from hexa_bench.recording.topics import COMMAND_TOPIC, COUNT_PREFIX, STATE_TOPICS, VEHICLE_TOPICS, topic_in
-from hexa_dynamics.ros.conversions import time_from_ns
+from hexa_dynamics.ros.conversions import serialized_stamp_ns, time_from_ns
 from hexa_dynamics.ros.diagnostics import diagnostics_msg
 from hexa_dynamics.ros.node_main import SpinParameters, run
 from hexa_dynamics.ros.ros_parameters import DataclassParameters
@@ -97,7 +97,7 @@ class BenchNode(Node):
         def on_message(data: bytes) -> None:
             if self._finished:
                 return
-            if not self._ledger.accept(topic, stamp_ns(data)):
+            if not self._ledger.accept(topic, serialized_stamp_ns(data)):
                 if self._ledger.recorded_ns >= 0:
                     self._recorded_pub.publish(self._recorded_msg)  # a republish: the world may not have heard
                 return

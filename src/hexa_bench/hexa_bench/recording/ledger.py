@@ -13,14 +13,7 @@ vehicle's commands) is not waited for: the recorder says which have publishers.
 
 from __future__ import annotations
 
-import struct
 from collections.abc import Callable, Iterable
-
-
-def stamp_ns(data: bytes) -> int:
-    """The stamp of a serialised (CDR) message that starts with a header or a time, ns."""
-    sec, nanosec = struct.unpack_from('<iI' if data[1] & 1 else '>iI', data, 4)
-    return sec * 1_000_000_000 + nanosec
 
 
 class RecordLedger:

@@ -33,7 +33,7 @@ def ns_from_time(stamp: Time) -> int:
 
 
 def serialized_stamp_ns(data: bytes) -> int | None:
-    """The header stamp of a CDR-serialised message that begins with a std_msgs/Header, or None.
+    """The stamp of a CDR-serialised message that begins with a std_msgs/Header or a Time (/clock), or None.
 
     The stamp's int32 sec and uint32 nanosec are the first fields after the 4-byte
     encapsulation header, whose second byte says the byte order: read them without
