@@ -14,6 +14,14 @@ from dataclasses import Field, field, fields
 from typing import Any
 
 
+class FieldRangeError(ValueError):
+    """A described field's value outside its range or choices; `field` names it."""
+
+    def __init__(self, field_name: str, message: str) -> None:
+        super().__init__(message)
+        self.field = field_name
+
+
 def described(
     default: Any = None,
     description: str = '',
@@ -53,20 +61,20 @@ def parameter_fields(cls: type) -> tuple[Field, ...]:
 def check_described(instance: Any) -> None:
     """Enforce every described field's range and choices; numbers become floats. Call in __post_init__.
 
-    Raises ValueError naming the field. A field with a range must be a finite number.
+    Raises FieldRangeError (a ValueError) naming the field. A field with a range must be a finite number.
     """
     for f in parameter_fields(type(instance)):
         meta, value = f.metadata, getattr(instance, f.name)
         if meta['choices'] and value not in meta['choices']:
-            raise ValueError(f'{f.name} must be one of {list(meta["choices"])}, got {value!r}')
+            raise FieldRangeError(f.name, f'{f.name} must be one of {list(meta["choices"])}, got {value!r}')
         low, high = meta['minimum'], meta['maximum']
         if low is None and high is None:
             continue
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-            raise ValueError(f'{f.name} must be a finite number, got {value!r}')
+            raise FieldRangeError(f.name, f'{f.name} must be a finite number, got {value!r}')
         too_low = low is not None and (value <= low if meta['positive'] else value < low)
         if too_low or (high is not None and value > high):
-            raise ValueError(f'{f.name} must be in {range_text(meta)}, got {value!r}')
+            raise FieldRangeError(f.name, f'{f.name} must be in {range_text(meta)}, got {value!r}')
         if isinstance(f.default, float) or f.type in ('float', float):
             object.__setattr__(instance, f.name, float(value))
 

@@ -105,8 +105,7 @@ class DataclassParameters:
             try:
                 built.append(cls(**kwargs))
             except (TypeError, ValueError) as error:
-                named = str(error).split(' ', 1)[0]  # check_described's messages begin with the field's name
-                raise ParameterError(str(error), named if named in kwargs else '') from None
+                raise ParameterError(str(error), getattr(error, 'field', '')) from None
         if self._check_values is not None:
             try:
                 self._check_values(tuple(built))
