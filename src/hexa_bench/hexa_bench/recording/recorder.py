@@ -101,7 +101,6 @@ class BagRecorder:
     def _close_writer(self) -> None:
         writer = self._writer
         if writer is not None:
-            self._dirty = True
             self.checkpoint()  # every record safely in: only the summary goes in one plain write
             writer.close()
             self._writer = None
