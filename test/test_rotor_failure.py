@@ -69,7 +69,7 @@ def test_a_rotor_stopped_in_flight_is_found_and_flown_around(probe, start_node, 
     yaw_rate = np.mean([m.twist.twist.angular.z for m in after])
     found = next(v for msg in reversed(diagnostics) if (v := diagnostic_values(msg, 'hexa_controller'))
                  and v.get('stopped_rotors') not in (None, 'none'))
-    detected_at = float(found['rotor_failures_detected'].split(' at ')[1].split(' s')[0])
+    detected_at = float(found['first_failure_detected_s'])
     print(f'{vehicle_file} rotor {rotor}: detected after {detected_at - FAIL_NS * 1e-9:.3f} s, altitude loss '
           f'{2.0 - lowest:.3f} m, altitude error {altitude_error:.3f} m from 3 s on, horizontal {horizontal:.3f} m, '
           f'mean yaw rate {yaw_rate:+.3f} rad/s, largest heading change {np.abs(headings).max():.1f} deg')

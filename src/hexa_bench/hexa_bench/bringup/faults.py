@@ -113,12 +113,12 @@ def apply_faults(set_parameter: Callable[[str, str, Any], Any], nodes: Sequence[
 
 
 def fault_figures(events: Sequence[FaultEvent], times: Sequence[float], altitudes: Sequence[float],
-                  yaw_rates: Sequence[float], detection: str) -> dict[str, Any]:
+                  yaw_rates: Sequence[float], detected_at: float | None) -> dict[str, Any]:
     """A vehicle's flight around its first fault: the summary's figures (empty without faults).
 
-    times, altitudes (m, up) and yaw_rates (rad/s) are the recorded states in order; detection
-    is what the controller said in /diagnostics (`rotor_failures_detected`), e.g.
-    'rotor 1 at 8.116 s (suspect since 8.004 s)'.
+    times, altitudes (m, up) and yaw_rates (rad/s) are the recorded states in order;
+    detected_at is the sim time the controller first found a stopped rotor (its /diagnostics
+    `first_failure_detected_s`), None if it never did.
     """
     if not events or not times:
         return {}
@@ -130,6 +130,6 @@ def fault_figures(events: Sequence[FaultEvent], times: Sequence[float], altitude
     if before and after:
         figures['peak_altitude_loss_m'] = max(0.0, before[-1] - min(z for z, _r in after))
         figures['mean_yaw_rate_after_rad_s'] = sum(r for _z, r in after) / len(after)
-    if ' at ' in detection:
-        figures['detection_latency_s'] = float(detection.split(' at ', 1)[1].split(' s', 1)[0]) - at
+    if detected_at is not None:
+        figures['detection_latency_s'] = detected_at - at
     return figures

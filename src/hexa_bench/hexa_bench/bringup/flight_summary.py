@@ -102,7 +102,7 @@ def target_at(scenario: Scenario, start: Sequence[float], t: float) -> tuple[flo
 
 
 def flight_figures(scenario: Scenario, vehicle: FlownVehicle, messages: list, result: VehicleResult,
-                   detection: str = '') -> None:
+                   detected_at: float | None = None) -> None:
     """Errors, tilt and pitch (and the figures around a fault) from a vehicle's recorded odometry, into result."""
     if not messages:
         return
@@ -126,12 +126,12 @@ def flight_figures(scenario: Scenario, vehicle: FlownVehicle, messages: list, re
     result.peak_pitch_deg = math.degrees(max(abs(quaternion_to_euler(q)[1]) for q in attitudes))
     result.final_tilt_deg = math.degrees(quaternion_angle_between(IDENTITY_QUATERNION, attitudes[-1]))
     result.faults = fault_figures(scenario.faults, t.tolist(), p[:, 2].tolist(),
-                                  [m.twist.twist.angular.z for m in ordered], detection)
+                                  [m.twist.twist.angular.z for m in ordered], detected_at)
 
 
 def summarise(scenario: Scenario, vehicles: Sequence[FlownVehicle], bag: Path,
               world_counts: Mapping[str, Mapping[str, str]], *, lockstep: bool, strict: bool,
-              stop_codes: Sequence[tuple[str, int]] = (), detections: Mapping[str, str] | None = None) -> RunSummary:
+              stop_codes: Sequence[tuple[str, int]] = (), detections: Mapping[str, float] | None = None) -> RunSummary:
     """Results and verdicts of a run from its bag and the world's last per-vehicle counters."""
     counts, odometry = read_bag(bag)
     summary = RunSummary({})
@@ -140,7 +140,7 @@ def summarise(scenario: Scenario, vehicles: Sequence[FlownVehicle], bag: Path,
         result = VehicleResult()
         summary.vehicles[vehicle.namespace] = result
         flight_figures(scenario, vehicle, odometry.get(topic_in(vehicle.namespace, 'odom'), []), result,
-                       (detections or {}).get(vehicle.namespace, ''))
+                       (detections or {}).get(vehicle.namespace))
         world = world_counts.get(vehicle.namespace)
         if world is None:
             summary.problems.append(f'{vehicle.namespace}: the dynamics world never reported its counts')

@@ -30,7 +30,7 @@ class RunWatch:
         self.world_status: dict[str, str] = {}
         self.bench_counts: dict[str, int] = {}  # messages the bench holds, by topic, as it last said
         self.queued_setpoints: dict[str, int] = {}  # per controller, as it last said
-        self.failures_detected: dict[str, str] = {}  # per controller, the stopped rotors it found and when
+        self.failures_detected: dict[str, float] = {}  # per controller, when it first found a stopped rotor, s
         self.clock_ns = -1
 
     def on_clock(self, msg: Any) -> None:
@@ -45,7 +45,8 @@ class RunWatch:
                 self.world_status = values
             elif 'hexa_controller' in status.name:
                 self.queued_setpoints[status.hardware_id] = int(values.get('queued_setpoints', 0))
-                self.failures_detected[status.hardware_id] = values.get('rotor_failures_detected', 'none')
+                if values.get('first_failure_detected_s'):
+                    self.failures_detected[status.hardware_id] = float(values['first_failure_detected_s'])
             elif 'hexa_bench' in status.name:
                 self.bench_counts = recorded_counts(values)
 

@@ -159,6 +159,9 @@ class ControllerNode(Node):
                 values['roll_pitch_scale'] = f'{output.allocation.roll_pitch_scale:.3f}'
                 values['yaw_scale'] = f'{output.allocation.yaw_scale:.3f}'
         values['stopped_rotors'] = ' '.join(str(rotor + 1) for rotor in stopped) or 'none'
+        found = self._loop.detector.detected.values()
+        # The first stop's time as a number, for programs; the text below, for people.
+        values['first_failure_detected_s'] = f'{min(d.detected_ns for d in found) * 1e-9:.3f}' if found else ''
         values['rotor_failures_detected'] = '; '.join(
             f'rotor {d.rotor + 1} at {d.detected_ns * 1e-9:.3f} s (suspect since {d.suspect_since_ns * 1e-9:.3f} s)'
             for d in self._loop.detector.detected.values()) or 'none'
