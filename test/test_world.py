@@ -15,9 +15,9 @@ from pathlib import Path
 from rosbags.highlevel import AnyReader
 
 from hexa_bench.bringup.processes import executable_path
-from hexa_bench.recording.ledger import stamp_ns
 from hexa_bench.recording.recorder import TYPESTORE, recording_parts
 from hexa_bench.testing.probe import RosProbe
+from hexa_dynamics.ros.conversions import serialized_stamp_ns
 from hexa_dynamics.ros.domains import ros_environment
 from hexa_dynamics.ros.process_table import child_running
 
@@ -37,7 +37,7 @@ def _bag(output):
     found = defaultdict(list)
     with AnyReader(recording_parts(output / 'recording' / 'bag'), default_typestore=TYPESTORE) as reader:
         for connection, log_time, data in reader.messages():
-            found[connection.topic].append((stamp_ns(data), log_time, bytes(data)))
+            found[connection.topic].append((serialized_stamp_ns(data), log_time, bytes(data)))
     return found
 
 
