@@ -10,18 +10,25 @@ Both signals are caught even when the parent shell ignores SIGINT (a script's `h
 from __future__ import annotations
 
 import importlib
+import signal
 import sys
 
-from hexa_dynamics.ros.stop_signals import Interrupted, catch_stop_signals, ignore_stop_signals, launch
+from hexa_dynamics.ros.stop_signals import STOP, Interrupted, catch_stop_signals, ignore_stop_signals, launch
 
 
 def _command(label: str, module: str) -> int:
     catch_stop_signals(immediate=True)
     try:
         return importlib.import_module(module).main()
-    except Interrupted as interrupted:
-        print(f'\n{label}: interrupted by {interrupted}; everything it started has stopped', file=sys.stderr)
-        return 128 + interrupted.signum
+    except BaseException as error:  # noqa: BLE001 - a signal's Interrupted may come back wrapped
+        # An import that catches the Interrupted raised in it re-raises something else `from` it
+        # (seen mid-import of scipy.optimize): after a stop signal, whatever ends the command is that stop.
+        signum = error.signum if isinstance(error, Interrupted) else STOP.first
+        if not signum:
+            raise
+        print(f'\n{label}: interrupted by {signal.Signals(signum).name}; everything it started has stopped',
+              file=sys.stderr)
+        return 128 + signum
     finally:
         ignore_stop_signals()  # done: a late signal must not kill the interpreter as it exits
 
