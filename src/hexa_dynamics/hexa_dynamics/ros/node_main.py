@@ -140,4 +140,15 @@ def run(make_node: Callable[[], Node], label: str, args: list[str] | None = None
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
+        if stop.first == PARENT_GONE:
+            _leave_now()
     return 0
+
+
+def _leave_now() -> None:
+    """End an orphaned node here, its own cleanup done: nobody waits for its exit status, and the
+    interpreter's finalization can take a second more (Fast DDS's static destructors join threads
+    that sleep; a SIGKILLed suite's run measured 0.4 s between atexit and the end of the process)."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(0)

@@ -65,6 +65,15 @@ def node_processes(domain_id: int) -> list[int]:
     return found
 
 
+def program_of(pid: int) -> str:
+    """The name of the suite's node program pid runs ('bench_node'), or '' when it runs none or is gone."""
+    try:
+        cmdline = (_PROC / str(pid) / 'cmdline').read_bytes()
+    except OSError:
+        return ''
+    return next((name.decode() for name in NODE_PROGRAMS if name in cmdline), '')
+
+
 def child_running(pid: int, program: str) -> int:
     """The PID of a child of pid whose command line names program."""
     for child in _pids():
