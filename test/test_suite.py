@@ -1,5 +1,6 @@
 """The suite's front door: `hexa_suite` runs, stops, fails and refuses as documented."""
 
+import contextlib
 import json
 import os
 import signal
@@ -14,7 +15,7 @@ from hexa_bench.bringup.processes import executable_path
 from hexa_bench.bringup.session import running_suite
 from hexa_bench.recording.recorder import read_recording
 from hexa_dynamics.ros.domains import ros_environment
-from hexa_dynamics.ros.process_table import node_processes
+from hexa_dynamics.ros.process_table import node_processes, program_of
 
 SUITE = executable_path('hexa_bench', 'hexa_suite')
 
@@ -152,13 +153,17 @@ def test_a_suite_killed_at_random_moments_under_load_leaves_nothing_running_and_
             while not _bench_holds_states(output, ['/hexa1/odom', '/hexa2/odom']):
                 assert process.poll() is None and time.monotonic() < deadline, 'the flight never began'
                 time.sleep(0.05)  # polling the file system
+            if attempt == 0:
+                _assert_the_suite_receives_over_loopback_udp_only(process.pid, domain_id)
             time.sleep(moments.uniform(0.5, 3.5))  # the random moment mid-flight, not a synchronisation
             process.kill()  # SIGKILL: the suite cannot clean up; its nodes must follow it by themselves
+            killed_at = time.monotonic()
             process.communicate(timeout=10)
-            gone_by = time.monotonic() + 2.0
-            while node_processes(domain_id) and time.monotonic() < gone_by:
-                time.sleep(0.05)  # polling /proc
-            assert node_processes(domain_id) == [], f'seed {seed}, kill {attempt}'
+            while node_processes(domain_id) and time.monotonic() < killed_at + 2.0:
+                time.sleep(0.02)  # polling /proc
+            all_gone_s = time.monotonic() - killed_at
+            left = [f'{pid} {program_of(pid)}' for pid in node_processes(domain_id)]
+            assert left == [], f'seed {seed}, kill {attempt}: still running 2 s after the SIGKILL'
         # An orphaned bench closes the bag and skips the derived files, so that it is gone in time.
         assert 'not written' in (output / 'logs' / 'bench.log').read_text(), f'seed {seed}, kill {attempt}'
         assert not (output / 'recording' / 'poses.csv').exists()
@@ -170,7 +175,30 @@ def test_a_suite_killed_at_random_moments_under_load_leaves_nothing_running_and_
         for topic, found in stamps.items():
             # In lockstep the world never outruns the bench: every state from t = 0, once, no gap.
             assert found == [k * 4_000_000 for k in range(len(found))], f'seed {seed}, kill {attempt}: {topic}'
-        print(f'kill {attempt}: {len(stamps["/hexa1/odom"])} states of each vehicle in the bag, nothing left running')
+        print(f'kill {attempt}: {len(stamps["/hexa1/odom"])} states of each vehicle in the bag, '
+              f'every node gone {all_gone_s:.2f} s after the SIGKILL')
+
+
+def _udp_addresses_and_shared_memory(pid):
+    """The local IPv4 addresses (hex, as /proc/net/udp has them) of pid's UDP sockets, and
+    whether pid maps a Fast DDS shared-memory port."""
+    inodes = set()
+    for fd in Path(f'/proc/{pid}/fd').iterdir():
+        with contextlib.suppress(OSError):
+            target = os.readlink(fd)
+            if target.startswith('socket:['):
+                inodes.add(target[len('socket:['):-1])
+    rows = [line.split() for line in Path('/proc/net/udp').read_text().splitlines()[1:]]
+    addresses = {row[1].split(':')[0] for row in rows if row[9] in inodes}
+    return addresses, '/dev/shm/fastrtps_port' in Path(f'/proc/{pid}/maps').read_text()
+
+
+def _assert_the_suite_receives_over_loopback_udp_only(suite, domain_id):
+    """A SIGKILLed suite must leave no shared-memory port whose lock a node's publish then waits on."""
+    addresses, shared_memory = _udp_addresses_and_shared_memory(suite)
+    assert addresses == {'0100007F'} and not shared_memory, (addresses, shared_memory)  # 127.0.0.1 only
+    world = next(pid for pid in node_processes(domain_id) if program_of(pid) == 'dynamics_node')
+    assert _udp_addresses_and_shared_memory(world)[1], 'the nodes keep shared memory among themselves'
 
 
 def _bench_holds_states(output, topics):

@@ -39,6 +39,25 @@ def test_default_vehicle_file_is_installed_and_loads():
     assert load_vehicle_file(str(installed)) == VehicleParameters()
 
 
+def test_the_suites_loopback_profile_discovers_with_the_workspace_timing():
+    """The suite's own participant (loopback UDP only) announces itself as often as the nodes do."""
+    from hexa_dynamics.ros.loopback_participant import loopback_profile
+
+    namespace = {'dds': 'http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles'}
+
+    def discovery(path):
+        found = ElementTree.parse(path).getroot().find('dds:participant/dds:rtps/dds:builtin/dds:discovery_config',
+                                                       namespace)
+        return ElementTree.tostring(found, encoding='unicode').split('>', 1)[1].split()  # children, spacing aside
+
+    workspace = discovery(ROOT / 'config' / 'fastdds_discovery.xml')
+    assert workspace and discovery(loopback_profile()) == workspace
+    profile = ElementTree.parse(loopback_profile()).getroot()
+    transport = profile.find('dds:transport_descriptors/dds:transport_descriptor', namespace)
+    assert transport.findtext('dds:type', namespaces=namespace) == 'UDPv4'
+    assert [a.text for a in transport.findall('dds:interfaceWhiteList/dds:address', namespace)] == ['127.0.0.1']
+
+
 def test_bootstrap_again_does_nothing():
     result = subprocess.run(['bash', str(ROOT / 'scripts' / 'bootstrap.sh')], capture_output=True, text=True,
                             timeout=300, check=False)

@@ -13,7 +13,7 @@ setup(
         # Which parameter dataclasses its nodes declare: see hexa_dynamics.ros.params_files.
         ('share/ament_index/resource_index/hexa_parameter_classes', ['resource/parameter_classes/' + package_name]),
         ('share/' + package_name, ['package.xml']),
-        ('share/' + package_name + '/config', glob('config/*.yaml')),
+        ('share/' + package_name + '/config', glob('config/*.yaml') + glob('config/*.xml')),
     ],
     install_requires=['setuptools'],
     extras_require={'test': ['pytest']},

@@ -33,6 +33,7 @@ from hexa_bench.bringup.suite import Suite, share
 from hexa_bench.folders import ensure_writable
 from hexa_dynamics.ros import stop_signals
 from hexa_dynamics.ros.domains import VALID_DOMAIN_IDS, VALID_DOMAIN_TEXT, DomainBusyError, private_domain
+from hexa_dynamics.ros.loopback_participant import receive_over_loopback_udp
 
 
 def installed_scenarios() -> dict[str, Path]:
@@ -86,6 +87,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument('--list', action='store_true', help='list the installed scenarios')
     args = parser.parse_args(argv)
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    receive_over_loopback_udp()  # before the probe's rclpy.init: a SIGKILLed suite must not hold up its nodes
     if args.list:
         for name, path in installed_scenarios().items():
             print(f'{name:16} {path}')

@@ -21,6 +21,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import IO
 
+from hexa_dynamics.ros.loopback_participant import child_environment
 from hexa_dynamics.ros.process_table import ancestors
 
 DOMAIN_RANGE = range(1, 101)  # where a free domain is looked for
@@ -73,8 +74,9 @@ def private_domain(requested: int | None = None) -> Iterator[int]:
 
 
 def ros_environment(domain_id: int) -> dict[str, str]:
-    """This process's environment, pinned to one domain and to localhost discovery."""
-    env = dict(os.environ)
+    """This process's environment, pinned to one domain and to localhost discovery (as it was
+    before `receive_over_loopback_udp`, if this process called it)."""
+    env = child_environment(dict(os.environ))
     env['ROS_DOMAIN_ID'] = str(domain_id)
     env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     env['PYTHONUNBUFFERED'] = '1'
