@@ -53,8 +53,11 @@ def test_lockstep_flight_is_recorded_whole(probe, start_node, tmp_path):
     bench = start_node('hexa_bench', 'bench_node', parameters={'output_dir': str(output)})
     diagnostics = probe.subscribe('/diagnostics', DiagnosticArray)
     # A state is republished only after 2 s without its answer, so while this probe answers,
-    # however loaded the machine, every state in between is published exactly once.
-    nodes = _start_pair(start_node, lockstep_republish_period=2.0)
+    # however loaded the machine, every state in between is published exactly once. The worlds
+    # wait for the bench to hold each state too, as the suite's do: without that a bench that
+    # the machine's load held back lost 15 of 201 states from the writers' history (fresh clone
+    # at 3401013, with other work running).
+    nodes = _start_pair(start_node, lockstep_republish_period=2.0, lockstep_recorders=['/hexa_bench'])
     answers = 200
     # Answer only once the bench hears both vehicles (their first state, republished), so it misses nothing.
     probe.spin_until(lambda: bench_counts(diagnostics).get('/euler/odom', 0) > 0
