@@ -74,6 +74,25 @@ def test_a_rotor_stopped_in_flight_is_found_and_flown_around(probe, start_node, 
           f'{2.0 - lowest:.3f} m, altitude error {altitude_error:.3f} m from 3 s on, horizontal {horizontal:.3f} m, '
           f'mean yaw rate {yaw_rate:+.3f} rad/s, largest heading change {np.abs(headings).max():.1f} deg')
     assert found['stopped_rotors'] == str(rotor) and 0.0 < detected_at - FAIL_NS * 1e-9 < 0.5
+    # The Firefly gives up yaw after any stop; PPNNPN keeps it after the stops it survives.
+    assert found['holds_yaw'] == str('ppnnpn' in vehicle_file)
     assert lowest > 1.5 and altitude_error < 0.1 and horizontal < 0.3
     if 'ppnnpn' in vehicle_file:
         assert np.abs(headings).max() < 10.0
+
+
+def test_the_controller_gives_up_yaw_exactly_where_the_analysis_finds_control_lost():
+    """The controller's own test (yaw torque of both signs at level hover) and the study's ACAI
+    agree on every single and pair of stops, for both layouts."""
+    import dataclasses
+
+    from hexa_bench.study.authority import LAYOUTS, layout_tables
+    from hexa_control.control.allocation import ControlAllocator
+
+    firefly = _vehicle('firefly.yaml')
+    for layout, table in layout_tables(firefly, 2).items():
+        vehicle = dataclasses.replace(firefly, rotor_directions=LAYOUTS[layout])
+        for analysed in table:
+            allocator = ControlAllocator(vehicle, [k - 1 for k in analysed.failed])
+            assert allocator.holds_yaw == analysed.controllable, (layout, analysed.failed)
+    assert len(table) == 1 + 6 + 15  # none, every single stop and every pair

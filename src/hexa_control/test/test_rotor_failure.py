@@ -26,9 +26,11 @@ PPNNPN = dataclasses.replace(FIREFLY, rotor_directions=(1, 1, -1, -1, 1, -1))
 FAIL_AT, END, PERIOD_NS = 5.0, 15.0, 4_000_000
 
 
-def _fly_with_a_stop(vehicle, rotor):
-    healthy = QuaternionModel(vehicle)
-    broken = QuaternionModel(dataclasses.replace(vehicle, rotor_failed=[i == rotor for i in range(6)]))
+def _hover_through_a_fault(vehicle, faulty, tell=False):
+    """Hover at 2 m; from t = 5 s the dynamics fly `faulty` (the vehicle with a fault); the
+    controller, which flies `vehicle`, is told then (given `faulty`, as the node's parameters
+    would) if `tell`, else left to find out. The run as (t, state, commanded speeds), and the loop."""
+    healthy, broken = QuaternionModel(vehicle), QuaternionModel(faulty)
     loop = ControlLoop(vehicle, ControllerGains(), 'position')
     loop.on_setpoint(Setpoint((0.0, 0.0, -2.0)), 0)
     state = healthy.initial_state(position=(0.0, 0.0, -2.0), rotor_speeds=[vehicle.hover_rotor_speed] * 6)
@@ -36,14 +38,22 @@ def _fly_with_a_stop(vehicle, rotor):
     for period in range(round(END / 0.004) + 1):
         stamp = period * PERIOD_NS
         t = stamp * 1e-9
+        if tell and stamp == FAIL_AT * 1e9:
+            loop.configure(faulty, ControllerGains(), 'position')
         model = broken if t >= FAIL_AT else healthy
         loop.on_rotor_speeds(state.rotor_speeds, stamp)
         output = loop.on_state(FlightState(state.position, state.velocity, model.quaternion(state),
                                            state.angular_velocity), stamp)
-        log.append((t, state))
+        log.append((t, state, output.rotor_speeds))
         for _ in range(4):
             state = model.step(state, output.rotor_speeds, 1e-3)
-    return log, loop.detector.detected
+    return log, loop
+
+
+def _fly_with_a_stop(vehicle, rotor):
+    stopped = dataclasses.replace(vehicle, rotor_failed=[i == rotor for i in range(6)])
+    log, loop = _hover_through_a_fault(vehicle, stopped)
+    return [(t, s) for t, s, _c in log], loop.detector.detected
 
 
 def _judge(log, detected, rotor):
@@ -60,6 +70,10 @@ def _judge(log, detected, rotor):
     assert list(detected) == [rotor] and 0.0 < latency < 0.5
     assert not any(s.on_ground for _t, s in after)
     assert altitude_error < 0.1 and horizontal < 0.3
+    # A steady mix once the vehicle has settled: before the even-share pull the Firefly's rotors
+    # swung 60 rad/s from one period to the next, 230 rad/s peak to peak.
+    speeds = np.array([s.rotor_speeds for t, s in after if t >= FAIL_AT + 3.0])
+    assert np.abs(np.diff(speeds, axis=0)).max() < 5.0
     return headings
 
 
@@ -76,13 +90,47 @@ def test_ppnnpn_survives_the_stops_the_analysis_allows_and_keeps_its_heading(rot
     assert max(map(abs, headings)) < 10.0
 
 
-@pytest.mark.parametrize('rotor', [4, 5])  # the analysis: ACAI < 0 and T/W 0.816 at zero torque
-def test_ppnnpn_cannot_hold_the_hover_after_the_stops_the_analysis_rules_out(rotor):
+@pytest.mark.parametrize('rotor', [4, 5])  # the analysis: ACAI < 0, no zero torque at hover
+def test_ppnnpn_cannot_stop_turning_after_the_stops_the_analysis_rules_out(rotor):
+    """No mix of the five rotors left gives zero yaw torque at level hover. With yaw given up the
+    vehicle keeps its altitude and turns ever faster, at the yaw acceleration that the least
+    attainable yaw torque sets (the model has no aerodynamic yaw damping to end that)."""
+    allocator = ControlAllocator(PPNNPN, [rotor])
+    least, most = allocator.yaw_torque_range()
+    assert least * most > 0.0 and not allocator.holds_yaw  # zero yaw torque is out of reach
+    predicted = min(least, most, key=abs) / PPNNPN.inertia[2]  # rad/s^2
     log, detected = _fly_with_a_stop(PPNNPN, rotor)
-    after = [s for t, s in log if t >= FAIL_AT]
-    lowest = min(-s.position[2] for s in after)
-    print(f'rotor {rotor + 1}: lowest altitude {lowest:.3f} m, on the ground: {any(s.on_ground for s in after)}')
-    assert list(detected) == [rotor] and any(s.on_ground for s in after)  # it comes down
+    late = [(t, s) for t, s in log if t >= FAIL_AT + 2.0]
+    measured = np.polyfit([t for t, _s in late], [s.angular_velocity[2] for _t, s in late], 1)[0]
+    altitude_error = max(abs(-s.position[2] - 2.0) for _t, s in late)
+    print(f'rotor {rotor + 1}: yaw acceleration {measured:+.3f} rad/s^2 (the analysis: {predicted:+.3f}), '
+          f'yaw rate at the end {log[-1][1].angular_velocity[2]:+.2f} rad/s, altitude error {altitude_error:.3f} m')
+    assert list(detected) == [rotor]
+    assert measured == pytest.approx(predicted, rel=0.02) and abs(predicted) > 0.1
+    assert altitude_error < 0.1
+
+
+def _hover_through_a_weak_rotor(efficiency, told):
+    """Rotor 1 delivers `efficiency` of its thrust and torque from t = 5 s; the controller is
+    told then or not at all. The run after the fault, as (state, commanded speeds)."""
+    weak = dataclasses.replace(FIREFLY, rotor_efficiency=[efficiency] + [1.0] * 5)
+    log, loop = _hover_through_a_fault(FIREFLY, weak, tell=told)
+    assert loop.detector.detected == {}  # a weak rotor still turns: it is not taken for a stopped one
+    return [(s, c) for t, s, c in log if t >= FAIL_AT]
+
+
+def test_a_controller_told_of_a_weak_rotor_mixes_around_it():
+    told = _hover_through_a_weak_rotor(0.2, told=True)
+    drop = max(2.0 + s.position[2] for s, _c in told)
+    horizontal = max(math.hypot(s.position[0], s.position[1]) for s, _c in told)
+    turned = max(abs(math.degrees(heading(QuaternionModel().quaternion(s)))) for s, _c in told)
+    commands = np.mean([c for _s, c in told[-1000:]], axis=0)
+    untold_drop = max(2.0 + s.position[2] for s, _c in _hover_through_a_weak_rotor(0.2, told=False))
+    print(f'rotor 1 at 20 %: told, altitude loss {drop:.3f} m, horizontal {horizontal:.3f} m, heading {turned:.2f} '
+          f'deg, commands {np.round(commands).tolist()} rad/s; not told, altitude loss {untold_drop:.3f} m')
+    assert drop < 0.02 and horizontal < 0.02 and turned < 1.0
+    assert commands[0] == max(commands)  # the weak rotor is driven hardest, to make up for it
+    assert untold_drop > 5.0 * drop  # being told is what holds it
 
 
 def test_a_healthy_motor_stepping_up_is_not_taken_for_a_stopped_one():

@@ -9,9 +9,18 @@ Frames are the core's: torques about the FRD body axes.
 With rotors stopped (`failed`, or the vehicle's `rotor_failed`) or weakened
 (`rotor_efficiency`), the mix is a bounded least-squares problem over the healthy rotors
 (0 <= f <= f_max), its rows weighted so that thrust, roll and pitch come first and yaw last
-(`YAW_PRIORITY`). Where the healthy rotors cannot hold the yaw (an alternating hexacopter
-after a stop: the hover lies on the boundary of what they can do), yaw is what gives: the
-vehicle may turn, and keeps its altitude and attitude.
+(`YAW_PRIORITY`), plus a faint pull of every healthy rotor towards an equal share
+(`EVEN_SHARE_WEIGHT`): five rotors for four rows leave a line of exact mixes, and without it
+the solver jumped along that line from one period to the next (rotors swinging 230 rad/s
+peak to peak at 60 rad/s a period, seen on the Firefly after a stop).
+
+`holds_yaw` says whether the healthy rotors can still turn the vehicle both ways at hover:
+whether hover thrust with zero roll and pitch torque leaves room for yaw torque of either
+sign (two linear programs, once per fault set). An alternating hexacopter after any stop
+cannot: its hover lies on the boundary of what the rest can do (ACAI = 0, arXiv 1403.5986).
+The controller then gives up yaw, as Du et al.'s degraded controller does (arXiv 1307.0276):
+it asks for none, and the mix finds the yaw torque nearest zero that keeps thrust, roll and
+pitch. The vehicle may turn, and keeps its altitude and position.
 """
 
 from __future__ import annotations
@@ -25,6 +34,8 @@ import numpy as np
 from hexa_dynamics.physics.params import VehicleParameters, allocation_matrix
 
 YAW_PRIORITY = 1e-3  # weight of a yaw torque error against thrust, roll and pitch ones when rotors fail
+EVEN_SHARE_WEIGHT = 1e-4  # weight of a rotor's departure from an equal share of the thrust, same units
+YAW_MARGIN = 1e-3  # N m of yaw torque, either way, below which the healthy rotors no longer hold yaw
 
 
 @dataclass(frozen=True)
@@ -54,22 +65,45 @@ class ControlAllocator:
         thrust_space = allocation_matrix(params) / params.thrust_coefficient * np.array(params.efficiencies)
         self._fault_mix: tuple[np.ndarray, np.ndarray, list[int], np.ndarray] | None = None
         pinv = np.linalg.pinv(thrust_space)
+        self.max_rotor_thrust = params.rotor_thrust(params.max_rotor_speed)  # N
+        self.rotor_count = params.rotor_count
+        self.holds_yaw = True
+        self._healthy_space = thrust_space[:, [i for i in range(params.rotor_count) if i not in self.failed]]
         if self.failed or min(params.efficiencies) < 1.0:
             # Imported here: the healthy vehicle never needs it (the controller node loads it at start).
             from scipy.optimize import lsq_linear
 
             self._solve = lsq_linear
             # Bounded least squares over the healthy rotors, rows weighted so that thrust, roll and
-            # pitch come first (torques at the arm count as forces there) and yaw last.
+            # pitch come first (torques at the arm count as forces there), yaw next, an even share last.
             healthy = [i for i in range(params.rotor_count) if i not in self.failed]
             weights = np.array([1.0, 1.0 / params.arm_length, 1.0 / params.arm_length,
                                 YAW_PRIORITY / max(params.moment_constant, 1e-9)])
-            self._fault_mix = (weights[:, None] * thrust_space[:, healthy], weights, healthy, thrust_space)
+            even_share = EVEN_SHARE_WEIGHT * (np.eye(len(healthy)) - 1.0 / len(healthy))
+            self._fault_mix = (np.vstack([weights[:, None] * thrust_space[:, healthy], even_share]),
+                               weights, healthy, thrust_space)
+            least, most = self.yaw_torque_range()
+            self.holds_yaw = least < -YAW_MARGIN and most > YAW_MARGIN  # zero yaw torque inside, with room
         self._per_thrust = pinv[:, 0].tolist()
         self._roll_pitch = pinv[:, 1:3].tolist()
         self._per_yaw = pinv[:, 3].tolist()
-        self.max_rotor_thrust = params.rotor_thrust(params.max_rotor_speed)  # N
-        self.rotor_count = params.rotor_count
+
+    def yaw_torque_range(self) -> tuple[float, float]:
+        """The least and the most yaw torque (N m) the healthy rotors give at hover thrust with
+        zero roll and pitch torque; (0, 0) if they cannot hover level at all."""
+        from scipy.optimize import linprog
+
+        healthy_space = self._healthy_space
+        bounds = [(0.0, self.max_rotor_thrust)] * healthy_space.shape[1]
+        level_hover = np.array([self.params.weight, 0.0, 0.0])
+        extremes = []
+        for sign in (1.0, -1.0):
+            result = linprog(sign * healthy_space[3], A_eq=healthy_space[:3], b_eq=level_hover, bounds=bounds,
+                             method='highs')
+            if not result.success:
+                return 0.0, 0.0
+            extremes.append(float(healthy_space[3] @ result.x))
+        return extremes[0], extremes[1]
 
     def allocate(self, thrust: float, roll: float, pitch: float, yaw: float) -> Allocation:
         top = self.max_rotor_thrust
@@ -112,8 +146,9 @@ class ControlAllocator:
 
     def _allocate_around_faults(self, thrust: float, roll: float, pitch: float, yaw: float) -> Allocation:
         weighted, weights, healthy, thrust_space = self._fault_mix
-        asked = np.array([thrust, roll, pitch, yaw])
-        solved = self._solve(weighted, weights * asked, bounds=(0.0, self.max_rotor_thrust), method='bvls').x
+        asked = np.array([thrust, roll, pitch, yaw if self.holds_yaw else 0.0])
+        target = np.concatenate([weights * asked, np.zeros(len(healthy))])
+        solved = self._solve(weighted, target, bounds=(0.0, self.max_rotor_thrust), method='bvls').x
         thrusts = np.zeros(self.rotor_count)
         thrusts[healthy] = np.clip(solved, 0.0, self.max_rotor_thrust)
         got = thrust_space @ thrusts

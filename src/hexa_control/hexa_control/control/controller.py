@@ -31,6 +31,7 @@ from hexa_dynamics.physics.params import VehicleParameters
 from hexa_dynamics.physics.rotations import (
     Quaternion,
     Vector3,
+    heading,
     quaternion_conjugate,
     quaternion_log,
     quaternion_multiply,
@@ -172,7 +173,9 @@ class CascadedController:
                 for position, velocity, target, measured, speed in zip(
                     self._position, self._velocity, setpoint.position[:2], state.position[:2], state.velocity[:2])
             )
-            attitude_target = self._attitude_from_acceleration(accel_x, accel_y, accel_z, setpoint.yaw)
+            # Without yaw authority the heading is wherever the vehicle points: tilt alone is flown.
+            yaw = setpoint.yaw if self.allocator.holds_yaw else heading(state.quaternion)
+            attitude_target = self._attitude_from_acceleration(accel_x, accel_y, accel_z, yaw)
         else:
             attitude_target = setpoint.attitude
             self._horizontal_limited = False
@@ -194,6 +197,8 @@ class CascadedController:
             for pid, target, measured, saturated in zip(
                 self._rates, rate_setpoint, omega, (roll_pitch_saturated, roll_pitch_saturated, yaw_saturated))
         ]
+        if not self.allocator.holds_yaw:
+            self._rates[2].reset()  # yaw given up: nothing winds up, and the mix asks for no yaw torque
         ixx, iyy, izz = vehicle.inertia
         wx, wy, wz = omega
         # Cancel the body's own gyroscopic coupling, ω × Iω, so each axis sees a double integrator.

@@ -159,6 +159,7 @@ class ControllerNode(Node):
                 values['roll_pitch_scale'] = f'{output.allocation.roll_pitch_scale:.3f}'
                 values['yaw_scale'] = f'{output.allocation.yaw_scale:.3f}'
         values['stopped_rotors'] = ' '.join(str(rotor + 1) for rotor in stopped) or 'none'
+        values['holds_yaw'] = self._loop.controller.allocator.holds_yaw
         found = self._loop.detector.detected.values()
         # The first stop's time as a number, for programs; the text below, for people.
         values['first_failure_detected_s'] = f'{min(d.detected_ns for d in found) * 1e-9:.3f}' if found else ''
@@ -167,7 +168,8 @@ class ControllerNode(Node):
             for d in self._loop.detector.detected.values()) or 'none'
         message = 'actuators saturated' if saturated else ('idle' if values['idle'] else 'running')
         if stopped:
-            message = f'flying without rotor {values["stopped_rotors"]}; {message}'
+            yaw = '' if values['holds_yaw'] else ', yaw given up'
+            message = f'flying without rotor {values["stopped_rotors"]}{yaw}; {message}'
         self._diagnostics_pub.publish(diagnostics_msg(
             self._loop.last_stamp or 0, f'{self.get_name()}: control', self.get_namespace(), level, message,
             values=values))
