@@ -118,3 +118,12 @@ def test_matrix_to_quaternion_at_half_turns():
     for axis in ('x', 'y', 'z'):
         r = Rotation.from_euler(axis, math.pi)
         assert _same_quaternion(rot.rotation_matrix_to_quaternion(tuple(map(tuple, r.as_matrix()))), _scalar_first(r))
+
+
+def test_tilt_is_the_body_z_axis_angle_from_vertical_whatever_the_heading():
+    for r in RANDOM_ROTATIONS[:50]:
+        body_z = r.apply([0.0, 0.0, 1.0])
+        assert rot.tilt(_scalar_first(r)) == pytest.approx(math.acos(np.clip(body_z[2], -1.0, 1.0)), abs=1e-9)
+    turned = Rotation.from_euler('ZYX', [2.5, 0.3, 0.0])  # 143 deg of heading, 17 deg of pitch
+    assert rot.tilt(_scalar_first(turned)) == pytest.approx(0.3, abs=1e-12)
+    assert rot.tilt(rot.yaw_quaternion(3.0)) == 0.0

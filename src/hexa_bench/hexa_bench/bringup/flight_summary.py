@@ -22,7 +22,7 @@ from hexa_bench.bringup.faults import fault_figures
 from hexa_bench.bringup.scenario import Scenario
 from hexa_bench.recording.recorder import TYPESTORE, recording_parts
 from hexa_bench.recording.topics import COMMAND_TOPIC, STATE_TOPICS, topic_in
-from hexa_dynamics.physics.rotations import IDENTITY_QUATERNION, quaternion_angle_between, quaternion_to_euler
+from hexa_dynamics.physics.rotations import quaternion_to_euler, tilt
 from hexa_dynamics.ros.conversions import ns_from_time, quaternion_from_msg, serialized_stamp_ns
 
 
@@ -34,6 +34,7 @@ class FlownVehicle:
     start: tuple[float, float, float]  # m, ENU
     own_commands: bool = True  # False for a shadow flying another vehicle's commands
     shadow: bool = False
+    vehicle_file: str = 'firefly.yaml'  # in hexa_dynamics' share/config
 
 
 @dataclass
@@ -124,7 +125,7 @@ def flight_figures(scenario: Scenario, vehicle: FlownVehicle, messages: list, re
     result.settled_rms_error_m = float(np.sqrt(np.mean(errors[settled] ** 2)))
     result.max_error_m = float(errors.max())
     result.peak_pitch_deg = math.degrees(max(abs(quaternion_to_euler(q)[1]) for q in attitudes))
-    result.final_tilt_deg = math.degrees(quaternion_angle_between(IDENTITY_QUATERNION, attitudes[-1]))
+    result.final_tilt_deg = math.degrees(tilt(attitudes[-1]))  # from level, whatever the heading
     result.faults = fault_figures(scenario.faults, t.tolist(), p[:, 2].tolist(),
                                   [m.twist.twist.angular.z for m in ordered], detected_at)
 

@@ -233,3 +233,14 @@ def heading(q: Quaternion) -> float:
     """Direction of the body x axis in the world's horizontal plane, rad (NED: from north)."""
     q0, q1, q2, q3 = q
     return math.atan2(2.0 * (q1 * q2 + q0 * q3), 1.0 - 2.0 * (q2 * q2 + q3 * q3))
+
+
+def tilt(q: Quaternion) -> float:
+    """Angle between the body z axis and the world's vertical, rad, in [0, π]; heading aside.
+
+    The body z axis in the world is (2(q1q3 + q0q2), 2(q2q3 - q0q1), 1 - 2(q1² + q2²)); atan2
+    of its horizontal length and its vertical part keeps precision near level.
+    """
+    q0, q1, q2, q3 = q
+    horizontal = 2.0 * math.hypot(q1 * q3 + q0 * q2, q2 * q3 - q0 * q1)
+    return math.atan2(horizontal, 1.0 - 2.0 * (q1 * q1 + q2 * q2))
