@@ -80,24 +80,30 @@ def test_demo_scenario_flies_then_runs_the_study(domain_id, tmp_path):
     assert (tmp_path / 'demo' / 'study' / 'timing.png').exists()
 
 
-@pytest.mark.parametrize('scenario', ['rotor-failure', 'rotor-failure-ppnnpn'])
-def test_a_scenario_stops_a_rotor_on_time_and_the_summary_reports_the_flight_around_it(domain_id, tmp_path,
-                                                                                        scenario):
+def test_a_scenario_stops_a_rotor_on_time_and_the_summary_reports_the_flight_around_it(domain_id, tmp_path):
+    """rotor-failure flies both layouts in one world: /hexa1 the Firefly, /hexa2 PPNNPN."""
+    scenario = 'rotor-failure'
     result = _suite(domain_id, scenario, '--output', str(tmp_path / scenario))
     print(result.stdout)
     assert result.returncode == 0, result.stderr
-    hexa1 = _summary(tmp_path / scenario)['/hexa1']
-    faults = hexa1['faults']
-    assert faults['fault_at_s'] == 8.0 and 0.0 < faults['detection_latency_s'] < 0.5
-    assert faults['peak_altitude_loss_m'] < 0.1 and hexa1['final_position_error_m'] < 0.05
-    if scenario.endswith('ppnnpn'):  # full control kept: the heading holds
-        assert abs(faults['mean_yaw_rate_after_rad_s']) < 0.01 and hexa1['final_tilt_deg'] < 2.0
+    summary = _summary(tmp_path / scenario)
+    assert sorted(summary) == ['/hexa1', '/hexa2']
+    for namespace, vehicle in summary.items():
+        faults = vehicle['faults']
+        assert faults['fault_at_s'] == 8.0 and 0.0 < faults['detection_latency_s'] < 0.5, namespace
+        assert faults['peak_altitude_loss_m'] < 0.1 and vehicle['final_position_error_m'] < 0.05, namespace
+        assert vehicle['final_tilt_deg'] < 2.0, namespace  # level, whatever the heading
+    # PPNNPN keeps full control: its heading holds; the Firefly gives up yaw and turns.
+    assert abs(summary['/hexa2']['faults']['mean_yaw_rate_after_rad_s']) < 0.01
+    assert abs(summary['/hexa1']['faults']['mean_yaw_rate_after_rad_s']) > 0.05
     assert 'found by the controller after' in result.stdout
-    speeds = [m.velocity[0] for topic, _t, m in read_recording(tmp_path / scenario / 'recording' / 'bag')
-              if topic == '/hexa1/motor_speed']
-    assert speeds[-1] == pytest.approx(0.0, abs=1e-6)  # rotor 1 has spun down, as motor_speed shows
+    measured = ('/hexa1/motor_speed', '/hexa2/motor_speed')
+    speeds = {topic: m.velocity[0] for topic, _t, m in read_recording(tmp_path / scenario / 'recording' / 'bag')
+              if topic in measured}  # the last of each
+    assert speeds == pytest.approx({'/hexa1/motor_speed': 0.0, '/hexa2/motor_speed': 0.0}, abs=1e-6)
     assert (tmp_path / scenario / 'fault.png').read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
-    assert '![around the fault](fault.png)' in (tmp_path / scenario / 'report.md').read_text()
+    report = (tmp_path / scenario / 'report.md').read_text()
+    assert '![around the fault](fault.png)' in report and 'Around the first fault, /hexa1, /hexa2' in report
 
 
 def test_three_vehicles_fly_and_are_recorded(domain_id, tmp_path):

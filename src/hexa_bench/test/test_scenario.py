@@ -52,10 +52,27 @@ def test_faults_come_sorted_and_turn_into_the_vehicle_parameters(tmp_path):
                     '  - {t: 3.0, rotor: 4, kind: efficiency, value: 0.5}\n'
                     '  - {t: 1.0, rotor: 2, kind: stop}\n  - {t: 3.0, rotor: 6, kind: stop}\n')
     scenario = load(path)
-    assert scenario.vehicle == 'firefly_ppnnpn.yaml' and fault_times(scenario.faults) == [1.0, 3.0]
+    assert scenario.vehicles == ('firefly_ppnnpn.yaml',) and fault_times(scenario.faults) == [1.0, 3.0]
     assert fault_parameters(scenario.faults, 6, 1.0) == {
         'rotor_failed': [False, True, False, False, False, False], 'rotor_efficiency': [1.0] * 6}
     assert fault_parameters(scenario.faults, 6, 3.0) == {
         'rotor_failed': [False, True, False, False, False, True], 'rotor_efficiency': [1.0, 1.0, 1.0, 0.5, 1.0, 1.0]}
     with pytest.raises(ValueError, match='rotor 6 at t = 3 s: the vehicle has rotors 1-4'):
         check_rotors(scenario.faults, 4)
+
+
+def test_a_list_of_vehicle_files_flies_one_vehicle_each(tmp_path):
+    path = tmp_path / 'pair.yaml'
+    path.write_text(GOOD + 'vehicle: [firefly.yaml, firefly_ppnnpn.yaml]\n')
+    scenario = load(path)
+    assert [scenario.vehicle_file(k) for k in range(2)] == ['firefly.yaml', 'firefly_ppnnpn.yaml']
+    assert scenario.vehicle_count(None) == 2 and scenario.vehicle_count(2) == 2
+    with pytest.raises(ScenarioError, match='lists 2 vehicle files, one per vehicle, so it flies 2 vehicles, not '
+                                            '--vehicles 3'):
+        scenario.vehicle_count(3)
+    (tmp_path / 'one.yaml').write_text(GOOD)
+    single = load(tmp_path / 'one.yaml')
+    assert single.vehicle_count(None) == 1 and single.vehicle_count(4) == 4 and single.vehicle_file(3) == 'firefly.yaml'
+    path.write_text(GOOD + 'vehicle: []\n')
+    with pytest.raises(ScenarioError, match='or a list of them'):
+        load(path)

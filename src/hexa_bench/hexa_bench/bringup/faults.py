@@ -102,14 +102,13 @@ def fault_parameters(events: Sequence[FaultEvent], rotor_count: int, until: floa
     return {'rotor_failed': failed, 'rotor_efficiency': efficiency}
 
 
-def apply_faults(set_parameter: Callable[[str, str, Any], Any], nodes: Sequence[str],
+def apply_faults(set_parameter: Callable[[str, str, Any], Any], node: str,
                  events: Sequence[FaultEvent], rotor_count: int, now: float) -> None:
-    """Give every vehicle node (e.g. '/hexa1/hexa_dynamics') the faults due by sim time `now`."""
+    """Give a vehicle node (e.g. '/hexa1/hexa_dynamics') of rotor_count rotors the faults due by sim time `now`."""
     for name, value in fault_parameters(events, rotor_count, now).items():
-        for node in nodes:
-            result = set_parameter(node, name, value)
-            if not result.successful:
-                raise RuntimeError(f'{node} refused {name} = {value}: {result.reason}')
+        result = set_parameter(node, name, value)
+        if not result.successful:
+            raise RuntimeError(f'{node} refused {name} = {value}: {result.reason}')
 
 
 def fault_figures(events: Sequence[FaultEvent], times: Sequence[float], altitudes: Sequence[float],

@@ -28,8 +28,9 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from hexa_bench.bringup.flight_summary import summarise, summary_table, write_results
+from hexa_bench.bringup.graph import share
 from hexa_bench.bringup.scenario import ScenarioError, load
-from hexa_bench.bringup.suite import Suite, share
+from hexa_bench.bringup.suite import Suite
 from hexa_bench.folders import ensure_writable
 from hexa_dynamics.ros import stop_signals
 from hexa_dynamics.ros.domains import VALID_DOMAIN_IDS, VALID_DOMAIN_TEXT, DomainBusyError, private_domain
@@ -75,7 +76,8 @@ def _requested_domain(option: int | None) -> int | None:
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog='hexa_suite', description=__doc__.splitlines()[0])
     parser.add_argument('scenario', nargs='?', help='installed scenario name or path to a scenario YAML')
-    parser.add_argument('--vehicles', type=int, default=1, help='number of vehicles, /hexa1 ... /hexaN')
+    parser.add_argument('--vehicles', type=int, help='number of vehicles, /hexa1 ... /hexaN (default: 1, or one per '
+                        'vehicle file the scenario lists)')
     parser.add_argument('--real-time', action='store_true', help='free-running at real time instead of lockstep')
     parser.add_argument('--output', type=Path, help='results folder (default results/<scenario>-<time>)')
     parser.add_argument('--domain-id', type=int,
@@ -95,10 +97,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         if not args.scenario:
             raise ScenarioError('name a scenario (hexa_suite --list shows the installed ones)')
-        if not 1 <= args.vehicles <= 20:
+        if args.vehicles is not None and not 1 <= args.vehicles <= 20:
             raise ScenarioError(f'--vehicles must be between 1 and 20, got {args.vehicles}')
         requested_domain = _requested_domain(args.domain_id)
         scenario = load(resolve(args.scenario))
+        vehicles = scenario.vehicle_count(args.vehicles)
         output = args.output or Path('results') / f'{scenario.name}-{time.strftime("%Y%m%d-%H%M%S")}'
         check_output(output)
     except ScenarioError as error:
@@ -107,7 +110,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     started = time.monotonic()
     mode = 'real time' if args.real_time else 'lockstep'
-    print(f'hexa_suite: {scenario.name}: {scenario.description} ({args.vehicles} vehicle(s), {mode}, '
+    print(f'hexa_suite: {scenario.name}: {scenario.description} ({vehicles} vehicle(s), {mode}, '
           f'results in {output})', flush=True)
     failure = ''
     marks = [time.monotonic()]  # start-up begins, flight begins, flight ends, teardown ends
@@ -119,7 +122,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(f'hexa_suite: {error}', file=sys.stderr)
             return 2
         print(f'hexa_suite: ROS_DOMAIN_ID={domain_id} (export it to watch: ros2 topic echo /hexa1/odom)', flush=True)
-        suite = held.enter_context(Suite(scenario, domain_id, output, vehicles=args.vehicles,
+        suite = held.enter_context(Suite(scenario, domain_id, output, vehicles=vehicles,
                                          lockstep=not args.real_time))
         try:
             suite.start()
@@ -144,10 +147,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     if scenario.faults and flown:
         from hexa_bench.bringup.fault_figure import plot_fault  # only now: it imports matplotlib
 
-        if plot_fault(output / 'fault.png', scenario, flown[0], output / 'recording' / 'bag'):
+        own = [v for v in flown if not v.shadow]
+        if plot_fault(output / 'fault.png', scenario, own, output / 'recording' / 'bag'):
             with (output / 'report.md').open('a') as report:
-                report.write(f'Around the first fault, {flown[0].namespace}: altitude, horizontal error, heading '
-                             'and the six rotor speeds.\n\n![around the fault](fault.png)\n')
+                report.write(f'Around the first fault, {", ".join(v.namespace for v in own)}: altitude, horizontal '
+                             'error, heading and the speed of every rotor.\n\n![around the fault](fault.png)\n')
     print(summary_table(summary))
     for problem in summary.problems:
         print(f'hexa_suite: FAILED: {problem}', file=sys.stderr)

@@ -8,7 +8,8 @@ A scenario is YAML a user can copy and edit::
     euler_shadow: false       # also fly an Euler-model copy of vehicle 1, recorded by the bench
     expect_euler_halt: false  # the shadow's gimbal-lock halt is expected (a flip), not a failure
     study: false              # afterwards run the Euler-vs-quaternion study (true, or {max_n: ..})
-    vehicle: firefly.yaml     # the vehicle file, from hexa_dynamics' share/config
+    vehicle: firefly.yaml     # the vehicle file, from hexa_dynamics' share/config; a list
+                              # gives one per vehicle and flies that many
     faults: []                # timed rotor faults, {t, rotor, kind: stop | efficiency, value} (`faults`)
     setpoints:                # each holds until the next; positions relative to the start, ENU
       - {t: 0.0, position: [0.0, 0.0, 1.0], yaw_deg: 0.0}
@@ -63,8 +64,19 @@ class Scenario:
     euler_shadow: bool = False
     study: dict[str, Any] = field(default_factory=dict)  # empty: no study
     expect_euler_halt: bool = False  # the Euler shadow's gimbal-lock halt does not fail the run
-    vehicle: str = 'firefly.yaml'  # vehicle file in hexa_dynamics' share/config
+    vehicles: tuple[str, ...] = ('firefly.yaml',)  # vehicle files in hexa_dynamics' share/config: one, or one each
     faults: tuple[FaultEvent, ...] = ()
+
+    def vehicle_file(self, index: int) -> str:
+        """The vehicle file of vehicle `index` (from 0): the one file, or that vehicle's own."""
+        return self.vehicles[index if len(self.vehicles) > 1 else 0]
+
+    def vehicle_count(self, asked: int | None) -> int:
+        """How many vehicles to fly: `asked` (--vehicles), which a list of files must agree with."""
+        if len(self.vehicles) > 1 and asked not in (None, len(self.vehicles)):
+            raise ScenarioError(f'{self.name}: vehicle lists {len(self.vehicles)} vehicle files, one per vehicle, '
+                                f'so it flies {len(self.vehicles)} vehicles, not --vehicles {asked}')
+        return len(self.vehicles) if asked is None else asked
 
 
 def load(path: Path) -> Scenario:
@@ -123,9 +135,10 @@ def load(path: Path) -> Scenario:
             raise fail('study', f'study: {key} must be {"a whole number" if kind is int else "a number"} in '
                                 f'[{low:g}, {high:g}], got {value!r}')
     vehicle = data.get('vehicle', 'firefly.yaml')
-    if not isinstance(vehicle, str) or not VEHICLE_FILE.fullmatch(vehicle):
+    vehicles = vehicle if isinstance(vehicle, list) and vehicle else [vehicle]
+    if not all(isinstance(name, str) and VEHICLE_FILE.fullmatch(name) for name in vehicles):
         raise fail('vehicle', f"vehicle must be a file name of hexa_dynamics' config, such as 'firefly.yaml', "
-                              f'got {vehicle!r}')
+                              f'or a list of them, one per vehicle; got {vehicle!r}')
 
     def fault_error(index: int, message: str) -> ScenarioError:
         return fail(f'faults.{index}' if index >= 0 else 'faults', message)
@@ -133,7 +146,7 @@ def load(path: Path) -> Scenario:
     faults = parse_faults(data.get('faults'), float(duration), fault_error)
     return Scenario(path.stem, str(data.get('description', '')), float(duration), mode, tuple(setpoints),
                     flags['euler_shadow'], {'enabled': study is not None, **(study or {})},
-                    flags['expect_euler_halt'], vehicle, faults)
+                    flags['expect_euler_halt'], tuple(vehicles), faults)
 
 
 def _setpoint(path: Path, line: int, entry: Any, mode: str, *, previous_t: float,

@@ -16,16 +16,13 @@ paused and goes once the bench hears every vehicle.
 
 from __future__ import annotations
 
-import os
 import signal
 import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
 
 import yaml
-from ament_index_python.packages import get_package_share_directory
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
@@ -34,6 +31,15 @@ from rosgraph_msgs.msg import Clock
 from hexa_bench.bringup.conversions import setpoint_pose
 from hexa_bench.bringup.faults import apply_faults, check_rotors, fault_times, vehicle_rotor_count
 from hexa_bench.bringup.flight_summary import FlownVehicle
+from hexa_bench.bringup.graph import (
+    WORLD,
+    NodeLaunch,
+    bench_launch,
+    controller_launch,
+    lockstep_busy_wait,
+    vehicle_path,
+    world_launch,
+)
 from hexa_bench.bringup.processes import NodeProcess
 from hexa_bench.bringup.scenario import Scenario, TimedSetpoint
 from hexa_bench.bringup.watch import RunWatch, status_line
@@ -42,22 +48,6 @@ from hexa_bench.testing.probe import RosProbe
 
 SPACING = 2.0  # m between the start positions of neighbouring vehicles (ENU x)
 SETPOINT_QOS_DEPTH = 10_000
-LOCKSTEP_BUSY_WAIT = 0.002  # s a lockstep node polls for its next message before it sleeps
-WORLD = '/hexa_dynamics'  # the world node of the dynamics process
-BENCH = '/hexa_bench'
-
-
-def share(package: str, *parts: str) -> Path:
-    return Path(get_package_share_directory(package)).joinpath(*parts)
-
-
-def lockstep_busy_wait(lockstep: bool, nodes: int) -> float:
-    """The busy wait each node of a run gets, s: only in lockstep, and only with a core per node.
-
-    With more nodes than cores a poller takes the CPU its peer needs to answer, and the loop
-    flies slower for it.
-    """
-    return LOCKSTEP_BUSY_WAIT if lockstep and nodes <= (os.cpu_count() or 1) else 0.0
 
 
 def startup_timeout(vehicles: int) -> float:
@@ -71,15 +61,17 @@ class Suite:
     def __init__(self, scenario: Scenario, domain_id: int, output: Path, *, vehicles: int = 1,
                  lockstep: bool = True, follow_every_vehicle: bool = False) -> None:
         self.scenario, self.domain_id, self.output, self.lockstep = scenario, domain_id, output, lockstep
-        self.flown = [FlownVehicle(f'/hexa{k + 1}', (SPACING * k, 0.0, 0.0)) for k in range(vehicles)]
+        self.flown = [FlownVehicle(f'/hexa{k + 1}', (SPACING * k, 0.0, 0.0), vehicle_file=scenario.vehicle_file(k))
+                      for k in range(vehicles)]
         if scenario.euler_shadow:
             first = self.flown[0]
-            self.flown.append(FlownVehicle(f'{first.namespace}_euler', first.start, own_commands=False, shadow=True))
+            self.flown.append(FlownVehicle(f'{first.namespace}_euler', first.start, own_commands=False, shadow=True,
+                                           vehicle_file=first.vehicle_file))
         self.controlled = [v for v in self.flown if v.own_commands]
         self.timeout = startup_timeout(len(self.flown))
         self.processes: list[NodeProcess] = []
         self.busy_wait = 0.0  # s each lockstep node polls before it sleeps; chosen in start()
-        self.rotor_count = 0  # of the flown vehicle file; read in start()
+        self.rotor_counts: dict[str, int] = {}  # per vehicle namespace, from its vehicle file; read in start()
         self.probe: RosProbe | None = None
         self.logs = output / 'logs'
         # Newest odometry per vehicle (every vehicle, or only the first, which the status line shows)
@@ -97,25 +89,24 @@ class Suite:
 
     # -- processes ------------------------------------------------------------------------
 
-    def _start(self, package: str, executable: str, label: str, ros_args: list[str],
-               sections: dict[str, dict[str, Any]]) -> NodeProcess:
+    def _start(self, launch: NodeLaunch) -> NodeProcess:
         # Each process's own parameters go to a file of its own, after the shared files, so a
         # run's configuration can be read, and replayed with `ros2 run ... --params-file`.
-        own = self.logs / f'{label}.params.yaml'
-        own.write_text(yaml.safe_dump({name: {'ros__parameters': values} for name, values in sections.items()},
+        own = self.logs / f'{launch.label}.params.yaml'
+        own.write_text(yaml.safe_dump({name: {'ros__parameters': values} for name, values in launch.sections.items()},
                                       sort_keys=False))
-        process = NodeProcess(package, executable, self.domain_id, ros_args=[*ros_args, '--params-file', str(own)],
-                              log_path=self.logs / f'{label}.log')
-        process.name = label
+        process = NodeProcess(launch.package, launch.executable, self.domain_id,
+                              ros_args=[*launch.ros_args, '--params-file', str(own)],
+                              log_path=self.logs / f'{launch.label}.log')
+        process.name = launch.label
         self.processes.append(process)
         return process
 
     def start(self) -> None:
         """Bring the graph up, queue the setpoints, then start the world."""
-        vehicle_file = str(share('hexa_dynamics', 'config', self.scenario.vehicle))
-        self.rotor_count = vehicle_rotor_count(Path(vehicle_file))
-        check_rotors(self.scenario.faults, self.rotor_count)
-        gains_file = str(share('hexa_control', 'config', 'controller.yaml'))
+        for vehicle in self.flown:
+            self.rotor_counts[vehicle.namespace] = vehicle_rotor_count(vehicle_path(vehicle.vehicle_file))
+            check_rotors(self.scenario.faults, self.rotor_counts[vehicle.namespace])
         probe = self.probe
         assert probe is not None
         self.busy_wait = lockstep_busy_wait(self.lockstep, 2 + len(self.controlled))  # bench, controllers, world
@@ -124,15 +115,9 @@ class Suite:
         for namespace in self.latest:
             probe.subscribe(topic_in(namespace, 'odom'), Odometry, qos=10,
                             callback=lambda msg, ns=namespace: self.latest.__setitem__(ns, msg))
-        self._start('hexa_bench', 'bench_node', 'bench', [], {'/**': {
-            'output_dir': str(self.output / 'recording'), 'vehicles': [v.namespace for v in self.flown],
-            'use_sim_time': self.lockstep}})
+        self._start(bench_launch(self.output / 'recording', self.flown, self.lockstep))
         for vehicle in self.controlled:
-            name = vehicle.namespace.strip('/')
-            self._start('hexa_control', 'controller_node', f'{name}_controller', [
-                '-r', f'__ns:={vehicle.namespace}', '--params-file', vehicle_file, '--params-file', gains_file,
-            ], {'/**': {'mode': self.scenario.mode, 'use_sim_time': self.lockstep, 'frame_prefix': f'{name}/',
-                        'busy_wait': self.busy_wait}})
+            self._start(controller_launch(vehicle, self.scenario.mode, self.lockstep, self.busy_wait))
         publishers = [probe.publisher(f'{v.namespace}/setpoint', PoseStamped, SETPOINT_QOS_DEPTH)
                       for v in self.controlled]
         def unsubscribed() -> list[str]:
@@ -148,7 +133,7 @@ class Suite:
                     if self.watch.queued_setpoints.get(v.namespace, 0) < each]
 
         self._wait_naming(short, f'to queue its {each} setpoints')
-        self._start_world(vehicle_file)
+        self._start(world_launch(self.flown, self.lockstep, self.busy_wait, self._hold_times()[0]))
         if not self.lockstep:
             # Free-running time does not wait for anyone: let the bench hear every vehicle first.
             topics = [topic_in(v.namespace, name) for v in self.flown for name in STATE_TOPICS]
@@ -168,20 +153,6 @@ class Suite:
             raise TimeoutError(f'{", ".join(late[:8])}{" and others" if len(late) > 8 else ""}: no answer '
                                f'{what} within {self.timeout:g} s (the start-up timeout for {len(self.flown)} '
                                'vehicle(s))') from None
-
-    def _start_world(self, vehicle_file: str) -> None:
-        world = {'vehicles': [v.namespace for v in self.flown], 'lockstep': self.lockstep,
-                 'paused': not self.lockstep, 'end_time': self._hold_times()[0],
-                 'busy_wait': self.busy_wait}
-        if self.lockstep:
-            world['lockstep_recorders'] = [BENCH]
-        sections: dict[str, dict[str, Any]] = {WORLD: world}
-        for vehicle in self.flown:
-            setup = {'initial_position': list(vehicle.start), 'frame_prefix': f'{vehicle.namespace.strip("/")}/'}
-            if vehicle.shadow:
-                setup |= {'attitude_representation': 'euler', 'command_source': self.flown[0].namespace}
-            sections[f'{vehicle.namespace}/hexa_dynamics'] = setup
-        self._start('hexa_dynamics', 'dynamics_node', 'dynamics', ['--params-file', vehicle_file], sections)
 
     def _queue_setpoints(self, publishers: list) -> int:
         count = 0
@@ -243,9 +214,10 @@ class Suite:
         for held, following in zip(holds, holds[1:]):  # the world holds at each fault's time (its end_time)
             self.probe.spin_until(lambda t=held: self.sim_time() >= t - 1e-9, self.timeout + 50.0 * held,
                                   f'the world to reach the fault at {held:g} s', watch=self.processes)
-            apply_faults(lambda *a: self.probe.set_parameter(*a, timeout=self.timeout),
-                         [f'{v.namespace}/hexa_dynamics' for v in self.flown], self.scenario.faults,
-                         self.rotor_count, held)
+            for vehicle in self.flown:
+                apply_faults(lambda *a: self.probe.set_parameter(*a, timeout=self.timeout),
+                             f'{vehicle.namespace}/hexa_dynamics', self.scenario.faults,
+                             self.rotor_counts[vehicle.namespace], held)
             result = self.probe.set_parameter(WORLD, 'end_time', following, timeout=self.timeout)
             if not result.successful:
                 raise RuntimeError(f'{WORLD} refused end_time {following:g}: {result.reason}')

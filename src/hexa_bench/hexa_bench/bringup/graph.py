@@ -1,0 +1,91 @@
+"""What the suite starts, as data: each node process's program, shared files and own parameters.
+
+No processes and no ROS here; `Suite.start` starts these in order: the bench, one
+controller per vehicle that flies its own commands, and the dynamics world, which holds a
+parameter section per vehicle. Every vehicle flies its scenario's vehicle file
+(`Scenario.vehicle_file`): the world and the first vehicle's controller load the first
+vehicle's file, and the world's section of a vehicle whose file differs carries that file's
+figures, which override the shared ones for that vehicle alone.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import yaml
+from ament_index_python.packages import get_package_share_directory
+
+from hexa_bench.bringup.flight_summary import FlownVehicle
+
+LOCKSTEP_BUSY_WAIT = 0.002  # s a lockstep node polls for its next message before it sleeps
+WORLD = '/hexa_dynamics'  # the world node of the dynamics process
+BENCH = '/hexa_bench'
+
+
+@dataclass(frozen=True)
+class NodeLaunch:
+    """One node process: its program, the files it shares with others, and its own parameters."""
+
+    package: str
+    executable: str
+    label: str  # names its files: logs/<label>.log and logs/<label>.params.yaml
+    ros_args: tuple[str, ...]  # shared --params-file options and remappings, before its own file
+    sections: dict[str, dict[str, Any]]  # its own params file: node name (or '/**') -> parameters
+
+
+def share(package: str, *parts: str) -> Path:
+    return Path(get_package_share_directory(package)).joinpath(*parts)
+
+
+def vehicle_path(name: str) -> Path:
+    """A vehicle file of hexa_dynamics' share/config ('firefly.yaml')."""
+    return share('hexa_dynamics', 'config', name)
+
+
+def vehicle_figures(name: str) -> dict[str, Any]:
+    """The vehicle parameters a vehicle file gives every node (its '/**' section)."""
+    return dict(yaml.safe_load(vehicle_path(name).read_text())['/**']['ros__parameters'])
+
+
+def lockstep_busy_wait(lockstep: bool, nodes: int) -> float:
+    """The busy wait each node of a run gets, s: only in lockstep, and only with a core per node.
+
+    With more nodes than cores a poller takes the CPU its peer needs to answer, and the loop
+    flies slower for it.
+    """
+    return LOCKSTEP_BUSY_WAIT if lockstep and nodes <= (os.cpu_count() or 1) else 0.0
+
+
+def bench_launch(recording: Path, flown: Sequence[FlownVehicle], lockstep: bool) -> NodeLaunch:
+    return NodeLaunch('hexa_bench', 'bench_node', 'bench', (), {'/**': {
+        'output_dir': str(recording), 'vehicles': [v.namespace for v in flown], 'use_sim_time': lockstep}})
+
+
+def controller_launch(vehicle: FlownVehicle, mode: str, lockstep: bool, busy_wait: float) -> NodeLaunch:
+    name = vehicle.namespace.strip('/')
+    return NodeLaunch('hexa_control', 'controller_node', f'{name}_controller', (
+        '-r', f'__ns:={vehicle.namespace}', '--params-file', str(vehicle_path(vehicle.vehicle_file)),
+        '--params-file', str(share('hexa_control', 'config', 'controller.yaml')),
+    ), {'/**': {'mode': mode, 'use_sim_time': lockstep, 'frame_prefix': f'{name}/', 'busy_wait': busy_wait}})
+
+
+def world_launch(flown: Sequence[FlownVehicle], lockstep: bool, busy_wait: float, end_time: float) -> NodeLaunch:
+    world = {'vehicles': [v.namespace for v in flown], 'lockstep': lockstep, 'paused': not lockstep,
+             'end_time': end_time, 'busy_wait': busy_wait}
+    if lockstep:
+        world['lockstep_recorders'] = [BENCH]
+    sections: dict[str, dict[str, Any]] = {WORLD: world}
+    shared = flown[0].vehicle_file
+    for vehicle in flown:
+        setup = {'initial_position': list(vehicle.start), 'frame_prefix': f'{vehicle.namespace.strip("/")}/'}
+        if vehicle.vehicle_file != shared:
+            setup = vehicle_figures(vehicle.vehicle_file) | setup
+        if vehicle.shadow:
+            setup |= {'attitude_representation': 'euler', 'command_source': flown[0].namespace}
+        sections[f'{vehicle.namespace}/hexa_dynamics'] = setup
+    return NodeLaunch('hexa_dynamics', 'dynamics_node', 'dynamics', ('--params-file', str(vehicle_path(shared))),
+                      sections)
