@@ -33,6 +33,10 @@ def test_a_plus_quadrotor_against_the_index_worked_by_hand():
     assert authority(quad).acai == pytest.approx(2.0 / 3.0, rel=1e-12)
     assert authority(quad).thrust_to_weight == pytest.approx(2.0)
     assert authority(quad, failed=[1]).acai < 0  # three rotors: no zero-torque hover at all
+    # Level hover: f1 = f3 = a, f2 = f4 = b, a + b = 1, yaw torque 0.5 (2a - 2b) = a - b in [-1, 1];
+    # without rotor 1, f3 = 0 too, f2 = f4 = 1: exactly -1 N m, the least the controller can fly with.
+    assert authority(quad).level_hover_yaw == pytest.approx((-1.0, 1.0), abs=1e-9)
+    assert authority(quad, failed=[1]).level_hover_yaw == pytest.approx((-1.0, -1.0), abs=1e-9)
 
 
 def test_pnpnpn_loses_full_control_with_any_stop_yet_carries_its_weight():

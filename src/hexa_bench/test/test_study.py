@@ -67,6 +67,9 @@ def test_small_sweep_writes_every_file_with_its_columns(tmp_path):
         failures = list(csv.DictReader(stream))
     assert len(failures) == 2 * (1 + 6 + 15) and {r['layout'] for r in failures} == {'PNPNPN', 'PPNNPN'}
     assert '## Rotor failures' in text and '| PPNNPN keeps positive authority for some single stops' in text
+    # What is left after the stops that lose full control, as the closed-loop tests fly it.
+    assert '- PPNNPN, rotor 5 stopped: [-0.1921, -0.0433]; level hover needs 0.0433 N m' in text
+    assert 'at 0.444 rad/s² or more' in text and text.count('zero yaw torque is on the edge') == 6
 
 
 def test_unwritable_output_is_a_clear_error(tmp_path, capsys):

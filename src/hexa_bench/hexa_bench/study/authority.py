@@ -22,6 +22,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from scipy.optimize import linprog
 
+from hexa_control.control.allocation import ControlAllocator
 from hexa_dynamics.physics.params import VehicleParameters, allocation_matrix
 
 RELATIVE_TOLERANCE = 1e-9  # of m g: an index this close to 0 is 0 (G on the boundary)
@@ -39,6 +40,9 @@ class Authority:
     acai: float  # N / N m: distance from the hover wrench to the attainable set's boundary; < 0 outside
     thrust_to_weight: float  # the largest thrust with zero torque, over m g
     controllable: bool  # acai > 0: the linearised hover is controllable, yaw included
+    # N m: the least and most yaw torque at hover thrust with zero roll and pitch torque, as the
+    # controller computes it to decide whether it flies yaw; (0, 0) when no level hover is left
+    level_hover_yaw: tuple[float, float] = (0.0, 0.0)
 
     @property
     def can_carry_its_weight(self) -> bool:
@@ -102,8 +106,10 @@ def authority(params: VehicleParameters, failed: Sequence[int] = (),
     weight = params.mass * params.gravity
     hover = np.array([weight, 0.0, 0.0, 0.0])
     acai = control_authority_index(allocation, limits, hover)
+    weakened = params if efficiency is None else replace(params, rotor_efficiency=list(efficiency))
+    level_hover_yaw = ControlAllocator(weakened, [k - 1 for k in failed]).yaw_torque_range()
     return Authority(tuple(sorted(failed)), acai, largest_thrust_to_weight(allocation, limits, weight),
-                     acai > RELATIVE_TOLERANCE * weight)
+                     acai > RELATIVE_TOLERANCE * weight, level_hover_yaw)
 
 
 def failure_table(params: VehicleParameters, most_failed: int = 2) -> list[Authority]:

@@ -75,8 +75,10 @@ def run(folder: Path, max_points: float, repeats: int, min_points: float = 1e2, 
     )
     (folder / 'summary.json').write_text(summary.to_json())
     summary.figures = plot_figures(folder, rows, prescribed, dynamics)
-    tables = layout_tables(VehicleParameters())
+    vehicle = VehicleParameters()
+    tables = layout_tables(vehicle)
     write_csv(folder / 'rotor_failures.csv', failure_rows(tables))
-    (folder / 'report.md').write_text(markdown_report(summary, rows, misses) + '\n'.join(failure_markdown(tables)))
+    (folder / 'report.md').write_text(markdown_report(summary, rows, misses)
+                                      + '\n'.join(failure_markdown(tables, vehicle.inertia[2])))
     log(f'wrote {folder}')
     return summary
