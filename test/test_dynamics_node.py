@@ -122,6 +122,7 @@ def test_enu_and_ned_outputs_describe_the_same_motion(probe, start_node):
             continue
         assert other.header.frame_id == 'odom' and msg.header.frame_id == 'odom_ned'
         assert msg.child_frame_id == 'base_link_frd'
+        assert msg.pose.pose.orientation.w >= 0.0 and other.pose.pose.orientation.w >= 0.0  # canonical
         p_ned, p_enu = _position(msg), _position(other)
         np.testing.assert_allclose(p_enu, [p_ned[1], p_ned[0], -p_ned[2]], atol=1e-9)
         q_ned, q_enu = (Rotation.from_quat([o.x, o.y, o.z, o.w]) for o in

@@ -1,10 +1,12 @@
-"""The one conversion that reads serialised bytes: a command's stamp, without deserialising it."""
+"""Conversions at the ROS boundary: a command's stamp read from its bytes, and published quaternions."""
 
+import numpy as np
 import pytest
 from rclpy.serialization import serialize_message
+from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import JointState
 
-from hexa_dynamics.ros.conversions import command_to_msg, serialized_stamp_ns
+from hexa_dynamics.ros.conversions import command_to_msg, quaternion_from_msg, quaternion_to_msg, serialized_stamp_ns
 
 
 @pytest.mark.parametrize('stamp_ns', [0, 1, 4_000_000, 1_999_999_999, 2**31 * 10**9 - 1, -(2**31) * 10**9])
@@ -20,3 +22,13 @@ def test_big_endian_bytes_and_too_few_bytes():
     big_endian = b'\x00\x00\x00\x00' + sec.to_bytes(4, 'big') + nanosec.to_bytes(4, 'big')
     assert serialized_stamp_ns(big_endian) == sec * 10**9 + nanosec
     assert serialized_stamp_ns(serialize_message(JointState())[:11]) is None
+
+
+def test_a_published_quaternion_has_w_at_least_zero_and_the_same_rotation():
+    assert quaternion_from_msg(quaternion_to_msg((-1.0, 0.0, 0.0, 0.0))) == (1.0, 0.0, 0.0, 0.0)  # level, at rest
+    for q in Rotation.random(100, random_state=7).as_quat(scalar_first=True):
+        for signed in (q, -q):
+            published = quaternion_from_msg(quaternion_to_msg(signed))
+            assert published[0] >= 0.0
+            assert np.allclose(Rotation.from_quat(published, scalar_first=True).as_matrix(),
+                               Rotation.from_quat(signed, scalar_first=True).as_matrix(), atol=1e-12)

@@ -46,9 +46,15 @@ def serialized_stamp_ns(data: bytes) -> int | None:
 
 
 def quaternion_to_msg(q: Sequence[float], msg: Quaternion | None = None) -> Quaternion:
-    """Scalar-first (q0, q1, q2, q3) into a message's w, x, y, z."""
+    """Scalar-first (q0, q1, q2, q3) into a message's w, x, y, z, with w >= 0.
+
+    q and -q are one rotation; the one with w >= 0 is published, so that a level vehicle at
+    rest reads w = 1 (not -1) and component-wise checks and the usual yaw formulas work. A
+    rotation through 180 degrees therefore flips the published signs.
+    """
     msg = msg if msg is not None else Quaternion()
-    msg.w, msg.x, msg.y, msg.z = float(q[0]), float(q[1]), float(q[2]), float(q[3])
+    sign = -1.0 if q[0] < 0.0 else 1.0
+    msg.w, msg.x, msg.y, msg.z = sign * float(q[0]), sign * float(q[1]), sign * float(q[2]), sign * float(q[3])
     return msg
 
 
