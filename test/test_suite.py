@@ -63,7 +63,8 @@ def test_flip_scenario_recovers_and_records_the_euler_shadow(domain_id, tmp_path
     notes = json.loads((tmp_path / 'flip' / 'summary.json').read_text())['notes']
     assert any(n.startswith('/hexa1_euler: model halted') and 'expected' in n for n in notes), notes
     assert hexa1['first_state_s'] == 0.0
-    assert hexa1['peak_pitch_deg'] > 85.0 and hexa1['final_tilt_deg'] < 1.0 and hexa1['final_position_error_m'] < 0.1
+    assert hexa1['peak_tilt_deg'] > 170.0 and hexa1['final_tilt_deg'] < 1.0  # a full flip, level again
+    assert hexa1['final_position_error_m'] < 0.1
     topics = {topic for topic, _t, _m in read_recording(tmp_path / 'flip' / 'recording' / 'bag')}
     assert {'/hexa1/odom', '/hexa1_euler/odom', '/hexa1/command/motor_speed'} <= topics
     divergence = (tmp_path / 'flip' / 'recording' / 'divergence.csv').read_text().splitlines()
@@ -283,3 +284,18 @@ def test_real_time_run_is_paced_by_the_wall_clock(domain_id, tmp_path):
     assert 'lockstep: false' in params
     # Sim time cannot outrun the wall clock when free-running at a real-time factor of 1.
     assert elapsed > 3.0 and _summary(tmp_path / 'rt')['/hexa1']['sim_time_s'] >= 3.0
+
+
+def test_list_shows_every_installed_scenario_with_its_description():
+    import yaml
+
+    from hexa_bench.bringup.graph import share
+
+    result = subprocess.run([SUITE, '--list'], capture_output=True, text=True, timeout=60, check=False)
+    assert result.returncode == 0, result.stderr
+    lines = result.stdout.splitlines()
+    installed = sorted(share('hexa_bench', 'scenarios').glob('*.yaml'))
+    assert len(lines) == 2 * len(installed) >= 2 * 6
+    for path, (head, where) in zip(installed, zip(lines[::2], lines[1::2])):
+        description = yaml.safe_load(path.read_text())['description']
+        assert head.split()[0] == path.stem and head.endswith(description) and where.strip() == str(path)

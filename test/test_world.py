@@ -115,7 +115,7 @@ def test_an_unexpected_euler_halt_fails_the_run_and_is_named(domain_id, tmp_path
     assert result.returncode == 1
     assert 'hexa_suite: FAILED: /hexa1_euler: model halted' in result.stderr, result.stderr
     summary = json.loads((tmp_path / 'flip' / 'summary.json').read_text())
-    assert summary['status'] == 'failed' and summary['vehicles']['/hexa1']['peak_pitch_deg'] > 85.0
+    assert summary['status'] == 'failed' and summary['vehicles']['/hexa1']['peak_tilt_deg'] > 170.0
 
 
 def _fly_with_a_stalled_bench(domain_id, tmp_path, name, *extra):

@@ -22,7 +22,7 @@ from hexa_bench.bringup.faults import fault_figures
 from hexa_bench.bringup.scenario import Scenario
 from hexa_bench.recording.recorder import TYPESTORE, recording_parts
 from hexa_bench.recording.topics import COMMAND_TOPIC, STATE_TOPICS, topic_in
-from hexa_dynamics.physics.rotations import quaternion_to_euler, tilt
+from hexa_dynamics.physics.rotations import tilt
 from hexa_dynamics.ros.conversions import ns_from_time, quaternion_from_msg, serialized_stamp_ns
 
 
@@ -47,7 +47,7 @@ class VehicleResult:
     final_position_error_m: float = math.nan
     settled_rms_error_m: float = math.nan
     max_error_m: float = math.nan
-    peak_pitch_deg: float = math.nan
+    peak_tilt_deg: float = math.nan  # the largest angle from level: 180 in a full flip
     final_tilt_deg: float = math.nan
     recorded: dict[str, int] = field(default_factory=dict)  # distinct stamps in the bag, by topic name
     published: dict[str, int | None] = field(default_factory=dict)  # the world's count; None = not its topic
@@ -124,7 +124,7 @@ def flight_figures(scenario: Scenario, vehicle: FlownVehicle, messages: list, re
     result.final_position_error_m = float(errors[-1])
     result.settled_rms_error_m = float(np.sqrt(np.mean(errors[settled] ** 2)))
     result.max_error_m = float(errors.max())
-    result.peak_pitch_deg = math.degrees(max(abs(quaternion_to_euler(q)[1]) for q in attitudes))
+    result.peak_tilt_deg = math.degrees(max(tilt(q) for q in attitudes))  # Euler pitch stops at 90
     result.final_tilt_deg = math.degrees(tilt(attitudes[-1]))  # from level, whatever the heading
     result.faults = fault_figures(scenario.faults, t.tolist(), p[:, 2].tolist(),
                                   [m.twist.twist.angular.z for m in ordered], detected_at)
@@ -183,12 +183,12 @@ def summarise(scenario: Scenario, vehicles: Sequence[FlownVehicle], bag: Path,
 
 def summary_table(summary: RunSummary) -> str:
     header = (f'{"vehicle":<13} {"sim s":>7} {"final err m":>12} {"settled RMS m":>14} {"max err m":>10} '
-              f'{"peak pitch °":>13} {"final tilt °":>13} {"odom in bag":>13}')
+              f'{"peak tilt °":>13} {"final tilt °":>13} {"odom in bag":>13}')
     rows = [header, '-' * len(header)]
     for name, r in summary.vehicles.items():
         recorded = f'{r.recorded.get("odom", 0)}/{r.published.get("odom")}'
         rows.append(f'{name:<13} {r.sim_time_s:7.2f} {r.final_position_error_m:12.4f} '
-                    f'{r.settled_rms_error_m:14.4f} {r.max_error_m:10.3f} {r.peak_pitch_deg:13.1f} '
+                    f'{r.settled_rms_error_m:14.4f} {r.max_error_m:10.3f} {r.peak_tilt_deg:13.1f} '
                     f'{r.final_tilt_deg:13.2f} {recorded:>13}')
     for name, r in summary.vehicles.items():
         if r.faults:
