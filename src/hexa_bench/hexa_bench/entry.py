@@ -10,6 +10,7 @@ Both signals are caught even when the parent shell ignores SIGINT (a script's `h
 from __future__ import annotations
 
 import importlib
+import os
 import signal
 import sys
 
@@ -20,6 +21,11 @@ def _command(label: str, module: str) -> int:
     catch_stop_signals(immediate=True)
     try:
         return importlib.import_module(module).main()
+    except BrokenPipeError:
+        # The reader went away (`hexa_suite --list | head`): stop quietly, as a shell tool does;
+        # stdout goes to /dev/null so that the interpreter's last flush does not fail again.
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 128 + signal.SIGPIPE
     except BaseException as error:  # noqa: BLE001 - a signal's Interrupted may come back wrapped
         # An import that catches the Interrupted raised in it re-raises something else `from` it
         # (seen mid-import of scipy.optimize): after a stop signal, whatever ends the command is that stop.

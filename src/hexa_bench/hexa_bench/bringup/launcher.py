@@ -92,7 +92,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     receive_over_loopback_udp()  # before the probe's rclpy.init: a SIGKILLed suite must not hold up its nodes
     if args.list:
         for name, path in installed_scenarios().items():
-            print(f'{name:16} {path}')
+            try:
+                description = load(path).description
+            except ScenarioError as error:  # an installed file a user edited into a bad one
+                description = f'(does not load: {error})'
+            print(f'{name:16} {description}\n{"":16} {path}')
         return 0
     try:
         if not args.scenario:
