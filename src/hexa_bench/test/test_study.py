@@ -63,6 +63,7 @@ def test_small_sweep_writes_every_file_with_its_columns(tmp_path):
     text = (tmp_path / 'report.md').read_text()
     assert f'{summary.gimbal_lock_prescribed.quaternion_max_error_rad:.1e}' in text
     assert 'Where the paper holds' in text
+    assert 'it holds above 1.05, a margin for timing noise' in text and 'lower by more than 0.05' in text
     with (tmp_path / 'rotor_failures.csv').open() as stream:
         failures = list(csv.DictReader(stream))
     assert len(failures) == 2 * (1 + 6 + 15) and {r['layout'] for r in failures} == {'PNPNPN', 'PPNNPN'}

@@ -8,6 +8,9 @@ import numpy as np
 
 from hexa_bench.study.results import CostRow, NearMiss, StudySummary, find_row
 
+CHEAPER_RATIO = 1.05  # Euler over quaternion time per step above which quaternions count as cheaper
+SLOPE_MARGIN = 0.05  # by how much the quaternion log-log slope must be lower for the gain to grow with N
+
 
 def markdown_report(summary: StudySummary, rows: Sequence[CostRow], misses: Sequence[NearMiss]) -> str:
     """report.md: every number read from this run's results."""
@@ -96,8 +99,8 @@ def _verdicts(summary: StudySummary) -> list[str]:
     slopes = summary.time_slope
     smooth = prescribed.quaternion_max_error_rad < 1e-6
     jump = prescribed.euler_angle_jump_deg
-    cheaper = ratio > 1.05
-    gains = slopes['quaternion'] < slopes['euler'] - 0.05
+    cheaper = ratio > CHEAPER_RATIO
+    gains = slopes['quaternion'] < slopes['euler'] - SLOPE_MARGIN
 
     def verdict(ok: bool) -> str:
         return 'holds' if ok else 'does not hold'
@@ -107,7 +110,8 @@ def _verdicts(summary: StudySummary) -> list[str]:
         'rad through 90° pitch, smooth components |',
         f'| Euler angles jump near 90° pitch | {verdict(jump > 90.0)}: roll and yaw jump by {jump:.1f}° in one step |',
         f'| quaternions are computationally cheaper | {verdict(cheaper)}: Euler/quaternion time per step '
-        f'{ratio:.3f} (median over N) |',
+        f'{ratio:.3f} (median over N; it holds above {CHEAPER_RATIO:g}, a margin for timing noise) |',
         f'| the gain grows with the number of points | {verdict(gains)}: log-log slopes of time against N, '
-        f'quaternion {slopes["quaternion"]:.3f}, Euler {slopes["euler"]:.3f} |',
+        f'quaternion {slopes["quaternion"]:.3f}, Euler {slopes["euler"]:.3f} (it holds when the quaternion\'s is '
+        f'lower by more than {SLOPE_MARGIN:g}) |',
     ]
