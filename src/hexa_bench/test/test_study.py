@@ -78,3 +78,27 @@ def test_unwritable_output_is_a_clear_error(tmp_path, capsys):
     blocker.write_text('')
     assert cli.main(['--output', str(blocker / 'results'), '--max-n', '200', '--count', '2']) == 2
     assert 'cannot write the results folder' in capsys.readouterr().err
+
+
+def test_the_figures_keep_one_style_per_series_and_name_what_is_missing():
+    from hexa_bench.study import figures
+    from hexa_bench.study.gimbal_lock import gimbal_lock_dynamics
+    from hexa_bench.study.manoeuvres import pitch_over
+
+    rows = cost_study(ordinary_flight(), [100, 200], 1, lambda _m: None)
+    rows += cost_study(pitch_over(), [100, 200], 1, lambda _m: None)
+    timing = figures.timing_figure(rows)
+    panels = [{line.get_label(): line for line in axis.get_lines()} for axis in timing.axes]
+    for label in set(panels[0]) & set(panels[1]):  # a series looks the same in both panels
+        assert panels[0][label].get_color() == panels[1][label].get_color(), label
+        assert panels[0][label].get_marker() == panels[1][label].get_marker(), label
+    assert panels[0]['euler, rk4'].get_color() != panels[0]['quaternion, rk4'].get_color()
+    for axis, drawn in zip(timing.axes, panels):
+        missing = {f'{m}, {i}' for m in figures.MODELS for i in figures.INTEGRATORS} - set(drawn)
+        notes = ' '.join(text.get_text() for text in axis.texts)
+        assert all(label in notes for label in missing), (axis.get_title(), missing, notes)
+    prescribed, dynamics = gimbal_lock_prescribed(), gimbal_lock_dynamics()
+    quaternion = figures.quaternion_figure(prescribed, dynamics)
+    assert len({line.get_linestyle() for line in quaternion.axes[0].get_lines()}) == 4  # q1 = q3 = 0 both show
+    assert all(axis.get_ylabel() == 'ZYX Euler angle [deg]' for axis in figures.euler_angles_figure(prescribed).axes)
+    assert 'reference: DOP853 at rtol 1e-12' in figures.convergence_figure(rows).axes[0].get_title()
