@@ -3,6 +3,8 @@
 import csv
 import math
 
+import pytest
+
 from hexa_bench.recording.divergence import divergence_rows, write_divergence, write_poses
 from hexa_dynamics.physics.rotations import quaternion_exp
 
@@ -34,3 +36,15 @@ def test_pose_and_divergence_files_keep_the_messages_quaternion_order(tmp_path):
         (row,) = list(csv.DictReader(stream))
     assert math.isclose(float(row['attitude_rad']), 0.1, rel_tol=1e-12) and float(row['position_m']) == 0.0
     assert (tmp_path / 'divergence.png').read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
+
+
+def test_a_vehicle_whose_states_stop_early_is_marked_where_they_stop():
+    from hexa_bench.recording.divergence import divergence_figure
+
+    rows = [('/hexa1_euler', 0.004 * k, 0.0, 0.001 * k) for k in range(100)]  # halted at 0.396 s of 1 s
+    marked = divergence_figure(rows, ['/hexa1', '/hexa1_euler'], 1.0)
+    assert [t.get_text() for t in marked.axes[0].texts] == ['/hexa1_euler: no state after 0.396 s']
+    assert all(any(list(line.get_xdata()) == pytest.approx([0.396, 0.396]) for line in axis.get_lines())
+               for axis in marked.axes)
+    whole = divergence_figure(rows, ['/hexa1', '/hexa1_euler'], 0.396)
+    assert len(whole.axes[0].texts) == 0 and len(whole.axes[0].get_lines()) == 1

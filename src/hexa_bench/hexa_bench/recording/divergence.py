@@ -10,6 +10,7 @@ import csv
 import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import Any
 
 from hexa_dynamics.physics.rotations import Quaternion, Vector3, quaternion_angle_between
 
@@ -51,10 +52,17 @@ def write_divergence(folder: Path, poses: Mapping[str, Sequence[PoseSample]], ve
         writer = csv.writer(stream)
         writer.writerow(['vehicle', 'stamp_s', 'position_m', 'attitude_rad'])
         writer.writerows(rows)
-    plot_divergence(folder / 'divergence.png', rows, vehicles)
+    reference = poses[vehicles[0]]
+    figure = divergence_figure(rows, vehicles, reference[-1][0] * 1e-9 if reference else 0.0)
+    figure.savefig(folder / 'divergence.png', dpi=100)
+    import matplotlib.pyplot as plt
+
+    plt.close(figure)
 
 
-def plot_divergence(path: Path, rows: Sequence[DivergenceRow], vehicles: Sequence[str]) -> None:
+def divergence_figure(rows: Sequence[DivergenceRow], vehicles: Sequence[str], reference_end_s: float) -> Any:
+    """The figure: each vehicle's distance from the first; a vehicle whose states stop before the
+    first's (an Euler shadow halted at gimbal lock) is marked where its last state is."""
     import matplotlib  # here, so that importing the module needs no plotting backend
 
     matplotlib.use('Agg')
@@ -63,8 +71,14 @@ def plot_divergence(path: Path, rows: Sequence[DivergenceRow], vehicles: Sequenc
     figure, axes = plt.subplots(2, 1, figsize=(8, 5), sharex=True)
     for vehicle in vehicles[1:]:
         chosen = [r for r in rows if r[0] == vehicle]
-        axes[0].plot([r[1] for r in chosen], [r[2] for r in chosen], label=vehicle)
-        axes[1].plot([r[1] for r in chosen], [r[3] for r in chosen], label=vehicle)
+        lines = [axes[0].plot([r[1] for r in chosen], [r[2] for r in chosen], label=vehicle)[0],
+                 axes[1].plot([r[1] for r in chosen], [r[3] for r in chosen], label=vehicle)[0]]
+        if chosen and chosen[-1][1] < reference_end_s - 1e-9:
+            last = chosen[-1][1]
+            for axis, line in zip(axes, lines):
+                axis.axvline(last, color=line.get_color(), linestyle=':')
+            axes[0].annotate(f'{vehicle}: no state after {last:.3f} s', (last, chosen[-1][2]),
+                             fontsize=8)
     axes[0].set(title=f'Divergence from {vehicles[0]}', ylabel='position [m]')
     axes[1].set(xlabel='sim time [s]', ylabel='attitude [rad]')
     for axis in axes:
@@ -72,5 +86,4 @@ def plot_divergence(path: Path, rows: Sequence[DivergenceRow], vehicles: Sequenc
         if len(vehicles) > 1:
             axis.legend(fontsize=8)
     figure.tight_layout()
-    figure.savefig(path, dpi=100)
-    plt.close(figure)
+    return figure
