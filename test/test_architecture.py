@@ -1,5 +1,5 @@
-"""The layering holds: pure cores import no ROS, nothing imports in a loop, and every
-package.xml declares what its modules import."""
+"""The layering holds: pure cores import no ROS, nothing imports in a loop, every
+package.xml declares what its modules import, and no source module outgrows 300 lines."""
 
 import ast
 import pathlib
@@ -138,3 +138,9 @@ def test_each_package_registers_exactly_the_parameter_classes_its_nodes_declare(
                     found = getattr(loaded, element.id)
                     declared.add(f'{found.__module__}:{found.__qualname__}')
     assert declared and registered == declared
+
+
+def test_no_source_module_is_over_300_lines():
+    """A module past 300 lines holds more than one job: split it before it grows (#12)."""
+    long = {name: count for name, path in MODULES.items() if (count := len(path.read_text().splitlines())) > 300}
+    assert long == {}
