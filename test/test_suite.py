@@ -45,6 +45,9 @@ def test_waypoints_scenario(domain_id, tmp_path):
     assert result.returncode == 0, result.stderr
     hexa1 = _summary(tmp_path / 'square')['/hexa1']
     assert hexa1['settled_rms_error_m'] < 0.02 and hexa1['final_position_error_m'] < 0.02
+    report = (tmp_path / 'square' / 'report.md').read_text()  # the square is shown, and what it was flown under
+    assert '![the flight](flight.png)' in report and (tmp_path / 'square' / 'flight.png').read_bytes()[:4] == b'\x89PNG'
+    assert '0 dropped physics steps, 0 messages lost from the bag, 0 failsafes.' in report
 
 
 def test_attitude_steps_scenario(domain_id, tmp_path):

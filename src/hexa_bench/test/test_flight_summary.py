@@ -6,7 +6,7 @@ from nav_msgs.msg import Odometry
 from rclpy.serialization import serialize_message
 from sensor_msgs.msg import Imu, JointState
 
-from hexa_bench.bringup.flight_summary import FlownVehicle, summarise, summary_table
+from hexa_bench.bringup.flight_summary import FlownVehicle, conditions_line, summarise, summary_table
 from hexa_bench.bringup.scenario import Scenario, TimedSetpoint
 from hexa_bench.recording.recorder import BagRecorder
 from hexa_dynamics.ros.conversions import time_from_ns
@@ -64,6 +64,10 @@ def test_a_lost_state_fails_lockstep_and_warns_free_running_unless_strict(tmp_pa
     free = summarise(SCENARIO, VEHICLES, bag, _world(), lockstep=False, strict=False)
     assert free.problems == [] and free.warnings == [line] and not free.failed
     assert summarise(SCENARIO, VEHICLES, bag, _world(), lockstep=False, strict=True).problems == [line]
+    # The report's conditions count what the bag lacks, over every vehicle and topic.
+    assert conditions_line(SCENARIO, free, {'flight': 0.02}) == (
+        'Conditions: real-time factor 2.00 (sim s per wall s of flight), 0 dropped physics steps, 2 messages lost '
+        'from the bag, 0 failsafes.')
 
 
 def test_halts_stops_and_short_runs_are_named(tmp_path):

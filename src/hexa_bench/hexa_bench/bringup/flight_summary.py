@@ -215,5 +215,18 @@ def write_results(output: Path, scenario: Scenario, summary: RunSummary, wall: f
              f'{timing.get("startup", 0.0):.1f} s, flight {timing.get("flight", 0.0):.1f} s, teardown '
              f'{timing.get("teardown", 0.0):.1f} s). Figures and '
              'counts from the recorded bag (`summary.json`), against what the dynamics world published; the bag, '
-             'poses and divergence are in `recording/`.', '', '```', summary_table(summary), '```', '']
+             'poses and divergence are in `recording/`.', '', conditions_line(scenario, summary, timing), '',
+             '```', summary_table(summary), '```', '']
     (output / 'report.md').write_text('\n'.join(lines))
+
+
+def conditions_line(scenario: Scenario, summary: RunSummary, timing: Mapping[str, float]) -> str:
+    """The run's conditions, every vehicle together: pace, dropped steps, lost messages, failsafes."""
+    results = summary.vehicles.values()
+    lost = sum(max(0, (published or 0) - r.recorded.get(name, 0)) for r in results
+               for name, published in r.published.items() if published is not None)
+    flight = timing.get('flight', 0.0)
+    pace = f'{scenario.duration / flight:.2f}' if flight > 0.0 else 'n/a'
+    return (f'Conditions: real-time factor {pace} (sim s per wall s of flight), '
+            f'{sum(r.dropped_steps for r in results)} dropped physics steps, {lost} messages lost from the bag, '
+            f'{sum(r.failsafe_events for r in results)} failsafes.')

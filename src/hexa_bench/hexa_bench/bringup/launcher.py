@@ -27,9 +27,9 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
-from hexa_bench.bringup.flight_summary import summarise, summary_table, write_results
+from hexa_bench.bringup.flight_summary import FlownVehicle, summarise, summary_table, write_results
 from hexa_bench.bringup.graph import share
-from hexa_bench.bringup.scenario import ScenarioError, load
+from hexa_bench.bringup.scenario import Scenario, ScenarioError, load
 from hexa_bench.bringup.suite import Suite
 from hexa_bench.folders import ensure_writable
 from hexa_dynamics.ros import stop_signals
@@ -71,6 +71,26 @@ def _requested_domain(option: int | None) -> int | None:
     if not text.isdigit() or int(text) not in VALID_DOMAIN_IDS:
         raise ScenarioError(f'{source} must be a ROS domain id in {VALID_DOMAIN_TEXT}, got {text!r}')
     return int(text)
+
+
+def _add_figures(output: Path, scenario: Scenario, vehicles: Sequence[FlownVehicle]) -> None:
+    """flight.png, and fault.png when the scenario has faults, shown in report.md; none without a bag."""
+    from hexa_bench.bringup.fault_figure import plot_fault  # only now: they import matplotlib
+    from hexa_bench.bringup.flight_figure import plot_flight
+
+    bag, captions = output / 'recording' / 'bag', []
+    try:
+        if vehicles and plot_flight(output / 'flight.png', scenario, vehicles, bag):
+            captions.append('The flight: track from above, altitude, heading and position error against time.\n\n'
+                            '![the flight](flight.png)\n')
+        if scenario.faults and vehicles and plot_fault(output / 'fault.png', scenario, vehicles, bag):
+            captions.append(f'Around the first fault, {", ".join(v.namespace for v in vehicles)}: altitude, '
+                            'horizontal error, heading and the speed of every rotor.\n\n'
+                            '![around the fault](fault.png)\n')
+    except FileNotFoundError:  # no bag: the run failed before it recorded anything, as the summary says
+        pass
+    with (output / 'report.md').open('a') as report:
+        report.write('\n'.join(captions))
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -148,14 +168,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(detail[-2000:], file=sys.stderr)
     timing = dict(zip(('startup', 'flight', 'teardown'), (b - a for a, b in zip(marks, marks[1:]))))
     write_results(output, scenario, summary, time.monotonic() - started, mode=mode, timing=timing)
-    if scenario.faults and flown:
-        from hexa_bench.bringup.fault_figure import plot_fault  # only now: it imports matplotlib
-
-        own = [v for v in flown if not v.shadow]
-        if plot_fault(output / 'fault.png', scenario, own, output / 'recording' / 'bag'):
-            with (output / 'report.md').open('a') as report:
-                report.write(f'Around the first fault, {", ".join(v.namespace for v in own)}: altitude, horizontal '
-                             'error, heading and the speed of every rotor.\n\n![around the fault](fault.png)\n')
+    _add_figures(output, scenario, [v for v in flown if not v.shadow])
     print(summary_table(summary))
     for problem in summary.problems:
         print(f'hexa_suite: FAILED: {problem}', file=sys.stderr)
