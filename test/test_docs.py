@@ -27,3 +27,13 @@ def test_parameter_tables_match_the_code():
         assert match, f'{document} has no parameter table for {key}'
         assert match.group(1) == markdown_table([load(spec) for spec in specs]), (
             f'{document} is stale: regenerate with python -m hexa_dynamics.ros.parameter_table {" ".join(specs)}')
+
+
+def test_every_test_docs_equations_names_exists():
+    """docs/equations.md cites, for each equation, the tests that check it: they must exist."""
+    text = (DOCS / 'equations.md').read_text()
+    cited = set(re.findall(r'`(test_\w+)`', text)) | set(re.findall(r'::(test_\w+)`', text))
+    tests = DOCS.parent.glob('src/*/test/test_*.py')
+    defined = {name for path in (*tests, *DOCS.parent.glob('test/test_*.py'))
+               for name in re.findall(r'^def (test_\w+)', path.read_text(), re.M)}
+    assert len(cited) > 25 and cited <= defined, sorted(cited - defined)

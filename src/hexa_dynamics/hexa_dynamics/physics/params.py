@@ -1,6 +1,6 @@
 """Vehicle parameters: the figures every model, controller and node shares.
 
-The defaults are the AscTec Firefly as RotorS models it (see ERRATA.md of the seed paper).
+The defaults are the AscTec Firefly as RotorS models it (docs/equations.md, "The vehicle figures").
 Rotor geometry follows the interface contract: rotors are numbered counter-clockwise seen
 from above, rotor 1 on the front-left arm 30 degrees left of the nose, and spin directions
 alternate, rotor 1 counter-clockwise seen from above.

@@ -1,6 +1,6 @@
 """Newton–Euler dynamics of a multirotor: everything but the attitude coordinates.
 
-`MultirotorModel` holds what both attitude models share (ERRATA items 1-9); `model` adds the
+`MultirotorModel` holds what both attitude models share (docs/equations.md); `model` adds the
 quaternion and the Euler-angle kinematics:
 
     m ξ̈ = m g e3 + R (0, 0, -T) - c_d ξ̇            world NED
@@ -179,7 +179,7 @@ class MultirotorModel:
         oi = self._omega_index
         wx, wy, wz = y[oi], y[oi + 1], y[oi + 2]
         ixx, iyy, izz = self._ixx, self._iyy, self._izz
-        # Angular momentum of the body plus the rotors' net spin (ERRATA item 9).
+        # Angular momentum of the body plus the rotors' net spin (docs/equations.md, "Rotation").
         hx, hy, hz = ixx * wx, iyy * wy, izz * wz + self._rotor_inertia * spin
         inv_tau = self._inv_tau
         rates = [(u - w) * inv_tau for u, w in zip(command, rotors)] if inv_tau else [0.0] * self.rotor_count

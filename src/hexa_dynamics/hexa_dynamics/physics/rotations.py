@@ -1,6 +1,6 @@
 """Attitude mathematics of the physics core, in plain floats.
 
-Conventions (the seed paper's, with the corrections of its ERRATA):
+Conventions (the seed paper's, its printed errors corrected as docs/equations.md gives them):
 - World frame NED, body frame FRD.
 - Quaternions are scalar-first, q = (q0, q1, q2, q3), Hamilton product, unit norm, and
   rotate body vectors into the world: v_world = q ⊗ v_body ⊗ q*.
@@ -67,7 +67,7 @@ def quaternion_log(q: Quaternion) -> Vector3:
 
 
 def quaternion_to_rotation_matrix(q: Quaternion) -> Matrix3:
-    """Body-to-world rotation Q_BE (ERRATA item 5)."""
+    """Body-to-world rotation Q_BE (docs/equations.md)."""
     q0, q1, q2, q3 = q
     return (
         (1.0 - 2.0 * (q2 * q2 + q3 * q3), 2.0 * (q1 * q2 - q0 * q3), 2.0 * (q1 * q3 + q0 * q2)),
@@ -77,7 +77,7 @@ def quaternion_to_rotation_matrix(q: Quaternion) -> Matrix3:
 
 
 def euler_to_rotation_matrix(euler: Vector3) -> Matrix3:
-    """Body-to-world rotation R_BE from ZYX Euler angles (ERRATA item 1)."""
+    """Body-to-world rotation R_BE from ZYX Euler angles (docs/equations.md)."""
     phi, theta, psi = euler
     cf, sf = math.cos(phi), math.sin(phi)
     ct, st = math.cos(theta), math.sin(theta)
@@ -90,7 +90,7 @@ def euler_to_rotation_matrix(euler: Vector3) -> Matrix3:
 
 
 def euler_to_quaternion(euler: Vector3) -> Quaternion:
-    """ZYX Euler angles to a unit quaternion (ERRATA item 3)."""
+    """ZYX Euler angles to a unit quaternion (docs/equations.md)."""
     phi, theta, psi = euler
     cf, sf = math.cos(0.5 * phi), math.sin(0.5 * phi)
     ct, st = math.cos(0.5 * theta), math.sin(0.5 * theta)
@@ -104,7 +104,7 @@ def euler_to_quaternion(euler: Vector3) -> Quaternion:
 
 
 def quaternion_to_euler(q: Quaternion) -> Vector3:
-    """Unit quaternion to ZYX Euler angles (φ, θ, ψ) (ERRATA item 4).
+    """Unit quaternion to ZYX Euler angles (φ, θ, ψ) (docs/equations.md).
 
     At θ = ±90° roll and yaw are not separable; atan2 then returns one valid split.
     """
@@ -124,7 +124,7 @@ def yaw_quaternion(yaw: float) -> Quaternion:
 
 
 def quaternion_kinematics(q: Quaternion, omega: Vector3) -> tuple[Vector3, Quaternion]:
-    """(R e3, q̇): the body z axis in the world frame, and q̇ = ½ q ⊗ (0, ω) (ERRATA items 5, 6).
+    """(R e3, q̇): the body z axis in the world frame, and q̇ = ½ q ⊗ (0, ω) (docs/equations.md).
 
     The model's right-hand side needs both at every evaluation; ω is the body rate.
     """
@@ -140,12 +140,12 @@ def quaternion_kinematics(q: Quaternion, omega: Vector3) -> tuple[Vector3, Quate
 
 
 def quaternion_rates(q: Quaternion, omega: Vector3) -> Quaternion:
-    """q̇ = S(q) ω = ½ q ⊗ (0, ω), with ω the body rate (ERRATA item 6)."""
+    """q̇ = S(q) ω = ½ q ⊗ (0, ω), with ω the body rate (docs/equations.md)."""
     return quaternion_kinematics(q, omega)[1]
 
 
 def euler_kinematics(euler: Vector3, omega: Vector3) -> tuple[Vector3, Vector3]:
-    """(R e3, η̇): the body z axis in the world frame, and η̇ = W(η) ω for ZYX angles (ERRATA items 1, 2).
+    """(R e3, η̇): the body z axis in the world frame, and η̇ = W(η) ω for ZYX angles (docs/equations.md).
 
     The sines and cosines are taken once for both. At cos θ = 0 (gimbal lock) the roll and
     yaw rates are infinite, signed as their numerator.
@@ -161,12 +161,12 @@ def euler_kinematics(euler: Vector3, omega: Vector3) -> tuple[Vector3, Vector3]:
 
 
 def euler_rates(euler: Vector3, omega: Vector3) -> Vector3:
-    """η̇ = W(η) ω for ZYX angles (ERRATA item 2). Undefined at cos θ = 0 (gimbal lock)."""
+    """η̇ = W(η) ω for ZYX angles (docs/equations.md). Undefined at cos θ = 0 (gimbal lock)."""
     return euler_kinematics(euler, omega)[1]
 
 
 def body_rates_from_euler_rates(euler: Vector3, euler_dot: Vector3) -> Vector3:
-    """ω = W(η)⁻¹ η̇ for ZYX angles; defined everywhere (ERRATA item 2)."""
+    """ω = W(η)⁻¹ η̇ for ZYX angles; defined everywhere (docs/equations.md)."""
     phi, theta, _ = euler
     d_phi, d_theta, d_psi = euler_dot
     cf, sf = math.cos(phi), math.sin(phi)
