@@ -87,3 +87,14 @@ def test_halts_stops_and_short_runs_are_named(tmp_path):
 def test_a_world_that_never_reported_is_named_once(tmp_path):
     summary = summarise(SCENARIO, VEHICLES[:1], _bag(tmp_path, {}), {}, lockstep=True, strict=False)
     assert summary.problems == ['/hexa1: the dynamics world never reported its counts']
+
+
+def test_the_status_line_measures_the_error_as_the_summary_does():
+    from hexa_bench.bringup.watch import status_line
+
+    odometry = Odometry()
+    odometry.header.stamp = time_from_ns(0)
+    odometry.pose.pose.position.x, odometry.pose.pose.position.z = 3.0, 1.5  # 3 m aside, 0.5 m above
+    attitude = Scenario('steps', '', 1.0, 'attitude', (TimedSetpoint(0.0, (0.0, 0.0, 1.0)),))
+    assert status_line(attitude, VEHICLES[0], odometry, 0.0, 1.0).endswith('altitude error  0.500 m')
+    assert status_line(SCENARIO, VEHICLES[0], odometry, 0.0, 1.0).endswith('position error  3.041 m')

@@ -12,7 +12,7 @@ import math
 from collections.abc import Sequence
 from pathlib import Path
 
-from hexa_bench.bringup.flight_summary import FlownVehicle, target_at
+from hexa_bench.bringup.flight_summary import FlownVehicle, setpoint_error, target_at
 from hexa_bench.bringup.scenario import Scenario
 from hexa_bench.recording.recorder import read_recording
 from hexa_bench.recording.topics import topic_in
@@ -51,10 +51,7 @@ def plot_flight(path: Path, scenario: Scenario, vehicles: Sequence[FlownVehicle]
         altitude.plot(times, [g[2] for g in targets], '--', color=colour, linewidth=0.8)
         yaw.plot(times, [math.degrees(heading(quaternion_from_msg(states[t].pose.pose.orientation))) for t in times],
                  color=colour, label=vehicle.namespace)
-        if scenario.mode == 'attitude':
-            errors = [abs(p.z - g[2]) for p, g in zip(positions, targets)]
-        else:
-            errors = [math.dist((p.x, p.y, p.z), g) for p, g in zip(positions, targets)]
+        errors = [setpoint_error(scenario, (p.x, p.y, p.z), g) for p, g in zip(positions, targets)]
         error.plot(times, errors, color=colour, label=vehicle.namespace)
     track.set(title=f'{scenario.name}: track seen from above (x: setpoints)', xlabel='x east [m]',
               ylabel='y north [m]', aspect='equal')

@@ -102,6 +102,15 @@ def target_at(scenario: Scenario, start: Sequence[float], t: float) -> tuple[flo
     return tuple(s + o for s, o in zip(start, current.position))  # type: ignore[return-value]
 
 
+def setpoint_error(scenario: Scenario, position: Sequence[float], target: Sequence[float]) -> float:
+    """How far a vehicle is from its setpoint, m: attitude mode holds only the altitude, so
+    there it is the vertical distance; position mode's is the 3-D one. The summary, flight.png
+    and the live status line all measure it so."""
+    if scenario.mode == 'attitude':
+        return abs(position[2] - target[2])
+    return math.dist(position, target)
+
+
 def flight_figures(scenario: Scenario, vehicle: FlownVehicle, messages: list, result: VehicleResult,
                    detected_at: float | None = None) -> None:
     """Errors, tilt and pitch (and the figures around a fault) from a vehicle's recorded odometry, into result."""
@@ -114,8 +123,7 @@ def flight_figures(scenario: Scenario, vehicle: FlownVehicle, messages: list, re
     p = np.array([[m.pose.pose.position.x, m.pose.pose.position.y, m.pose.pose.position.z] for m in ordered])
     attitudes = [quaternion_from_msg(m.pose.pose.orientation) for m in ordered]
     targets = np.array([target_at(scenario, vehicle.start, ti) for ti in t])
-    # Attitude mode holds only the altitude: its error is vertical; position mode's is 3-D.
-    errors = np.abs(p[:, 2] - targets[:, 2]) if scenario.mode == 'attitude' else np.linalg.norm(p - targets, axis=1)
+    errors = np.array([setpoint_error(scenario, position, target) for position, target in zip(p, targets)])
     last_change = max((s.t for s in scenario.setpoints), default=0.0)
     settled = t >= min(last_change + 3.0, t[-1] - 1.0)
     result.states = len(t)

@@ -7,11 +7,10 @@ must hold; and the one-line status a person watches. No rclpy here.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from typing import Any
 
-from hexa_bench.bringup.flight_summary import FlownVehicle, target_at
+from hexa_bench.bringup.flight_summary import FlownVehicle, setpoint_error, target_at
 from hexa_bench.bringup.scenario import Scenario
 from hexa_bench.recording.topics import COMMAND_TOPIC, STATE_TOPICS, recorded_counts, topic_in
 from hexa_dynamics.ros.conversions import ns_from_time
@@ -79,9 +78,10 @@ class RunWatch:
 
 def status_line(scenario: Scenario, vehicle: FlownVehicle, odometry: Any, sim_time: float,
                 real_time_factor: float) -> str:
-    """Sim time, real-time factor, the vehicle's position (ENU) and its distance from the setpoint."""
+    """Sim time, real-time factor, the vehicle's position (ENU) and its setpoint error, as the summary measures it."""
     p = odometry.pose.pose.position
     t = ns_from_time(odometry.header.stamp) * 1e-9
-    error = math.dist((p.x, p.y, p.z), target_at(scenario, vehicle.start, t))
+    error = setpoint_error(scenario, (p.x, p.y, p.z), target_at(scenario, vehicle.start, t))
+    what = 'altitude error' if scenario.mode == 'attitude' else 'position error'
     return (f'\rt = {sim_time:6.2f} s  RTF {real_time_factor:5.2f}x  {vehicle.namespace}: '
-            f'({p.x:6.2f}, {p.y:6.2f}, {p.z:6.2f}) m  position error {error:6.3f} m')
+            f'({p.x:6.2f}, {p.y:6.2f}, {p.z:6.2f}) m  {what} {error:6.3f} m')
