@@ -98,3 +98,25 @@ def test_the_status_line_measures_the_error_as_the_summary_does():
     attitude = Scenario('steps', '', 1.0, 'attitude', (TimedSetpoint(0.0, (0.0, 0.0, 1.0)),))
     assert status_line(attitude, VEHICLES[0], odometry, 0.0, 1.0).endswith('altitude error  0.500 m')
     assert status_line(SCENARIO, VEHICLES[0], odometry, 0.0, 1.0).endswith('position error  3.041 m')
+
+
+def test_flight_png_draws_tracks_of_no_extent(tmp_path):
+    """Three vehicles hovering 2 m apart in x have tracks of no y extent: with equal axes that
+    made matplotlib's layout singular (a fresh clone's three-vehicle hover, at 258ae31)."""
+    from hexa_bench.bringup.flight_figure import plot_flight
+
+    vehicles = [FlownVehicle(f'/hexa{k + 1}', (2.0 * k, 0.0, 0.0)) for k in range(3)]
+    recorder = BagRecorder(tmp_path / 'bag')
+    for k in range(11):
+        for vehicle in vehicles:
+            msg = Odometry()
+            msg.header.stamp = time_from_ns(k * PERIOD_NS)
+            msg.pose.pose.position.x, msg.pose.pose.position.z = vehicle.start[0], 1.0
+            msg.pose.pose.position.y = 1e-17 * k  # round-off: a span of no size
+            msg.pose.pose.orientation.w = 1.0
+            recorder.write(f'{vehicle.namespace}/odom', 'nav_msgs/msg/Odometry', serialize_message(msg), k * PERIOD_NS)
+    recorder.close()
+    drawn = plot_flight(tmp_path / 'flight.png', SCENARIO, vehicles, tmp_path / 'bag')
+    assert drawn == tmp_path / 'flight.png' and drawn.read_bytes()[:4] == b'\x89PNG'
+    assert plot_flight(tmp_path / 'none.png', SCENARIO, [FlownVehicle('/hexa9', (0.0, 0.0, 0.0))],
+                       tmp_path / 'bag') is None  # no odometry of that vehicle: no figure

@@ -30,9 +30,7 @@ def plot_fault(path: Path, scenario: Scenario, vehicles: Sequence[FlownVehicle],
     speeds: dict[str, dict[float, list[float]]] = {v.namespace: {} for v in vehicles}
     wanted = {topic_in(v.namespace, 'odom'): odometry[v.namespace] for v in vehicles}
     wanted |= {topic_in(v.namespace, 'motor_speed'): speeds[v.namespace] for v in vehicles}
-    for topic, _time, message in read_recording(bag):
-        if topic not in wanted:
-            continue
+    for topic, _time, message in read_recording(bag, topics=wanted):
         t = ns_from_time(message.header.stamp) * 1e-9
         if at - BEFORE <= t <= at + AFTER:
             wanted[topic].setdefault(t, message if topic.endswith('odom') else list(message.velocity))

@@ -24,9 +24,8 @@ def plot_flight(path: Path, scenario: Scenario, vehicles: Sequence[FlownVehicle]
     """Draw the figure into path; None when the bag holds no odometry of these vehicles."""
     tracks: dict[str, dict[float, object]] = {v.namespace: {} for v in vehicles}
     wanted = {topic_in(v.namespace, 'odom'): tracks[v.namespace] for v in vehicles}
-    for topic, _time, message in read_recording(bag):
-        if topic in wanted:
-            wanted[topic].setdefault(ns_from_time(message.header.stamp) * 1e-9, message)
+    for topic, _time, message in read_recording(bag, topics=wanted):
+        wanted[topic].setdefault(ns_from_time(message.header.stamp) * 1e-9, message)
     if not any(tracks.values()):
         return None
     import matplotlib  # here: the suite needs no plotting backend until the run is over
@@ -54,7 +53,8 @@ def plot_flight(path: Path, scenario: Scenario, vehicles: Sequence[FlownVehicle]
         errors = [setpoint_error(scenario, (p.x, p.y, p.z), g) for p, g in zip(positions, targets)]
         error.plot(times, errors, color=colour, label=vehicle.namespace)
     track.set(title=f'{scenario.name}: track seen from above (x: setpoints)', xlabel='x east [m]',
-              ylabel='y north [m]', aspect='equal')
+              ylabel='y north [m]')
+    _square_limits(track)
     altitude.set(title='altitude (dashed: setpoint)', xlabel='sim time [s]', ylabel='z up [m]')
     yaw.set(title='heading', xlabel='sim time [s]', ylabel='yaw, ENU from east [deg]')
     error.set(title='vertical error' if scenario.mode == 'attitude' else 'position error', xlabel='sim time [s]',
@@ -66,3 +66,14 @@ def plot_flight(path: Path, scenario: Scenario, vehicles: Sequence[FlownVehicle]
     figure.savefig(path, dpi=100)
     plt.close(figure)
     return path
+
+
+def _square_limits(axis) -> None:
+    """Equal scales on both axes, and at least 1 m of span: a hover's track is a point, and an
+    axis of zero span cannot be laid out."""
+    (x0, x1), (y0, y1) = axis.get_xlim(), axis.get_ylim()
+    half = max(x1 - x0, y1 - y0, 1.0) / 2.0
+    cx, cy = (x0 + x1) / 2.0, (y0 + y1) / 2.0
+    axis.set_xlim(cx - half, cx + half)
+    axis.set_ylim(cy - half, cy + half)
+    axis.set_aspect('equal', adjustable='box')

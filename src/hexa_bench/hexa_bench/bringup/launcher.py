@@ -89,6 +89,9 @@ def _add_figures(output: Path, scenario: Scenario, vehicles: Sequence[FlownVehic
                             '![around the fault](fault.png)\n')
     except FileNotFoundError:  # no bag: the run failed before it recorded anything, as the summary says
         pass
+    except Exception as error:  # noqa: BLE001 - a figure that cannot be drawn must not undo a flown run
+        print(f'hexa_suite: WARN: a figure of the report was not drawn: {type(error).__name__}: {error}',
+              file=sys.stderr)
     with (output / 'report.md').open('a') as report:
         report.write('\n'.join(captions))
 

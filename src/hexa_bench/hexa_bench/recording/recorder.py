@@ -19,7 +19,7 @@ and the metadata layout of `Writer.close`); test_recorder fails if an upgrade mo
 from __future__ import annotations
 
 import time
-from collections.abc import Iterator
+from collections.abc import Collection, Iterator
 from pathlib import Path
 
 import yaml
@@ -147,11 +147,15 @@ def recording_parts(path: Path) -> list[Path]:
     return sorted(p for p in path.glob('part_*') if (p / 'metadata.yaml').exists())
 
 
-def read_recording(path: Path) -> Iterator[tuple[str, int, object]]:
-    """(topic, receive time ns, deserialised message) for every message of a recording."""
+def read_recording(path: Path, topics: Collection[str] | None = None) -> Iterator[tuple[str, int, object]]:
+    """(topic, receive time ns, deserialised message) for every message of a recording, or of
+    `topics` only (the others are not even deserialised)."""
     parts = recording_parts(path)
     if not parts:
         raise FileNotFoundError(f'no readable bag in {path}')
     with AnyReader(parts, default_typestore=TYPESTORE) as reader:
-        for connection, timestamp, data in reader.messages():
+        chosen = reader.connections if topics is None else [c for c in reader.connections if c.topic in topics]
+        if not chosen:
+            return
+        for connection, timestamp, data in reader.messages(connections=chosen):
             yield connection.topic, timestamp, reader.deserialize(data, connection.msgtype)
