@@ -25,7 +25,7 @@ fi
 
 echo "== pytest test/ (cross-package)"
 status=0
-python -m pytest test -p no:cacheprovider "$@" || status=$?
+python -m pytest test -p no:cacheprovider --durations=15 "$@" || status=$?
 if [ "$status" -eq 5 ]; then
   echo "test.sh: pytest collected no tests in test/" >&2
 fi
