@@ -80,3 +80,17 @@ def busy_cores():
     for loop in loops:
         loop.kill()
         loop.wait()
+
+
+@pytest.fixture
+def quick_demo(tmp_path):
+    """The installed demo scenario with its study cut to N = 2000: the full study (to 1e5, 40 s
+    more, 80 s under load) is scripts/main.sh's job; the tests fly the path, not the sweep."""
+    from hexa_bench.bringup.graph import share
+
+    demo = share('hexa_bench', 'scenarios', 'demo.yaml').read_text()
+    full = 'study: {max_n: 100000, repeats: 2, count: 9}'
+    assert full in demo
+    path = tmp_path / 'demo.yaml'
+    path.write_text(demo.replace(full, 'study: {max_n: 2000, repeats: 1, count: 3}'))
+    return path

@@ -74,25 +74,6 @@ def test_flip_scenario_recovers_and_records_the_euler_shadow(domain_id, tmp_path
     assert len(divergence) > 1000 and divergence[0] == 'vehicle,stamp_s,position_m,attitude_rad'
 
 
-def test_demo_scenario_flies_then_runs_the_study(domain_id, tmp_path):
-    # The demo's flight with a smaller study (to N = 2000, not 1e5: 55 s of the test command's
-    # 15 min went there). scripts/main.sh runs the demo as installed.
-    from hexa_bench.bringup.graph import share
-
-    demo = share('hexa_bench', 'scenarios', 'demo.yaml').read_text()
-    assert 'study: {max_n: 100000, repeats: 2, count: 9}' in demo
-    scenario = tmp_path / 'demo.yaml'
-    scenario.write_text(demo.replace('study: {max_n: 100000, repeats: 2, count: 9}',
-                                     'study: {max_n: 2000, repeats: 1, count: 3}'))
-    result = _suite(domain_id, str(scenario), '--output', str(tmp_path / 'demo'), timeout=1200)
-    print(result.stdout[-3000:])
-    assert result.returncode == 0, result.stderr
-    assert _summary(tmp_path / 'demo')['/hexa1']['final_position_error_m'] < 0.05
-    report = (tmp_path / 'demo' / 'study' / 'report.md').read_text()
-    assert 'Where the paper holds' in report
-    assert (tmp_path / 'demo' / 'study' / 'timing.png').exists()
-
-
 def test_a_scenario_stops_a_rotor_on_time_and_the_summary_reports_the_flight_around_it(domain_id, tmp_path):
     """rotor-failure flies both layouts in one world: /hexa1 the Firefly, /hexa2 PPNNPN."""
     scenario = 'rotor-failure'

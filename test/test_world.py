@@ -68,8 +68,8 @@ def _assert_every_state_recorded(output, namespaces, controlled, duration):
     return bag, summary
 
 
-def test_demo_records_every_state_under_load_then_runs_the_study(busy_cores, domain_id, tmp_path):
-    result = _suite(domain_id, 'demo', '--output', str(tmp_path / 'demo'))
+def test_demo_records_every_state_under_load_then_runs_the_study(busy_cores, domain_id, tmp_path, quick_demo):
+    result = _suite(domain_id, str(quick_demo), '--output', str(tmp_path / 'demo'))
     print(result.stdout[-3000:])
     assert result.returncode == 0, result.stderr
     _, summary = _assert_every_state_recorded(tmp_path / 'demo', ['/hexa1', '/hexa1_euler'], ['/hexa1'], 12.0)
