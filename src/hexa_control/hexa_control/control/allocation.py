@@ -68,7 +68,8 @@ class ControlAllocator:
         self.max_rotor_thrust = params.rotor_thrust(params.max_rotor_speed)  # N
         self.rotor_count = params.rotor_count
         self.holds_yaw = True
-        self._healthy_space = thrust_space[:, [i for i in range(params.rotor_count) if i not in self.failed]]
+        healthy = [i for i in range(params.rotor_count) if i not in self.failed]
+        self._healthy_space = thrust_space[:, healthy]
         if self.failed or min(params.efficiencies) < 1.0:
             # Imported here: the healthy vehicle never needs it (the controller node loads it at start).
             from scipy.optimize import lsq_linear
@@ -76,7 +77,6 @@ class ControlAllocator:
             self._solve = lsq_linear
             # Bounded least squares over the healthy rotors, rows weighted so that thrust, roll and
             # pitch come first (torques at the arm count as forces there), yaw next, an even share last.
-            healthy = [i for i in range(params.rotor_count) if i not in self.failed]
             weights = np.array([1.0, 1.0 / params.arm_length, 1.0 / params.arm_length,
                                 YAW_PRIORITY / max(params.moment_constant, 1e-9)])
             even_share = EVEN_SHARE_WEIGHT * (np.eye(len(healthy)) - 1.0 / len(healthy))
