@@ -95,7 +95,7 @@ def test_the_figures_keep_one_style_per_series_and_name_what_is_missing():
     assert panels[0]['euler, rk4'].get_color() != panels[0]['quaternion, rk4'].get_color()
     for axis, drawn in zip(timing.axes, panels):
         missing = {f'{m}, {i}' for m in figures.MODELS for i in figures.INTEGRATORS} - set(drawn)
-        notes = ' '.join(text.get_text() for text in axis.texts)
+        notes = ' '.join(' '.join(text.get_text().split()) for text in axis.texts)  # wrapped lines joined
         assert all(label in notes for label in missing), (axis.get_title(), missing, notes)
     prescribed, dynamics = gimbal_lock_prescribed(), gimbal_lock_dynamics()
     quaternion = figures.quaternion_figure(prescribed, dynamics)

@@ -7,6 +7,7 @@ panel: the colour says the model, the line and marker the integrator.
 
 from __future__ import annotations
 
+import textwrap
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -44,10 +45,11 @@ def _series(axis: Any, rows: Sequence[CostRow], manoeuvre: str, value: Any) -> l
             else:
                 missing.append(label)
     if missing:  # a model that halted (the Euler one at gimbal lock) leaves no line: say so
-        stopped = {r.note for r in rows if r.manoeuvre == manoeuvre and not r.completed and r.note}
-        axis.text(0.02, 0.02, f'no completed run: {"; ".join(missing)}'
-                  + (f'\n({"; ".join(sorted(stopped))[:120]})' if stopped else ''),
-                  transform=axis.transAxes, fontsize=7, va='bottom')
+        stopped = [r for r in rows if r.manoeuvre == manoeuvre and not r.completed and r.note]
+        why = min(stopped, key=lambda r: r.points).note.split(' (')[0] if stopped else ''
+        axis.text(0.98, 0.02, textwrap.fill(f'no completed run: {"; ".join(missing)}' + (f' ({why})' if why else ''),
+                                            48), transform=axis.transAxes, fontsize=7, va='bottom', ha='right',
+                  bbox={'facecolor': 'white', 'alpha': 0.85, 'edgecolor': 'none'})
     return missing
 
 
