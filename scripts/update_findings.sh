@@ -13,5 +13,6 @@ fi
 mkdir -p docs/findings
 cp "$output"/study/report.md "$output"/study/*.png docs/findings/
 cp "$output"/report.md docs/findings/flight.md
+cp "$output"/flight.png docs/findings/flight.png  # flight.md shows it
 cp "$output"/recording/divergence.png docs/findings/divergence.png
 echo "update_findings: docs/findings/ now shows $output"
