@@ -16,12 +16,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
-
-import yaml
-
-from hexa_dynamics.physics.params import VehicleParameters
 
 KINDS = ('stop', 'efficiency')
 FAULT_KEYS = {'t', 'rotor', 'kind', 'value'}
@@ -68,13 +63,6 @@ def parse_faults(entries: Any, duration: float, fail_at: Callable[[int, str], Ex
             raise fail('a stop takes no value')
         events.append(FaultEvent(float(t), rotor, kind, float(value)))
     return tuple(sorted(events, key=lambda e: e.t))
-
-
-def vehicle_rotor_count(path: Path) -> int:
-    """The number of rotors of a vehicle file (its '/**' section), checked as the nodes will check it."""
-    if not path.is_file():
-        raise ValueError(f'vehicle {path.name!r}: no such file in {path.parent}')
-    return VehicleParameters.from_mapping(yaml.safe_load(path.read_text())['/**']['ros__parameters']).rotor_count
 
 
 def check_rotors(events: Sequence[FaultEvent], rotor_count: int) -> None:

@@ -20,6 +20,7 @@ import yaml
 from ament_index_python.packages import get_package_share_directory
 
 from hexa_bench.bringup.flight_summary import FlownVehicle
+from hexa_dynamics.physics.params import VehicleParameters
 
 LOCKSTEP_BUSY_WAIT = 0.002  # s a lockstep node polls for its next message before it sleeps
 WORLD = '/hexa_dynamics'  # the world node of the dynamics process
@@ -48,7 +49,15 @@ def vehicle_path(name: str) -> Path:
 
 def vehicle_figures(name: str) -> dict[str, Any]:
     """The vehicle parameters a vehicle file gives every node (its '/**' section)."""
-    return dict(yaml.safe_load(vehicle_path(name).read_text())['/**']['ros__parameters'])
+    path = vehicle_path(name)
+    if not path.is_file():
+        raise ValueError(f'vehicle {name!r}: no such file in {path.parent}')
+    return dict(yaml.safe_load(path.read_text())['/**']['ros__parameters'])
+
+
+def vehicle_rotor_count(name: str) -> int:
+    """The number of rotors of a vehicle file, checked as the nodes will check it."""
+    return VehicleParameters.from_mapping(vehicle_figures(name)).rotor_count
 
 
 def lockstep_busy_wait(lockstep: bool, nodes: int) -> float:

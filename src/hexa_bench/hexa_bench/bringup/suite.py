@@ -29,7 +29,7 @@ from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 
 from hexa_bench.bringup.conversions import setpoint_pose
-from hexa_bench.bringup.faults import apply_faults, check_rotors, fault_times, vehicle_rotor_count
+from hexa_bench.bringup.faults import apply_faults, check_rotors, fault_times
 from hexa_bench.bringup.flight_summary import FlownVehicle
 from hexa_bench.bringup.graph import (
     WORLD,
@@ -37,7 +37,7 @@ from hexa_bench.bringup.graph import (
     bench_launch,
     controller_launch,
     lockstep_busy_wait,
-    vehicle_path,
+    vehicle_rotor_count,
     world_launch,
 )
 from hexa_bench.bringup.processes import NodeProcess
@@ -105,7 +105,7 @@ class Suite:
     def start(self) -> None:
         """Bring the graph up, queue the setpoints, then start the world."""
         for vehicle in self.flown:
-            self.rotor_counts[vehicle.namespace] = vehicle_rotor_count(vehicle_path(vehicle.vehicle_file))
+            self.rotor_counts[vehicle.namespace] = vehicle_rotor_count(vehicle.vehicle_file)
             check_rotors(self.scenario.faults, self.rotor_counts[vehicle.namespace])
         probe = self.probe
         assert probe is not None
