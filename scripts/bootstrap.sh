@@ -2,7 +2,8 @@
 # Set up the workspace on a fresh machine (Python 3.11 and pip, no ROS):
 #   1. a virtual environment in .venv/ (git-ignored),
 #   2. the pinned requirements (requirements.txt, with every transitive pin in constraints.txt),
-#   3. `colcon build` of src/ into build/ and install/.
+#   3. `colcon build` of interfaces/ (the tf2_msgs message package, C and C++ code that the
+#      machine's compiler and cmake build) and src/ into build/ and install/.
 # Each stage runs only when its inputs changed since the last success, so a second run
 # with nothing changed does nothing and takes a moment. Source this file's sibling env.sh
 # afterwards (or let scripts/main.sh and scripts/test.sh do it).
@@ -43,16 +44,23 @@ if [ "$(cat "$venv/.requirements-stamp" 2>/dev/null)" != "$requirements_stamp" ]
   echo "$requirements_stamp" >"$venv/.requirements-stamp"
 fi
 
-# 3. colcon build, when anything under src/ or colcon.meta changed
-build_stamp="$( (cat colcon.meta; find src -type f ! -path '*/__pycache__/*' ! -name '*.pyc' -print0 | sort -z \
-  | xargs -0 sha256sum) | sha256sum | cut -d' ' -f1)"
+# 3. colcon build, when anything under interfaces/ or src/, or colcon.meta, changed
+build_stamp="$( (cat colcon.meta; find interfaces src -type f ! -path '*/__pycache__/*' ! -name '*.pyc' -print0 \
+  | sort -z | xargs -0 sha256sum) | sha256sum | cut -d' ' -f1)"
 if [ "$(cat "$root/install/.build-stamp" 2>/dev/null)" != "$build_stamp" ] || [ ! -f "$root/install/setup.bash" ]; then
+  # interfaces/tf2_msgs generates C, C++ and a Python extension: it needs a compiler and cmake.
+  command -v "${CC:-cc}" >/dev/null 2>&1 || command -v gcc >/dev/null 2>&1 \
+    || fail "no C compiler found (cc or gcc; or set CC): interfaces/tf2_msgs is built from source"
+  command -v cmake >/dev/null 2>&1 || fail "cmake not found: interfaces/tf2_msgs is built with ament_cmake"
   echo "bootstrap: colcon build (log: log/bootstrap-colcon.log)"
   (
     # shellcheck disable=SC1091
     source "$venv/bin/activate"
-    colcon --log-base "$root/log/colcon" build --base-paths src --build-base build --install-base install \
-      --metas colcon.meta
+    # The ament_cmake and rosidl wheels keep their CMake packages in the venv.
+    export CMAKE_PREFIX_PATH="$venv${CMAKE_PREFIX_PATH:+:$CMAKE_PREFIX_PATH}"
+    export AMENT_PREFIX_PATH="$venv${AMENT_PREFIX_PATH:+:$AMENT_PREFIX_PATH}"
+    colcon --log-base "$root/log/colcon" build --base-paths interfaces src --build-base build --install-base install \
+      --metas colcon.meta --cmake-args -DBUILD_TESTING=OFF
   ) >"$root/log/bootstrap-colcon.log" 2>&1 || fail "colcon build failed" "$root/log/bootstrap-colcon.log"
   echo "$build_stamp" >"$root/install/.build-stamp"
 fi
