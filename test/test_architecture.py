@@ -12,7 +12,7 @@ import pytest
 SRC = pathlib.Path(__file__).resolve().parents[1] / 'src'
 PACKAGES = ('hexa_dynamics', 'hexa_control', 'hexa_bench')
 # The physics and control cores and the study: pure Python + numpy/scipy (+ matplotlib for the figures).
-PURE = ('hexa_dynamics.physics', 'hexa_control.control', 'hexa_bench.study')
+PURE = ('hexa_dynamics.physics', 'hexa_dynamics.description', 'hexa_control.control', 'hexa_bench.study')
 ROS_PACKAGES = {'rclpy', 'rcl_interfaces', 'ament_index_python', 'builtin_interfaces', 'std_srvs'}
 PYTHON_KEYS = {'numpy': 'python3-numpy', 'scipy': 'python3-scipy', 'yaml': 'python3-yaml',
                'matplotlib': 'python3-matplotlib'}

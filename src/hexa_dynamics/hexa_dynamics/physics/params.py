@@ -190,14 +190,16 @@ def allocation_matrix(params: VehicleParameters) -> np.ndarray:
     """
     k = params.thrust_coefficient
     columns = []
-    for angle, direction in zip(params.rotor_angles, params.rotor_directions):
-        columns.append((
-            k,
-            k * params.arm_length * math.sin(angle),
-            k * params.arm_length * math.cos(angle),
-            k * params.moment_constant * direction,
-        ))
+    # A thrust f along -z_B at hub r gives the torque r x (0, 0, -f) = f (-r_y, r_x, 0).
+    for (x, y, _), direction in zip(rotor_hub_positions(params), params.rotor_directions):
+        columns.append((k, -k * y, k * x, k * params.moment_constant * direction))
     return np.array(columns, dtype=float).T
+
+
+def rotor_hub_positions(params: VehicleParameters) -> tuple[tuple[float, float, float], ...]:
+    """Each rotor hub's position in the FRD body frame, m: on its arm, in the plane of the centre of mass."""
+    return tuple((params.arm_length * math.cos(a), -params.arm_length * math.sin(a), 0.0)
+                 for a in params.rotor_angles)
 
 
 def allocation_pseudo_inverse(params: VehicleParameters) -> np.ndarray:
