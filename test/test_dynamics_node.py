@@ -474,7 +474,7 @@ def test_resting_imu_reads_plus_g_up_and_odometry_is_at_rest(probe, start_node):
     probe.spin_for_messages('imu', 20, STARTUP, watch=[node])
     a = imu[-1].linear_acceleration
     assert (a.x, a.y, a.z) == pytest.approx((0.0, 0.0, VEHICLE.gravity), abs=1e-12)
-    assert imu[-1].header.frame_id == 'base_link'
+    assert imu[-1].header.frame_id == 'imu_link'
     assert _position(responder.states[-1]).tolist() == [0.0, 0.0, 0.0]
 
 

@@ -47,6 +47,7 @@ from hexa_dynamics.ros.diagnostics import diagnostic_status
 from hexa_dynamics.ros.node_main import SpinParameters, run
 from hexa_dynamics.ros.ros_parameters import DataclassParameters
 from hexa_dynamics.ros.topics import RECORDED_QOS, STATE_QOS, recorded_topic
+from hexa_dynamics.ros.transforms import TransformBroadcaster
 
 DIAGNOSTICS_PERIOD = 0.5  # s of wall time between /diagnostics messages
 
@@ -69,6 +70,8 @@ class DynamicsNode(Node):
             if settings.publish_clock else None
         self._clock_msg = ClockMsg()
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self._transforms = TransformBroadcaster(self) if settings.publish_tf else None
+        self._publish_static_transforms()
         for recorder in settings.lockstep_recorders:
             self.create_subscription(Header, recorded_topic(recorder),
                                      lambda msg, r=recorder: self._on_recorded(r, msg), RECORDED_QOS)
@@ -189,7 +192,15 @@ class DynamicsNode(Node):
             self._clock_pub.publish(self._clock_msg)
         for endpoint in self._endpoints:
             endpoint.send()
+        if self._transforms is not None:
+            self._transforms.send((e.transforms, e.messages.odometry) for e in self._endpoints)
         self._last_publish_wall = time.monotonic()
+
+    def _publish_static_transforms(self) -> None:
+        """Every vehicle's fixed frames, and the world frame above their odometry frames when there are several."""
+        if self._transforms is not None:
+            world_frame = self._world.settings.world_frame if self.hosted_nodes else ''
+            self._transforms.send_static((e.transforms for e in self._endpoints), world_frame)
 
     def _publish_diagnostics(self) -> None:
         with self._lock:
@@ -275,6 +286,8 @@ class DynamicsNode(Node):
         vehicle, setup = values
         with self._lock:
             endpoint.sim.reconfigure(vehicle, setup, self._world.settings)
+            endpoint.describe()  # the arms may have changed: the robot model and the hubs follow
+            self._publish_static_transforms()
         endpoint.node.get_logger().info('parameters updated')
 
 

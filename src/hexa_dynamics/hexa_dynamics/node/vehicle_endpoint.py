@@ -15,7 +15,10 @@ from nav_msgs.msg import Odometry
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.node import Node
 from sensor_msgs.msg import Imu, JointState
+from std_msgs.msg import String
 
+from hexa_dynamics.description.frame_tree import PropellerAngles, frame_tree
+from hexa_dynamics.description.urdf import robot_description
 from hexa_dynamics.physics.params import VehicleParameters
 from hexa_dynamics.physics.simulation import COUNTER_NAMES, Simulator, VehicleSetup
 from hexa_dynamics.physics.world_parameters import WorldParameters
@@ -23,6 +26,7 @@ from hexa_dynamics.ros.conversions import StateMessages
 from hexa_dynamics.ros.ros_parameters import DataclassParameters
 from hexa_dynamics.ros.throttled_log import ThrottledWarnings
 from hexa_dynamics.ros.topics import COMMAND_QOS, STATE_QOS
+from hexa_dynamics.ros.transforms import LATCHED_QOS, VehicleTransforms
 
 
 class VehicleEndpoint:
@@ -39,7 +43,10 @@ class VehicleEndpoint:
                                                check=self._check_change)
         vehicle, setup = self._parameters.values
         self.sim = Simulator(vehicle, setup, world)
-        self.messages = StateMessages(self.sim.frames, vehicle.rotor_names)
+        self.transforms = self._transforms()
+        self.messages = StateMessages(self.sim.frames, vehicle.rotor_names, self.transforms.tree.imu.child)
+        self._description_pub = node.create_publisher(String, 'robot_description', LATCHED_QOS)
+        self._publish_description()
         # A RELIABLE, VOLATILE publisher matches any volatile subscriber, so the default QoS-event
         # handlers would only add waitables that every executor iteration has to scan.
         quiet = {'qos_profile': STATE_QOS, 'event_callbacks': PublisherEventCallbacks(use_default_callbacks=False)}
@@ -58,7 +65,21 @@ class VehicleEndpoint:
     def fill(self) -> None:
         """Write the current state into the messages; counts it as one more state published."""
         self.messages.fill(self.sim.model, self.sim.state, self.sim.time_ns)
+        self.transforms.advance(self.sim.state.rotor_speeds, self.sim.time_ns)
         self.sim.counters['states_published'] += 1
+
+    def describe(self) -> None:
+        """After a change of the vehicle figures: rebuild the frames and publish the new robot model."""
+        self.transforms = self._transforms(self.transforms.spin)
+        self._publish_description()
+
+    def _transforms(self, spin: PropellerAngles | None = None) -> VehicleTransforms:
+        sim = self.sim
+        return VehicleTransforms(frame_tree(sim.vehicle, sim.frames, sim.setup.frame_prefix), sim.frames, spin)
+
+    def _publish_description(self) -> None:
+        name = self.namespace.strip('/') or 'hexacopter'
+        self._description_pub.publish(String(data=robot_description(self.sim.vehicle, self.transforms.tree, name)))
 
     def send(self) -> None:
         """Publish the current messages; serialising one that nobody subscribes to is wasted time."""

@@ -33,6 +33,11 @@ class FrameConvention:
     def is_enu(self) -> bool:
         return self.name == 'enu'
 
+    @property
+    def world_in_enu(self) -> Quaternion:
+        """Orientation of this convention's world frame in an ENU frame (a shared `world`)."""
+        return _NED_TO_ENU if not self.is_enu else (1.0, 0.0, 0.0, 0.0)
+
     def position_from_core(self, p: Vector3) -> Vector3:
         # 0.0 - z rather than -z, so the ground prints as 0.0, not -0.0.
         return (p[1], p[0], 0.0 - p[2]) if self.is_enu else p

@@ -50,6 +50,14 @@ class WorldParameters:
     publish_clock: bool = described(
         True, 'Publish /clock; turn off when another node owns the clock.', read_only=True
     )
+    publish_tf: bool = described(
+        True, "Publish /tf (each vehicle's odom -> base_link and propeller spin) and /tf_static (rotor hubs, IMU, "
+        'and with vehicles world_frame -> each odom); turn off when another node broadcasts them.', read_only=True
+    )
+    world_frame: str = described(
+        'world', 'With vehicles: the frame on /tf_static that every vehicle\'s odometry frame hangs from.',
+        read_only=True,
+    )
     lockstep_republish_period: float = described(
         0.05, 'Wall-clock interval at which the awaited state is sent again in lockstep, and the current one '
         'while paused, s.', minimum=0.001,
@@ -74,6 +82,8 @@ class WorldParameters:
             if not absolute or len(set(names)) != len(names):
                 raise ValueError(f"{name} must be distinct absolute names such as '/hexa1', got {list(names)!r}")
         check_described(self)
+        if not self.world_frame:
+            raise ValueError('world_frame must not be empty')
         if self.publish_rate > self.physics_rate:
             raise ValueError(f'publish_rate ({self.publish_rate}) must not exceed physics_rate ({self.physics_rate})')
         ratio = self.physics_rate / self.publish_rate

@@ -45,6 +45,20 @@ def serialized_stamp_ns(data: bytes) -> int | None:
     return sec * NS_PER_S + nanosec
 
 
+def serialized_tf_stamp_ns(data: bytes) -> int | None:
+    """The stamp of a CDR-serialised TFMessage's first transform (the world stamps all of a period's alike), or None.
+
+    After the encapsulation header come the transforms' uint32 count, then the first header's stamp.
+    """
+    if len(data) < 16:
+        return None
+    order = '<' if data[1] & 1 else '>'
+    if not struct.unpack_from(f'{order}I', data, 4)[0]:
+        return None
+    sec, nanosec = struct.unpack_from(f'{order}iI', data, 8)
+    return sec * NS_PER_S + nanosec
+
+
 def quaternion_to_msg(q: Sequence[float], msg: Quaternion | None = None) -> Quaternion:
     """Scalar-first (q0, q1, q2, q3) into a message's w, x, y, z, with w >= 0.
 
@@ -79,7 +93,7 @@ def command_to_msg(speeds: Sequence[float], stamp_ns: int, names: Sequence[str] 
 class StateMessages:
     """The messages one vehicle publishes each period, refilled in place."""
 
-    def __init__(self, frames: FrameConvention, rotor_names: Sequence[str]) -> None:
+    def __init__(self, frames: FrameConvention, rotor_names: Sequence[str], imu_frame: str) -> None:
         self.frames = frames
         self.odometry = Odometry()
         self.odometry.header.frame_id = frames.world_frame
@@ -87,7 +101,7 @@ class StateMessages:
         self.pose = PoseStamped()
         self.pose.header.frame_id = frames.world_frame
         self.imu = Imu()
-        self.imu.header.frame_id = frames.body_frame
+        self.imu.header.frame_id = imu_frame
         self.motor_speed = JointState()
         self.motor_speed.name = list(rotor_names)
         self.stamp_ns = -1

@@ -1,0 +1,110 @@
+"""TF messages of the simulated vehicles: what moves on /tf, what is fixed on /tf_static.
+
+On /tf, per vehicle and publish period: `odom -> base_link` (the odometry's pose, same
+stamp) and each `rotor_<k> -> propeller_<k>` (the propeller's spin angle). On /tf_static:
+each rotor hub and the IMU below the body, and with several vehicles `world -> <prefix>odom`
+for each. Every vehicle's odom frame shares the world's origin (a vehicle's
+`initial_position` is given in it), so that transform is the identity for an ENU vehicle and
+the NED-to-ENU half turn for an NED one. Frames come from `description.frame_tree`;
+quaternions leave the core through `conversions.quaternion_to_msg`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+
+from builtin_interfaces.msg import Time
+from geometry_msgs.msg import TransformStamped
+from nav_msgs.msg import Odometry
+from rclpy.event_handler import PublisherEventCallbacks
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from tf2_msgs.msg import TFMessage
+
+from hexa_dynamics.description.frame_tree import FixedFrame, FrameTree, PropellerAngles, rotation_about_z
+from hexa_dynamics.physics.frames import FrameConvention
+from hexa_dynamics.ros.conversions import quaternion_to_msg
+
+# As tf2_ros' broadcasters: /tf keeps 100, /tf_static (and robot_description) latch the newest for late joiners.
+TF_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+def fixed_transform(frame: FixedFrame, stamp: Time | None = None) -> TransformStamped:
+    """A TransformStamped of a fixed frame (stamped 0 unless given, as static broadcasters do)."""
+    transform = TransformStamped()
+    if stamp is not None:
+        transform.header.stamp = stamp
+    transform.header.frame_id = frame.parent
+    transform.child_frame_id = frame.child
+    transform.transform.translation.x, transform.transform.translation.y, transform.transform.translation.z = \
+        frame.translation
+    quaternion_to_msg(frame.rotation, transform.transform.rotation)
+    return transform
+
+
+def world_frame_transform(world_frame: str, frames: FrameConvention) -> TransformStamped:
+    """world -> a vehicle's odometry frame: they share the origin; only an NED frame is turned."""
+    return fixed_transform(FixedFrame(world_frame, frames.world_frame, (0.0, 0.0, 0.0), frames.world_in_enu))
+
+
+class VehicleTransforms:
+    """One vehicle's transforms, refilled in place each publish period."""
+
+    def __init__(self, tree: FrameTree, frames: FrameConvention, spin: PropellerAngles | None = None) -> None:
+        self.tree = tree
+        self.frames = frames
+        self.body = TransformStamped()
+        self.body.header.frame_id = frames.world_frame
+        self.body.child_frame_id = tree.body
+        self.propellers = [fixed_transform(frame) for frame in tree.propellers]
+        self.spin = spin if spin is not None else PropellerAngles(tree.spin_signs)  # kept across a reconfigure
+        self.moving = [self.body, *self.propellers]
+
+    def advance(self, rotor_speeds: Sequence[float], stamp_ns: int) -> None:
+        """Turn the propellers to stamp_ns; done every period, so the angles do not depend on who listens."""
+        self.spin.update(rotor_speeds, stamp_ns)
+
+    def fill(self, odometry: Odometry) -> list[TransformStamped]:
+        """The moving transforms at the odometry's stamp and pose."""
+        stamp = odometry.header.stamp
+        pose, body = odometry.pose.pose, self.body.transform
+        self.body.header.stamp = stamp
+        body.translation.x, body.translation.y, body.translation.z = pose.position.x, pose.position.y, pose.position.z
+        body.rotation = pose.orientation
+        for transform, angle in zip(self.propellers, self.spin.angles):
+            transform.header.stamp = stamp
+            quaternion_to_msg(rotation_about_z(angle), transform.transform.rotation)
+        return self.moving
+
+    def fixed(self) -> list[TransformStamped]:
+        return [fixed_transform(frame) for frame in self.tree.fixed]
+
+
+def static_transforms(vehicles: Iterable[VehicleTransforms], world_frame: str = '') -> list[TransformStamped]:
+    """Everything fixed of these vehicles, and world -> each odometry frame when world_frame is given."""
+    transforms: list[TransformStamped] = []
+    for vehicle in vehicles:
+        if world_frame:
+            transforms.append(world_frame_transform(world_frame, vehicle.frames))
+        transforms.extend(vehicle.fixed())
+    return transforms
+
+
+class TransformBroadcaster:
+    """/tf and /tf_static of a whole world: one message per period for every vehicle."""
+
+    def __init__(self, node: Node) -> None:
+        quiet = PublisherEventCallbacks(use_default_callbacks=False)  # as the state publishers: no events can fire
+        self._tf = node.create_publisher(TFMessage, '/tf', TF_QOS, event_callbacks=quiet)
+        self._static = node.create_publisher(TFMessage, '/tf_static', LATCHED_QOS)
+        self._message = TFMessage()
+
+    def send(self, vehicles: Iterable[tuple[VehicleTransforms, Odometry]]) -> None:
+        """The moving transforms of every vehicle at its odometry, if anyone listens."""
+        if self._tf.get_subscription_count():
+            self._message.transforms = [t for transforms, odometry in vehicles for t in transforms.fill(odometry)]
+            self._tf.publish(self._message)
+
+    def send_static(self, vehicles: Iterable[VehicleTransforms], world_frame: str = '') -> None:
+        self._static.publish(TFMessage(transforms=static_transforms(vehicles, world_frame)))
