@@ -17,7 +17,7 @@ from rosbags.highlevel import AnyReader
 from hexa_bench.bringup.processes import executable_path
 from hexa_bench.recording.recorder import TYPESTORE, recording_parts
 from hexa_bench.testing.probe import RosProbe
-from hexa_dynamics.ros.conversions import serialized_stamp_ns
+from hexa_dynamics.ros.conversions import serialized_stamp_ns, serialized_tf_stamp_ns
 from hexa_dynamics.ros.domains import ros_environment
 from hexa_dynamics.ros.process_table import child_running
 
@@ -37,7 +37,8 @@ def _bag(output):
     found = defaultdict(list)
     with AnyReader(recording_parts(output / 'recording' / 'bag'), default_typestore=TYPESTORE) as reader:
         for connection, log_time, data in reader.messages():
-            found[connection.topic].append((serialized_stamp_ns(data), log_time, bytes(data)))
+            stamp_of = serialized_tf_stamp_ns if connection.topic == '/tf' else serialized_stamp_ns
+            found[connection.topic].append((stamp_of(data), log_time, bytes(data)))
     return found
 
 
@@ -59,6 +60,7 @@ def _assert_every_state_recorded(output, namespaces, controlled, duration):
     for namespace in controlled:
         assert [s for s, _, _ in bag[f'{namespace}/command/motor_speed']] == expected, namespace
     assert [s for s, _, _ in bag['/clock']] == expected
+    assert [s for s, _, _ in bag['/tf']] == expected  # TF too is held whole, one message per period
     summary = json.loads((output / 'summary.json').read_text())
     assert summary['status'] == 'ok' and summary['problems'] == [] and summary['warnings'] == []
     for namespace in namespaces:

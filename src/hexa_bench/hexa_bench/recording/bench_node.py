@@ -1,7 +1,8 @@
 """The `hexa_bench` node: records live flights of several vehicles into one rosbag2 bag.
 
 For each vehicle namespace in `vehicles` it records `odom`, `pose`, `imu`, `motor_speed`
-and `command/motor_speed`, plus `/clock`, as received (serialised, with receive times) into
+and `command/motor_speed`, plus `/clock` and `/tf` (and, latched, `/tf_static` and each
+vehicle's `robot_description`), as received (serialised, with receive times) into
 an MCAP bag under `output_dir`. It also keeps every vehicle's poses, and when it stops it
 writes `poses.csv`, and `divergence.csv` with `divergence.png` (not when the process that started it
 is gone, SIGHUP: it must follow that one at once): how far each vehicle
@@ -29,8 +30,9 @@ from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import Imu, JointState
-from std_msgs.msg import Header
+from std_msgs.msg import Header, String
 from std_srvs.srv import Trigger
+from tf2_msgs.msg import TFMessage
 
 from hexa_bench.folders import ensure_writable
 from hexa_bench.recording.conversions import pose_sample
@@ -39,12 +41,13 @@ from hexa_bench.recording.ledger import RecordLedger
 from hexa_bench.recording.parameters import BenchParameters
 from hexa_bench.recording.recorder import CHECKPOINT_PERIOD, BagRecorder
 from hexa_bench.recording.topics import COMMAND_TOPIC, COUNT_PREFIX, STATE_TOPICS, VEHICLE_TOPICS, topic_in
-from hexa_dynamics.ros.conversions import serialized_stamp_ns, time_from_ns
+from hexa_dynamics.ros.conversions import serialized_stamp_ns, serialized_tf_stamp_ns, time_from_ns
 from hexa_dynamics.ros.diagnostics import diagnostics_msg
 from hexa_dynamics.ros.node_main import SpinParameters, run
 from hexa_dynamics.ros.ros_parameters import DataclassParameters
 from hexa_dynamics.ros.stop_signals import PARENT_GONE, STOP
 from hexa_dynamics.ros.topics import RECORDED_QOS, recorded_topic
+from hexa_dynamics.ros.transforms import LATCHED_QOS
 
 MESSAGE_CLASSES = {'nav_msgs/msg/Odometry': Odometry, 'geometry_msgs/msg/PoseStamped': PoseStamped,
                    'sensor_msgs/msg/Imu': Imu, 'sensor_msgs/msg/JointState': JointState}
@@ -70,7 +73,7 @@ class BenchNode(Node):
         self._finished = False
         self._ledger = RecordLedger(
             [topic_in(v, name) for v in parameters.vehicles for name in STATE_TOPICS],
-            ['/clock'] if parameters.record_clock else [],
+            ['/clock'] * parameters.record_clock + ['/tf'] * parameters.record_tf,
             [topic_in(v, COMMAND_TOPIC) for v in parameters.vehicles])
         self._recorded_pub = self.create_publisher(Header, recorded_topic(self.get_fully_qualified_name()),
                                                    RECORDED_QOS)
@@ -84,6 +87,12 @@ class BenchNode(Node):
         if parameters.record_clock:
             self.create_subscription(ClockMsg, '/clock', self._recorder_callback('/clock', 'rosgraph_msgs/msg/Clock'),
                                      RECORD_QOS, raw=True)
+        if parameters.record_tf:
+            self.create_subscription(TFMessage, '/tf', self._recorder_callback(
+                '/tf', 'tf2_msgs/msg/TFMessage', stamp_of=serialized_tf_stamp_ns), RECORD_QOS, raw=True)
+            for topic, type_name, kind in [('/tf_static', 'tf2_msgs/msg/TFMessage', TFMessage)] + [
+                    (topic_in(v, 'robot_description'), 'std_msgs/msg/String', String) for v in parameters.vehicles]:
+                self.create_subscription(kind, topic, self._latched_callback(topic, type_name), LATCHED_QOS, raw=True)
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(0.5, self._publish_diagnostics, clock=steady)
@@ -93,11 +102,24 @@ class BenchNode(Node):
         self.create_service(Trigger, '~/stop_recording', lambda _r, response: self._switch(False, response))
         self.get_logger().info(f'recording {", ".join(parameters.vehicles)} into {self._output / "bag"}')
 
-    def _recorder_callback(self, topic: str, type_name: str, pose_of: str | None = None) -> Callable[[bytes], None]:
+    def _latched_callback(self, topic: str, type_name: str) -> Callable[[bytes], None]:
+        """Each message of a latched topic, as it comes: no stamps to order them by, none to wait for."""
+        def on_message(data: bytes) -> None:
+            if not self._finished and self._settings.recording:
+                self._recorder.write(topic, type_name, data, self.get_clock().now().nanoseconds, latched=True)
+        return on_message
+
+    def _recorder_callback(self, topic: str, type_name: str, pose_of: str | None = None,
+                           stamp_of: Callable[[bytes], int | None] = serialized_stamp_ns) -> Callable[[bytes], None]:
         def on_message(data: bytes) -> None:
             if self._finished:
                 return
-            if not self._ledger.accept(topic, serialized_stamp_ns(data)):
+            stamp = stamp_of(data)
+            if stamp is None:  # e.g. an empty TFMessage of some other node: nothing to place it by
+                self.get_logger().warning(f'{topic}: a message without a stamp, not recorded',
+                                          throttle_duration_sec=5.0)
+                return
+            if not self._ledger.accept(topic, stamp):
                 if self._ledger.recorded_ns >= 0:
                     self._recorded_pub.publish(self._recorded_msg)  # a republish: the world may not have heard
                 return

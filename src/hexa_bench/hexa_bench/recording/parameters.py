@@ -17,6 +17,9 @@ class BenchParameters:
                                           'the reference for the divergence.', read_only=True)
     recording: bool = described(True, 'Record while true (also set by ~/start_recording and ~/stop_recording).')
     record_clock: bool = described(True, 'Record /clock as well.', read_only=True)
+    record_tf: bool = described(True, "Record /tf (held whole in lockstep, as /clock), /tf_static and each vehicle's "
+                                'robot_description, so the bag opens in RViz or Foxglove with the vehicles drawn.',
+                                read_only=True)
     bag_split_seconds: float = described(0.0, 'Start a new bag part after this many wall-clock seconds; 0 = one '
                                          'bag.', minimum=0.0, maximum=3600.0, read_only=True)
 

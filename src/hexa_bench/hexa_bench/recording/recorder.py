@@ -24,6 +24,7 @@ from pathlib import Path
 
 import yaml
 from rosbags.highlevel import AnyReader
+from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.rosbag2.metadata import dump_qos_v9
 from rosbags.typesys import Stores, get_typestore
@@ -33,6 +34,12 @@ from hexa_bench.recording.committed_file import CommittedFile
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 CHECKPOINT_PERIOD = 0.25  # s of wall time between two states of the open bag that a reader can open
 BAG_VERSION = 9
+_NEVER = QosTime(sec=0, nsec=0)
+# What a latched topic (/tf_static, robot_description) is offered with: `ros2 bag play` latches it again.
+LATCHED_QOS = Qos(history=QosHistory.KEEP_LAST, depth=1, reliability=QosReliability.RELIABLE,
+                  durability=QosDurability.TRANSIENT_LOCAL, deadline=_NEVER, lifespan=_NEVER,
+                  liveliness=QosLiveliness.AUTOMATIC, liveliness_lease_duration=_NEVER,
+                  avoid_ros_namespace_conventions=False)
 
 
 class BagRecorder:
@@ -45,6 +52,8 @@ class BagRecorder:
         self._types: dict[str, str] = {}
         self._writer: Writer | None = None
         self._connections: dict[str, object] = {}
+        self._latched: dict[str, tuple[bytes, int]] = {}  # newest message of each latched topic written
+        self._latched_topics: set[str] = set()
         self._part = 0
         self._opened_at = 0.0
         self._checkpointed_at = 0.0
@@ -59,14 +68,22 @@ class BagRecorder:
         self._writer = Writer(target, version=BAG_VERSION, storage_plugin=StoragePlugin.MCAP)
         self._writer.open()
         self._writer.storage.bio = CommittedFile(self._writer.storage.bio)
-        self._connections = {topic: self._writer.add_connection(topic, kind, typestore=TYPESTORE)
-                             for topic, kind in self._types.items()}
+        self._connections = {topic: self._connect(topic, kind) for topic, kind in self._types.items()}
+        for topic, (data, receive_time_ns) in self._latched.items():  # each part opens whole, as rosbag2's do
+            self._writer.write(self._connections[topic], receive_time_ns, data)
         self._opened_at = self._checkpointed_at = time.monotonic()
         self._dirty = True
         self.checkpoint()  # a bag that opens from the very start, even before its first message
 
-    def write(self, topic: str, message_type: str, data: bytes, receive_time_ns: int) -> None:
-        """Store one message; message_type as 'nav_msgs/msg/Odometry'."""
+    def _connect(self, topic: str, message_type: str) -> object:
+        qos = (LATCHED_QOS,) if topic in self._latched_topics else ()
+        return self._writer.add_connection(topic, message_type, typestore=TYPESTORE, offered_qos_profiles=qos)
+
+    def write(self, topic: str, message_type: str, data: bytes, receive_time_ns: int, latched: bool = False) -> None:
+        """Store one message; message_type as 'nav_msgs/msg/Odometry'. A latched topic's newest
+        message is also the first of every later bag part."""
+        if latched:
+            self._latched_topics.add(topic)
         if self._writer is None:
             self._open()
         elif self.split_seconds > 0 and time.monotonic() - self._opened_at >= self.split_seconds:
@@ -75,8 +92,10 @@ class BagRecorder:
             self._open()
         if topic not in self._connections:
             self._types[topic] = message_type
-            self._connections[topic] = self._writer.add_connection(topic, message_type, typestore=TYPESTORE)
+            self._connections[topic] = self._connect(topic, message_type)
         self._writer.write(self._connections[topic], receive_time_ns, data)
+        if latched:
+            self._latched[topic] = (bytes(data), receive_time_ns)
         self.counts[topic] = self.counts.get(topic, 0) + 1
         self._dirty = True
         if time.monotonic() - self._checkpointed_at >= CHECKPOINT_PERIOD:
