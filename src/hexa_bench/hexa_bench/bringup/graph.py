@@ -20,11 +20,13 @@ import yaml
 from ament_index_python.packages import get_package_share_directory
 
 from hexa_bench.bringup.flight_summary import FlownVehicle
+from hexa_bench.bringup.scenario import Scenario
 from hexa_dynamics.physics.params import VehicleParameters
 
 LOCKSTEP_BUSY_WAIT = 0.002  # s a lockstep node polls for its next message before it sleeps
 WORLD = '/hexa_dynamics'  # the world node of the dynamics process
 BENCH = '/hexa_bench'
+SPACING = 2.0  # m between the start positions of neighbouring vehicles (ENU x)
 
 
 @dataclass(frozen=True)
@@ -67,6 +69,17 @@ def lockstep_busy_wait(lockstep: bool, nodes: int) -> float:
     flies slower for it.
     """
     return LOCKSTEP_BUSY_WAIT if lockstep and nodes <= (os.cpu_count() or 1) else 0.0
+
+
+def flown_vehicles(scenario: Scenario, vehicles: int) -> list[FlownVehicle]:
+    """/hexa1 ... /hexaN in a row along ENU x, each on its vehicle file, and the first one's Euler shadow if asked."""
+    flown = [FlownVehicle(f'/hexa{k + 1}', (SPACING * k, 0.0, 0.0), vehicle_file=scenario.vehicle_file(k))
+             for k in range(vehicles)]
+    if scenario.euler_shadow:
+        first = flown[0]
+        flown.append(FlownVehicle(f'{first.namespace}_euler', first.start, own_commands=False, shadow=True,
+                                  vehicle_file=first.vehicle_file))
+    return flown
 
 
 def bench_launch(recording: Path, flown: Sequence[FlownVehicle], lockstep: bool) -> NodeLaunch:

@@ -36,6 +36,7 @@ from hexa_bench.bringup.graph import (
     NodeLaunch,
     bench_launch,
     controller_launch,
+    flown_vehicles,
     lockstep_busy_wait,
     vehicle_rotor_count,
     world_launch,
@@ -46,7 +47,6 @@ from hexa_bench.bringup.watch import RunWatch, status_line
 from hexa_bench.recording.topics import STATE_TOPICS, topic_in
 from hexa_bench.testing.probe import RosProbe
 
-SPACING = 2.0  # m between the start positions of neighbouring vehicles (ENU x)
 SETPOINT_QOS_DEPTH = 10_000
 
 
@@ -61,12 +61,7 @@ class Suite:
     def __init__(self, scenario: Scenario, domain_id: int, output: Path, *, vehicles: int = 1,
                  lockstep: bool = True, follow_every_vehicle: bool = False) -> None:
         self.scenario, self.domain_id, self.output, self.lockstep = scenario, domain_id, output, lockstep
-        self.flown = [FlownVehicle(f'/hexa{k + 1}', (SPACING * k, 0.0, 0.0), vehicle_file=scenario.vehicle_file(k))
-                      for k in range(vehicles)]
-        if scenario.euler_shadow:
-            first = self.flown[0]
-            self.flown.append(FlownVehicle(f'{first.namespace}_euler', first.start, own_commands=False, shadow=True,
-                                           vehicle_file=first.vehicle_file))
+        self.flown = flown_vehicles(scenario, vehicles)
         self.controlled = [v for v in self.flown if v.own_commands]
         self.timeout = startup_timeout(len(self.flown))
         self.processes: list[NodeProcess] = []
