@@ -14,8 +14,11 @@ from pathlib import Path
 
 from rosbags.highlevel import AnyReader
 
+from hexa_bench.bringup.graph import share
+from hexa_bench.bringup.layouts import FOXGLOVE_FILE, RVIZ_FILE
 from hexa_bench.bringup.processes import executable_path
 from hexa_bench.recording.recorder import TYPESTORE, recording_parts
+from hexa_bench.testing.layout_check import missing
 from hexa_bench.testing.probe import RosProbe
 from hexa_dynamics.ros.conversions import serialized_stamp_ns, serialized_tf_stamp_ns
 from hexa_dynamics.ros.domains import ros_environment
@@ -78,6 +81,11 @@ def test_demo_records_every_state_under_load_then_runs_the_study(busy_cores, dom
     assert summary['vehicles']['/hexa1']['final_position_error_m'] < 0.05
     report = (tmp_path / 'demo' / 'study' / 'report.md').read_text()
     assert 'Where the paper holds' in report
+    # The run's own layouts, and the demo's in share/, name only what this run recorded.
+    shipped = share('hexa_bench', 'layouts')
+    for folder in (tmp_path / 'demo', shipped):
+        assert missing((folder / RVIZ_FILE).read_text(), (folder / FOXGLOVE_FILE).read_text(),
+                       tmp_path / 'demo' / 'recording' / 'bag') == [], folder
     assert (tmp_path / 'demo' / 'study' / 'timing.png').exists()
 
 

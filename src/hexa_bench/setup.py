@@ -14,6 +14,8 @@ setup(
         ('share/ament_index/resource_index/hexa_parameter_classes', ['resource/parameter_classes/' + package_name]),
         ('share/' + package_name, ['package.xml']),
         ('share/' + package_name + '/scenarios', glob('scenarios/*.yaml')),
+        # The demo's viewer layouts (hexa_bench.bringup.layouts writes them; a test keeps them current).
+        ('share/' + package_name + '/layouts', glob('layouts/*')),
     ],
     install_requires=['setuptools'],
     extras_require={'test': ['pytest']},

@@ -29,6 +29,7 @@ from pathlib import Path
 
 from hexa_bench.bringup.flight_summary import FlownVehicle, summarise, summary_table, write_results
 from hexa_bench.bringup.graph import share
+from hexa_bench.bringup.layouts import FOXGLOVE_FILE, RVIZ_FILE, shown, write_layouts
 from hexa_bench.bringup.scenario import Scenario, ScenarioError, load
 from hexa_bench.bringup.suite import Suite
 from hexa_bench.folders import ensure_writable
@@ -92,6 +93,8 @@ def _add_figures(output: Path, scenario: Scenario, vehicles: Sequence[FlownVehic
     except Exception as error:  # noqa: BLE001 - a figure that cannot be drawn must not undo a flown run
         print(f'hexa_suite: WARN: a figure of the report was not drawn: {type(error).__name__}: {error}',
               file=sys.stderr)
+    captions.append(f'To look at the run: `{FOXGLOVE_FILE}` is a Foxglove layout for `recording/bag`, and '
+                    f'`rviz2 -d {RVIZ_FILE}` shows it beside `ros2 bag play recording/bag` (or a live run).\n')
     with (output / 'report.md').open('a') as report:
         report.write('\n'.join(captions))
 
@@ -172,6 +175,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     timing = dict(zip(('startup', 'flight', 'teardown'), (b - a for a, b in zip(marks, marks[1:]))))
     write_results(output, scenario, summary, time.monotonic() - started, mode=mode, timing=timing)
     _add_figures(output, scenario, [v for v in flown if not v.shadow])
+    write_layouts(output, shown(flown))
     print(summary_table(summary))
     for problem in summary.problems:
         print(f'hexa_suite: FAILED: {problem}', file=sys.stderr)
