@@ -50,6 +50,7 @@ from hexa_dynamics.physics.state import (
     NonFiniteStateError,
     StateOutOfBoundsError,
     VehicleState,
+    state_from_parts,
 )
 
 _ZERO3: Vector3 = (0.0, 0.0, 0.0)
@@ -92,6 +93,8 @@ class MultirotorModel:
         self._ixx, self._iyy, self._izz = p.inertia
         self._max_speed = p.max_rotor_speed
         self._inv_tau = 0.0 if p.motor_time_constant == 0.0 else 1.0 / p.motor_time_constant
+        self._figures = (self._k_over_mass, self._drag_over_mass, self._gravity, self._rotor_inertia,
+                         self._ixx, self._iyy, self._izz, self._inv_tau)  # read in one go by _forces
 
     # -- states ---------------------------------------------------------------------------
 
@@ -124,14 +127,8 @@ class MultirotorModel:
 
     def from_flat(self, y: Sequence[float], on_ground: bool = False) -> VehicleState:
         a, w = self._omega_index, self._rotor_index
-        return VehicleState(
-            position=(y[0], y[1], y[2]),
-            velocity=(y[3], y[4], y[5]),
-            attitude=tuple(y[6:a]),
-            angular_velocity=(y[a], y[a + 1], y[a + 2]),
-            rotor_speeds=tuple(y[w:]),
-            on_ground=on_ground,
-        )
+        return state_from_parts((y[0], y[1], y[2]), (y[3], y[4], y[5]), tuple(y[6:a]), (y[a], y[a + 1], y[a + 2]),
+                                tuple(y[w:]), on_ground=on_ground)
 
     def quaternion(self, state: VehicleState) -> Quaternion:
         raise NotImplementedError
@@ -152,6 +149,8 @@ class MultirotorModel:
         if len(command) != self.rotor_count:
             raise ValueError(f'command must have {self.rotor_count} rotor speeds, got {len(command)}')
         top, stopped = self._max_speed, self._stopped
+        if not stopped:  # the usual case, without the index
+            return tuple([0.0 if u < 0.0 else (top if u > top else float(u)) for u in command])
         return tuple(0.0 if u < 0.0 or i in stopped else (top if u > top else float(u)) for i, u in enumerate(command))
 
     def derivative(self, y: Sequence[float], command: Sequence[float]) -> list[float]:
@@ -164,31 +163,29 @@ class MultirotorModel:
         b3 is R e3, the body z axis (down in FRD) expressed in the world frame.
         Returns (ax, ay, az, dp, dq, dr, [dω_1, ..., dω_n]).
         """
-        wi = self._rotor_index
-        rotors = y[wi:]
-        thrust = roll = pitch = yaw = spin = 0.0
-        for (e, c_roll, c_pitch, c_yaw, sign), w in zip(self._rotor_coefficients, rotors):
+        k_over_mass, drag, gravity, j_r, ixx, iyy, izz, inv_tau = self._figures
+        thrust = roll = pitch = yaw = spin = spin_up = 0.0
+        rates = []
+        for (e, c_roll, c_pitch, c_yaw, sign), w, u in zip(self._rotor_coefficients, y[self._rotor_index:], command):
             w2 = w * w
             thrust += e * w2
             roll += c_roll * w2
             pitch += c_pitch * w2
             yaw += c_yaw * w2
             spin += sign * w
-        f = thrust * self._k_over_mass
-        drag = self._drag_over_mass
+            rate = (u - w) * inv_tau if inv_tau else 0.0
+            rates.append(rate)
+            spin_up += sign * rate  # for ḣ_z: the reaction torque of the rotors' acceleration
+        spin_up *= j_r
+        f = thrust * k_over_mass
         oi = self._omega_index
         wx, wy, wz = y[oi], y[oi + 1], y[oi + 2]
-        ixx, iyy, izz = self._ixx, self._iyy, self._izz
         # Angular momentum of the body plus the rotors' net spin (docs/equations.md, "Rotation").
-        hx, hy, hz = ixx * wx, iyy * wy, izz * wz + self._rotor_inertia * spin
-        inv_tau = self._inv_tau
-        rates = [(u - w) * inv_tau for u, w in zip(command, rotors)] if inv_tau else [0.0] * self.rotor_count
-        # ḣ_z: the reaction torque of the rotors' acceleration.
-        spin_up = self._rotor_inertia * sum(sign * rate for sign, rate in zip(self._spin_signs, rates))
+        hx, hy, hz = ixx * wx, iyy * wy, izz * wz + j_r * spin
         return (
             -f * b3[0] - drag * y[3],
             -f * b3[1] - drag * y[4],
-            self._gravity - f * b3[2] - drag * y[5],
+            gravity - f * b3[2] - drag * y[5],
             (roll - (wy * hz - wz * hy)) / ixx,
             (pitch - (wz * hx - wx * hz)) / iyy,
             (yaw - spin_up - (wx * hy - wy * hx)) / izz,
@@ -232,19 +229,21 @@ class MultirotorModel:
         """Checks, normalisation, motor limits and ground contact after any integrator step."""
         if not math.isfinite(sum(y)):
             raise NonFiniteStateError(f'integration produced a non-finite state from {previous!r}')
-        oi = self._omega_index
-        if (max(abs(y[0]), abs(y[1]), abs(y[2])) > MAX_POSITION or max(abs(y[3]), abs(y[4]), abs(y[5])) > MAX_SPEED
-                or max(abs(y[oi]), abs(y[oi + 1]), abs(y[oi + 2])) > MAX_BODY_RATE):
+        oi, x, v, w = self._omega_index, MAX_POSITION, MAX_SPEED, MAX_BODY_RATE
+        if not (-x <= y[0] <= x and -x <= y[1] <= x and -x <= y[2] <= x and -v <= y[3] <= v and -v <= y[4] <= v
+                and -v <= y[5] <= v and -w <= y[oi] <= w and -w <= y[oi + 1] <= w and -w <= y[oi + 2] <= w):
             raise StateOutOfBoundsError(
                 f'integration left the physical bounds (|position| {MAX_POSITION:g} m, |velocity| {MAX_SPEED:g} m/s, '
                 f'|body rate| {MAX_BODY_RATE:g} rad/s per axis): position {y[0:3]}, velocity {y[3:6]}, '
                 f'body rate {y[oi:oi + 3]}')
         self.normalize_attitude(y)
         wi, top = self._rotor_index, self._max_speed
-        y[wi:] = [0.0 if w < 0.0 else (top if w > top else w) for w in y[wi:]]
+        rotors = [0.0 if w < 0.0 else (top if w > top else w) for w in y[wi:]]
         if self.ground and y[2] >= 0.0:
+            y[wi:] = rotors
             return self._constrain(y)
-        return self.from_flat(y)
+        return state_from_parts((y[0], y[1], y[2]), (y[3], y[4], y[5]), tuple(y[6:oi]), (y[oi], y[oi + 1], y[oi + 2]),
+                                tuple(rotors))
 
     def normalize_attitude(self, y: list[float]) -> None:
         """Project the attitude back onto its manifold after a step."""

@@ -47,3 +47,23 @@ class VehicleState:
     angular_velocity: Vector3  # rad/s, body FRD
     rotor_speeds: tuple[float, ...]  # rad/s, rotor 1..n
     on_ground: bool = False  # resting on the ground plane z = 0
+
+
+_NEW = object.__new__
+_SLOTS = tuple(VehicleState.__dict__[name].__set__ for name in
+               ('position', 'velocity', 'attitude', 'angular_velocity', 'rotor_speeds', 'on_ground'))
+
+
+def state_from_parts(position: Vector3, velocity: Vector3, attitude: tuple[float, ...], angular_velocity: Vector3,
+                     rotor_speeds: tuple[float, ...], *, on_ground: bool = False) -> VehicleState:
+    """`VehicleState(...)` for a model step, which builds one per step: the frozen dataclass's __init__ sets
+    each slot through object.__setattr__, three times the cost of setting the slots directly, as this does."""
+    state = _NEW(VehicleState)
+    set_position, set_velocity, set_attitude, set_angular_velocity, set_rotor_speeds, set_on_ground = _SLOTS
+    set_position(state, position)
+    set_velocity(state, velocity)
+    set_attitude(state, attitude)
+    set_angular_velocity(state, angular_velocity)
+    set_rotor_speeds(state, rotor_speeds)
+    set_on_ground(state, on_ground)
+    return state
