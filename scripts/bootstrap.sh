@@ -3,7 +3,8 @@
 #   1. a virtual environment in .venv/ (git-ignored),
 #   2. the pinned requirements (requirements.txt, with every transitive pin in constraints.txt),
 #   3. `colcon build` of interfaces/ (the tf2_msgs message package, C and C++ code that the
-#      machine's compiler and cmake build) and src/ into build/ and install/.
+#      machine's compiler and cmake build) and src/ into build/ and install/, then the
+#      numba compilation of the physics kernels into their cache.
 # Each stage runs only when its inputs changed since the last success, so a second run
 # with nothing changed does nothing and takes a moment. Source this file's sibling env.sh
 # afterwards (or let scripts/main.sh and scripts/test.sh do it).
@@ -62,5 +63,16 @@ if [ "$(cat "$root/install/.build-stamp" 2>/dev/null)" != "$build_stamp" ] || [ 
     colcon --log-base "$root/log/colcon" build --base-paths interfaces src --build-base build --install-base install \
       --metas colcon.meta --cmake-args -DBUILD_TESTING=OFF
   ) >"$root/log/bootstrap-colcon.log" 2>&1 || fail "colcon build failed" "$root/log/bootstrap-colcon.log"
+  # Compile the physics kernels into numba's cache beside the installed module, so that no
+  # node pays the JIT at start-up (a warm start loads them in a fraction of a second).
+  echo "bootstrap: compiling the physics kernels (log: log/bootstrap-numba.log)"
+  (
+    # shellcheck disable=SC1091
+    source "$venv/bin/activate"
+    set +u
+    # shellcheck disable=SC1091
+    source "$root/install/setup.bash"
+    python -m hexa_dynamics.physics.compiled_model
+  ) >"$root/log/bootstrap-numba.log" 2>&1 || fail "the physics kernels did not compile" "$root/log/bootstrap-numba.log"
   echo "$build_stamp" >"$root/install/.build-stamp"
 fi

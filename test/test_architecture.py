@@ -14,7 +14,7 @@ PACKAGES = ('hexa_dynamics', 'hexa_control', 'hexa_bench')
 # The physics and control cores and the study: pure Python + numpy/scipy (+ matplotlib for the figures).
 PURE = ('hexa_dynamics.physics', 'hexa_dynamics.description', 'hexa_control.control', 'hexa_bench.study')
 ROS_PACKAGES = {'rclpy', 'rcl_interfaces', 'ament_index_python', 'builtin_interfaces', 'std_srvs'}
-PYTHON_KEYS = {'numpy': 'python3-numpy', 'scipy': 'python3-scipy', 'yaml': 'python3-yaml',
+PYTHON_KEYS = {'numpy': 'python3-numpy', 'scipy': 'python3-scipy', 'yaml': 'python3-yaml', 'numba': 'python3-numba',
                'matplotlib': 'python3-matplotlib'}
 ADAPTERS = ('hexa_dynamics.ros', 'hexa_dynamics.node', 'hexa_control.node', 'hexa_bench.recording',
             'hexa_bench.testing', 'hexa_bench.bringup')

@@ -1,0 +1,176 @@
+"""The two attitude models with their RK4 step compiled (`compiled`): drop-in `DynamicsModel`s.
+
+A compiled model is its Python model (states, conversions, checks, errors, ground contact
+are the Python model's own) whose `step` runs the numba kernel. A step the kernel cannot
+finish as OK (a non-finite or out-of-bounds result, gimbal lock) is replayed on the Python
+model, so the errors and their messages are the reference's; a step that ends on the
+ground is settled by the Python model's ground constraint. `advance` takes many steps
+under one command in a single kernel call (the world's publish period, the study's runs).
+Quaternions scalar-first; frames NED/FRD, as in the core.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from hexa_dynamics.physics import compiled
+from hexa_dynamics.physics.model import EULER_SINGULARITY_COS, EulerModel, QuaternionModel, make_model
+from hexa_dynamics.physics.params import VehicleParameters
+from hexa_dynamics.physics.rigid_body import MultirotorModel
+from hexa_dynamics.physics.state import (
+    MAX_BODY_RATE,
+    MAX_POSITION,
+    MAX_SPEED,
+    GimbalLockError,
+    NonFiniteStateError,
+    VehicleState,
+)
+from hexa_dynamics.physics.world_parameters import CORES
+
+
+class CompiledStep(MultirotorModel):
+    """The kernel's arrays of one vehicle, and the steps that use them."""
+
+    kind = compiled.QUATERNION
+
+    def __init__(self, params: VehicleParameters | None = None, *, ground: bool = True) -> None:
+        super().__init__(params, ground=ground)
+        self._constants = np.array([self._k_over_mass, self._drag_over_mass, self._gravity, self._rotor_inertia,
+                                    self._ixx, self._iyy, self._izz, self._inv_tau, self._max_speed,
+                                    MAX_POSITION, MAX_SPEED, MAX_BODY_RATE, EULER_SINGULARITY_COS])
+        self._rotors = np.array([(*c, float(i in self._stopped)) for i, c in enumerate(self._rotor_coefficients)])
+        self._work = np.zeros((compiled.WORK_ROWS, self.state_size))
+        self._loaded_state: VehicleState | None = None
+        self._loaded_command: Sequence[float] | None = None
+
+    def _load(self, state: VehicleState, command: Sequence[float], dt: float) -> None:
+        """Put state and command into the work array, unless they are the ones already there."""
+        if not dt > 0.0 or not math.isfinite(dt):
+            raise ValueError(f'dt must be a positive finite number of seconds, got {dt!r}')
+        if command is not self._loaded_command or type(command) is not tuple:  # a simulator passes one tuple
+            if len(command) != self.rotor_count:
+                raise ValueError(f'command must have {self.rotor_count} rotor speeds, got {len(command)}')
+            compiled.load_command(tuple(map(float, command)), self._constants, self._rotors, self._work)
+            self._loaded_command = command
+        if state is not self._loaded_state:  # states are immutable: the one this model returned is in work[Y]
+            compiled.load_state(state.position, state.velocity, state.attitude, state.angular_velocity,
+                                state.rotor_speeds, self._work)
+
+    def _kept(self, flat: list[float]) -> VehicleState:
+        self._loaded_state = state = self.from_flat(flat)
+        return state
+
+    def step(self, state: VehicleState, command: Sequence[float], dt: float) -> VehicleState:
+        """One RK4 step of dt seconds under a constant rotor speed command, in compiled code."""
+        current, _, error = self.advance(state, command, dt, 1)
+        if error is not None:
+            raise error
+        return current
+
+    def advance(self, state: VehicleState, command: Sequence[float], dt: float,
+                steps: int) -> tuple[VehicleState, int, ArithmeticError | None]:
+        """`steps` steps under one command: (the state after the last good step, steps taken, the error or None).
+
+        Fewer steps are taken only when one raises (gimbal lock, a blown-up state); the state
+        returned is then the one before it, as a halted simulator keeps it.
+        """
+        current, taken = state, 0
+        while taken < steps:
+            self._load(current, command, dt)
+            done, status = compiled.steps(self.kind, dt, steps - taken, self._constants, self._rotors, self.ground,
+                                          self._work)
+            if done:
+                current, taken = self._kept(self._work[compiled.Y].tolist()), taken + done
+            if status == compiled.OK:
+                break
+            self._loaded_state = None
+            if status == compiled.ON_GROUND:  # work[OUT] is the step's end, checked; the ground settles it
+                current, taken = self._constrain(self._work[compiled.OUT].tolist()), taken + 1
+                continue
+            try:  # the step the kernel would not end: the reference raises its error (or, near it, takes it)
+                current = MultirotorModel.step(self, current, command, dt)
+            except (GimbalLockError, NonFiniteStateError) as error:
+                return current, taken, error
+            taken += 1
+        return current, taken, None
+
+
+    def run_schedule(self, state: VehicleState, schedule: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+                     dt: float, steps: int) -> tuple[VehicleState, int, ArithmeticError | None]:
+        """`steps` steps from state at t = 0 under a command schedule (base, gains, frequencies, phases;
+        `compiled.scheduled_command`) sampled at each RK4 stage: (the last good state, steps taken, the error).
+
+        The study's fixed-step run in one call; the ground is not applied, as in the study's models.
+        """
+        compiled.load_state(state.position, state.velocity, state.attitude, state.angular_velocity,
+                            state.rotor_speeds, self._work)
+        self._loaded_state = None
+        taken, status = compiled.scheduled_steps(self.kind, dt, steps, *schedule, self._constants, self._rotors,
+                                                 self._work)
+        last = self.from_flat(self._work[compiled.Y].tolist())
+        if status == compiled.OK:
+            return last, taken, None
+        n = self.rotor_count
+        start, middle, end = (self._work[row, :n].tolist() for row in (compiled.U, compiled.U_MIDDLE, compiled.U_END))
+        try:  # the reference's error and message for the step the kernel would not end
+            replayed = self.step_inputs(last, start, middle, end, dt)
+        except (GimbalLockError, NonFiniteStateError) as error:
+            return last, taken, error
+        return replayed, taken + 1, ArithmeticError(
+            f'the compiled kernel stopped at step {taken + 1} (status {status}) where the Python model goes on')
+
+
+class CompiledQuaternionModel(CompiledStep, QuaternionModel):
+    """The quaternion model, stepped in compiled code."""
+
+    kind = compiled.QUATERNION
+
+
+class CompiledEulerModel(CompiledStep, EulerModel):
+    """The Euler-angle model, stepped in compiled code; gimbal lock raises as the Python model does."""
+
+    kind = compiled.EULER
+
+
+COMPILED_MODELS: dict[str, type[MultirotorModel]] = {
+    'quaternion': CompiledQuaternionModel,
+    'euler': CompiledEulerModel,
+}
+
+
+def make_core_model(core: str, representation: str, params: VehicleParameters | None = None) -> MultirotorModel:
+    """The model of an attitude representation, stepped by the core named ('compiled' or 'python')."""
+    if core == 'python':
+        return make_model(representation, params)
+    if core != 'compiled':
+        raise ValueError(f'physics_core must be one of {list(CORES)}, got {core!r}')
+    make_model(representation)  # its error for an unknown representation
+    return COMPILED_MODELS[representation](params)
+
+
+def advance(model: MultirotorModel, state: VehicleState, command: Sequence[float], dt: float,
+            steps: int) -> tuple[VehicleState, int, ArithmeticError | None]:
+    """`CompiledStep.advance` for any model: a Python model steps one step at a time."""
+    if isinstance(model, CompiledStep):
+        return model.advance(state, command, dt, steps)
+    for taken in range(steps):
+        try:
+            state = model.step(state, command, dt)
+        except (GimbalLockError, NonFiniteStateError) as error:
+            return state, taken, error
+    return state, steps, None
+
+
+def warm() -> None:
+    """Compile (or load from the cache) every kernel: bootstrap runs this once after the build."""
+    for model_class in COMPILED_MODELS.values():
+        model = model_class()
+        idle = [0.0] * model.rotor_count
+        model.advance(model.step(model.initial_state(position=(0.0, 0.0, -1.0)), idle, 1e-3), idle, 1e-3, 2)
+
+
+if __name__ == '__main__':
+    warm()
