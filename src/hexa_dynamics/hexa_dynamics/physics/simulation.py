@@ -17,13 +17,14 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from fractions import Fraction
 
+from hexa_dynamics.physics.compiled_model import advance, make_core_model
 from hexa_dynamics.physics.frames import FrameConvention, frame_convention
-from hexa_dynamics.physics.model import MODELS, make_model
+from hexa_dynamics.physics.model import MODELS
 from hexa_dynamics.physics.parameter_spec import check_described, described
 from hexa_dynamics.physics.params import VehicleParameters
 from hexa_dynamics.physics.rigid_body import MultirotorModel
 from hexa_dynamics.physics.rotations import yaw_quaternion
-from hexa_dynamics.physics.state import GimbalLockError, NonFiniteStateError, VehicleState
+from hexa_dynamics.physics.state import VehicleState
 from hexa_dynamics.physics.world_parameters import WorldParameters
 
 
@@ -112,7 +113,8 @@ class Simulator:
         self.world = world if world is not None else WorldParameters()
         self.check(vehicle, self.world)
         self.frames: FrameConvention = frame_convention(self.setup.frame_convention, self.setup.frame_prefix)
-        self.model: MultirotorModel = make_model(self.setup.attitude_representation, vehicle)
+        self.model: MultirotorModel = make_core_model(self.world.physics_core, self.setup.attitude_representation,
+                                                      vehicle)
         start = self.frames.position_to_core(self.setup.initial_position)
         # An airborne start is trimmed: rotors at hover speed, so a hover command holds it.
         airborne = start[2] < 0.0
@@ -230,24 +232,31 @@ class Simulator:
     # -- stepping -------------------------------------------------------------------------
 
     def advance(self, steps: int) -> None:
-        """Integrate `steps` physics steps with the current command (and the failsafe)."""
+        """Integrate `steps` physics steps with the current command (and the failsafe).
+
+        The steps go to the model in runs under one command (a whole publish period, unless
+        the failsafe's timeout falls inside it), so a compiled model takes them in one call.
+        """
         dt = self.world.dt
         timeout_steps = self.world.command_timeout * self.world.physics_rate
         free_running = not self.world.lockstep
         self.answered = False
-        for _ in range(steps):
+        while steps > 0:
+            watching = (free_running and timeout_steps > 0.0 and not self.failsafe_active
+                        and self._last_command_step is not None)
+            run = steps
+            if watching:  # stop the run at the step after which the timeout has passed
+                run = min(steps, max(1, math.ceil(timeout_steps - (self.step_index - self._last_command_step))))
             command = (0.0,) * self.vehicle.rotor_count if self.failsafe_active else self.command
             if not self.halted_reason:
-                try:
-                    self.state = self.model.step(self.state, command, dt)
-                except (GimbalLockError, NonFiniteStateError) as error:
+                self.state, _, error = advance(self.model, self.state, command, dt, run)
+                if error is not None:  # GimbalLockError, NonFiniteStateError
                     # The state stays at the last good values; time goes on so clients never stall.
                     self.halted_reason = str(error)
                     self.counters['model_halted'] += 1
-            self.step_index += 1
-            if (free_running and timeout_steps > 0.0 and not self.failsafe_active
-                    and self._last_command_step is not None
-                    and self.step_index - self._last_command_step >= timeout_steps):
+            self.step_index += run
+            steps -= run
+            if watching and self.step_index - self._last_command_step >= timeout_steps:
                 self.failsafe_active = True
                 self.counters['failsafe_events'] += 1
 
@@ -265,7 +274,7 @@ class Simulator:
     def reconfigure(self, vehicle: VehicleParameters, setup: VehicleSetup, world: WorldParameters) -> None:
         """Apply run-time parameter changes, carrying the state across a model change."""
         self.check(vehicle, world, self.vehicle.rotor_count)
-        model = make_model(setup.attitude_representation, vehicle)
+        model = make_core_model(world.physics_core, setup.attitude_representation, vehicle)
         old = self.model
         state = model.initial_state(
             position=self.state.position, quaternion=old.quaternion(self.state), velocity=self.state.velocity,

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from hexa_dynamics.physics.parameter_spec import check_described, described
 
 _RATE_TOLERANCE = 1e-9
+CORES = ('compiled', 'python')  # how vehicles are stepped: numba kernels, or the readable reference models
 
 
 @dataclass(frozen=True)
@@ -29,6 +30,10 @@ class WorldParameters:
         250.0, 'State messages per second of sim time, Hz; must divide physics_rate.', minimum=0.1,
         maximum=100000.0, read_only=True,
     )  # Hz
+    physics_core: str = described(
+        'compiled', 'How the vehicles are stepped: compiled (numba kernels of the RK4 step) or python (the readable '
+        'reference models; the same numbers, several times slower).', choices=CORES, read_only=True,
+    )
     lockstep: bool = described(
         False, 'Own /clock and wait, after each publish period, for the command stamped with that state '
         '(from every vehicle) and for every lockstep recorder.', read_only=True,
