@@ -163,14 +163,17 @@ def _lockstep_record(probe, start_node, count):
 
 
 def test_lockstep_runs_are_bit_identical(domain_id, tmp_path):
+    """Two runs on the compiled core (the default) give the same bytes; so does a third on the Python core,
+    as the kernels do the reference's operations in the same order (on this machine's LLVM)."""
     from hexa_bench.bringup.processes import NodeProcess
     from hexa_bench.testing.probe import RosProbe
     runs = []
-    for run in range(2):
+    for run, core in enumerate(('compiled', 'compiled', 'python')):
         probe = RosProbe(domain_id)
         started = []
 
-        def start(package, executable, started=started, log=tmp_path / f'run{run}.log', **kwargs):
+        def start(package, executable, started=started, log=tmp_path / f'run{run}.log', core=core, **kwargs):
+            kwargs['parameters'] = {**kwargs.get('parameters', {}), 'physics_core': core}
             process = NodeProcess(package, executable, domain_id, log_path=log, **kwargs)
             started.append(process)
             return process
@@ -181,10 +184,12 @@ def test_lockstep_runs_are_bit_identical(domain_id, tmp_path):
             for process in started:
                 process.stop()
             probe.close()
-    for first, second in zip(*runs):
-        assert len(first) == len(second) == 500
+    for first, second, python in zip(*runs):
+        assert len(first) == len(second) == len(python) == 500
         assert first == second
-    print('two lockstep runs: 500 states of odom, imu, motor_speed and pose, byte for byte identical')
+        assert python == first
+    print('three lockstep runs, two compiled and one Python: 500 states of odom, imu, motor_speed and pose, '
+          'byte for byte identical')
 
 
 def test_clock_is_monotonic_and_period_exact_in_lockstep(probe, start_node):
