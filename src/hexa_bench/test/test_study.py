@@ -9,7 +9,7 @@ import pytest
 from hexa_bench.study import cli
 from hexa_bench.study.cost import cost_study, observed_order
 from hexa_bench.study.gimbal_lock import gimbal_lock_prescribed, near_misses
-from hexa_bench.study.manoeuvres import LOOP_RATE, ordinary_flight
+from hexa_bench.study.manoeuvres import LOOP_RATE, ordinary_flight, pitch_over
 from hexa_bench.study.runner import run
 
 
@@ -40,6 +40,21 @@ def test_rk4_converges_at_fourth_order_on_the_ordinary_flight():
         assert 3.5 < order < 5.0  # a held command would give 1, a wrong stage 2 or 3
 
 
+def test_the_compiled_runs_fly_the_cpython_runs_step_for_step():
+    rows = cost_study(ordinary_flight(), [400, 1600], repeats=1)
+    compiled = cost_study(ordinary_flight(), [400, 1600], repeats=1, implementation='compiled')
+    for python in (r for r in rows if r.integrator == 'rk4'):
+        twin = next(c for c in compiled if (c.model, c.points) == (python.model, python.points))
+        assert twin.completed and twin.integrator == 'rk4 compiled'
+        assert math.dist((twin.final_x_m, twin.final_y_m, twin.final_z_m),
+                         (python.final_x_m, python.final_y_m, python.final_z_m)) < 1e-9
+        assert twin.attitude_error_rad == pytest.approx(python.attitude_error_rad, rel=1e-6, abs=1e-13)
+    python, compiled = (next(r for r in cost_study(pitch_over(), [400], repeats=1, implementation=i)
+                             if r.model == 'euler' and r.integrator.startswith('rk4')) for i in ('cpython', 'compiled'))
+    assert not compiled.completed and compiled.note == python.note  # the Python model's own flag, same step
+    assert compiled.stopped_at_s == python.stopped_at_s
+
+
 def test_small_sweep_writes_every_file_with_its_columns(tmp_path):
     summary = run(tmp_path, max_points=400, repeats=2, min_points=100, count=3)
     with (tmp_path / 'timing.csv').open() as stream:
@@ -48,8 +63,12 @@ def test_small_sweep_writes_every_file_with_its_columns(tmp_path):
             'rhs_evaluations', 'position_error_m', 'attitude_error_rad', 'completed'} <= set(timing[0])
     assert {(r['manoeuvre'], r['model'], r['integrator']) for r in timing} == {
         (m, model, i) for m in ('ordinary', 'pitch_over') for model in ('quaternion', 'euler')
-        for i in ('rk4', 'solve_ivp RK45')}
-    assert sorted({int(r['points']) for r in timing}) == [100, 200, 400]
+        for i in ('rk4', 'solve_ivp RK45', 'rk4 compiled')}
+    assert sorted({int(r['points']) for r in timing if r['integrator'] != 'rk4 compiled'}) == [100, 200, 400]
+    # The compiled sweep goes ten times further at the same density: 100 to 4000, two N per doubling.
+    assert summary.compiled_points == sorted({int(r['points']) for r in timing if r['integrator'] == 'rk4 compiled'})
+    assert summary.compiled_points[0] == 100 and summary.compiled_points[-1] == 4000
+    assert len(summary.compiled_euler_over_quaternion_rk4_time) == len(summary.compiled_points)
     with (tmp_path / 'euler_angles.csv').open() as stream:
         angles = list(csv.DictReader(stream))
     assert {'t', 'euler_model_pitch', 'quaternion_model_pitch', 'q0', 'q3', 'quaternion_error_rad'} <= set(angles[0])
@@ -64,6 +83,8 @@ def test_small_sweep_writes_every_file_with_its_columns(tmp_path):
     assert f'{summary.gimbal_lock_prescribed.quaternion_max_error_rad:.1e}' in text
     assert 'Where the paper holds' in text
     assert 'it holds above 1.05, a margin for timing noise' in text and 'lower by more than 0.05' in text
+    assert '| quaternions are computationally cheaper (CPython) |' in text
+    assert '| quaternions are computationally cheaper (compiled) |' in text and 'quartiles' in text
     with (tmp_path / 'rotor_failures.csv').open() as stream:
         failures = list(csv.DictReader(stream))
     assert len(failures) == 2 * (1 + 6 + 15) and {r['layout'] for r in failures} == {'PNPNPN', 'PPNNPN'}

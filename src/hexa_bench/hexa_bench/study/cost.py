@@ -1,7 +1,8 @@
 """The paper's cost claim (its Fig. 2): wall time and final error against the number of points N.
 
-Fixed-step RK4 runs of both models are interleaved and repeated (medians and quartiles), each
-followed by one adaptive solve_ivp run returning the same N points.
+Fixed-step RK4 runs of both models are interleaved and repeated (medians and quartiles), in
+one of two implementations: CPython (the readable models, each followed by one adaptive
+solve_ivp run returning the same N points) or compiled (the numba kernel, `rk4 compiled`).
 """
 
 from __future__ import annotations
@@ -14,7 +15,8 @@ import numpy as np
 
 from hexa_bench.study.manoeuvres import Manoeuvre
 from hexa_bench.study.results import CostRow
-from hexa_bench.study.runs import Errors, Run, final_errors, reference_final, run_adaptive, run_rk4
+from hexa_bench.study.runs import Errors, Run, final_errors, reference_final, run_adaptive, run_rk4, run_rk4_compiled
+from hexa_dynamics.physics.compiled_model import CompiledEulerModel, CompiledQuaternionModel
 from hexa_dynamics.physics.model import EulerModel, QuaternionModel
 
 
@@ -23,10 +25,19 @@ def point_counts(minimum: float = 1e2, maximum: float = 1e6, count: int = 9) -> 
     return sorted({int(round(n)) for n in np.logspace(math.log10(minimum), math.log10(maximum), count)})
 
 
+IMPLEMENTATIONS = ('cpython', 'compiled')  # the RK4 runs as readable Python, or as the numba kernel
+
+
 def cost_study(manoeuvre: Manoeuvre, counts: Sequence[int], repeats: int,
-               progress: Callable[[str], None] = lambda _m: None) -> list[CostRow]:
-    """Wall time and error against N for both models and both integrators."""
-    models = (QuaternionModel(manoeuvre.params, ground=False), EulerModel(manoeuvre.params, ground=False))
+               progress: Callable[[str], None] = lambda _m: None, implementation: str = 'cpython') -> list[CostRow]:
+    """Wall time and error against N for both models: fixed-step RK4 in one implementation, and (in
+    CPython) adaptive solve_ivp, which has no compiled counterpart here."""
+    compiled = implementation == 'compiled'
+    models = ((CompiledQuaternionModel(manoeuvre.params, ground=False), CompiledEulerModel(manoeuvre.params,
+                                                                                            ground=False))
+              if compiled else (QuaternionModel(manoeuvre.params, ground=False),
+                                EulerModel(manoeuvre.params, ground=False)))
+    fixed_step = run_rk4_compiled if compiled else run_rk4
     reference = reference_final(manoeuvre)
     rows = []
     for points in counts:
@@ -35,7 +46,7 @@ def cost_study(manoeuvre: Manoeuvre, counts: Sequence[int], repeats: int,
         # Interleave the models, so slow drifts of the machine hit both alike.
         for _ in range(repeats):
             for model in models:
-                run = run_rk4(model, manoeuvre, points)
+                run = fixed_step(model, manoeuvre, points)
                 timings[model.representation].append(run.wall_time)
                 last[model.representation] = run
         for model in models:
@@ -43,10 +54,10 @@ def cost_study(manoeuvre: Manoeuvre, counts: Sequence[int], repeats: int,
             errors = final_errors(model, run, reference)
             samples = timings[model.representation]
             rows.append(_row(manoeuvre, run, errors, samples))
-        for model in models:
+        for model in models if not compiled else ():
             adaptive, _ = run_adaptive(model, manoeuvre, points)
             rows.append(_row(manoeuvre, adaptive, final_errors(model, adaptive, reference), [adaptive.wall_time]))
-        progress(f'{manoeuvre.name}: N = {points} done')
+        progress(f'{manoeuvre.name} ({implementation}): N = {points} done')
     return rows
 
 

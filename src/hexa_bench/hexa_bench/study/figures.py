@@ -17,7 +17,8 @@ import numpy as np
 from hexa_bench.study.results import CostRow, PitchOver, PrescribedLoop
 
 MODELS = {'euler': 'tab:orange', 'quaternion': 'tab:blue'}  # colour per attitude model
-INTEGRATORS = {'rk4': ('-', 'o'), 'solve_ivp RK45': ('--', 's')}  # line and marker per integrator
+# Line and marker per integrator: the CPython RK4, adaptive solve_ivp, and the compiled RK4.
+INTEGRATORS = {'rk4': ('-', 'o'), 'solve_ivp RK45': ('--', 's'), 'rk4 compiled': (':', '^')}
 COMPONENTS = {'q0': '-', 'q1': '--', 'q2': '-.', 'q3': ':'}  # so that equal components stay visible
 REFERENCE = 'DOP853 at rtol 1e-12 on the quaternion model'  # what the convergence errors are against
 
@@ -54,7 +55,7 @@ def _series(axis: Any, rows: Sequence[CostRow], manoeuvre: str, value: Any) -> l
 
 
 def timing_figure(rows: Sequence[CostRow]) -> Any:
-    """Fig. 2: wall time against N, ordinary flight and pitch-over."""
+    """Fig. 2: wall time against N, ordinary flight and pitch-over; CPython and compiled RK4 on one axis."""
     figure, axes = _pyplot().subplots(1, 2, figsize=(11, 4.2))
     for axis, manoeuvre in zip(axes, ('ordinary', 'pitch_over')):
         _series(axis, rows, manoeuvre, lambda r: r.wall_median_s)

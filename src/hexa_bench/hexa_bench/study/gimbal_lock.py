@@ -12,7 +12,15 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from hexa_bench.study.manoeuvres import LOOP_RATE, LOOP_START, Manoeuvre, loop_reference, pitch_over, prescribed_loop
+from hexa_bench.study.manoeuvres import (
+    LOOP_RATE,
+    LOOP_START,
+    Manoeuvre,
+    Schedule,
+    loop_reference,
+    pitch_over,
+    prescribed_loop,
+)
 from hexa_bench.study.results import AdaptiveOutcome, NearMiss, PitchOver, PrescribedLoop
 from hexa_bench.study.runs import Run, run_adaptive, run_rk4
 from hexa_dynamics.physics.model import EulerModel, QuaternionModel
@@ -101,7 +109,7 @@ def near_misses(points: int, misses_deg: Sequence[float] = (1.0, 0.1, 0.01, 0.00
         # A body-x component of the rate keeps the nose off the axis's normal plane.
         rate = (math.hypot(*LOOP_RATE) * math.sin(math.radians(miss)), LOOP_RATE[1], LOOP_RATE[2])
         manoeuvre = Manoeuvre('near_miss', f'the prescribed loop peaking {miss}° short of vertical', 2.0, params,
-                              (0.0, 0.0, -10.0), LOOP_START, rate, lambda _t: (0.0,) * params.rotor_count)
+                              (0.0, 0.0, -10.0), LOOP_START, rate, Schedule.constant([0.0] * params.rotor_count))
         reference = quaternion_multiply(LOOP_START, quaternion_exp(tuple(w * manoeuvre.duration for w in rate)))
         for model in (QuaternionModel(params, ground=False), EulerModel(params, ground=False)):
             peak = [-math.pi]

@@ -14,7 +14,7 @@ SLOPE_MARGIN = 0.05  # by how much the quaternion log-log slope must be lower fo
 
 def markdown_report(summary: StudySummary, rows: Sequence[CostRow], misses: Sequence[NearMiss]) -> str:
     """report.md: every number read from this run's results."""
-    n_max = max(r.points for r in rows)
+    n_max = max(summary.points)
     q_big = find_row(rows, manoeuvre='ordinary', model='quaternion', integrator='rk4', points=n_max)
     e_big = find_row(rows, manoeuvre='ordinary', model='euler', integrator='rk4', points=n_max)
     ratios = summary.euler_over_quaternion_rk4_time
@@ -39,6 +39,7 @@ def markdown_report(summary: StudySummary, rows: Sequence[CostRow], misses: Sequ
         'its wall time grows with N only through output interpolation.',
         '- Per step the quaternion model integrates one state more but needs no trigonometry; the Euler model '
         'evaluates sines, cosines and a tangent. The table at the end says which way that came out here.',
+        *_compiled_lines(summary, rows),
         '',
         '## Accuracy and convergence',
         '',
@@ -92,6 +93,31 @@ def markdown_report(summary: StudySummary, rows: Sequence[CostRow], misses: Sequ
     return '\n'.join(lines) + '\n'
 
 
+def _spread(ratios: Sequence[float]) -> str:
+    q1, median, q3 = np.percentile(ratios, [25, 50, 75])
+    return f'median {median:.3f}, quartiles {q1:.3f}-{q3:.3f}, range {min(ratios):.3f}-{max(ratios):.3f} over N'
+
+
+def _compiled_lines(summary: StudySummary, rows: Sequence[CostRow]) -> list[str]:
+    if not summary.compiled_points:
+        return []
+    n_max = max(summary.compiled_points)
+    q_big = find_row(rows, manoeuvre='ordinary', model='quaternion', integrator='rk4 compiled', points=n_max)
+    e_big = find_row(rows, manoeuvre='ordinary', model='euler', integrator='rk4 compiled', points=n_max)
+    q_py = find_row(rows, manoeuvre='ordinary', model='quaternion', integrator='rk4', points=max(summary.points))
+    return [
+        f'- The same fixed-step runs compiled (numba, the same operations step for step), N from '
+        f'{min(summary.compiled_points)} to {n_max}, in {summary.compiled_wall_time_s:.1f} s: at N = {n_max} the '
+        f'quaternion model costs {1e3 * q_big.per_point_us:.0f} ns per point and the Euler model '
+        f'{1e3 * e_big.per_point_us:.0f} ns ({q_py.per_point_us / q_big.per_point_us:.0f}x cheaper than CPython\'s '
+        f'{q_py.per_point_us:.1f} µs). Euler/quaternion time ratio: '
+        f'{_spread(summary.compiled_euler_over_quaternion_rk4_time)} (CPython: '
+        f'{_spread(summary.euler_over_quaternion_rk4_time)}). In CPython each operation costs the same whatever '
+        'it computes, so the interpreter\'s overhead, not the arithmetic, sets the price of a step; compiled, the '
+        'Euler model\'s sines, cosines and division show.',
+    ]
+
+
 def _verdicts(summary: StudySummary) -> list[str]:
     """Each of the paper's claims against this run's numbers."""
     prescribed = summary.gimbal_lock_prescribed
@@ -105,13 +131,26 @@ def _verdicts(summary: StudySummary) -> list[str]:
     def verdict(ok: bool) -> str:
         return 'holds' if ok else 'does not hold'
 
+    compiled = []
+    if summary.compiled_points:
+        c_ratio = float(np.median(summary.compiled_euler_over_quaternion_rk4_time))
+        c_slopes = summary.compiled_time_slope
+        compiled = [
+            f'| quaternions are computationally cheaper (compiled) | {verdict(c_ratio > CHEAPER_RATIO)}: '
+            f'Euler/quaternion time per step {c_ratio:.3f} '
+            f'({_spread(summary.compiled_euler_over_quaternion_rk4_time)}) |',
+            f'| the gain grows with the number of points (compiled) | '
+            f'{verdict(c_slopes["quaternion"] < c_slopes["euler"] - SLOPE_MARGIN)}: slopes quaternion '
+            f'{c_slopes["quaternion"]:.3f}, Euler {c_slopes["euler"]:.3f} |',
+        ]
     return [
         f'| no gimbal lock with quaternions | {verdict(smooth)}: error {prescribed.quaternion_max_error_rad:.1e} '
         'rad through 90° pitch, smooth components |',
         f'| Euler angles jump near 90° pitch | {verdict(jump > 90.0)}: roll and yaw jump by {jump:.1f}° in one step |',
-        f'| quaternions are computationally cheaper | {verdict(cheaper)}: Euler/quaternion time per step '
+        f'| quaternions are computationally cheaper (CPython) | {verdict(cheaper)}: Euler/quaternion time per step '
         f'{ratio:.3f} (median over N; it holds above {CHEAPER_RATIO:g}, a margin for timing noise) |',
-        f'| the gain grows with the number of points | {verdict(gains)}: log-log slopes of time against N, '
+        f'| the gain grows with the number of points (CPython) | {verdict(gains)}: log-log slopes of time against N, '
         f'quaternion {slopes["quaternion"]:.3f}, Euler {slopes["euler"]:.3f} (it holds when the quaternion\'s is '
         f'lower by more than {SLOPE_MARGIN:g}) |',
+        *compiled,
     ]

@@ -120,6 +120,11 @@ class StudySummary:
     gimbal_lock_dynamics: PitchOver
     near_miss: list[NearMiss]
     wall_time_s: float
+    # The same fixed-step runs compiled (numba), N to compiled_points[-1]: the claim judged again there.
+    compiled_points: list[int] = field(default_factory=list)
+    compiled_euler_over_quaternion_rk4_time: list[float] = field(default_factory=list)
+    compiled_time_slope: dict[str, float] = field(default_factory=dict)
+    compiled_wall_time_s: float = 0.0  # s the compiled sweep took
     figures: list[str] = field(default_factory=list)
 
     def to_json(self) -> str:

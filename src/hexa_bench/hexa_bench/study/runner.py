@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 import platform
 import time
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -22,10 +23,36 @@ from hexa_dynamics.physics.params import VehicleParameters
 MODELS = ('quaternion', 'euler')
 
 
-def run(folder: Path, max_points: float, repeats: int, min_points: float = 1e2, count: int = 9) -> StudySummary:
-    """Run everything and write the results folder; returns the summary."""
+COMPILED_REACH = 10.0  # the compiled sweep goes this many times further in N than the CPython one
+
+
+def _cost_figures(rows: Sequence[CostRow], integrator: str) -> tuple[list[float], dict[str, float], list[float]]:
+    """Of the ordinary flight's fixed-step runs by one integrator: the Euler/quaternion time ratio at each N,
+    each model's log-log slope of time against N, and the two models' final-position gap at each N."""
+    def fixed(model: str) -> list[CostRow]:
+        return [r for r in rows if r.manoeuvre == 'ordinary' and r.model == model and r.integrator == integrator]
+
+    pairs = list(zip(fixed('quaternion'), fixed('euler')))
+    ratios = [e.wall_median_s / q.wall_median_s for q, e in pairs]
+    gaps = [math.dist((q.final_x_m, q.final_y_m, q.final_z_m), (e.final_x_m, e.final_y_m, e.final_z_m))
+            for q, e in pairs]
+    slopes = {m: float(np.polyfit(np.log([r.points for r in fixed(m)]), np.log([r.wall_median_s for r in fixed(m)]),
+                                  1)[0]) for m in MODELS}
+    return ratios, slopes, gaps
+
+
+def run(folder: Path, max_points: float, repeats: int, min_points: float = 1e2, count: int = 9, *,
+        compiled_max_points: float | None = None) -> StudySummary:
+    """Run everything and write the results folder; returns the summary.
+
+    The compiled sweep reaches compiled_max_points (default COMPILED_REACH x max_points) at
+    the same density of N per decade.
+    """
     folder.mkdir(parents=True, exist_ok=True)
     counts = point_counts(min_points, max_points, count)
+    compiled_max = compiled_max_points or COMPILED_REACH * max_points
+    decades = math.log10(compiled_max / min_points) / math.log10(max_points / min_points)
+    compiled_counts = point_counts(min_points, compiled_max, round((count - 1) * decades) + 1)
     started = time.time()
 
     def log(message: str) -> None:
@@ -33,6 +60,11 @@ def run(folder: Path, max_points: float, repeats: int, min_points: float = 1e2, 
 
     rows = cost_study(ordinary_flight(), counts, repeats, log)
     rows += cost_study(pitch_over(), counts, repeats, log)
+    compiled_started = time.time()
+    compiled_rows = cost_study(ordinary_flight(), compiled_counts, repeats, log, 'compiled')
+    compiled_rows += cost_study(pitch_over(), compiled_counts, repeats, log, 'compiled')
+    compiled_wall = time.time() - compiled_started
+    rows += compiled_rows
     prescribed = gimbal_lock_prescribed()
     dynamics = gimbal_lock_dynamics()
     misses = near_misses(prescribed.points)
@@ -46,14 +78,8 @@ def run(folder: Path, max_points: float, repeats: int, min_points: float = 1e2, 
         {'model': r.model, 'integrator': r.integrator, 'points': r.points, 'position_error_m': r.position_error_m,
          'attitude_error_rad': r.attitude_error_rad} for r in rows if r.manoeuvre == 'ordinary'])
 
-    def fixed(model: str) -> list[CostRow]:
-        return [r for r in rows if r.manoeuvre == 'ordinary' and r.model == model and r.integrator == 'rk4']
-
-    ratios = [e.wall_median_s / q.wall_median_s for q, e in zip(fixed('quaternion'), fixed('euler'))]
-    gaps = [math.dist((q.final_x_m, q.final_y_m, q.final_z_m), (e.final_x_m, e.final_y_m, e.final_z_m))
-            for q, e in zip(fixed('quaternion'), fixed('euler'))]
-    slopes = {m: float(np.polyfit(np.log([r.points for r in fixed(m)]), np.log([r.wall_median_s for r in fixed(m)]),
-                                  1)[0]) for m in MODELS}
+    ratios, slopes, gaps = _cost_figures(rows, 'rk4')
+    compiled_ratios, compiled_slopes, _ = _cost_figures(rows, 'rk4 compiled')
     n_max = max(counts)
     summary = StudySummary(
         machine=f'{platform.machine()}, Python {platform.python_version()}',
@@ -72,6 +98,10 @@ def run(folder: Path, max_points: float, repeats: int, min_points: float = 1e2, 
         gimbal_lock_dynamics=dynamics,
         near_miss=misses,
         wall_time_s=time.time() - started,
+        compiled_points=compiled_counts,
+        compiled_euler_over_quaternion_rk4_time=compiled_ratios,
+        compiled_time_slope=compiled_slopes,
+        compiled_wall_time_s=compiled_wall,
     )
     (folder / 'summary.json').write_text(summary.to_json())
     summary.figures = plot_figures(folder, rows, prescribed, dynamics)

@@ -1,7 +1,8 @@
 """One integration of one manoeuvre by one model: fixed-step RK4 or adaptive solve_ivp, timed.
 
-The integrators themselves are the physics core's (`model.step_inputs`,
-`integrators.integrate_adaptive`); this module times them and judges the end state.
+The integrators themselves are the physics core's (`model.step_inputs`, its compiled kernel
+`CompiledStep.run_schedule`, `integrators.integrate_adaptive`); this module times them and
+judges the end state.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from hexa_bench.study.manoeuvres import LOOP_RATE, Manoeuvre, loop_reference
+from hexa_dynamics.physics.compiled_model import CompiledStep
 from hexa_dynamics.physics.integrators import AdaptiveResult, integrate_adaptive
 from hexa_dynamics.physics.model import QuaternionModel
 from hexa_dynamics.physics.rigid_body import MultirotorModel
@@ -64,6 +66,22 @@ def run_rk4(model: MultirotorModel, manoeuvre: Manoeuvre, points: int,
     if record is not None:
         record(manoeuvre.duration, state)
     return Run(model.representation, 'rk4', points, wall, 4 * points, True, manoeuvre.duration, state)
+
+
+def run_rk4_compiled(model: CompiledStep, manoeuvre: Manoeuvre, points: int) -> Run:
+    """`run_rk4` in compiled code: the same steps, the command sampled at the same stage times, one kernel call."""
+    dt = manoeuvre.duration / points
+    schedule = manoeuvre.command
+    n = model.rotor_count
+    arrays = (np.array(schedule.base), np.array(schedule.gains, dtype=float).reshape(n, len(schedule.frequencies)),
+              np.array(schedule.frequencies, dtype=float), np.array(schedule.phases, dtype=float))
+    state = manoeuvre.initial_state(model)
+    started = time.perf_counter()
+    final, steps, error = model.run_schedule(state, arrays, dt, points)
+    wall = time.perf_counter() - started
+    if error is not None:
+        return Run(model.representation, 'rk4 compiled', points, wall, 4 * steps, False, steps * dt, final, str(error))
+    return Run(model.representation, 'rk4 compiled', points, wall, 4 * points, True, manoeuvre.duration, final)
 
 
 def run_adaptive(model: MultirotorModel, manoeuvre: Manoeuvre, points: int, *, rtol: float = 1e-6,
