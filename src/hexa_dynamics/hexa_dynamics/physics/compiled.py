@@ -177,27 +177,44 @@ def steps(kind: int, dt: float, count: int, constants: np.ndarray, rotors: np.nd
     Stops before a step that does not end OK, leaving work[Y] at the last good state, so
     the caller can replay that step on the Python model.
     """
-    work[U_MIDDLE, :] = work[U, :]
-    work[U_END, :] = work[U, :]
+    n = rotors.shape[0]
+    _copy(work[U], work[U_MIDDLE], n)
+    _copy(work[U], work[U_END], n)
+    return _run(kind, dt, count, constants, rotors, ground, work)
+
+
+@njit(cache=True, inline='always', error_model='numpy')
+def _copy(source: np.ndarray, target: np.ndarray, size: int) -> None:
+    for i in range(size):  # a plain loop: numba's slice assignment costs more than the whole copy
+        target[i] = source[i]
+
+
+@njit(cache=True, inline='always', error_model='numpy')
+def _run(kind: int, dt: float, count: int, constants: np.ndarray, rotors: np.ndarray, ground: bool,
+         work: np.ndarray) -> tuple[int, int]:
+    size = work.shape[1]
     for taken in range(count):
-        work[KEPT, :] = work[Y, :]  # rk4_step may change work[Y]: keep the start of the step
+        _copy(work[Y], work[KEPT], size)  # rk4_step may change work[Y]: keep the start of the step
         status = rk4_step(kind, dt, constants, rotors, ground, work)
         if status != OK:
-            work[Y, :] = work[KEPT, :]
+            _copy(work[KEPT], work[Y], size)
             return taken, status
-        work[Y, :] = work[OUT, :]
+        _copy(work[OUT], work[Y], size)
     return count, OK
 
 
-@njit(cache=True, error_model='numpy')
+@njit(cache=True, inline='always', error_model='numpy')
 def scheduled_command(t: float, base: np.ndarray, gains: np.ndarray, frequencies: np.ndarray, phases: np.ndarray,
-                      constants: np.ndarray, rotors: np.ndarray, out: np.ndarray) -> None:
+                      constants: np.ndarray, rotors: np.ndarray, sines: np.ndarray, out: np.ndarray) -> None:
     """u_i(t) = base_i + Σ_j gains[i, j] sin(frequencies[j] t + phases[j]), clamped, into out (`Schedule`)."""
     top = constants[MAX_SPEED]
+    waves = frequencies.shape[0]
+    for j in range(waves):  # once per instant, shared by every rotor
+        sines[j] = math.sin(frequencies[j] * t + phases[j])
     for i in range(rotors.shape[0]):
         u = base[i]
-        for j in range(frequencies.shape[0]):
-            u += gains[i, j] * math.sin(frequencies[j] * t + phases[j])
+        for j in range(waves):
+            u += gains[i, j] * sines[j]
         out[i] = 0.0 if u < 0.0 or rotors[i, 5] != 0.0 else (top if u > top else u)
 
 
@@ -206,16 +223,18 @@ def scheduled_steps(kind: int, dt: float, count: int, base: np.ndarray, gains: n
                     phases: np.ndarray, constants: np.ndarray, rotors: np.ndarray, work: np.ndarray) -> tuple[int, int]:
     """`count` steps from work[Y] (t = 0) under a command schedule sampled at each RK4 stage, no ground; the
     study's fixed-step run (`runs.run_rk4`), step for step. (steps taken, status of the last), as `steps`."""
-    scheduled_command(0.0, base, gains, frequencies, phases, constants, rotors, work[U_END])
+    sines = np.empty(frequencies.shape[0])
+    n, size = rotors.shape[0], work.shape[1]
+    scheduled_command(0.0, base, gains, frequencies, phases, constants, rotors, sines, work[U_END])
     for taken in range(count):
         t = taken * dt
-        work[U, :] = work[U_END, :]
-        scheduled_command(t + 0.5 * dt, base, gains, frequencies, phases, constants, rotors, work[U_MIDDLE])
-        scheduled_command(t + dt, base, gains, frequencies, phases, constants, rotors, work[U_END])
-        work[KEPT, :] = work[Y, :]
+        _copy(work[U_END], work[U], n)
+        scheduled_command(t + 0.5 * dt, base, gains, frequencies, phases, constants, rotors, sines, work[U_MIDDLE])
+        scheduled_command(t + dt, base, gains, frequencies, phases, constants, rotors, sines, work[U_END])
+        _copy(work[Y], work[KEPT], size)
         status = rk4_step(kind, dt, constants, rotors, False, work)
         if status != OK:
-            work[Y, :] = work[KEPT, :]
+            _copy(work[KEPT], work[Y], size)
             return taken, status
-        work[Y, :] = work[OUT, :]
+        _copy(work[OUT], work[Y], size)
     return count, OK
