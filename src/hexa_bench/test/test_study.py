@@ -63,7 +63,7 @@ def test_small_sweep_writes_every_file_with_its_columns(tmp_path):
             'rhs_evaluations', 'position_error_m', 'attitude_error_rad', 'completed'} <= set(timing[0])
     assert {(r['manoeuvre'], r['model'], r['integrator']) for r in timing} == {
         (m, model, i) for m in ('ordinary', 'pitch_over') for model in ('quaternion', 'euler')
-        for i in ('rk4', 'solve_ivp RK45', 'rk4 compiled')}
+        for i in ('rk4', 'solve_ivp RK45', 'rk4 compiled') if m == 'ordinary' or i != 'rk4 compiled'}
     assert sorted({int(r['points']) for r in timing if r['integrator'] != 'rk4 compiled'}) == [100, 200, 400]
     # The compiled sweep goes ten times further at the same density: 100 to 4000, two N per doubling.
     assert summary.compiled_points == sorted({int(r['points']) for r in timing if r['integrator'] == 'rk4 compiled'})

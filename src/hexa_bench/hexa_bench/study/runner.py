@@ -61,8 +61,9 @@ def run(folder: Path, max_points: float, repeats: int, min_points: float = 1e2, 
     rows = cost_study(ordinary_flight(), counts, repeats, log)
     rows += cost_study(pitch_over(), counts, repeats, log)
     compiled_started = time.time()
+    # The cost claim is judged on the ordinary flight; compiled, the pitch-over would only repeat the CPython
+    # runs' outcome (the Euler model stops at the same step, with the same flag: test_study checks it).
     compiled_rows = cost_study(ordinary_flight(), compiled_counts, repeats, log, 'compiled')
-    compiled_rows += cost_study(pitch_over(), compiled_counts, repeats, log, 'compiled')
     compiled_wall = time.time() - compiled_started
     rows += compiled_rows
     prescribed = gimbal_lock_prescribed()
