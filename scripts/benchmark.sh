@@ -13,6 +13,14 @@ cd "$root"
 bash scripts/bootstrap.sh
 # shellcheck disable=SC1091
 source scripts/env.sh
+# RotorPy, the core benchmark's baseline, beside the product and not in it (see requirements-benchmark.txt).
+benchmark_stamp="$(sha256sum requirements-benchmark.txt | cut -d' ' -f1)"
+if [ "$(cat .venv-benchmark/.stamp 2>/dev/null)" != "$benchmark_stamp" ]; then
+  rm -rf .venv-benchmark
+  python -m pip install --disable-pip-version-check --quiet --no-deps --target .venv-benchmark \
+    -r requirements-benchmark.txt
+  echo "$benchmark_stamp" >.venv-benchmark/.stamp
+fi
 case "${1:-core}" in
   core) shift || true; exec python scripts/benchmark_core.py "$@" ;;
   node) shift; exec python scripts/benchmark_node.py "$@" ;;

@@ -15,6 +15,7 @@ conversion changes.
 from __future__ import annotations
 
 import argparse
+import json
 import platform
 import re
 import statistics
@@ -27,7 +28,14 @@ from pathlib import Path
 
 import numpy as np
 import scipy
-from benchmark_node import LOOP_VARIANTS, VARIANT_LABELS, _watch_sim_time, latest_dynamics, resident_mb
+from benchmark_node import (
+    LOOP_VARIANTS,
+    VARIANT_LABELS,
+    _watch_sim_time,
+    latest_dynamics,
+    measure_round_trip,
+    resident_mb,
+)
 from benchmark_scale import SECTION as SCALE_SECTION
 from diagnostic_msgs.msg import DiagnosticArray
 
@@ -78,6 +86,40 @@ def closed_loop(seconds: float, runs: int, variant: str = 'lean_busy_wait') -> l
                     node.stop()
                 probe.close()
     return results
+
+
+def lockstep_against_ping_pong(blocks: int = 3, seconds: float = 6.0) -> tuple[list[str], list[str]]:
+    """The wall time of one 4 ms control period of the closed loop against a bare rclpy ping-pong between two
+    processes, timed in alternating blocks: as hexa_suite runs it (its busy-wait policy) and with every node
+    parameter at its default."""
+    policies = {'lean_busy_wait': 'as hexa_suite runs it (busy_wait 0.002)', 'lean': 'every parameter at its default'}
+    targets = {'lean_busy_wait': 1.0, 'lean': 1.3}
+    pings: list[float] = []
+    found: dict[str, list[dict]] = {name: [] for name in policies}
+    for _ in range(blocks):
+        pings.append(statistics.median(measure_round_trip(300)))
+        for name, runs in found.items():
+            runs.extend(closed_loop(seconds, 1, name))
+    ping = statistics.median(pings)
+    lines = [f'Lockstep closed loop against the machine\'s floor: a bare rclpy ping-pong between two processes, '
+             f'median {ping:.0f} µs (block medians {", ".join(f"{p:.0f}" for p in pings)}), {blocks} alternating '
+             f'blocks of {seconds:g} s each:']
+    verdicts = []
+    for name, label in policies.items():
+        runs = sorted(found[name], key=lambda r: r['rtf'])
+        middle = runs[len(runs) // 2]
+        period = 4000.0 / middle['rtf']
+        ratio = period / ping
+        costs = middle['diagnostics']
+        lines += [f'  {label}: {period:.0f} µs per period, {ratio:.2f}x the ping-pong, real-time factor '
+                  f'{middle["rtf"]:.2f}x (range {runs[0]["rtf"]:.2f}-{runs[-1]["rtf"]:.2f})',
+                  f'    per period, medians: physics {costs["lockstep_physics_median_us"]} µs, building and '
+                  f'publishing {costs["lockstep_publish_median_us"]} µs, waiting for the controller '
+                  f'{costs["lockstep_wait_median_us"]} µs']
+        verdicts.append(f'{"PASS" if ratio <= targets[name] else "FAIL"}: lockstep period {label}: {ratio:.2f}x a '
+                        f'bare rclpy ping-pong ({period:.0f} vs {ping:.0f} µs; real-time factor {middle["rtf"]:.2f}x; '
+                        f'target <= {targets[name]:g}x)')
+    return lines, verdicts
 
 
 def memory_after_sixty_seconds() -> dict[str, float]:
@@ -143,6 +185,8 @@ def main() -> int:
     for _ in range(3):
         for name, found_runs in by_variant.items():
             found_runs.extend(closed_loop(8.0, 1, name))
+    floor_lines, floor_verdicts = lockstep_against_ping_pong()
+    verdicts += floor_verdicts
     memory = memory_after_sixty_seconds()
     loop = []
     medians = {}
@@ -172,13 +216,22 @@ def main() -> int:
                 f'at the end (+{late - early:.1f} MB)')
     verdicts.append(f'{"PASS" if late - early < 5.0 else "FAIL"}: memory growth over {args.growth_minutes:g} min '
                     f'{late - early:.1f} MB < 5 MB')
-    sections.append(('Closed loop and memory', '\n'.join(loop)))
+    sections.append(('Closed loop and memory', '\n'.join(floor_lines + loop)))
 
     with tempfile.TemporaryDirectory() as folder:
         demo = timed([executable_path('hexa_bench', 'hexa_suite'), 'demo', '--quiet', '--output', f'{folder}/demo'])
         sweep = timed([executable_path('hexa_bench', 'bench_study'), '--output', f'{folder}/study'])
+        study = json.loads(Path(folder, 'study', 'summary.json').read_text())
+    compiled = study['compiled_wall_time_s']
+    ratios = {name: statistics.median(study[key]) for name, key in (
+        ('CPython', 'euler_over_quaternion_rk4_time'), ('compiled', 'compiled_euler_over_quaternion_rk4_time'))}
     sections.append(('The bench study', f'`hexa_suite demo` end to end: {demo:.1f} s of wall time\n'
-                                         f'`bench_study` (N from 1e2 to 1e6, 3 repeats): {sweep:.1f} s of wall time'))
+                                         f'`bench_study` (N from 1e2 to 1e6 in CPython, to 1e7 compiled, 3 repeats): '
+                                         f'{sweep:.1f} s of wall time, of which the compiled sweep {compiled:.1f} s\n'
+                                         'Euler/quaternion time per step, median over N: '
+                                         + ', '.join(f'{k} {v:.3f}' for k, v in ratios.items())))
+    verdicts.append(f'{"PASS" if compiled < 60.0 else "FAIL"}: the study\'s compiled sweep to N = '
+                    f'{study["compiled_points"][-1]:.0e} in {compiled:.1f} s (target < 60 s)')
 
     machine = (f'{platform.machine()}, {platform.processor() or "cpu"}, Python {platform.python_version()}, '
                f'numpy {np.__version__}, scipy {scipy.__version__}, rclpy {version("ros-jazzy-rclpy")}')

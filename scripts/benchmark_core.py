@@ -1,10 +1,18 @@
 #!/usr/bin/env python3
-"""Cost of one RK4 step of the physics core and of one controller update, against baselines.
+"""Cost of one step of the physics core and of one controller update, against baselines of this run.
 
-Baselines: the same step integrated by solve_ivp (once per step, as RotorPy does), and the
-same quaternion model written with small numpy arrays, to show why the core uses floats.
-Every figure is a median over repeats, with the interquartile range; ratios come from the
-medians of this run. Run it through `bash scripts/benchmark.sh core`; it is not a test.
+Targets, each against a baseline timed in the same run, in alternating blocks:
+- against RotorPy 3.0's `Multirotor.step` on the same hexacopter (aero off), the Python step
+  (`model.step` as users call it) at least 30x cheaper, the compiled step at least 300x;
+- against the CPython limit, a plain-float RK4 of the same equations written inline here,
+  the Python step within 1.3x;
+- the controller update under 50 µs.
+For context: the same step by solve_ivp (once per step), and the model in small numpy
+arrays. Every figure is a median over the blocks, with the interquartile range; ratios come
+from the medians. RotorPy is a benchmark-only dependency (requirements-benchmark.txt),
+installed by `bash scripts/benchmark.sh core` into .venv-benchmark/; its four-rotor
+assumption (the inverse of the 4 x n allocation matrix, used only by other control
+abstractions than rotor speeds) is worked around here. Not a test.
 """
 
 from __future__ import annotations
@@ -16,13 +24,16 @@ import sys
 import time
 from collections.abc import Callable
 
+import numba
 import numpy as np
 import scipy
+from benchmark_baselines import ROTORPY_PACKAGES, inline_rk4, rotorpy_hexacopter
 from scipy.integrate import solve_ivp
 
 from hexa_control.control.closed_loop import flight_state
 from hexa_control.control.controller import CascadedController
 from hexa_control.control.interfaces import Setpoint
+from hexa_dynamics.physics.compiled_model import CompiledQuaternionModel
 from hexa_dynamics.physics.integrators import solve_ivp_step
 from hexa_dynamics.physics.model import EulerModel, QuaternionModel
 from hexa_dynamics.physics.params import VehicleParameters, allocation_matrix
@@ -65,8 +76,9 @@ class NumpyQuaternionModel:
             [omega[2], omega[1], -omega[0], 0.0],
         ])
         momentum = self.inertia * omega + np.array([0.0, 0.0, p.rotor_inertia * (self.spin @ rotors)])
-        omega_dot = (wrench[1:] - np.cross(omega, momentum)) / self.inertia
         rotor_dot = (u - rotors) / p.motor_time_constant
+        reaction = np.array([0.0, 0.0, p.rotor_inertia * (self.spin @ rotor_dot)])  # the rotors' spin-up torque
+        omega_dot = (wrench[1:] - reaction - np.cross(omega, momentum)) / self.inertia
         return np.concatenate((y[3:6], accel, 0.5 * omega_matrix @ q, omega_dot, rotor_dot))
 
     def step(self, y: np.ndarray, u: np.ndarray, dt: float) -> np.ndarray:
@@ -77,6 +89,101 @@ class NumpyQuaternionModel:
         y = y + dt / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
         y[6:10] /= np.linalg.norm(y[6:10])
         return y
+
+
+def blocks_us(timed: dict[str, tuple[Callable[[], object], int]], repeats: int) -> dict[str, tuple[float, ...]]:
+    """Median and quartiles of µs per call for each function, timed in alternating blocks of `calls` calls."""
+    samples: dict[str, list[float]] = {name: [] for name in timed}
+    for _ in range(repeats):
+        for name, (function, calls) in timed.items():
+            start = time.perf_counter()
+            for _ in range(calls):
+                function()
+            samples[name].append((time.perf_counter() - start) / calls * 1e6)
+    return {name: _quartiles(values) for name, values in samples.items()}
+
+
+def _quartiles(values: list[float]) -> tuple[float, float, float]:
+    q1, median, q3 = statistics.quantiles(values, n=4)
+    return median, q1, q3
+
+
+def chained(model, state, command):
+    """`state = model.step(state, command, dt)` as users write a loop: the call that is timed."""
+    held = [state]
+
+    def step() -> None:
+        held[0] = model.step(held[0], command, DT)
+    return step
+
+
+def against_rotorpy(params: VehicleParameters, repeats: int) -> tuple[list[str], list[tuple[bool, str]]]:
+    """The Python and the compiled step against RotorPy's Multirotor.step, in alternating blocks."""
+    baseline = rotorpy_hexacopter(params)
+    if baseline is None:
+        return [], [(False, f'RotorPy is not installed in {ROTORPY_PACKAGES}: run `bash scripts/benchmark.sh core`, '
+                           'which installs requirements-benchmark.txt there')]
+    vehicle, rotorpy_state, control = baseline
+    hover = params.hover_rotor_speed
+    python, compiled = QuaternionModel(params), CompiledQuaternionModel(params)
+    start = python.initial_state(position=(0.0, 0.0, -10.0), rotor_speeds=[hover] * params.rotor_count)
+    command = (hover,) * params.rotor_count
+    # The same vehicle: from hover, 0.1 s at 2 % more speed on every rotor climbs alike in both.
+    climb = tuple(1.02 * hover for _ in command)
+    ours = start
+    theirs = {k: np.copy(v) for k, v in rotorpy_state.items()}
+    for _ in range(100):
+        ours = python.step(ours, climb, DT)
+        theirs = vehicle.step(theirs, {'cmd_motor_speeds': np.array(climb)}, DT)
+    climb_rate = (-ours.velocity[2], float(theirs['v'][2]))
+    assert abs(climb_rate[0] - climb_rate[1]) < 1e-4 * abs(climb_rate[0]), climb_rate
+    times = blocks_us({
+        'rotorpy': (lambda: vehicle.step(rotorpy_state, control, DT), 20),
+        'python': (chained(python, start, command), 400),
+        'compiled': (chained(compiled, start, command), 4000),
+    }, repeats)
+    rotorpy, ours_py, ours_c = times['rotorpy'], times['python'], times['compiled']
+    lines = [f'Against RotorPy 3.0 Multirotor.step (solve_ivp RK45 per step, aero off), the same hexacopter (climb '
+             f'rate after 0.1 s at 102 % hover speed: {climb_rate[0]:.6f} m/s here, {climb_rate[1]:.6f} there), '
+             f'{repeats} alternating blocks:',
+             f'  RotorPy Multirotor.step   {rotorpy[0]:9.1f} µs ({rotorpy[1]:.1f}-{rotorpy[2]:.1f})',
+             f'  model.step, Python        {ours_py[0]:9.2f} µs ({ours_py[1]:.2f}-{ours_py[2]:.2f}), '
+             f'{rotorpy[0] / ours_py[0]:.0f}x cheaper',
+             f'  model.step, compiled      {ours_c[0]:9.2f} µs ({ours_c[1]:.2f}-{ours_c[2]:.2f}), '
+             f'{rotorpy[0] / ours_c[0]:.0f}x cheaper']
+    checks = [(rotorpy[0] / ours_py[0] >= 30.0, f'Python step {rotorpy[0] / ours_py[0]:.0f}x cheaper than RotorPy\'s '
+                                                f'Multirotor.step ({ours_py[0]:.1f} vs {rotorpy[0]:.0f} µs; target '
+                                                '>= 30x)'),
+              (rotorpy[0] / ours_c[0] >= 300.0, f'compiled step {rotorpy[0] / ours_c[0]:.0f}x cheaper than RotorPy\'s '
+                                                f'Multirotor.step ({ours_c[0]:.2f} vs {rotorpy[0]:.0f} µs; target '
+                                                '>= 300x)')]
+    return lines, checks
+
+
+def against_the_cpython_limit(params: VehicleParameters, repeats: int) -> tuple[list[str], list[tuple[bool, str]]]:
+    """The Python step against a plain-float RK4 of the same equations, inline."""
+    model = QuaternionModel(params)
+    hover = params.hover_rotor_speed
+    state = model.initial_state(position=(0.0, 0.0, -10.0), angular_velocity=(0.1, -0.2, 0.3),
+                                rotor_speeds=[hover * (1.0 + 0.01 * i) for i in range(params.rotor_count)])
+    command = tuple(hover * (1.0 - 0.01 * i) for i in range(params.rotor_count))
+    step = inline_rk4(params)
+    y = model.to_flat(state)
+    np.testing.assert_allclose(step(y, command, DT), model.to_flat(model.step(state, command, DT)), rtol=1e-12)
+    held = [y]
+
+    def inline() -> None:
+        held[0] = step(held[0], command, DT)
+    times = blocks_us({'inline': (inline, 500), 'model': (chained(model, state, command), 500)}, repeats)
+    ratio = times['model'][0] / times['inline'][0]
+    inline_us, model_us = times['inline'], times['model']
+    lines = [f'Against the CPython limit: a plain-float RK4 of the same equations inline, {repeats} alternating '
+             'blocks:',
+             f'  inline RK4 on flat lists  {inline_us[0]:9.2f} µs ({inline_us[1]:.2f}-{inline_us[2]:.2f})',
+             f'  model.step                {model_us[0]:9.2f} µs ({model_us[1]:.2f}-{model_us[2]:.2f}), '
+             f'{ratio:.2f}x (states, checks, clamping, ground and normalisation included)']
+    return lines, [(ratio <= 1.3, f'Python step {ratio:.2f}x a plain-float inline RK4 of the same equations '
+                                  f'({times["model"][0]:.1f} vs {times["inline"][0]:.1f} µs; target <= 1.3x)')]
 
 
 def main() -> int:
@@ -113,7 +220,13 @@ def main() -> int:
     )
 
     print(f'Core step benchmark: Python {platform.python_version()}, numpy {np.__version__}, '
-          f'scipy {scipy.__version__}, {platform.machine()}, dt = {DT:g} s, {args.repeats} repeats')
+          f'scipy {scipy.__version__}, numba {numba.__version__}, {platform.machine()}, dt = {DT:g} s, '
+          f'{args.repeats} repeats')
+    rotorpy_lines, checks = against_rotorpy(params, args.repeats)
+    limit_lines, limit_checks = against_the_cpython_limit(params, args.repeats)
+    checks += limit_checks
+    print('\n'.join(rotorpy_lines + limit_lines))
+    print('For context, each step timed from the same state:')
     print(f'{"model":<11} {"RK4 step µs (IQR)":>22} {"solve_ivp step µs (IQR)":>26} {"solve_ivp / RK4":>16}')
     for name, rk4, ivp in rows:
         print(f'{name:<11} {rk4[0]:10.1f} ({rk4[1]:.1f}-{rk4[2]:.1f}) {ivp[0]:14.1f} ({ivp[1]:.1f}-{ivp[2]:.1f}) '
@@ -121,7 +234,7 @@ def main() -> int:
     q_rk4, e_rk4 = rows[0][1][0], rows[1][1][0]
     print(f'numpy-array quaternion RK4 step: {numpy_rk4[0]:.1f} µs ({numpy_rk4[1]:.1f}-{numpy_rk4[2]:.1f}), '
           f'{numpy_rk4[0] / q_rk4:.1f}x the float step')
-    print(f'solve_ivp step of the numpy-array model (RotorPy style): {numpy_ivp[0]:.1f} µs '
+    print(f'solve_ivp step of the numpy-array model: {numpy_ivp[0]:.1f} µs '
           f'({numpy_ivp[1]:.1f}-{numpy_ivp[2]:.1f}), {numpy_ivp[0] / q_rk4:.1f}x the float RK4 step')
     print(f'Euler / quaternion RK4 step cost: {e_rk4 / q_rk4:.2f}')
     controller = CascadedController(params)
@@ -130,12 +243,7 @@ def main() -> int:
     control = per_call_us(lambda: controller.update(measured, setpoint, 4 * DT), args.calls, args.repeats)
     print(f'controller update (position mode, all loops and allocation): {control[0]:.1f} µs '
           f'({control[1]:.1f}-{control[2]:.1f}), {control[0] / q_rk4:.2f}x one quaternion RK4 step')
-    ratio = rows[0][2][0] / q_rk4
-    checks = [
-        (ratio >= 30.0, f'quaternion RK4 step is {ratio:.1f}x cheaper than a solve_ivp step of the same model '
-                        f'(target >= 30x)'),
-        (control[0] < 50.0, f'controller update {control[0]:.1f} µs (target < 50 µs)'),
-    ]
+    checks.append((control[0] < 50.0, f'controller update {control[0]:.1f} µs (target < 50 µs)'))
     for ok, text in checks:
         print(f'{"PASS" if ok else "FAIL"}: {text}')
     return 0 if all(ok for ok, _ in checks) else 1

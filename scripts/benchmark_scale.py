@@ -1,11 +1,15 @@
 #!/usr/bin/env python3
-"""Many vehicles in one world: `hexa_suite waypoints` in lockstep for N = 1, 2, 4, 8, 16.
+"""Many vehicles in one world: its physics for 1 to 100 vehicles, and `hexa_suite waypoints` for N = 1 to 16.
 
-For each N it runs the suite as a user does and reports the wall time of the flight, its
-real-time factor, the total memory of every process of the run (PSS, sampled every 0.5 s,
-the peak; RSS beside it), the share of every vehicle's states the bag holds, the worst
-settled RMS position error and the teardown time. N = 1 is the baseline of the same run.
-Timings are noisy: this is a benchmark, not a test.
+First the world's physics alone, in this process (no ROS): the cost per vehicle-step of
+`World.advance` for 1 to 100 vehicles on each core (compiled and Python), and the growth
+exponent of the world's cost against N fitted over them (1.0 = linear). Then, for each N,
+the suite as a user runs it, in lockstep with the bench recording: the wall time of the
+flight, its real-time factor (the 8-vehicle world's has a target: at least 1x), the total
+memory of every process of the run (PSS, sampled every 0.5 s, the peak; RSS beside it),
+the share of every vehicle's states the bag holds, the worst settled RMS position error and
+the teardown time. N = 1 is the baseline of the same run. Timings are noisy: this is a
+benchmark, not a test.
 
     bash scripts/benchmark.sh scale                     # print
     bash scripts/benchmark.sh scale --update BENCHMARKS.md   # and replace its section there
@@ -23,7 +27,13 @@ import threading
 import time
 from pathlib import Path
 
+import numpy as np
+
 from hexa_bench.bringup.processes import executable_path
+from hexa_dynamics.physics.params import VehicleParameters
+from hexa_dynamics.physics.simulation import Simulator, VehicleSetup
+from hexa_dynamics.physics.world import World
+from hexa_dynamics.physics.world_parameters import CORES, WorldParameters
 from hexa_dynamics.ros.domains import private_domain, ros_environment
 from hexa_dynamics.ros.process_table import descendants
 
@@ -78,6 +88,43 @@ def fly(vehicles: int, folder: Path) -> dict:
             'problems': summary['problems'], 'log_tail': log[-600:]}
 
 
+PHYSICS_COUNTS = (1, 2, 5, 10, 20, 50, 100)
+
+
+def physics_scale(periods: int = 250) -> list[str]:
+    """Cost per vehicle-step of one world's physics for 1 to 100 hovering vehicles, per core, and its growth."""
+    settings = {core: WorldParameters(physics_core=core, command_timeout=0.0) for core in CORES}
+    hover = VehicleParameters().hover_rotor_speed
+    lines = [f'{"N":>4} ' + ' '.join(f'{core + " µs/vehicle-step":>26}' for core in CORES)]
+    costs: dict[str, list[float]] = {core: [] for core in CORES}
+    for n in PHYSICS_COUNTS:
+        row = []
+        for core in CORES:  # alternating, so a slow spell of the machine hits both
+            world_settings = settings[core]
+            vehicles = {f'/hexa{k + 1}': Simulator(VehicleParameters(), VehicleSetup(initial_position=(2.0 * k, 0.0,
+                                                                                                  5.0)), world_settings)
+                        for k in range(n)}
+            for sim in vehicles.values():
+                sim.submit([], [hover] * sim.vehicle.rotor_count)
+            world = World(world_settings, vehicles)
+            world.advance(world_settings.steps_per_publish)  # warm
+            count = max(1, periods // n) if core == 'python' else periods
+            started = time.perf_counter()
+            for _ in range(count):
+                world.advance(world_settings.steps_per_publish)
+            per = (time.perf_counter() - started) / (count * world_settings.steps_per_publish * n) * 1e6
+            costs[core].append(per)
+            row.append(f'{per:26.3f}')
+        lines.append(f'{n:4d} ' + ' '.join(row))
+    for core in CORES:
+        totals = [c * n for c, n in zip(costs[core], PHYSICS_COUNTS)]
+        exponent = float(np.polyfit(np.log(PHYSICS_COUNTS), np.log(totals), 1)[0])
+        lines.append(f'{core}: the world\'s cost grows as N^{exponent:.3f} from 1 to {PHYSICS_COUNTS[-1]} vehicles '
+                     f'({costs[core][0]:.3f} µs per vehicle-step alone, {costs[core][-1]:.3f} with '
+                     f'{PHYSICS_COUNTS[-1]})')
+    return lines
+
+
 def report(runs: list[dict]) -> tuple[list[str], list[str]]:
     lines = [f'{"N":>3} {"exit":>4} {"wall s":>7} {"flight s":>8} {"RTF":>6} {"PSS MB":>7} {"RSS MB":>7} '
              f'{"states kept":>11} {"worst RMS m":>11} {"teardown s":>10}']
@@ -88,6 +135,11 @@ def report(runs: list[dict]) -> tuple[list[str], list[str]]:
         lines += [f'    FAILED: {p}' for p in r['problems']]
     by_n = {r['vehicles']: r for r in runs}
     verdicts = []
+    if 8 in by_n:
+        r = by_n[8]
+        verdicts.append(f'{"PASS" if r["rtf"] >= 1.0 else "FAIL"}: the world of 8 vehicles, lockstep with the bench '
+                        f'recording: real-time factor {r["rtf"]:.2f}x (target >= 1x; same run, N = 1: '
+                        f'{by_n[1]["rtf"] if 1 in by_n else float("nan"):.2f}x)')
     for n in (8, 16):
         if n in by_n:
             r = by_n[n]
@@ -119,13 +171,16 @@ def main() -> int:
     parser.add_argument('--vehicles', type=int, nargs='+', default=list(COUNTS))
     parser.add_argument('--update', type=Path, help='replace this benchmark\'s section in a Markdown file')
     args = parser.parse_args()
+    physics = physics_scale()
+    print('\n'.join(physics), flush=True)
     with tempfile.TemporaryDirectory() as folder:
         runs = []
         for n in args.vehicles:
             runs.append(fly(n, Path(folder)))
             print(f'N = {n}: done in {runs[-1]["wall"]:.1f} s', file=sys.stderr, flush=True)
     lines, verdicts = report(runs)
-    body = '\n'.join([f'Written by `bash scripts/benchmark.sh scale` on {time.strftime("%Y-%m-%d")}: '
+    body = '\n'.join([f'Written by `bash scripts/benchmark.sh scale` on {time.strftime("%Y-%m-%d")}. The world\'s '
+                      'physics alone, in one process, hovering vehicles:', '', '```', *physics, '```', '',
                       '`hexa_suite waypoints --vehicles N` in lockstep (22 s of sim time), each vehicle with its '
                       'own controller process, one dynamics world and one bench. Memory is the peak total over '
                       'every process of the run.', '', '```', *lines, *verdicts, '```'])
