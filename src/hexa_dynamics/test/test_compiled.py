@@ -8,18 +8,16 @@ tolerances, which hold wherever LLVM might order or fuse differently.)
 
 import math
 import random
+import subprocess
+import sys
 
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from hexa_dynamics.physics.compiled_model import (
-    CompiledEulerModel,
-    CompiledQuaternionModel,
-    advance,
-    make_core_model,
-)
+from hexa_dynamics.physics.compiled_model import CompiledEulerModel, CompiledQuaternionModel
+from hexa_dynamics.physics.cores import advance, make_core_model
 from hexa_dynamics.physics.model import EulerModel, QuaternionModel
 from hexa_dynamics.physics.params import VehicleParameters
 from hexa_dynamics.physics.rotations import euler_to_quaternion
@@ -152,3 +150,12 @@ def test_core_names_choose_the_model():
         make_core_model('cython', 'quaternion')
     with pytest.raises(ValueError, match='attitude_representation'):
         make_core_model('compiled', 'rodrigues')
+
+
+def test_the_python_core_does_not_load_numba():
+    code = ('import sys; from hexa_dynamics.physics.simulation import Simulator, WorldParameters; '
+            'from hexa_dynamics.physics.params import VehicleParameters; '
+            "Simulator(VehicleParameters(), world=WorldParameters(physics_core='python')).advance(4); "
+            "print('numba' in sys.modules)")
+    result = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True, timeout=60, check=True)
+    assert result.stdout.strip() == 'False'

@@ -17,7 +17,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from hexa_dynamics.physics import compiled
-from hexa_dynamics.physics.model import EULER_SINGULARITY_COS, EulerModel, QuaternionModel, make_model
+from hexa_dynamics.physics.model import EULER_SINGULARITY_COS, EulerModel, QuaternionModel
 from hexa_dynamics.physics.params import VehicleParameters
 from hexa_dynamics.physics.rigid_body import MultirotorModel
 from hexa_dynamics.physics.state import (
@@ -28,7 +28,6 @@ from hexa_dynamics.physics.state import (
     NonFiniteStateError,
     VehicleState,
 )
-from hexa_dynamics.physics.world_parameters import CORES
 
 
 class CompiledStep(MultirotorModel):
@@ -139,29 +138,6 @@ COMPILED_MODELS: dict[str, type[MultirotorModel]] = {
     'quaternion': CompiledQuaternionModel,
     'euler': CompiledEulerModel,
 }
-
-
-def make_core_model(core: str, representation: str, params: VehicleParameters | None = None) -> MultirotorModel:
-    """The model of an attitude representation, stepped by the core named ('compiled' or 'python')."""
-    if core == 'python':
-        return make_model(representation, params)
-    if core != 'compiled':
-        raise ValueError(f'physics_core must be one of {list(CORES)}, got {core!r}')
-    make_model(representation)  # its error for an unknown representation
-    return COMPILED_MODELS[representation](params)
-
-
-def advance(model: MultirotorModel, state: VehicleState, command: Sequence[float], dt: float,
-            steps: int) -> tuple[VehicleState, int, ArithmeticError | None]:
-    """`CompiledStep.advance` for any model: a Python model steps one step at a time."""
-    if isinstance(model, CompiledStep):
-        return model.advance(state, command, dt, steps)
-    for taken in range(steps):
-        try:
-            state = model.step(state, command, dt)
-        except (GimbalLockError, NonFiniteStateError) as error:
-            return state, taken, error
-    return state, steps, None
 
 
 def warm() -> None:

@@ -17,7 +17,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from fractions import Fraction
 
-from hexa_dynamics.physics.compiled_model import advance, make_core_model
+from hexa_dynamics.physics.cores import advance, make_core_model
 from hexa_dynamics.physics.frames import FrameConvention, frame_convention
 from hexa_dynamics.physics.model import MODELS
 from hexa_dynamics.physics.parameter_spec import check_described, described

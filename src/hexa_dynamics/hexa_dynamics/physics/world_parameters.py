@@ -32,7 +32,7 @@ class WorldParameters:
     )  # Hz
     physics_core: str = described(
         'compiled', 'How the vehicles are stepped: compiled (numba kernels of the RK4 step) or python (the readable '
-        'reference models; the same numbers, several times slower).', choices=CORES, read_only=True,
+        'reference models: the same numbers, twenty times slower per vehicle-step).', choices=CORES, read_only=True,
     )
     lockstep: bool = described(
         False, 'Own /clock and wait, after each publish period, for the command stamped with that state '
