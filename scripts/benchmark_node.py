@@ -179,6 +179,21 @@ def measure_free_running(seconds: float) -> dict[str, object]:
             probe.close()
 
 
+def measure_start(core: str) -> float:
+    """Wall time from starting a dynamics node on a core to its first state on odom, s (numba's cache warm)."""
+    with private_domain() as domain:
+        probe = RosProbe(domain)
+        states = probe.subscribe('odom', Odometry, qos=10)
+        started = time.monotonic()
+        node = NodeProcess('hexa_dynamics', 'dynamics_node', domain, parameters={'physics_core': core})
+        try:
+            probe.spin_until(lambda: bool(states), 30.0, 'the first state', watch=[node])
+            return time.monotonic() - started
+        finally:
+            node.stop()
+            probe.close()
+
+
 def measure_lockstep(seconds: float, variant: str) -> dict[str, object]:
     hover = VehicleParameters().hover_rotor_speed
     executor, busy_wait = LOOP_VARIANTS[variant]
@@ -242,6 +257,7 @@ def main() -> int:
     lockstep_runs = runs['lean_busy_wait']
     lockstep = lockstep_runs[1]
     free = measure_free_running(args.seconds)
+    starts = {core: statistics.median(measure_start(core) for _ in range(3)) for core in ('compiled', 'python')}
     rt_q1, rt_median, rt_q3 = statistics.quantiles(round_trips, n=4)
     period_us = 4000.0
     print('Dynamics node benchmark (1 kHz physics, 250 Hz publish)')
@@ -264,10 +280,14 @@ def main() -> int:
           f'(an empty 1 kHz rclpy timer: {free["idle_cpu"]:.1%}); step lateness p99 '
           f'{free["diagnostics"].get("step_lateness_p99_ms", "?")} ms')
     print(f'  resident memory: {free["rss_mb"]:.0f} MB free-running, {lockstep["rss_mb"]:.0f} MB lockstep')
+    print(f'  start to the first state (median of 3, discovery included): compiled core {starts["compiled"]:.2f} s, '
+          f'Python core {starts["python"]:.2f} s')
     checks = [
         (abs(free['rtf'] - 1.0) <= 0.01, f'free-running real-time factor {free["rtf"]:.4f} within 1 % of 1.0'),
         (free['cpu'] < 0.30, f'free-running CPU {free["cpu"]:.1%} < 30 % of one core'),
         (lockstep['rtf'] >= 5.0, f'lockstep real-time factor {lockstep["rtf"]:.2f}x >= 5x'),
+        (starts['compiled'] < 2.0, f'a dynamics node on the compiled core starts in {starts["compiled"]:.2f} s to '
+                                   f'its first state (target < 2 s; same run, Python core: {starts["python"]:.2f} s)'),
     ]
     for ok, text in checks:
         print(f'{"PASS" if ok else "FAIL"}: {text}')
