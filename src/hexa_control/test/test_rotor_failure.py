@@ -144,6 +144,26 @@ def test_a_healthy_motor_stepping_up_is_not_taken_for_a_stopped_one():
     assert stuck == [5] and detector.detected[5].detected_ns - detector.detected[5].suspect_since_ns == 100_000_000
 
 
+def test_every_motor_spun_down_at_once_is_not_six_failures():
+    """The simulator's failsafe (commands late on a loaded machine) stops every motor together: a controller
+    that took that for six stopped rotors had nothing left to mix with, and its node crashed."""
+    detector = RotorFailureDetector(FailureDetection(), 6)
+    for k in range(200):  # 0.8 s of every rotor at 0 while commanded 500 rad/s
+        assert detector.update([500.0] * 6, [0.0] * 6, k * PERIOD_NS) == []
+    assert detector.detected == {}
+    # Two stopped at once, four still turning: both are found.
+    found = [f.rotor for k in range(200, 240) for f in detector.update([500.0] * 6, [0.0, 0.0] + [500.0] * 4,
+                                                                        k * PERIOD_NS)]
+    assert found == [0, 1]
+
+
+def test_a_vehicle_with_every_rotor_stopped_gets_zero_commands_not_an_error():
+    allocator = ControlAllocator(FIREFLY, failed=range(6))
+    allocation = allocator.allocate(FIREFLY.weight, 0.1, -0.1, 0.01)
+    assert allocation.rotor_speeds == (0.0,) * 6 and not allocator.holds_yaw
+    assert allocation.roll_pitch_scale == allocation.yaw_scale == 0.0
+
+
 def test_the_fault_mix_keeps_thrust_roll_and_pitch_without_the_stopped_rotor():
     allocation = allocation_matrix(FIREFLY) / FIREFLY.thrust_coefficient
     for rotor in range(6):

@@ -70,7 +70,9 @@ class ControlAllocator:
         self.holds_yaw = True
         healthy = [i for i in range(params.rotor_count) if i not in self.failed]
         self._healthy_space = thrust_space[:, healthy]
-        if self.failed or min(params.efficiencies) < 1.0:
+        if not healthy:  # every rotor stopped: nothing to allocate, and nothing to solve for
+            self.holds_yaw = False
+        elif self.failed or min(params.efficiencies) < 1.0:
             # Imported here: the healthy vehicle never needs it (the controller node loads it at start).
             from scipy.optimize import lsq_linear
 
@@ -108,6 +110,10 @@ class ControlAllocator:
     def allocate(self, thrust: float, roll: float, pitch: float, yaw: float) -> Allocation:
         top = self.max_rotor_thrust
         thrust = min(max(thrust, 0.0), top * self.rotor_count)
+        if not self._healthy_space.shape[1]:
+            zeros = (0.0,) * self.rotor_count
+            return Allocation(rotor_speeds=zeros, rotor_thrusts=zeros, roll_pitch_scale=0.0, yaw_scale=0.0,
+                              thrust_shift=0.0)
         if self._fault_mix is not None:
             return self._allocate_around_faults(thrust, roll, pitch, yaw)
         base = [thrust * c for c in self._per_thrust]

@@ -5,6 +5,9 @@ stays there. A rotor is declared stopped when, for `failure_detection_time` of s
 without a break, it was commanded at least `failure_min_command` and measured below
 `failure_speed_ratio` times that command. With the Firefly's 25 ms lag a healthy rotor
 stepped from rest passes half its command in 17 ms, so the 0.1 s default cannot mistake it.
+When every rotor still counted healthy is low at once, none is declared: that is a common
+cause (a simulator's failsafe spinning all motors down while commands come late), and a
+controller that took it for six failures would have nothing left to fly with.
 Pure Python; times in sim-time nanoseconds.
 """
 
@@ -56,6 +59,13 @@ class RotorFailureDetector:
         if not settings.detect_rotor_failures or not len(commanded) == len(measured) == len(self._suspect_since):
             return []
         window_ns = round(settings.failure_detection_time * 1e9)
+        judged = [rotor for rotor in range(len(commanded)) if rotor not in self.detected]
+        if judged and all(commanded[r] >= settings.failure_min_command
+                          and measured[r] < settings.failure_speed_ratio * commanded[r] for r in judged):
+            # Every rotor still counted healthy is low at once: a common cause (the simulator's failsafe
+            # spinning all motors down, a reset, commands arriving late), not a failure of each.
+            self._suspect_since = [None] * len(self._suspect_since)
+            return []
         found = []
         for rotor, (command, speed) in enumerate(zip(commanded, measured)):
             if rotor in self.detected:
