@@ -69,6 +69,8 @@ def test_small_sweep_writes_every_file_with_its_columns(tmp_path):
     assert summary.compiled_points == sorted({int(r['points']) for r in timing if r['integrator'] == 'rk4 compiled'})
     assert summary.compiled_points[0] == 100 and summary.compiled_points[-1] == 4000
     assert len(summary.compiled_euler_over_quaternion_rk4_time) == len(summary.compiled_points)
+    # The kernels are loaded before the first timed run: no N costs a model ten times the other's.
+    assert all(0.1 < r < 10.0 for r in summary.compiled_euler_over_quaternion_rk4_time)
     with (tmp_path / 'euler_angles.csv').open() as stream:
         angles = list(csv.DictReader(stream))
     assert {'t', 'euler_model_pitch', 'quaternion_model_pitch', 'q0', 'q3', 'quaternion_error_rad'} <= set(angles[0])

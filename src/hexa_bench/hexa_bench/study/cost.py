@@ -38,6 +38,8 @@ def cost_study(manoeuvre: Manoeuvre, counts: Sequence[int], repeats: int,
               if compiled else (QuaternionModel(manoeuvre.params, ground=False),
                                 EulerModel(manoeuvre.params, ground=False)))
     fixed_step = run_rk4_compiled if compiled else run_rk4
+    for model in models if compiled else ():
+        fixed_step(model, manoeuvre, 10)  # load the kernels from numba's cache before anything is timed
     reference = reference_final(manoeuvre)
     rows = []
     for points in counts:
