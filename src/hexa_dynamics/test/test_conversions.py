@@ -32,3 +32,18 @@ def test_a_published_quaternion_has_w_at_least_zero_and_the_same_rotation():
             assert published[0] >= 0.0
             assert np.allclose(Rotation.from_quat(published, scalar_first=True).as_matrix(),
                                Rotation.from_quat(signed, scalar_first=True).as_matrix(), atol=1e-12)
+
+
+def test_a_tf_message_stamp_is_read_from_its_bytes_and_an_empty_one_has_none():
+    from geometry_msgs.msg import TransformStamped
+    from rclpy.serialization import serialize_message
+    from tf2_msgs.msg import TFMessage
+
+    from hexa_dynamics.ros.conversions import serialized_tf_stamp_ns, time_from_ns
+
+    transform = TransformStamped()
+    transform.header.stamp = time_from_ns(12_345_678_901)
+    transform.header.frame_id = 'odom'
+    assert serialized_tf_stamp_ns(serialize_message(TFMessage(transforms=[transform]))) == 12_345_678_901
+    assert serialized_tf_stamp_ns(serialize_message(TFMessage())) is None
+    assert serialized_tf_stamp_ns(b'\x00\x01') is None

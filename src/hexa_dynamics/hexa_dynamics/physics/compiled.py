@@ -105,13 +105,19 @@ def load_state(position: tuple, velocity: tuple, attitude: tuple, angular_veloci
         y[9 + a + i] = rotor_speeds[i]
 
 
+@njit(cache=True, inline='always', error_model='numpy')
+def _clamped(u: float, top: float, stopped: bool) -> float:
+    """One rotor's command as `clamp_command` limits it: [0, top], and 0 for a stopped motor."""
+    return 0.0 if u < 0.0 or stopped else (top if u > top else u)
+
+
 @njit(cache=True, error_model='numpy')
 def load_command(command: tuple, constants: np.ndarray, rotors: np.ndarray, work: np.ndarray) -> None:
     """The command, clamped as `clamp_command` does (stopped motors to 0), into work[U]."""
     top = constants[MAX_SPEED]
     for i in range(rotors.shape[0]):
         u = command[i]
-        work[U, i] = 0.0 if u < 0.0 or rotors[i, 5] != 0.0 else (top if u > top else u)
+        work[U, i] = _clamped(u, top, rotors[i, 5] != 0.0)
 
 
 @njit(cache=True, inline='always', error_model='numpy')
@@ -192,15 +198,22 @@ def _copy(source: np.ndarray, target: np.ndarray, size: int) -> None:
 @njit(cache=True, inline='always', error_model='numpy')
 def _run(kind: int, dt: float, count: int, constants: np.ndarray, rotors: np.ndarray, ground: bool,
          work: np.ndarray) -> tuple[int, int]:
-    size = work.shape[1]
     for taken in range(count):
-        _copy(work[Y], work[KEPT], size)  # rk4_step may change work[Y]: keep the start of the step
-        status = rk4_step(kind, dt, constants, rotors, ground, work)
+        status = _kept_step(kind, dt, constants, rotors, ground, work)
         if status != OK:
-            _copy(work[KEPT], work[Y], size)
             return taken, status
-        _copy(work[OUT], work[Y], size)
     return count, OK
+
+
+@njit(cache=True, inline='always', error_model='numpy')
+def _kept_step(kind: int, dt: float, constants: np.ndarray, rotors: np.ndarray, ground: bool,
+               work: np.ndarray) -> int:
+    """`rk4_step`, then work[Y] moves on to the result, or stays at the start of a step that did not end OK."""
+    size = work.shape[1]
+    _copy(work[Y], work[KEPT], size)  # rk4_step may change work[Y]: keep the start of the step
+    status = rk4_step(kind, dt, constants, rotors, ground, work)
+    _copy(work[OUT] if status == OK else work[KEPT], work[Y], size)
+    return status
 
 
 @njit(cache=True, inline='always', error_model='numpy')
@@ -215,7 +228,7 @@ def scheduled_command(t: float, base: np.ndarray, gains: np.ndarray, frequencies
         u = base[i]
         for j in range(waves):
             u += gains[i, j] * sines[j]
-        out[i] = 0.0 if u < 0.0 or rotors[i, 5] != 0.0 else (top if u > top else u)
+        out[i] = _clamped(u, top, rotors[i, 5] != 0.0)
 
 
 @njit(cache=True, error_model='numpy')
@@ -224,17 +237,14 @@ def scheduled_steps(kind: int, dt: float, count: int, base: np.ndarray, gains: n
     """`count` steps from work[Y] (t = 0) under a command schedule sampled at each RK4 stage, no ground; the
     study's fixed-step run (`runs.run_rk4`), step for step. (steps taken, status of the last), as `steps`."""
     sines = np.empty(frequencies.shape[0])
-    n, size = rotors.shape[0], work.shape[1]
+    n = rotors.shape[0]
     scheduled_command(0.0, base, gains, frequencies, phases, constants, rotors, sines, work[U_END])
     for taken in range(count):
         t = taken * dt
         _copy(work[U_END], work[U], n)
         scheduled_command(t + 0.5 * dt, base, gains, frequencies, phases, constants, rotors, sines, work[U_MIDDLE])
         scheduled_command(t + dt, base, gains, frequencies, phases, constants, rotors, sines, work[U_END])
-        _copy(work[Y], work[KEPT], size)
-        status = rk4_step(kind, dt, constants, rotors, False, work)
+        status = _kept_step(kind, dt, constants, rotors, False, work)
         if status != OK:
-            _copy(work[KEPT], work[Y], size)
             return taken, status
-        _copy(work[OUT], work[Y], size)
     return count, OK

@@ -39,9 +39,14 @@ def serialized_stamp_ns(data: bytes) -> int | None:
     encapsulation header, whose second byte says the byte order: read them without
     deserialising the rest (a flood of stale commands is refused on this alone).
     """
-    if len(data) < 12:
+    return _stamp_at(data, 4)
+
+
+def _stamp_at(data: bytes, offset: int) -> int | None:
+    """The int32 sec and uint32 nanosec at offset of CDR data, in the byte order its header says, as ns."""
+    if len(data) < offset + 8:
         return None
-    sec, nanosec = struct.unpack_from('<iI' if data[1] & 1 else '>iI', data, 4)
+    sec, nanosec = struct.unpack_from('<iI' if data[1] & 1 else '>iI', data, offset)
     return sec * NS_PER_S + nanosec
 
 
@@ -50,13 +55,9 @@ def serialized_tf_stamp_ns(data: bytes) -> int | None:
 
     After the encapsulation header come the transforms' uint32 count, then the first header's stamp.
     """
-    if len(data) < 16:
+    if len(data) < 8 or not struct.unpack_from('<I' if data[1] & 1 else '>I', data, 4)[0]:
         return None
-    order = '<' if data[1] & 1 else '>'
-    if not struct.unpack_from(f'{order}I', data, 4)[0]:
-        return None
-    sec, nanosec = struct.unpack_from(f'{order}iI', data, 8)
-    return sec * NS_PER_S + nanosec
+    return _stamp_at(data, 8)
 
 
 def quaternion_to_msg(q: Sequence[float], msg: Quaternion | None = None) -> Quaternion:
