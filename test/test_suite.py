@@ -257,6 +257,8 @@ def test_users_harness_flies_the_suite_from_a_test():
         z = suite.latest_odometry().pose.pose.position.z
         print(f'harness: at t = {reached:.2f} s the vehicle is at {z:.4f} m')
         assert abs(z - 1.0) < 0.01
+        # It follows /clock, odometry and /diagnostics without keeping them: a session may last hours.
+        assert suite.probe.messages and not any(suite.probe.messages.values())
         processes = [p.process.pid for p in suite.processes]
     assert all(not Path(f'/proc/{pid}').exists() or b'zombie' in Path(f'/proc/{pid}/status').read_bytes().lower()
                for pid in processes)

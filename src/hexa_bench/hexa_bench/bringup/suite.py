@@ -48,6 +48,7 @@ from hexa_bench.recording.topics import STATE_TOPICS, topic_in
 from hexa_bench.testing.probe import RosProbe
 
 SETPOINT_QOS_DEPTH = 10_000
+FOLLOW_PERIOD = 0.02  # s of wall time between two looks at a flight in progress
 
 
 def startup_timeout(vehicles: int) -> float:
@@ -105,10 +106,12 @@ class Suite:
         probe = self.probe
         assert probe is not None
         self.busy_wait = lockstep_busy_wait(self.lockstep, 2 + len(self.controlled))  # bench, controllers, world
-        probe.subscribe('/diagnostics', DiagnosticArray, qos=1000, callback=self.watch.on_diagnostics)
-        probe.subscribe('/clock', Clock, qos=10, callback=self.watch.on_clock)
+        # Deep: every node says its counts on the one topic. The others newest-only (depth 1), so
+        # that the suite's looks every FOLLOW_PERIOD take one message each, not every period's.
+        probe.subscribe('/diagnostics', DiagnosticArray, qos=1000, callback=self.watch.on_diagnostics, keep=False)
+        probe.subscribe('/clock', Clock, qos=1, callback=self.watch.on_clock, keep=False)
         for namespace in self.latest:
-            probe.subscribe(topic_in(namespace, 'odom'), Odometry, qos=10,
+            probe.subscribe(topic_in(namespace, 'odom'), Odometry, qos=1, keep=False,
                             callback=lambda msg, ns=namespace: self.latest.__setitem__(ns, msg))
         self._start(bench_launch(self.output / 'recording', self.flown, self.lockstep))
         for vehicle in self.controlled:
@@ -186,7 +189,8 @@ class Suite:
         assert self.probe is not None
         target = self.sim_time() + seconds
         self.probe.spin_until(lambda: self.sim_time() >= target - 1e-9, timeout or self.timeout + 50.0 * seconds,
-                              f'sim time {target:.3f} s', watch=self.processes)
+                              f'sim time {target:.3f} s', watch=self.processes,
+                              poll_period=FOLLOW_PERIOD)
         return self.sim_time()
 
     # -- the flight -----------------------------------------------------------------------
@@ -208,7 +212,8 @@ class Suite:
         holds = self._hold_times()
         for held, following in zip(holds, holds[1:]):  # the world holds at each fault's time (its end_time)
             self.probe.spin_until(lambda t=held: self.sim_time() >= t - 1e-9, self.timeout + 50.0 * held,
-                                  f'the world to reach the fault at {held:g} s', watch=self.processes)
+                                  f'the world to reach the fault at {held:g} s', watch=self.processes,
+                                  poll_period=FOLLOW_PERIOD)
             for vehicle in self.flown:
                 apply_faults(lambda *a: self.probe.set_parameter(*a, timeout=self.timeout),
                              f'{vehicle.namespace}/hexa_dynamics', self.scenario.faults,
@@ -217,7 +222,7 @@ class Suite:
             if not result.successful:
                 raise RuntimeError(f'{WORLD} refused end_time {following:g}: {result.reason}')
         self.probe.spin_until(done, self.timeout + 50.0 * duration, f'the world to fly {duration:g} s of sim time',
-                              watch=self.processes)
+                              watch=self.processes, poll_period=FOLLOW_PERIOD)
         if progress:
             print(file=sys.stderr)
         self._wait_for_the_bench()

@@ -1,7 +1,9 @@
 """A test-side node that records topics, calls services and waits, by spinning, for conditions.
 
 `RosProbe` lives in its own rclpy context on a test's private domain. Nothing here sleeps to
-synchronise: every wait polls a condition against a wall-clock deadline.
+synchronise: every wait polls a condition against a wall-clock deadline. It spins on the
+suite's `LeanExecutor`: rclpy's SingleThreadedExecutor costs about a millisecond of CPU per
+message in Python, and hexa_suite's probe hears /clock and odometry at every period.
 """
 
 from __future__ import annotations
@@ -12,12 +14,12 @@ from typing import Any
 
 import rclpy
 from rclpy.context import Context
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from rclpy.signals import SignalHandlerOptions
 
 from hexa_bench.bringup.processes import NodeProcess
+from hexa_dynamics.ros.lean_executor import LeanExecutor
 from hexa_dynamics.ros.stop_signals import raise_if_stopped
 
 
@@ -29,18 +31,23 @@ class RosProbe:
         # No rclpy signal handlers: Ctrl-C stays a KeyboardInterrupt for the caller to handle.
         rclpy.init(context=self.context, domain_id=domain_id, signal_handler_options=SignalHandlerOptions.NO)
         self.node = Node(name, context=self.context)
-        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor = LeanExecutor(context=self.context)
         self.executor.add_node(self.node)
         self.messages: dict[str, list[Any]] = {}
         self._publishers: dict[str, Any] = {}
 
     def subscribe(self, topic: str, message_type: type, qos: QoSProfile | int = 100,
-                  callback: Callable[[Any], None] | None = None) -> list[Any]:
-        """Record every message on topic; returns the (live) list it appends to."""
+                  callback: Callable[[Any], None] | None = None, keep: bool = True) -> list[Any]:
+        """Record every message on topic; returns the (live) list it appends to.
+
+        With keep=False the messages only go to callback and the list stays empty: a run
+        that lasts hours must not hold every /clock message it heard.
+        """
         received = self.messages.setdefault(topic, [])
 
         def on_message(msg: Any) -> None:
-            received.append(msg)
+            if keep:
+                received.append(msg)
             if callback is not None:
                 callback(msg)
 
@@ -56,10 +63,13 @@ class RosProbe:
         self.publisher(topic, type(msg), qos if qos is not None else 10).publish(msg)
 
     def spin_until(self, condition: Callable[[], bool], timeout: float, what: str = 'condition',
-                   watch: Sequence[NodeProcess] = ()) -> None:
+                   watch: Sequence[NodeProcess] = (), poll_period: float = 0.0) -> None:
         """Spin until condition() is true; raise TimeoutError after timeout s of wall time.
 
         Processes in `watch` that exit meanwhile fail the wait at once, with their output.
+        With poll_period > 0 it looks every poll_period s of wall time instead of at every
+        message: a subscription of depth 1 then hands over only its newest message, and the
+        ones in between cost nothing (hexa_suite follows /clock so while a flight runs).
         """
         deadline = time.monotonic() + timeout
         while not condition():
@@ -70,7 +80,11 @@ class RosProbe:
                                        f'{process.output[-3000:]}')
             if time.monotonic() > deadline:
                 raise TimeoutError(f'no {what} within {timeout} s')
-            self.executor.spin_once(timeout_sec=0.01)
+            if poll_period > 0.0:
+                time.sleep(poll_period)  # the poll interval: a newest-only topic overwrites meanwhile
+                self.executor.spin_once(timeout_sec=0.0)
+            else:
+                self.executor.spin_once(timeout_sec=0.01)
 
     def spin_for_messages(self, topic: str, count: int, timeout: float, **kwargs: Any) -> list[Any]:
         received = self.messages[topic]
