@@ -23,6 +23,7 @@ import time
 
 from diagnostic_msgs.msg import DiagnosticArray
 from nav_msgs.msg import Odometry
+from rclpy.executors import SingleThreadedExecutor
 from sensor_msgs.msg import JointState
 
 from hexa_bench.bringup.processes import NodeProcess
@@ -214,7 +215,7 @@ def measure_lockstep(seconds: float, variant: str) -> dict[str, object]:
 
 def measure_round_trip(count: int) -> list[float]:
     with private_domain() as domain:
-        probe = RosProbe(domain)
+        probe = RosProbe(domain, executor=SingleThreadedExecutor)  # bare rclpy at both ends
         echo = python_process(ECHO, domain)
         try:
             replies = probe.subscribe('echo_odom', Odometry, qos=10)

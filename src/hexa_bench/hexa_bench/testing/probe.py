@@ -14,6 +14,7 @@ from typing import Any
 
 import rclpy
 from rclpy.context import Context
+from rclpy.executors import Executor
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from rclpy.signals import SignalHandlerOptions
@@ -26,12 +27,13 @@ from hexa_dynamics.ros.stop_signals import raise_if_stopped
 class RosProbe:
     """A test-side node that records topics and waits for conditions by spinning."""
 
-    def __init__(self, domain_id: int, name: str = 'hexa_test_probe') -> None:
+    def __init__(self, domain_id: int, name: str = 'hexa_test_probe', executor: type[Executor] = LeanExecutor) -> None:
+        """`executor`: rclpy's SingleThreadedExecutor where a measurement must be of plain rclpy."""
         self.context = Context()
         # No rclpy signal handlers: Ctrl-C stays a KeyboardInterrupt for the caller to handle.
         rclpy.init(context=self.context, domain_id=domain_id, signal_handler_options=SignalHandlerOptions.NO)
         self.node = Node(name, context=self.context)
-        self.executor = LeanExecutor(context=self.context)
+        self.executor = executor(context=self.context)
         self.executor.add_node(self.node)
         self.messages: dict[str, list[Any]] = {}
         self._publishers: dict[str, Any] = {}

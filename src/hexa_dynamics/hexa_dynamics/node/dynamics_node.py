@@ -188,12 +188,14 @@ class DynamicsNode(Node):
         self._wait_started_wall = self._last_publish_wall
 
     def _send(self) -> None:
-        if self._clock_pub is not None:
-            self._clock_pub.publish(self._clock_msg)
+        # The states first: a controller answers the odometry at once, while the world still
+        # sends the rest; /clock last, so that a clock at t means the states of t are out.
         for endpoint in self._endpoints:
             endpoint.send()
         if self._transforms is not None:
             self._transforms.send((e.transforms, e.messages.odometry) for e in self._endpoints)
+        if self._clock_pub is not None:
+            self._clock_pub.publish(self._clock_msg)
         self._last_publish_wall = time.monotonic()
 
     def _publish_static_transforms(self) -> None:
