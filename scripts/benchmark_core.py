@@ -96,6 +96,8 @@ def blocks_us(timed: dict[str, tuple[Callable[[], object], int]], repeats: int) 
     samples: dict[str, list[float]] = {name: [] for name in timed}
     for _ in range(repeats):
         for name, (function, calls) in timed.items():
+            if isinstance(function, Chain):
+                function.restart()
             start = time.perf_counter()
             for _ in range(calls):
                 function()
@@ -108,13 +110,27 @@ def _quartiles(values: list[float]) -> tuple[float, float, float]:
     return median, q1, q3
 
 
-def chained(model, state, command):
-    """`state = model.step(state, command, dt)` as users write a loop: the call that is timed."""
-    held = [state]
+class Chain:
+    """`state = step(state)` as users write a loop; each call is one step.
 
-    def step() -> None:
-        held[0] = model.step(held[0], command, DT)
-    return step
+    Every timed block starts again from the same state (blocks_us restarts it), so each
+    block flies the same trajectory: a chain that ran on through all the blocks would land,
+    and a vehicle on the ground takes another branch of the step than one in flight.
+    """
+
+    def __init__(self, step: Callable[[object], object], start: object) -> None:
+        self.step, self.start, self.state = step, start, start
+
+    def restart(self) -> None:
+        self.state = self.start
+
+    def __call__(self) -> None:
+        self.state = self.step(self.state)
+
+
+def chained(model, state, command) -> Chain:
+    """`state = model.step(state, command, dt)`: the call that is timed."""
+    return Chain(lambda s: model.step(s, command, DT), state)
 
 
 def against_rotorpy(params: VehicleParameters, repeats: int) -> tuple[list[str], list[tuple[bool, str]]]:
@@ -170,11 +186,14 @@ def against_the_cpython_limit(params: VehicleParameters, repeats: int) -> tuple[
     step = inline_rk4(params)
     y = model.to_flat(state)
     np.testing.assert_allclose(step(y, command, DT), model.to_flat(model.step(state, command, DT)), rtol=1e-12)
-    held = [y]
-
-    def inline() -> None:
-        held[0] = step(held[0], command, DT)
-    times = blocks_us({'inline': (inline, 500), 'model': (chained(model, state, command), 500)}, repeats)
+    block = 500
+    inline, ours = Chain(lambda flat: step(flat, command, DT), y), chained(model, state, command)
+    for _ in range(block):  # a whole block: the same flight in both, and in the air to its end
+        inline()
+        ours()
+    assert not ours.state.on_ground
+    np.testing.assert_allclose(inline.state, model.to_flat(ours.state), rtol=1e-9, atol=1e-9)
+    times = blocks_us({'inline': (inline, block), 'model': (ours, block)}, repeats)
     ratio = times['model'][0] / times['inline'][0]
     inline_us, model_us = times['inline'], times['model']
     lines = [f'Against the CPython limit: a plain-float RK4 of the same equations inline, {repeats} alternating '

@@ -40,7 +40,7 @@ WORK_ROWS = 11
 @njit(cache=True, inline='always', error_model='numpy')
 def derivative(kind: int, y: np.ndarray, u: np.ndarray, constants: np.ndarray, rotors: np.ndarray,
                out: np.ndarray) -> None:
-    """dy/dt of the flat state into out: `MultirotorModel._forces` with the model's kinematics."""
+    """dy/dt of the flat state into out: `MultirotorModel._rates` with the model's kinematics."""
     a = 4 if kind == QUATERNION else 3
     oi = 6 + a
     wi = oi + 3

@@ -51,10 +51,7 @@ class QuaternionModel(MultirotorModel):
 
     def derivative(self, y: Sequence[float], command: Sequence[float]) -> list[float]:
         b3, q_dot = quaternion_kinematics((y[6], y[7], y[8], y[9]), (y[10], y[11], y[12]))
-        ax, ay, az, dp, dq, dr, motors = self._forces(y, command, b3)
-        out = [y[3], y[4], y[5], ax, ay, az, *q_dot, dp, dq, dr]
-        out += motors
-        return out
+        return self._rates(y, command, b3, q_dot)
 
     def normalize_attitude(self, y: list[float]) -> None:
         n = math.sqrt(y[6] * y[6] + y[7] * y[7] + y[8] * y[8] + y[9] * y[9])
@@ -90,10 +87,7 @@ class EulerModel(MultirotorModel):
 
     def derivative(self, y: Sequence[float], command: Sequence[float]) -> list[float]:
         b3, euler_dot = euler_kinematics((y[6], y[7], y[8]), (y[9], y[10], y[11]))
-        ax, ay, az, dp, dq, dr, motors = self._forces(y, command, b3)
-        out = [y[3], y[4], y[5], ax, ay, az, *euler_dot, dp, dq, dr]
-        out += motors
-        return out
+        return self._rates(y, command, b3, euler_dot)
 
     def step_inputs(self, state: VehicleState, start: Sequence[float], middle: Sequence[float],
                     end: Sequence[float], dt: float) -> VehicleState:

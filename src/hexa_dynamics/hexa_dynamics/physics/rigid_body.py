@@ -94,7 +94,7 @@ class MultirotorModel:
         self._max_speed = p.max_rotor_speed
         self._inv_tau = 0.0 if p.motor_time_constant == 0.0 else 1.0 / p.motor_time_constant
         self._figures = (self._k_over_mass, self._drag_over_mass, self._gravity, self._rotor_inertia,
-                         self._ixx, self._iyy, self._izz, self._inv_tau)  # read in one go by _forces
+                         self._ixx, self._iyy, self._izz, self._inv_tau)  # read in one go by _rates
 
     # -- states ---------------------------------------------------------------------------
 
@@ -157,12 +157,11 @@ class MultirotorModel:
         """dy/dt of the flat state for a clamped command (no ground contact)."""
         raise NotImplementedError
 
-    def _forces(self, y: Sequence[float], command: Sequence[float], b3: Vector3) -> tuple:
-        """Linear and angular accelerations and motor rates, given the world thrust axis b3.
-
-        b3 is R e3, the body z axis (down in FRD) expressed in the world frame.
-        Returns (ax, ay, az, dp, dq, dr, [dω_1, ..., dω_n]).
-        """
+    def _rates(self, y: Sequence[float], command: Sequence[float], b3: Vector3,
+               attitude_rate: Sequence[float]) -> list[float]:
+        """The whole dy/dt, given the attitude's kinematics: b3 = R e3 (the body z axis, down in FRD,
+        in the world frame) and the attitude coordinates' rate. Built as one list: this runs four
+        times a step."""
         k_over_mass, drag, gravity, j_r, ixx, iyy, izz, inv_tau = self._figures
         thrust = roll = pitch = yaw = spin = spin_up = 0.0
         rates = []
@@ -182,15 +181,9 @@ class MultirotorModel:
         wx, wy, wz = y[oi], y[oi + 1], y[oi + 2]
         # Angular momentum of the body plus the rotors' net spin (docs/equations.md, "Rotation").
         hx, hy, hz = ixx * wx, iyy * wy, izz * wz + j_r * spin
-        return (
-            -f * b3[0] - drag * y[3],
-            -f * b3[1] - drag * y[4],
-            gravity - f * b3[2] - drag * y[5],
-            (roll - (wy * hz - wz * hy)) / ixx,
-            (pitch - (wz * hx - wx * hz)) / iyy,
-            (yaw - spin_up - (wx * hy - wy * hx)) / izz,
-            rates,
-        )
+        return [y[3], y[4], y[5], -f * b3[0] - drag * y[3], -f * b3[1] - drag * y[4], gravity - f * b3[2] - drag * y[5],
+                *attitude_rate, (roll - (wy * hz - wz * hy)) / ixx, (pitch - (wz * hx - wx * hz)) / iyy,
+                (yaw - spin_up - (wx * hy - wy * hx)) / izz, *rates]
 
     def step(self, state: VehicleState, command: Sequence[float], dt: float) -> VehicleState:
         """Advance one fixed RK4 step of dt seconds under a constant rotor speed command."""
@@ -238,7 +231,9 @@ class MultirotorModel:
                 f'body rate {y[oi:oi + 3]}')
         self.normalize_attitude(y)
         wi, top = self._rotor_index, self._max_speed
-        rotors = [0.0 if w < 0.0 else (top if w > top else w) for w in y[wi:]]
+        rotors = y[wi:]
+        if min(rotors) < 0.0 or max(rotors) > top:  # rarely: the lag runs toward a command within them
+            rotors = [0.0 if w < 0.0 else (top if w > top else w) for w in rotors]
         if self.ground and y[2] >= 0.0:
             y[wi:] = rotors
             return self._constrain(y)
