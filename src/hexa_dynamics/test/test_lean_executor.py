@@ -6,6 +6,7 @@ its own on the test's private domain; a peer node talks to it over real topics a
 """
 
 import threading
+import time
 
 import pytest
 import rclpy
@@ -91,6 +92,33 @@ def test_services_and_parameters_are_answered(peer, served):
     value = peer.call(GetParameters, '/lean_subject/get_parameters', GetParameters.Request(names=['gain'])).values[0]
     assert parameter_value_to_python(value) == 2.5
     assert node.get_parameter('gain').value == 2.5
+
+
+def test_services_are_answered_while_messages_never_stop(peer, served):
+    """Most waits leave services out (they join a full pass every FULL_PASS_PERIOD): a node
+    that a stream of messages keeps busy must still answer, and go on hearing the stream."""
+    _node, seen, _guard = served
+    publisher = peer.node.create_publisher(String, 'chatter', 1000)
+    peer.until(lambda: publisher.get_subscription_count() > 0, 20.0, 'a subscriber on chatter')
+    stop, sent = threading.Event(), []
+
+    def stream():
+        while not stop.is_set():
+            sent.append(f's{len(sent)}')
+            publisher.publish(String(data=sent[-1]))
+            time.sleep(0.0005)  # the stream's pace, not a synchronisation
+
+    streaming = threading.Thread(target=stream, daemon=True)
+    streaming.start()
+    try:
+        peer.until(lambda: len(seen['messages']) > 50, 10.0, 'the stream to arrive')
+        for _ in range(5):
+            heard = len(seen['messages'])
+            assert peer.call(Trigger, '/ping', Trigger.Request()).message == 'pong'
+            assert len(seen['messages']) > heard  # the answer came while the stream went on
+    finally:
+        stop.set()
+        streaming.join(timeout=5.0)
 
 
 def test_a_new_entity_is_waited_on(peer, served):

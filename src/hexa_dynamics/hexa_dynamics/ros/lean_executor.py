@@ -3,9 +3,12 @@
 rclpy's `SingleThreadedExecutor` (Jazzy) rebuilds its wait set in Python for every wait,
 wraps each callback in a `Task`, and wakes itself through a guard condition after every
 callback, so one message costs three wait-set builds in Python. In lockstep every period
-is a message round trip, so that cost bounds the loop's speed. `LeanExecutor` builds the
-wait set once and rebuilds it only when the nodes' entities change, waits, and calls each
-ready callback directly.
+is a message round trip, so that cost bounds the loop's speed. `LeanExecutor` builds its
+wait sets once and rebuilds them only when the nodes' entities change (rclpy wakes the
+executor on every change), waits, and calls each ready callback directly. Most waits are
+on the subscriptions, timers and guard conditions alone; services, clients and QoS-event
+waitables (a node has a dozen, and they rarely have work) join a full pass at least every
+`FULL_PASS_PERIOD`; a lean wait never lasts past the next full pass.
 
 The executor may also busy-wait: with `busy_wait` > 0 (s of wall time, given to the
 constructor or set later; `node_main.run` passes the node's `busy_wait` parameter) it first
@@ -64,39 +67,37 @@ class _Entities:
         self.node_guards = [g for n in nodes for g in n.guards]
         self.waitables = [w for n in nodes for w in n.waitables]
         self.guards = self.node_guards + extra_guards
-        self.key = self.signature(nodes, extra_guards)
         count = NumberOfEntities(len(self.subscriptions), len(self.guards), len(self.timers), len(self.clients),
                                  len(self.services))
         for waitable in self.waitables:
             count += waitable.get_num_entities()
         self.wait_set = _rclpy.WaitSet(count.num_subscriptions, count.num_guard_conditions, count.num_timers,
                                        count.num_clients, count.num_services, count.num_events, context.handle)
+        self.lean_wait_set = _rclpy.WaitSet(len(self.subscriptions), len(self.guards), len(self.timers), 0, 0, 0,
+                                            context.handle)
         self.by_subscription = {s.handle.pointer: s for s in self.subscriptions}
         self.by_timer = {t.handle.pointer: t for t in self.timers}
         self.by_client = {c.handle.pointer: c for c in self.clients}
         self.by_service = {s.handle.pointer: s for s in self.services}
 
-    @staticmethod
-    def signature(nodes: list, extra_guards: list) -> tuple:
-        """Identity of every entity: a new or destroyed one changes it."""
-        return tuple(id(e) for n in nodes for group in (n.subscriptions, n.timers, n.clients, n.services, n.guards,
-                                                         n.waitables) for e in group) + tuple(map(id, extra_guards))
-
-    def fill(self) -> None:
-        wait_set = self.wait_set
+    def fill(self, full: bool) -> Any:
+        """The wait set to wait on, filled: everything, or (full=False) what a busy loop needs at once."""
+        wait_set = self.wait_set if full else self.lean_wait_set
         wait_set.clear_entities()
         for subscription in self.subscriptions:
             wait_set.add_subscription(subscription.handle)
         for timer in self.timers:
             wait_set.add_timer(timer.handle)
-        for client in self.clients:
-            wait_set.add_client(client.handle)
-        for service in self.services:
-            wait_set.add_service(service.handle)
         for guard in self.guards:
             wait_set.add_guard_condition(guard.handle)
-        for waitable in self.waitables:
-            waitable.add_to_wait_set(wait_set)
+        if full:
+            for client in self.clients:
+                wait_set.add_client(client.handle)
+            for service in self.services:
+                wait_set.add_service(service.handle)
+            for waitable in self.waitables:
+                waitable.add_to_wait_set(wait_set)
+        return wait_set
 
 
 class LeanExecutor(Executor):
@@ -106,10 +107,24 @@ class LeanExecutor(Executor):
         super().__init__(context=context)
         self.busy_wait = busy_wait  # s of wall time to poll the subscriptions before sleeping
         self._entities: _Entities | None = None
+        # Bumped by every change of the nodes' entities (rclpy calls wake() for each, from any
+        # thread); the entities are rebuilt when it differs from the one they were built at.
+        self._generation = 0
+        self._entities_generation = -1
         self._full_pass_due = 0.0  # time.perf_counter() when timers and services must next be looked at
+
+    def wake(self) -> None:
+        self._generation += 1
+        super().wake()
+
+    def add_node(self, node: Any) -> bool:
+        added = super().add_node(node)
+        self._generation += 1  # after: a wait set built meanwhile without the node is rebuilt
+        return added
 
     def remove_node(self, node: Any) -> None:
         super().remove_node(node)
+        self._generation += 1
         self._entities = None  # the wait set must not outlive the entities it points at
 
     def shutdown(self, timeout_sec: float | None = None) -> bool:
@@ -117,10 +132,10 @@ class LeanExecutor(Executor):
         return super().shutdown(timeout_sec)
 
     def _current_entities(self) -> _Entities:
-        nodes = self.get_nodes()
-        extra = [self._guard, self._sigint_gc]
-        if self._entities is None or self._entities.key != _Entities.signature(nodes, extra):
-            self._entities = _Entities(nodes, extra, self._context)
+        generation = self._generation  # read first: a change while they are built rebuilds them next time
+        if self._entities is None or self._entities_generation != generation:
+            self._entities = _Entities(self.get_nodes(), [self._guard, self._sigint_gc], self._context)
+            self._entities_generation = generation
         return self._entities
 
     def spin_once(self, timeout_sec: float | None = None) -> None:
@@ -132,15 +147,19 @@ class LeanExecutor(Executor):
             if time.perf_counter() < self._full_pass_due:
                 return
             timeout_sec = 0.0  # messages keep coming: look at everything else, without waiting
-        self._full_pass_due = time.perf_counter() + FULL_PASS_PERIOD
-        entities.fill()
-        entities.wait_set.wait(timeout_sec_to_nsec(timeout_sec))
+        until_full_pass = self._full_pass_due - time.perf_counter()
+        full = until_full_pass <= 0.0
+        if not full:  # a lean wait lasts until the next full pass at most: an idle node wakes once more
+            timeout_sec = until_full_pass if timeout_sec is None else min(timeout_sec, until_full_pass)
+        wait_set = entities.fill(full)
+        wait_set.wait(timeout_sec_to_nsec(timeout_sec))
+        if full:
+            self._full_pass_due = time.perf_counter() + FULL_PASS_PERIOD
         if self._is_shutdown:
             return
         if not self._context.ok():
             raise ExternalShutdownException()
-        wait_set = entities.wait_set
-        ready_waitables = [w for w in entities.waitables if w.is_ready(wait_set)]
+        ready_waitables = [w for w in entities.waitables if w.is_ready(wait_set)] if full else []
         ready_guards = set(wait_set.get_ready_entities('guard_condition'))
         for pointer in wait_set.get_ready_entities('subscription'):
             self._run_subscription(entities.by_subscription[pointer])
@@ -149,10 +168,11 @@ class LeanExecutor(Executor):
             if timer.handle.is_timer_ready():  # a cancelled timer can still wake the wait set
                 timer.handle.call_timer()
                 _finish(timer.callback())
-        for pointer in wait_set.get_ready_entities('service'):
-            self._run_service(entities.by_service[pointer])
-        for pointer in wait_set.get_ready_entities('client'):
-            self._run_client(entities.by_client[pointer])
+        if full:
+            for pointer in wait_set.get_ready_entities('service'):
+                self._run_service(entities.by_service[pointer])
+            for pointer in wait_set.get_ready_entities('client'):
+                self._run_client(entities.by_client[pointer])
         for guard in entities.node_guards:
             if guard.handle.pointer in ready_guards and guard.callback is not None:
                 _finish(guard.callback())
