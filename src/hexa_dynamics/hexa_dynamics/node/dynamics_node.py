@@ -188,8 +188,7 @@ class DynamicsNode(Node):
         self._wait_started_wall = self._last_publish_wall
 
     def _send(self) -> None:
-        # The states first: a controller answers the odometry at once, while the world still
-        # sends the rest; /clock last, so that a clock at t means the states of t are out.
+        # States first, for a controller answers odometry at once; /clock last: at t, t's states are out.
         for endpoint in self._endpoints:
             endpoint.send()
         if self._transforms is not None:
