@@ -46,7 +46,7 @@ class RecordLedger:
         """
         if not self._states:
             return False
-        candidate = min(self.newest[t] for t in self._states)
+        candidate = min(map(self.newest.__getitem__, self._states))  # per message: in C, not a generator
         if candidate <= self.recorded_ns:
             return False
 

@@ -32,6 +32,9 @@ from rosbags.typesys import Stores, get_typestore
 from hexa_bench.recording.committed_file import CommittedFile
 
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
+# libyaml's emitter when PyYAML has it: metadata.yaml is rewritten four times a second, and the pure-Python
+# one spent a sixth of the bench's CPU on it with 4 vehicles.
+_YAML_DUMPER = getattr(yaml, 'CSafeDumper', yaml.SafeDumper)
 CHECKPOINT_PERIOD = 0.25  # s of wall time between two states of the open bag that a reader can open
 BAG_VERSION = 9
 _NEVER = QosTime(sec=0, nsec=0)
@@ -156,7 +159,8 @@ def _metadata_text(writer: Writer) -> str:
         'custom_data': None,
         'ros_distro': 'rosbags',
     }
-    return yaml.safe_dump({'rosbag2_bagfile_information': information}, default_flow_style=False, sort_keys=False)
+    return yaml.dump({'rosbag2_bagfile_information': information}, Dumper=_YAML_DUMPER, default_flow_style=False,
+                     sort_keys=False)
 
 
 def recording_parts(path: Path) -> list[Path]:

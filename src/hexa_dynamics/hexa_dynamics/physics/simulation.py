@@ -129,7 +129,8 @@ class Simulator:
         self._last_command_step: int | None = None
         self._last_command_stamp: int | None = None
         self.halted_reason = ''  # set when the model cannot go on (Euler gimbal lock)
-        self._ns_per_step = Fraction(10**9) / Fraction(self.world.physics_rate)
+        ns_per_step = Fraction(10**9) / Fraction(self.world.physics_rate)  # exact, whatever the rate
+        self._ns_per_step = (ns_per_step.numerator, ns_per_step.denominator)  # integer maths on each read
         self.answered = False  # lockstep: the current state's command has been taken
 
     # -- time -----------------------------------------------------------------------------
@@ -140,7 +141,8 @@ class Simulator:
         return self.ns_at(self.step_index)
 
     def ns_at(self, step_index: int) -> int:
-        return int(step_index * self._ns_per_step)
+        numerator, denominator = self._ns_per_step
+        return step_index * numerator // denominator  # = int(step_index * Fraction), steps >= 0
 
     @property
     def period_ns(self) -> int:
