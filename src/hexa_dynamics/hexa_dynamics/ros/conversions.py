@@ -68,9 +68,14 @@ def quaternion_to_msg(q: Sequence[float], msg: Quaternion | None = None) -> Quat
     rotation through 180 degrees therefore flips the published signs.
     """
     msg = msg if msg is not None else Quaternion()
-    sign = -1.0 if q[0] < 0.0 else 1.0
-    msg.w, msg.x, msg.y, msg.z = sign * float(q[0]), sign * float(q[1]), sign * float(q[2]), sign * float(q[3])
+    msg.x, msg.y, msg.z, msg.w = quaternion_xyzw(q)
     return msg
+
+
+def quaternion_xyzw(q: Sequence[float]) -> tuple[float, float, float, float]:
+    """Scalar-first (q0, q1, q2, q3) as a message's (x, y, z, w), with w >= 0 (see quaternion_to_msg)."""
+    sign = -1.0 if q[0] < 0.0 else 1.0
+    return sign * float(q[1]), sign * float(q[2]), sign * float(q[3]), sign * float(q[0])
 
 
 def quaternion_from_msg(msg: Quaternion) -> tuple[float, float, float, float]:

@@ -6,7 +6,8 @@ each rotor hub and the IMU below the body, and with several vehicles `world -> <
 for each. Every vehicle's odom frame shares the world's origin (a vehicle's
 `initial_position` is given in it), so that transform is the identity for an ENU vehicle and
 the NED-to-ENU half turn for an NED one. Frames come from `description.frame_tree`;
-quaternions leave the core through `conversions.quaternion_to_msg`.
+quaternions leave the core through `conversions.quaternion_to_msg` (or `quaternion_xyzw`
+into the serialised /tf message, `serialized_tf`).
 """
 
 from __future__ import annotations
@@ -23,7 +24,8 @@ from tf2_msgs.msg import TFMessage
 
 from hexa_dynamics.description.frame_tree import FixedFrame, FrameTree, PropellerAngles, rotation_about_z
 from hexa_dynamics.physics.frames import FrameConvention
-from hexa_dynamics.ros.conversions import quaternion_to_msg
+from hexa_dynamics.ros.conversions import ns_from_time, quaternion_to_msg, quaternion_xyzw
+from hexa_dynamics.ros.serialized_tf import SerializedTFMessage
 
 # As tf2_ros' broadcasters: /tf keeps 100, /tf_static (and robot_description) latch the newest for late joiners.
 TF_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
@@ -49,33 +51,29 @@ def world_frame_transform(world_frame: str, frames: FrameConvention) -> Transfor
 
 
 class VehicleTransforms:
-    """One vehicle's transforms, refilled in place each publish period."""
+    """One vehicle's transforms: the fixed ones, and the moving ones packed each publish period."""
 
     def __init__(self, tree: FrameTree, frames: FrameConvention, spin: PropellerAngles | None = None) -> None:
         self.tree = tree
         self.frames = frames
-        self.body = TransformStamped()
-        self.body.header.frame_id = frames.world_frame
-        self.body.child_frame_id = tree.body
-        self.propellers = [fixed_transform(frame) for frame in tree.propellers]
         self.spin = spin if spin is not None else PropellerAngles(tree.spin_signs)  # kept across a reconfigure
-        self.moving = [self.body, *self.propellers]
+        # The moving frames: the body in the odometry frame, then each propeller on its hub.
+        self.moving = ((frames.world_frame, tree.body), *((p.parent, p.child) for p in tree.propellers))
 
     def advance(self, rotor_speeds: Sequence[float], stamp_ns: int) -> None:
         """Turn the propellers to stamp_ns; done every period, so the angles do not depend on who listens."""
         self.spin.update(rotor_speeds, stamp_ns)
 
-    def fill(self, odometry: Odometry) -> list[TransformStamped]:
-        """The moving transforms at the odometry's stamp and pose."""
-        stamp = odometry.header.stamp
-        pose, body = odometry.pose.pose, self.body.transform
-        self.body.header.stamp = stamp
-        body.translation.x, body.translation.y, body.translation.z = pose.position.x, pose.position.y, pose.position.z
-        body.rotation = pose.orientation
-        for transform, angle in zip(self.propellers, self.spin.angles):
-            transform.header.stamp = stamp
-            quaternion_to_msg(rotation_about_z(angle), transform.transform.rotation)
-        return self.moving
+    def pack(self, message: SerializedTFMessage, first: int, odometry: Odometry) -> int:
+        """The moving transforms at the odometry's stamp and pose, as transforms first, first + 1, ...
+        of message; the index after them."""
+        stamp_ns = ns_from_time(odometry.header.stamp)
+        position, orientation = odometry.pose.pose.position, odometry.pose.pose.orientation
+        message.pack(first, stamp_ns, (position.x, position.y, position.z),
+                     (orientation.x, orientation.y, orientation.z, orientation.w))
+        for index, (frame, angle) in enumerate(zip(self.tree.propellers, self.spin.angles), first + 1):
+            message.pack(index, stamp_ns, frame.translation, quaternion_xyzw(rotation_about_z(angle)))
+        return first + len(self.moving)
 
     def fixed(self) -> list[TransformStamped]:
         return [fixed_transform(frame) for frame in self.tree.fixed]
@@ -98,13 +96,20 @@ class TransformBroadcaster:
         quiet = PublisherEventCallbacks(use_default_callbacks=False)  # as the state publishers: no events can fire
         self._tf = node.create_publisher(TFMessage, '/tf', TF_QOS, event_callbacks=quiet)
         self._static = node.create_publisher(TFMessage, '/tf_static', LATCHED_QOS)
-        self._message = TFMessage()
+        self._message: SerializedTFMessage | None = None  # laid out again when the frames change
 
     def send(self, vehicles: Iterable[tuple[VehicleTransforms, Odometry]]) -> None:
         """The moving transforms of every vehicle at its odometry, if anyone listens."""
-        if self._tf.get_subscription_count():
-            self._message.transforms = [t for transforms, odometry in vehicles for t in transforms.fill(odometry)]
-            self._tf.publish(self._message)
+        if not self._tf.get_subscription_count():
+            return
+        vehicles = list(vehicles)
+        frames = tuple(pair for transforms, _ in vehicles for pair in transforms.moving)
+        if self._message is None or self._message.frames != frames:
+            self._message = SerializedTFMessage(frames)
+        index = 0
+        for transforms, odometry in vehicles:
+            index = transforms.pack(self._message, index, odometry)
+        self._tf.publish(self._message.data)
 
     def send_static(self, vehicles: Iterable[VehicleTransforms], world_frame: str = '') -> None:
         self._static.publish(TFMessage(transforms=static_transforms(vehicles, world_frame)))
