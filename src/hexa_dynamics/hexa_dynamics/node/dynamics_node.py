@@ -32,9 +32,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.node import Node
-from rclpy.serialization import deserialize_message
 from rosgraph_msgs.msg import Clock as ClockMsg
-from sensor_msgs.msg import JointState
 from std_msgs.msg import Header
 
 from hexa_dynamics.node.vehicle_endpoint import VehicleEndpoint
@@ -42,7 +40,7 @@ from hexa_dynamics.physics.free_running import Pacer
 from hexa_dynamics.physics.simulation import Rejection
 from hexa_dynamics.physics.world import World
 from hexa_dynamics.physics.world_parameters import WorldParameters
-from hexa_dynamics.ros.conversions import command_from_msg, ns_from_time, serialized_stamp_ns, time_from_ns
+from hexa_dynamics.ros.conversions import ns_from_time, serialized_command, serialized_stamp_ns, time_from_ns
 from hexa_dynamics.ros.diagnostics import diagnostic_status
 from hexa_dynamics.ros.node_main import SpinParameters, run
 from hexa_dynamics.ros.ros_parameters import DataclassParameters
@@ -109,7 +107,7 @@ class DynamicsNode(Node):
         decoded: list[list[float]] = []
 
         def decode() -> tuple[list[str], list[float]]:
-            names, speeds, _ = command_from_msg(deserialize_message(data, JointState))
+            names, speeds = serialized_command(data)
             decoded.append(speeds)
             return names, speeds
 

@@ -14,6 +14,7 @@ from collections.abc import Sequence
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import PoseStamped, Quaternion
 from nav_msgs.msg import Odometry
+from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import Imu, JointState
 
 from hexa_dynamics.physics.frames import FrameConvention
@@ -81,6 +82,65 @@ def quaternion_xyzw(q: Sequence[float]) -> tuple[float, float, float, float]:
 def quaternion_from_msg(msg: Quaternion) -> tuple[float, float, float, float]:
     """A message's x, y, z, w as a scalar-first (q0, q1, q2, q3)."""
     return (msg.w, msg.x, msg.y, msg.z)
+
+
+def command_from_cdr(data: bytes) -> tuple[list[str], list[float]] | None:
+    """Names and velocities of a CDR-serialised sensor_msgs/JointState; None if the bytes are not one.
+
+    The world reads every command, and deserialising the whole message into Python objects
+    costs about 40 µs: this walks the layout (header, then name, position and velocity, each
+    a uint32 count and its items, aligned as CDR aligns them from the end of the 4-byte
+    encapsulation header) and stops after the velocities. Bytes it cannot read (cut short,
+    counts past the end, text that is not UTF-8) give None: rclpy's deserialiser then says
+    what is wrong with them, as it always has.
+    """
+    try:
+        order = '<' if data[1] & 1 else '>'
+        offset = _skip_string(data, order, 4 + 8)  # past the stamp, the frame_id
+        offset, count = _count_at(data, order, offset, 4)
+        names = []
+        for _ in range(count):
+            offset, length = _count_at(data, order, offset, 1)
+            text = data[offset:offset + length]
+            if length and text[-1] != 0:
+                return None
+            names.append(text[:-1].decode())
+            offset += length
+        offset, positions = _count_at(data, order, offset, 8)
+        offset, velocities = _count_at(data, order, offset + 8 * positions, 8)
+        _count_at(data, order, offset + 8 * velocities, 8)  # the efforts must be there too, as rclpy reads them
+        return names, list(struct.unpack_from(f'{order}{velocities}d', data, offset))
+    except (IndexError, struct.error, UnicodeDecodeError):
+        return None
+
+
+def serialized_command(data: bytes) -> tuple[list[str], list[float]]:
+    """Names and velocities of a serialised JointState command: from its bytes when they read as one
+    (command_from_cdr), else from rclpy's deserialiser, which raises on what is not a JointState."""
+    read = command_from_cdr(data)
+    if read is not None:
+        return read
+    names, speeds, _ = command_from_msg(deserialize_message(data, JointState))
+    return names, speeds
+
+
+def _count_at(data: bytes, order: str, offset: int, item_size: int) -> tuple[int, int]:
+    """(offset of the first item, count) of the uint32 count aligned at offset; items of item_size must fit."""
+    offset += -(offset - 4) % 4
+    count = struct.unpack_from(order + 'I', data, offset)[0]
+    offset += 4
+    if count:
+        offset += -(offset - 4) % item_size
+    if offset + count * item_size > len(data):
+        raise IndexError('count past the end')
+    return offset, count
+
+
+def _skip_string(data: bytes, order: str, offset: int) -> int:
+    offset, length = _count_at(data, order, offset, 1)
+    if length and data[offset + length - 1] != 0:
+        raise IndexError('a string without its NUL')
+    return offset + length
 
 
 def command_from_msg(msg: JointState) -> tuple[list[str], list[float], int]:

@@ -1,0 +1,57 @@
+"""The world reads each command's names and speeds straight from its CDR bytes: what rclpy reads,
+or nothing, never something else."""
+
+import random
+
+import pytest
+from rclpy.serialization import deserialize_message, serialize_message
+from sensor_msgs.msg import JointState
+
+from hexa_dynamics.ros.conversions import command_from_cdr, serialized_command, time_from_ns
+
+
+def _command(rng):
+    msg = JointState()
+    msg.header.stamp = time_from_ns(rng.randrange(0, 2**40))
+    msg.header.frame_id = 'f' * rng.randrange(6)
+    msg.name = ['r' * rng.randrange(0, 9) + str(k) for k in range(rng.randrange(0, 8))]
+    msg.position = [rng.uniform(-9, 9) for _ in range(rng.choice((0, 0, 1, 3)))]
+    msg.velocity = [rng.uniform(0, 1200) for _ in range(rng.randrange(0, 9))]
+    msg.effort = [rng.uniform(0, 9) for _ in range(rng.choice((0, 2)))]
+    return msg
+
+
+@pytest.mark.parametrize('seed', range(40))
+def test_the_names_and_speeds_are_rclpys(seed):
+    msg = _command(random.Random(seed))
+    assert command_from_cdr(serialize_message(msg)) == (list(msg.name), list(msg.velocity))
+
+
+@pytest.mark.parametrize('seed', range(10))
+def test_bytes_cut_short_or_garbled_read_as_rclpy_reads_them_or_not_at_all(seed):
+    rng = random.Random(seed)
+    data = bytearray(serialize_message(_command(rng)))
+    cases = [bytes(data[:rng.randrange(len(data))]) for _ in range(20)]
+    for _ in range(20):
+        garbled = bytearray(data)
+        garbled[rng.randrange(4, len(data))] = rng.randrange(256)
+        cases.append(bytes(garbled))
+    for case in cases:
+        ours = command_from_cdr(case)
+        if ours is None:
+            continue  # rclpy decides, as for any command
+        theirs = deserialize_message(case, JointState)
+        assert ours == (list(theirs.name), list(theirs.velocity))
+
+
+def test_non_utf8_names_are_left_to_rclpy():
+    msg = JointState(name=['rotor_1'], velocity=[1.0])
+    data = serialize_message(msg).replace(b'rotor_1', b'rotor_\xff')
+    assert command_from_cdr(data) is None
+
+
+def test_a_command_that_does_not_read_goes_to_rclpy_which_refuses_it():
+    msg = JointState(name=['rotor_1'], velocity=[1.0])
+    assert serialized_command(serialize_message(msg)) == (['rotor_1'], [1.0])
+    with pytest.raises(RuntimeError):  # rclpy's RMWError: the world counts and logs it as malformed
+        serialized_command(serialize_message(msg)[:9])
