@@ -32,6 +32,7 @@ from benchmark_node import (
     LOOP_VARIANTS,
     VARIANT_LABELS,
     _watch_sim_time,
+    anonymous_mb,
     latest_dynamics,
     measure_round_trip,
     resident_mb,
@@ -122,8 +123,8 @@ def lockstep_against_ping_pong(blocks: int = 3, seconds: float = 6.0) -> tuple[l
     return lines, verdicts
 
 
-def memory_after_sixty_seconds() -> dict[str, float]:
-    """Resident memory of dynamics, controller and a recording bench after 60 s of sim time."""
+def memory_after_sixty_seconds() -> dict[str, tuple[float, float]]:
+    """(Resident, anonymous) memory of dynamics, controller and a recording bench after 60 s of sim time, MB."""
     with private_domain() as domain, tempfile.TemporaryDirectory() as folder:
         probe = RosProbe(domain)
         nodes = _loop_nodes(domain, folder, bench=True)
@@ -131,7 +132,7 @@ def memory_after_sixty_seconds() -> dict[str, float]:
             diagnostics = probe.subscribe('/diagnostics', DiagnosticArray, qos=10)
             probe.spin_until(lambda: float(latest_dynamics(diagnostics).get('sim_time', 0.0)) >= 60.0, 600.0,
                              '60 s of sim time', watch=nodes)
-            return {node.name: resident_mb(node.process.pid) for node in nodes}
+            return {node.name: (resident_mb(node.process.pid), anonymous_mb(node.process.pid)) for node in nodes}
         finally:
             for node in reversed(nodes):
                 node.stop()
@@ -205,12 +206,14 @@ def main() -> int:
     base = medians['single_threaded']
     loop += [f'  same run, against SingleThreadedExecutor: LeanExecutor {medians["lean"] / base:.2f}x, with the '
              f'busy wait {medians["lean_busy_wait"] / base:.2f}x',
-             'Resident memory after 60 s of sim time (with the bench recording): '
-             + ', '.join(f'{n} {mb:.0f} MB' for n, mb in memory.items())]
+             'Resident memory after 60 s of sim time (with the bench recording; in brackets the anonymous part, '
+             'without mapped files such as shared libraries\' code): '
+             + ', '.join(f'{n} {rss:.0f} MB ({anonymous:.0f} MB)' for n, (rss, anonymous) in memory.items())]
     verdicts.append(f'{"PASS" if statistics.median(rtf) >= 5.0 else "FAIL"}: closed-loop lockstep real-time factor '
                     f'{statistics.median(rtf):.2f}x >= 5x')
-    verdicts.append(f'{"PASS" if max(memory.values()) < 150.0 else "FAIL"}: largest node memory after 60 s of sim '
-                    f'time {max(memory.values()):.0f} MB < 150 MB')
+    largest = max(memory.values())
+    verdicts.append(f'{"PASS" if largest[0] < 150.0 else "FAIL"}: largest node memory after 60 s of sim '
+                    f'time {largest[0]:.0f} MB < 150 MB (resident; {largest[1]:.0f} MB of it anonymous)')
     early, late = growth(args.growth_minutes)
     loop.append(f'Free-running {args.growth_minutes:g} min: dynamics node {early:.1f} MB after 1 min, {late:.1f} MB '
                 f'at the end (+{late - early:.1f} MB)')

@@ -61,6 +61,16 @@ def resident_mb(pid: int) -> float:
     return float('nan')
 
 
+def anonymous_mb(pid: int) -> float:
+    """The process's own (anonymous) memory, MB: its RSS without the pages of files it maps, such as
+    shared libraries' code, which the kernel can drop and processes share."""
+    with open(f'/proc/{pid}/smaps_rollup') as rollup:
+        for line in rollup:
+            if line.startswith('Anonymous:'):
+                return int(line.split()[1]) / 1024
+    return float('nan')
+
+
 # The trivial controller: as lean as an rclpy node gets, so the figure is the dynamics node's.
 RESPONDER = '''
 import sys, rclpy
