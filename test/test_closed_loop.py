@@ -12,6 +12,7 @@ import pytest
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
+from rclpy.serialization import serialize_message
 from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import JointState
 
@@ -229,7 +230,8 @@ def test_flip_through_ninety_degrees_pitch(probe, start_node):
     assert tilt_after < 1.0 and abs(p[-1, 2] - 10.0) < 0.5
 
 
-@pytest.mark.parametrize('kind', ['nan_setpoint', 'unknown_frame_setpoint', 'nan_odometry', 'unknown_frame_odometry'])
+@pytest.mark.parametrize('kind', ['nan_setpoint', 'unknown_frame_setpoint', 'nan_odometry', 'unknown_frame_odometry',
+                                  'malformed_odometry'])
 def test_bad_controller_input_is_rejected_and_counted(probe, start_node, kind):
     controller = start_node('hexa_control', 'controller_node')
     commands = probe.subscribe('command/motor_speed', JointState)
@@ -240,6 +242,7 @@ def test_bad_controller_input_is_rejected_and_counted(probe, start_node, kind):
     counter = {
         'nan_setpoint': 'rejected_setpoint_non_finite', 'unknown_frame_setpoint': 'rejected_setpoint_frame',
         'nan_odometry': 'rejected_odometry_non_finite', 'unknown_frame_odometry': 'rejected_odometry_frame',
+        'malformed_odometry': 'rejected_odometry_malformed',
     }[kind]
     state = Odometry()
     state.header.frame_id = 'odom'
@@ -254,6 +257,8 @@ def test_bad_controller_input_is_rejected_and_counted(probe, start_node, kind):
         elif kind == 'unknown_frame_odometry':
             bad.header.frame_id = 'map'
             odometry_pub.publish(bad)
+        elif kind == 'malformed_odometry':  # bytes sent raw on the topic: an Odometry cut short
+            odometry_pub.publish(serialize_message(state)[:30])
         elif kind == 'nan_setpoint':
             setpoint_pub.publish(_pose((math.nan, 0.0, 3.0)))
         else:

@@ -12,6 +12,7 @@ from geometry_msgs.msg import PoseStamped
 from hypothesis import HealthCheck, given, seed, settings
 from hypothesis import strategies as st
 from nav_msgs.msg import Odometry
+from rclpy.serialization import serialize_message
 
 from hexa_control.control.closed_loop import flight_state
 from hexa_control.control.controller import ControllerGains
@@ -21,7 +22,7 @@ from hexa_control.node.conversions import RefusedInputError, WorldFrames, flight
 from hexa_dynamics.physics.model import QuaternionModel
 from hexa_dynamics.physics.params import VehicleParameters
 from hexa_dynamics.physics.rotations import quaternion_angle_between
-from hexa_dynamics.ros.conversions import time_from_ns
+from hexa_dynamics.ros.conversions import serialized_odometry, time_from_ns
 
 VEHICLE = VehicleParameters()
 EXAMPLES, MESSAGES = 400, 25  # 10,000 messages in all
@@ -72,7 +73,8 @@ def test_hostile_messages_never_break_the_loop_and_it_recovers(messages, mode):
     for msg in messages:
         try:
             if isinstance(msg, Odometry):
-                state, convention, stamp = flight_state_from_odometry(msg, frames)
+                odometry = serialized_odometry(serialize_message(msg))  # as the node reads it: from the bytes
+                state, convention, stamp = flight_state_from_odometry(odometry, frames)
                 output = loop.on_state(state, stamp)
                 assert output is None or _command_is_sane(output), output
             else:

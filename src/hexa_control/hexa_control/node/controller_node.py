@@ -53,7 +53,7 @@ from hexa_control.node.conversions import (
 )
 from hexa_control.node.parameters import ControlNodeParameters
 from hexa_dynamics.physics.params import VehicleParameters
-from hexa_dynamics.ros.conversions import command_to_msg
+from hexa_dynamics.ros.conversions import command_to_msg, serialized_odometry
 from hexa_dynamics.ros.diagnostics import diagnostics_msg
 from hexa_dynamics.ros.node_main import SpinParameters, run
 from hexa_dynamics.ros.ros_parameters import DataclassParameters
@@ -91,7 +91,8 @@ class ControllerNode(Node):
         self._command_pub = self.create_publisher(JointState, 'command/motor_speed', COMMAND_QOS,
                                                   event_callbacks=PublisherEventCallbacks(use_default_callbacks=False))
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
-        self.create_subscription(Odometry, 'odom', self._on_odometry, STATE_QOS,
+        # Serialised (raw): the pose and twist are read from the bytes (serialized_odometry).
+        self.create_subscription(Odometry, 'odom', self._on_odometry, STATE_QOS, raw=True,
                                  event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False))
         self.create_subscription(PoseStamped, 'setpoint', self._on_setpoint, SETPOINT_QOS)
         # The measured rotor speeds, against the commands, tell of a stopped motor.
@@ -116,9 +117,14 @@ class ControllerNode(Node):
             self._refuse(RefusedInputError(Refusal.SETPOINT_QUEUE_FULL,
                                            f'{self._loop.setpoints.capacity} setpoints already wait for their time'))
 
-    def _on_odometry(self, msg: Odometry) -> None:
+    def _on_odometry(self, data: bytes) -> None:
         try:
-            state, convention, stamp = flight_state_from_odometry(msg, self._frames, self._inputs)
+            odometry = serialized_odometry(data)
+        except RuntimeError as error:  # rclpy's deserialiser: not an Odometry at all
+            self._refuse(RefusedInputError(Refusal.ODOMETRY_MALFORMED, f'odometry that does not deserialise: {error}'))
+            return
+        try:
+            state, convention, stamp = flight_state_from_odometry(odometry, self._frames, self._inputs)
         except RefusedInputError as refusal:
             self._refuse(refusal)
             return

@@ -14,13 +14,12 @@ from dataclasses import dataclass
 from typing import Any
 
 from geometry_msgs.msg import PoseStamped
-from nav_msgs.msg import Odometry
 from sensor_msgs.msg import JointState
 
 from hexa_control.control.interfaces import FlightState, Setpoint
 from hexa_dynamics.physics.frames import FrameConvention, frame_convention
 from hexa_dynamics.physics.rotations import Quaternion, heading, quaternion_to_rotation_matrix, rotate
-from hexa_dynamics.ros.conversions import ns_from_time, quaternion_from_msg
+from hexa_dynamics.ros.conversions import OdometryFields, ns_from_time, quaternion_from_msg
 
 
 class Refusal(enum.Enum):
@@ -28,6 +27,7 @@ class Refusal(enum.Enum):
 
     ODOMETRY_NON_FINITE = 'rejected_odometry_non_finite'
     ODOMETRY_FRAME = 'rejected_odometry_frame'
+    ODOMETRY_MALFORMED = 'rejected_odometry_malformed'  # bytes that are no Odometry, sent raw
     SETPOINT_NON_FINITE = 'rejected_setpoint_non_finite'
     SETPOINT_FRAME = 'rejected_setpoint_frame'
     SETPOINT_QUEUE_FULL = 'rejected_setpoint_queue_full'
@@ -100,15 +100,14 @@ def _unit_quaternion(kind: str, q: Quaternion) -> Quaternion:
     return (q[0] / norm, q[1] / norm, q[2] / norm, q[3] / norm)
 
 
-def flight_state_from_odometry(msg: Odometry, frames: WorldFrames,
+def flight_state_from_odometry(odometry: OdometryFields, frames: WorldFrames,
                                bounds: InputBounds = InputBounds()) -> tuple[FlightState, FrameConvention, int]:
-    """The measured state in core frames, the convention it came in, and its stamp in ns."""
-    convention = frames.convention(msg.header.frame_id, 'odometry')
-    pose, twist = msg.pose.pose, msg.twist.twist
-    position = (pose.position.x, pose.position.y, pose.position.z)
-    orientation = quaternion_from_msg(pose.orientation)
-    linear = (twist.linear.x, twist.linear.y, twist.linear.z)
-    angular = (twist.angular.x, twist.angular.y, twist.angular.z)
+    """The measured state in core frames, the convention it came in, and its stamp in ns.
+
+    `odometry` as `serialized_odometry` reads it from a message's bytes (or `odometry_fields`
+    from a message)."""
+    convention = frames.convention(odometry.frame_id, 'odometry')
+    position, orientation, linear, angular = odometry.position, odometry.orientation, odometry.linear, odometry.angular
     _finite('odometry', position + orientation + linear + angular)
     _within('odometry', 'position', position, bounds.position, 'm')
     _within('odometry', 'velocity', linear, bounds.speed, 'm/s')
@@ -117,7 +116,7 @@ def flight_state_from_odometry(msg: Odometry, frames: WorldFrames,
     # Odometry twist is in the body frame; the core wants world velocity.
     velocity = rotate(quaternion_to_rotation_matrix(q), convention.body_vector_to_core(linear))
     state = FlightState(convention.position_to_core(position), velocity, q, convention.body_vector_to_core(angular))
-    return state, convention, ns_from_time(msg.header.stamp)
+    return state, convention, odometry.stamp_ns
 
 
 def setpoint_from_pose(msg: PoseStamped, frames: WorldFrames, fallback: FrameConvention | None,

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import struct
 from collections.abc import Sequence
+from typing import NamedTuple
 
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import PoseStamped, Quaternion
@@ -101,10 +102,7 @@ def command_from_cdr(data: bytes) -> tuple[list[str], list[float]] | None:
         names = []
         for _ in range(count):
             offset, length = _count_at(data, order, offset, 1)
-            text = data[offset:offset + length]
-            if length and text[-1] != 0:
-                return None
-            names.append(text[:-1].decode())
+            names.append(_text(data, offset, length))
             offset += length
         offset, positions = _count_at(data, order, offset, 8)
         offset, velocities = _count_at(data, order, offset + 8 * positions, 8)
@@ -138,9 +136,57 @@ def _count_at(data: bytes, order: str, offset: int, item_size: int) -> tuple[int
 
 def _skip_string(data: bytes, order: str, offset: int) -> int:
     offset, length = _count_at(data, order, offset, 1)
+    _text(data, offset, length)
+    return offset + length
+
+
+class OdometryFields(NamedTuple):
+    """What the suite reads of a nav_msgs/Odometry, as plain values; the orientation scalar-first."""
+
+    stamp_ns: int
+    frame_id: str
+    position: tuple[float, float, float]
+    orientation: tuple[float, float, float, float]  # (q0, q1, q2, q3) of the message's x, y, z, w
+    linear: tuple[float, float, float]  # twist, in the child (body) frame
+    angular: tuple[float, float, float]
+
+
+def odometry_fields(msg: Odometry) -> OdometryFields:
+    pose, twist = msg.pose.pose, msg.twist.twist
+    return OdometryFields(ns_from_time(msg.header.stamp), msg.header.frame_id,
+                          (pose.position.x, pose.position.y, pose.position.z), quaternion_from_msg(pose.orientation),
+                          (twist.linear.x, twist.linear.y, twist.linear.z),
+                          (twist.angular.x, twist.angular.y, twist.angular.z))
+
+
+def serialized_odometry(data: bytes) -> OdometryFields:
+    """The fields of a CDR-serialised Odometry, read where they lie; rclpy deserialises what does not read
+    as one (and raises RuntimeError on what is not an Odometry).
+
+    After the stamp come the frame_id and child_frame_id, then 85 doubles in a row: the pose
+    (7), its covariance (36), the twist (6) and its covariance (36). The controller and the
+    bench read every odometry; rclpy builds about thirty Python objects for each.
+    """
+    try:
+        order = '<' if data[1] & 1 else '>'
+        text_at, length = _count_at(data, order, 12, 1)
+        frame_id = _text(data, text_at, length)
+        offset = _skip_string(data, order, text_at + length)
+        offset += -(offset - 4) % 8
+        if offset + 85 * 8 > len(data):
+            raise IndexError('cut short')
+        x, y, z, qx, qy, qz, qw = struct.unpack_from(order + '7d', data, offset)
+        vx, vy, vz, wx, wy, wz = struct.unpack_from(order + '6d', data, offset + 43 * 8)
+    except (IndexError, struct.error, UnicodeDecodeError):
+        return odometry_fields(deserialize_message(data, Odometry))
+    return OdometryFields(_stamp_at(data, 4), frame_id, (x, y, z), (qw, qx, qy, qz), (vx, vy, vz), (wx, wy, wz))
+
+
+def _text(data: bytes, offset: int, length: int) -> str:
+    """A CDR string's text: length counts its NUL."""
     if length and data[offset + length - 1] != 0:
         raise IndexError('a string without its NUL')
-    return offset + length
+    return data[offset:offset + length - 1].decode() if length else ''
 
 
 def command_from_msg(msg: JointState) -> tuple[list[str], list[float], int]:
