@@ -18,7 +18,7 @@ import statistics
 import sys
 import time
 
-from benchmark_node import RESPONDER, latest_dynamics, python_process
+from benchmark_node import RESPONDER, latest_dynamics, python_process, stop_process
 from diagnostic_msgs.msg import DiagnosticArray
 
 from hexa_bench.bringup.processes import NodeProcess
@@ -71,8 +71,7 @@ def main() -> int:
                 run.update(sent=sent, counted=counted, lost=sent - counted)
                 runs['flooded'].append(run)
         finally:
-            responder.terminate()
-            responder.wait()
+            stop_process(responder)
             node.stop()
             probe.close()
     return _report(runs, args)

@@ -132,6 +132,19 @@ def python_process(code: str, domain: int, *args: str) -> subprocess.Popen:
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 
 
+def stop_process(process: subprocess.Popen, grace: float = 5.0) -> None:
+    """SIGTERM, and SIGKILL after `grace` s: a plain rclpy script's own signal handler can hang in
+    shutdown (it did, once, in a ping-pong echo), and a benchmark must neither wait for ever nor
+    leave it running."""
+    process.terminate()
+    try:
+        process.wait(timeout=grace)
+    except subprocess.TimeoutExpired:
+        print(f'benchmark: pid {process.pid} ignored SIGTERM for {grace:g} s; killed', file=sys.stderr)
+        process.kill()
+        process.wait()
+
+
 def _sim_seconds(values: dict[str, str]) -> float:
     return float(values.get('sim_time', 0.0))
 
@@ -184,8 +197,7 @@ def measure_free_running(seconds: float) -> dict[str, object]:
             result['idle_cpu'] = (cpu_seconds(idle.pid) - idle0) / (time.monotonic() - started)
             return result
         finally:
-            idle.terminate()
-            idle.wait()
+            stop_process(idle)
             node.stop()
             probe.close()
 
@@ -217,8 +229,7 @@ def measure_lockstep(seconds: float, variant: str) -> dict[str, object]:
         try:
             return _watch_sim_time(probe, node, seconds)
         finally:
-            responder.terminate()
-            responder.wait()
+            stop_process(responder)
             node.stop()
             probe.close()
 
@@ -243,8 +254,7 @@ def measure_round_trip(count: int) -> list[float]:
                     samples.append((time.perf_counter() - sent) * 1e6)
             return samples
         finally:
-            echo.terminate()
-            echo.wait()
+            stop_process(echo)
             probe.close()
 
 
