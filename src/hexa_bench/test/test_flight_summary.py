@@ -74,10 +74,13 @@ def test_halts_stops_and_short_runs_are_named(tmp_path):
     bag = _bag(tmp_path, {})
     world = _world(halted='gimbal lock at t = 0.02 s')
     world['/hexa1'] = world['/hexa1'] | {'sim_time': '0.020000000'}
-    summary = summarise(SCENARIO, VEHICLES, bag, world, lockstep=True, strict=False, stop_codes=[('bench', -9)])
+    summary = summarise(SCENARIO, VEHICLES, bag, world, lockstep=True, strict=False,
+                        stop_codes=[('bench', -9), ('hexa1_controller', -6)])
     assert summary.problems == ['/hexa1: the world stopped at 0.020 s of the 0.04 s flight',
                                 '/hexa1_euler: model halted: gimbal lock at t = 0.02 s',
-                                'bench did not stop cleanly (status -9)']
+                                'bench did not stop cleanly (status -9)',
+                                "hexa1_controller did not stop cleanly: it hung and was aborted (its threads' stacks "
+                                'are at the end of logs/hexa1_controller.log)']
     expected = Scenario(**{**SCENARIO.__dict__, 'expect_euler_halt': True})
     summary = summarise(expected, VEHICLES, bag, _world(halted='gimbal lock'), lockstep=True, strict=False)
     assert summary.problems == []

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import math
+import signal
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -184,7 +185,10 @@ def summarise(scenario: Scenario, vehicles: Sequence[FlownVehicle], bag: Path,
             summary.problems.append(f'{vehicle.namespace}: the world stopped at {reached:.3f} s of the '
                                     f'{scenario.duration:g} s flight')
     for name, code in stop_codes:
-        if code != 0:
+        if code == -signal.SIGABRT:
+            summary.problems.append(f'{name} did not stop cleanly: it hung and was aborted (its threads\' stacks '
+                                    f'are at the end of logs/{name}.log)')
+        elif code != 0:
             summary.problems.append(f'{name} did not stop cleanly (status {code})')
     return summary
 

@@ -19,6 +19,8 @@ from ament_index_python.packages import get_package_prefix
 from hexa_dynamics.ros.domains import held_lock_fds, ros_environment
 from hexa_dynamics.ros.stop_signals import blocked_while_starting
 
+ABORT_GRACE = 2.0  # s a hung node has to write its stacks after SIGABRT, before SIGKILL
+
 
 def executable_path(package: str, executable: str) -> str:
     """Where `ros2 run package executable` finds the program."""
@@ -81,11 +83,23 @@ class NodeProcess:
             self.process.send_signal(sig)
 
     def reap(self, timeout: float) -> int:
-        """Wait up to timeout s for the node to end, then kill its process group; its exit status."""
+        """Wait up to timeout s for the node to end, then abort it and kill its process group; its exit status.
+
+        A node that hangs gets SIGABRT first: its faulthandler (node_main) writes every
+        thread's stack into its log, which says where it hung; -SIGABRT is then its status.
+        """
         try:
             self.process.wait(timeout=max(0.0, timeout))
         except subprocess.TimeoutExpired:
-            os.killpg(self.process.pid, signal.SIGKILL)
+            self.process.send_signal(signal.SIGABRT)
+            try:
+                self.process.wait(timeout=ABORT_GRACE)
+            except subprocess.TimeoutExpired:
+                pass
+            try:
+                os.killpg(self.process.pid, signal.SIGKILL)  # whatever is left of it, and anything it started
+            except ProcessLookupError:
+                pass  # the abort ended the whole group
             self.process.wait(timeout=5.0)
         self._log.close()
         return self.process.returncode
