@@ -24,6 +24,13 @@ from hexa_dynamics.physics.rotations import rotate_transposed
 from hexa_dynamics.physics.state import VehicleState
 
 NS_PER_S = 1_000_000_000
+CDR_ORIGIN = 4  # the encapsulation header's length: CDR aligns every field counting from its end
+_AFTER_STAMP = CDR_ORIGIN + 8  # a Header's int32 sec and uint32 nanosec come first
+
+
+def cdr_padding(offset: int, size: int) -> int:
+    """Bytes of padding before a field of `size` bytes at offset, in CDR (XCDR1) data."""
+    return -(offset - CDR_ORIGIN) % size
 
 
 def time_from_ns(ns: int) -> Time:
@@ -41,7 +48,7 @@ def serialized_stamp_ns(data: bytes) -> int | None:
     encapsulation header, whose second byte says the byte order: read them without
     deserialising the rest (a flood of stale commands is refused on this alone).
     """
-    return _stamp_at(data, 4)
+    return _stamp_at(data, CDR_ORIGIN)
 
 
 def _stamp_at(data: bytes, offset: int) -> int | None:
@@ -57,9 +64,9 @@ def serialized_tf_stamp_ns(data: bytes) -> int | None:
 
     After the encapsulation header come the transforms' uint32 count, then the first header's stamp.
     """
-    if len(data) < 8 or not struct.unpack_from('<I' if data[1] & 1 else '>I', data, 4)[0]:
+    if len(data) < 8 or not struct.unpack_from('<I' if data[1] & 1 else '>I', data, CDR_ORIGIN)[0]:
         return None
-    return _stamp_at(data, 8)
+    return _stamp_at(data, CDR_ORIGIN + 4)
 
 
 def quaternion_to_msg(q: Sequence[float], msg: Quaternion | None = None) -> Quaternion:
@@ -97,7 +104,7 @@ def command_from_cdr(data: bytes) -> tuple[list[str], list[float]] | None:
     """
     try:
         order = '<' if data[1] & 1 else '>'
-        offset = _skip_string(data, order, 4 + 8)  # past the stamp, the frame_id
+        offset = _skip_string(data, order, _AFTER_STAMP)  # past the frame_id
         offset, count = _count_at(data, order, offset, 4)
         names = []
         for _ in range(count):
@@ -124,11 +131,11 @@ def serialized_command(data: bytes) -> tuple[list[str], list[float]]:
 
 def _count_at(data: bytes, order: str, offset: int, item_size: int) -> tuple[int, int]:
     """(offset of the first item, count) of the uint32 count aligned at offset; items of item_size must fit."""
-    offset += -(offset - 4) % 4
+    offset += cdr_padding(offset, 4)
     count = struct.unpack_from(order + 'I', data, offset)[0]
     offset += 4
     if count:
-        offset += -(offset - 4) % item_size
+        offset += cdr_padding(offset, item_size)
     if offset + count * item_size > len(data):
         raise IndexError('count past the end')
     return offset, count
@@ -169,17 +176,18 @@ def serialized_odometry(data: bytes) -> OdometryFields:
     """
     try:
         order = '<' if data[1] & 1 else '>'
-        text_at, length = _count_at(data, order, 12, 1)
+        text_at, length = _count_at(data, order, _AFTER_STAMP, 1)
         frame_id = _text(data, text_at, length)
         offset = _skip_string(data, order, text_at + length)
-        offset += -(offset - 4) % 8
+        offset += cdr_padding(offset, 8)
         if offset + 85 * 8 > len(data):
             raise IndexError('cut short')
         x, y, z, qx, qy, qz, qw = struct.unpack_from(order + '7d', data, offset)
         vx, vy, vz, wx, wy, wz = struct.unpack_from(order + '6d', data, offset + 43 * 8)
     except (IndexError, struct.error, UnicodeDecodeError):
         return odometry_fields(deserialize_message(data, Odometry))
-    return OdometryFields(_stamp_at(data, 4), frame_id, (x, y, z), (qw, qx, qy, qz), (vx, vy, vz), (wx, wy, wz))
+    return OdometryFields(serialized_stamp_ns(data), frame_id, (x, y, z), (qw, qx, qy, qz), (vx, vy, vz),
+                          (wx, wy, wz))
 
 
 def _text(data: bytes, offset: int, length: int) -> str:

@@ -19,10 +19,9 @@ from __future__ import annotations
 import struct
 from collections.abc import Sequence
 
-from hexa_dynamics.ros.conversions import NS_PER_S
+from hexa_dynamics.ros.conversions import NS_PER_S, cdr_padding
 
 _ENCAPSULATION = b'\x00\x01\x00\x00'  # CDR, little endian
-_ORIGIN = len(_ENCAPSULATION)
 _STAMP = struct.Struct('<iI')
 _VALUES = struct.Struct('<7d')
 
@@ -48,7 +47,7 @@ class SerializedTFMessage:
 
     @staticmethod
     def _align(buffer: bytearray, size: int) -> int:
-        buffer += bytes(-(len(buffer) - _ORIGIN) % size)
+        buffer += bytes(cdr_padding(len(buffer), size))
         return len(buffer)
 
     def pack(self, index: int, stamp_ns: int, translation: Sequence[float],
