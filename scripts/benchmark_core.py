@@ -24,7 +24,6 @@ import sys
 import time
 from collections.abc import Callable
 
-import numba
 import numpy as np
 import scipy
 from benchmark_baselines import ROTORPY_PACKAGES, inline_rk4, rotorpy_hexacopter
@@ -33,6 +32,7 @@ from scipy.integrate import solve_ivp
 from hexa_control.control.closed_loop import flight_state
 from hexa_control.control.controller import CascadedController
 from hexa_control.control.interfaces import Setpoint
+from hexa_dynamics.physics import compiled
 from hexa_dynamics.physics.compiled_model import CompiledQuaternionModel
 from hexa_dynamics.physics.integrators import solve_ivp_step
 from hexa_dynamics.physics.model import EulerModel, QuaternionModel
@@ -239,7 +239,7 @@ def main() -> int:
     )
 
     print(f'Core step benchmark: Python {platform.python_version()}, numpy {np.__version__}, '
-          f'scipy {scipy.__version__}, numba {numba.__version__}, {platform.machine()}, dt = {DT:g} s, '
+          f'scipy {scipy.__version__}, C kernels by {compiled.COMPILER}, {platform.machine()}, dt = {DT:g} s, '
           f'{args.repeats} repeats')
     rotorpy_lines, checks = against_rotorpy(params, args.repeats)
     limit_lines, limit_checks = against_the_cpython_limit(params, args.repeats)

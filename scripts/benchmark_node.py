@@ -203,7 +203,7 @@ def measure_free_running(seconds: float) -> dict[str, object]:
 
 
 def measure_start(core: str) -> float:
-    """Wall time from starting a dynamics node on a core to its first state on odom, s (numba's cache warm)."""
+    """Wall time from starting a dynamics node on a core to its first state on odom, s."""
     with private_domain() as domain:
         probe = RosProbe(domain)
         states = probe.subscribe('odom', Odometry, qos=10)

@@ -3,8 +3,8 @@
 #   1. a virtual environment in .venv/ (git-ignored),
 #   2. the pinned requirements (requirements.txt, with every transitive pin in constraints.txt),
 #   3. `colcon build` of interfaces/ (the tf2_msgs message package, C and C++ code that the
-#      machine's compiler and cmake build) and src/ into build/ and install/, then the
-#      numba compilation of the physics kernels into their cache.
+#      machine's compiler and cmake build) and src/ into build/ and install/ (hexa_dynamics
+#      compiles its physics kernels, C, into an extension module), then an import check.
 # Each stage runs only when its inputs changed since the last success, so a second run
 # with nothing changed does nothing and takes a moment. Source this file's sibling env.sh
 # afterwards (or let scripts/main.sh and scripts/test.sh do it).
@@ -49,9 +49,10 @@ fi
 build_stamp="$( (cat colcon.meta; find interfaces src -type f ! -path '*/__pycache__/*' ! -name '*.pyc' -print0 \
   | sort -z | xargs -0 sha256sum) | sha256sum | cut -d' ' -f1)"
 if [ "$(cat "$root/install/.build-stamp" 2>/dev/null)" != "$build_stamp" ] || [ ! -f "$root/install/setup.bash" ]; then
-  # interfaces/tf2_msgs generates C, C++ and a Python extension: it needs a compiler and cmake.
+  # interfaces/tf2_msgs generates C, C++ and a Python extension, and hexa_dynamics compiles its
+  # physics kernels: they need a compiler and cmake.
   command -v "${CC:-cc}" >/dev/null 2>&1 || command -v gcc >/dev/null 2>&1 \
-    || fail "no C compiler found (cc or gcc; or set CC): interfaces/tf2_msgs is built from source"
+    || fail "no C compiler found (cc or gcc; or set CC): interfaces/tf2_msgs and the physics kernels are built from source"
   command -v cmake >/dev/null 2>&1 || fail "cmake not found: interfaces/tf2_msgs is built with ament_cmake"
   echo "bootstrap: colcon build (log: log/bootstrap-colcon.log)"
   (
@@ -63,9 +64,7 @@ if [ "$(cat "$root/install/.build-stamp" 2>/dev/null)" != "$build_stamp" ] || [ 
     colcon --log-base "$root/log/colcon" build --base-paths interfaces src --build-base build --install-base install \
       --metas colcon.meta --cmake-args -DBUILD_TESTING=OFF
   ) >"$root/log/bootstrap-colcon.log" 2>&1 || fail "colcon build failed" "$root/log/bootstrap-colcon.log"
-  # Compile the physics kernels into numba's cache beside the installed module, so that no
-  # node pays the JIT at start-up (a warm start loads them in a fraction of a second).
-  echo "bootstrap: compiling the physics kernels (log: log/bootstrap-numba.log)"
+  # The compiled core must load before anything uses it: a broken build fails here, not in a node.
   (
     # shellcheck disable=SC1091
     source "$venv/bin/activate"
@@ -73,6 +72,6 @@ if [ "$(cat "$root/install/.build-stamp" 2>/dev/null)" != "$build_stamp" ] || [ 
     # shellcheck disable=SC1091
     source "$root/install/setup.bash"
     python -m hexa_dynamics.physics.compiled_model
-  ) >"$root/log/bootstrap-numba.log" 2>&1 || fail "the physics kernels did not compile" "$root/log/bootstrap-numba.log"
+  ) >"$root/log/bootstrap-kernels.log" 2>&1 || fail "the compiled physics kernels do not load" "$root/log/bootstrap-kernels.log"
   echo "$build_stamp" >"$root/install/.build-stamp"
 fi

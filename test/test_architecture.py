@@ -14,7 +14,7 @@ PACKAGES = ('hexa_dynamics', 'hexa_control', 'hexa_bench')
 # The physics and control cores and the study: pure Python + numpy/scipy (+ matplotlib for the figures).
 PURE = ('hexa_dynamics.physics', 'hexa_dynamics.description', 'hexa_control.control', 'hexa_bench.study')
 ROS_PACKAGES = {'rclpy', 'rcl_interfaces', 'ament_index_python', 'builtin_interfaces', 'std_srvs'}
-PYTHON_KEYS = {'numpy': 'python3-numpy', 'scipy': 'python3-scipy', 'yaml': 'python3-yaml', 'numba': 'python3-numba',
+PYTHON_KEYS = {'numpy': 'python3-numpy', 'scipy': 'python3-scipy', 'yaml': 'python3-yaml',
                'matplotlib': 'python3-matplotlib'}
 ADAPTERS = ('hexa_dynamics.ros', 'hexa_dynamics.node', 'hexa_control.node', 'hexa_bench.recording',
             'hexa_bench.testing', 'hexa_bench.bringup')
@@ -106,7 +106,8 @@ def test_package_xml_declares_every_import(package):
             continue
         for module in _imports(path):
             top = module.split('.')[0]
-            if top in sys.stdlib_module_names or top in (package, '__future__'):
+            # <package>_<name>: the package's own extension module (hexa_dynamics_rk4), built by its setup.py
+            if top in sys.stdlib_module_names or top in (package, '__future__') or top.startswith(package + '_'):
                 continue
             if top in PIP_ONLY:
                 assert top in (SRC / package / 'package.xml').read_text(), f'{package}: say where {top} comes from'

@@ -164,7 +164,7 @@ def _lockstep_record(probe, start_node, count):
 
 def test_lockstep_runs_are_bit_identical(domain_id, tmp_path):
     """Two runs on the compiled core (the default) give the same bytes; so does a third on the Python core,
-    as the kernels do the reference's operations in the same order (on this machine's LLVM)."""
+    as the kernels do the reference's operations in the same order (built without contraction into FMAs)."""
     from hexa_bench.bringup.processes import NodeProcess
     from hexa_bench.testing.probe import RosProbe
     runs = []

@@ -7,11 +7,13 @@
   <maintainer email="hexa-suite@example.com">Hexacopter suite developers</maintainer>
   <license>Apache-2.0</license>
 
+  <!-- setup.py compiles the physics kernels (hexa_dynamics_rk4) against Python's headers -->
+  <build_depend>python3-dev</build_depend>
+
   <exec_depend>rclpy</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
-  <exec_depend>python3-numba</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>builtin_interfaces</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>

@@ -1,6 +1,15 @@
 from glob import glob
 
-from setuptools import find_packages, setup
+from setuptools import Extension, find_packages, setup
+
+# The compiled physics core (hexa_dynamics.physics.compiled). IEEE results, the reference's: no
+# fast-math and no contraction into fused multiply-adds, whatever the machine's default.
+RK4_KERNELS = Extension(
+    'hexa_dynamics_rk4',
+    sources=['hexa_dynamics/physics/rk4_module.c', 'hexa_dynamics/physics/rk4_kernels.c'],
+    depends=['hexa_dynamics/physics/rk4_kernels.h'],
+    extra_compile_args=['-std=c11', '-O2', '-ffp-contract=off', '-fno-fast-math', '-Wall', '-Wextra'],
+)
 
 package_name = 'hexa_dynamics'
 
@@ -8,6 +17,7 @@ setup(
     name=package_name,
     version='0.1.0',
     packages=find_packages(exclude=['test']),
+    ext_modules=[RK4_KERNELS],
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         # Which parameter dataclasses its nodes declare: see hexa_dynamics.ros.params_files.
@@ -17,7 +27,7 @@ setup(
     ],
     install_requires=['setuptools'],
     extras_require={'test': ['pytest']},
-    zip_safe=True,
+    zip_safe=False,  # an extension module
     maintainer='Hexacopter suite developers',
     maintainer_email='hexa-suite@example.com',
     description='Newton-Euler hexacopter dynamics (quaternion and Euler attitude) and its ROS 2 node.',

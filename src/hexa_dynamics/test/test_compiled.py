@@ -2,20 +2,20 @@
 
 Per step to 1e-12 relative, over 10 s random flights to 1e-9 m, and with the same errors,
 ground contact and faults. (On the machines measured they agree bit for bit: the kernels do
-the same IEEE operations in the same order, without fastmath; the tests ask only for the
-tolerances, which hold wherever LLVM might order or fuse differently.)
+the same IEEE operations in the same order, without fast-math or fused multiply-adds; the
+tests ask only for the tolerances, which hold wherever a compiler or libm differs.) And a
+wrong call of a kernel raises, naming the array, instead of writing past it.
 """
 
 import math
 import random
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from hexa_dynamics.physics import compiled
 from hexa_dynamics.physics.compiled_model import CompiledEulerModel, CompiledQuaternionModel
 from hexa_dynamics.physics.cores import advance, make_core_model
 from hexa_dynamics.physics.model import EulerModel, QuaternionModel
@@ -152,10 +152,44 @@ def test_core_names_choose_the_model():
         make_core_model('compiled', 'rodrigues')
 
 
-def test_the_python_core_does_not_load_numba():
-    code = ('import sys; from hexa_dynamics.physics.simulation import Simulator, WorldParameters; '
-            'from hexa_dynamics.physics.params import VehicleParameters; '
-            "Simulator(VehicleParameters(), world=WorldParameters(physics_core='python')).advance(4); "
-            "print('numba' in sys.modules)")
-    result = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True, timeout=60, check=True)
-    assert result.stdout.strip() == 'False'
+def _kernel_arrays(rotor_count=6):
+    model = CompiledQuaternionModel()
+    return model._constants, model._rotors[:rotor_count], np.zeros((compiled.WORK_ROWS, 13 + rotor_count))
+
+
+def test_the_kernels_refuse_arrays_that_do_not_fit_and_name_them():
+    constants, rotors, work = _kernel_arrays()
+    assert compiled.steps(compiled.QUATERNION, DT, 0, constants, rotors, True, work) == (0, compiled.OK)
+    q, narrow = compiled.QUATERNION, work[:, :-1].copy()
+    wrong = {  # what the error says: (its type, the arguments of steps)
+        'constants': (TypeError, (q, DT, 1, constants.astype(np.float32), rotors, True, work)),
+        r'rotors has shape \(6, 3\), expected \(n, 6\)': (ValueError, (q, DT, 1, constants, rotors[:, :3].copy(),
+                                                                      True, work)),
+        r'work has shape \(11, 18\), expected \(11, 19\)': (ValueError, (q, DT, 1, constants, rotors, True, narrow)),
+        'C-contiguous': (TypeError, (q, DT, 1, constants, rotors, True, np.zeros_like(work)[:, ::-1])),
+        'kind': (ValueError, (7, DT, 1, constants, rotors, True, work)),
+        'count': (ValueError, (compiled.EULER, DT, -1, constants, rotors, True, narrow)),
+    }
+    for message, (error, arguments) in wrong.items():
+        with pytest.raises(error, match=message):
+            compiled.steps(*arguments)
+    read_only = work.copy()
+    read_only.flags.writeable = False
+    with pytest.raises(TypeError, match='writable'):
+        compiled.load_command([1.0] * 6, constants, rotors, read_only)
+    with pytest.raises(ValueError, match='command must have 6 values, got 5'):
+        compiled.load_command([1.0] * 5, constants, rotors, work)
+    with pytest.raises(TypeError):
+        compiled.load_command(['fast'] * 6, constants, rotors, work)
+    with pytest.raises(ValueError, match='rotor_speeds must have 6 values'):
+        compiled.load_state((0, 0, 0), (0, 0, 0), (1, 0, 0, 0), (0, 0, 0), [0.0] * 5, work)
+    with pytest.raises(TypeError, match='takes 7 arguments'):
+        compiled.steps(compiled.QUATERNION, DT, 1)
+
+
+def test_the_layout_has_a_name_for_every_constant_and_column():
+    model = CompiledEulerModel(FIREFLY)
+    assert model._constants.shape == (len(compiled.CONSTANTS),)
+    assert model._rotors.shape == (6, len(compiled.ROTOR_COLUMNS))
+    with pytest.raises(KeyError):
+        compiled.constant_array({'gravity': 9.81})

@@ -2,7 +2,7 @@
 
     bench_study --output results/study [--max-n 1e6] [--compiled-max-n 1e7] [--repeats 3]
 
-The fixed-step runs go twice: in CPython, and compiled (numba) ten times further in N by
+The fixed-step runs go twice: in CPython, and compiled (the C kernels) ten times further in N by
 default. The folder gets one CSV per figure, summary.json, PNG figures (timing against N as the
 paper's Fig. 2, both implementations, Euler angles as Fig. 3, quaternion components as Fig. 4, error against
 N) and report.md, whose every number is read from the results of the same run.

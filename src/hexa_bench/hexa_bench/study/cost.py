@@ -2,7 +2,7 @@
 
 Fixed-step RK4 runs of both models are interleaved and repeated (medians and quartiles), in
 one of two implementations: CPython (the readable models, each followed by one adaptive
-solve_ivp run returning the same N points) or compiled (the numba kernel, `rk4 compiled`).
+solve_ivp run returning the same N points) or compiled (the C kernel, `rk4 compiled`).
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ def point_counts(minimum: float = 1e2, maximum: float = 1e6, count: int = 9) -> 
     return sorted({int(round(n)) for n in np.logspace(math.log10(minimum), math.log10(maximum), count)})
 
 
-IMPLEMENTATIONS = ('cpython', 'compiled')  # the RK4 runs as readable Python, or as the numba kernel
+IMPLEMENTATIONS = ('cpython', 'compiled')  # the RK4 runs as readable Python, or as the C kernel
 
 
 def cost_study(manoeuvre: Manoeuvre, counts: Sequence[int], repeats: int,
@@ -39,7 +39,7 @@ def cost_study(manoeuvre: Manoeuvre, counts: Sequence[int], repeats: int,
                                 EulerModel(manoeuvre.params, ground=False)))
     fixed_step = run_rk4_compiled if compiled else run_rk4
     for model in models if compiled else ():
-        fixed_step(model, manoeuvre, 10)  # load the kernels from numba's cache before anything is timed
+        fixed_step(model, manoeuvre, 10)  # the kernels' first call (module load, page faults) is not timed
     reference = reference_final(manoeuvre)
     rows = []
     for points in counts:

@@ -106,7 +106,7 @@ def _compiled_lines(summary: StudySummary, rows: Sequence[CostRow]) -> list[str]
     e_big = find_row(rows, manoeuvre='ordinary', model='euler', integrator='rk4 compiled', points=n_max)
     q_py = find_row(rows, manoeuvre='ordinary', model='quaternion', integrator='rk4', points=max(summary.points))
     return [
-        f'- The ordinary flight\'s fixed-step runs compiled (numba, the same operations step for step), N from '
+        f'- The ordinary flight\'s fixed-step runs compiled (C, the same operations step for step), N from '
         f'{min(summary.compiled_points)} to {n_max}, in {summary.compiled_wall_time_s:.1f} s: at N = {n_max} the '
         f'quaternion model costs {1e3 * q_big.per_point_us:.0f} ns per point and the Euler model '
         f'{1e3 * e_big.per_point_us:.0f} ns ({q_py.per_point_us / q_big.per_point_us:.0f}x cheaper than CPython\'s '

@@ -120,7 +120,7 @@ class StudySummary:
     gimbal_lock_dynamics: PitchOver
     near_miss: list[NearMiss]
     wall_time_s: float
-    # The same fixed-step runs compiled (numba), N to compiled_points[-1]: the claim judged again there.
+    # The same fixed-step runs compiled (the C kernels), N to compiled_points[-1]: the claim judged again there.
     compiled_points: list[int] = field(default_factory=list)
     compiled_euler_over_quaternion_rk4_time: list[float] = field(default_factory=list)
     compiled_time_slope: dict[str, float] = field(default_factory=dict)

@@ -1,7 +1,7 @@
 """The two attitude models with their RK4 step compiled (`compiled`): drop-in `DynamicsModel`s.
 
 A compiled model is its Python model (states, conversions, checks, errors, ground contact
-are the Python model's own) whose `step` runs the numba kernel. A step the kernel cannot
+are the Python model's own) whose `step` runs the C kernel. A step the kernel cannot
 finish as OK (a non-finite or out-of-bounds result, gimbal lock) is replayed on the Python
 model, so the errors and their messages are the reference's; a step that ends on the
 ground is settled by the Python model's ground constraint. `advance` takes many steps
@@ -17,7 +17,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from hexa_dynamics.physics import compiled
-from hexa_dynamics.physics.model import EULER_SINGULARITY_COS, EulerModel, QuaternionModel
+from hexa_dynamics.physics.model import EULER_SINGULARITY_COS, EulerModel, QuaternionModel, make_model
 from hexa_dynamics.physics.params import VehicleParameters
 from hexa_dynamics.physics.rigid_body import MultirotorModel
 from hexa_dynamics.physics.state import (
@@ -37,9 +37,12 @@ class CompiledStep(MultirotorModel):
 
     def __init__(self, params: VehicleParameters | None = None, *, ground: bool = True) -> None:
         super().__init__(params, ground=ground)
-        self._constants = np.array([self._k_over_mass, self._drag_over_mass, self._gravity, self._rotor_inertia,
-                                    self._ixx, self._iyy, self._izz, self._inv_tau, self._max_speed,
-                                    MAX_POSITION, MAX_SPEED, MAX_BODY_RATE, EULER_SINGULARITY_COS])
+        self._constants = compiled.constant_array({
+            'k_over_mass': self._k_over_mass, 'drag_over_mass': self._drag_over_mass, 'gravity': self._gravity,
+            'rotor_inertia': self._rotor_inertia, 'ixx': self._ixx, 'iyy': self._iyy, 'izz': self._izz,
+            'inv_tau': self._inv_tau, 'max_speed': self._max_speed, 'max_position': MAX_POSITION,
+            'max_speed_linear': MAX_SPEED, 'max_body_rate': MAX_BODY_RATE, 'singular_cos': EULER_SINGULARITY_COS})
+        # The rotor coefficients (share of thrust, roll, pitch, yaw, spin) and whether the motor stopped.
         self._rotors = np.array([(*c, float(i in self._stopped)) for i, c in enumerate(self._rotor_coefficients)])
         self._work = np.zeros((compiled.WORK_ROWS, self.state_size))
         self._loaded_state: VehicleState | None = None
@@ -52,7 +55,7 @@ class CompiledStep(MultirotorModel):
         if command is not self._loaded_command or type(command) is not tuple:  # a simulator passes one tuple
             if len(command) != self.rotor_count:
                 raise ValueError(f'command must have {self.rotor_count} rotor speeds, got {len(command)}')
-            compiled.load_command(tuple(map(float, command)), self._constants, self._rotors, self._work)
+            compiled.load_command(command, self._constants, self._rotors, self._work)
             self._loaded_command = command
         if state is not self._loaded_state:  # states are immutable: the one this model returned is in work[Y]
             compiled.load_state(state.position, state.velocity, state.attitude, state.angular_velocity,
@@ -140,13 +143,16 @@ COMPILED_MODELS: dict[str, type[MultirotorModel]] = {
 }
 
 
-def warm() -> None:
-    """Compile (or load from the cache) every kernel: bootstrap runs this once after the build."""
-    for model_class in COMPILED_MODELS.values():
-        model = model_class()
-        idle = [0.0] * model.rotor_count
-        model.advance(model.step(model.initial_state(position=(0.0, 0.0, -1.0)), idle, 1e-3), idle, 1e-3, 2)
+def check() -> None:
+    """Step each compiled model once against its Python model: bootstrap runs this after the build."""
+    for name, model_class in COMPILED_MODELS.items():
+        compiled_model, reference = model_class(), make_model(name)
+        state = reference.initial_state(position=(0.0, 0.0, -1.0), rotor_speeds=[400.0] * reference.rotor_count)
+        command = [450.0] * reference.rotor_count
+        if compiled_model.step(state, command, 1e-3) != reference.step(state, command, 1e-3):
+            raise SystemExit(f'the compiled {name} model does not step as its Python model')
+    print(f'the compiled kernels ({compiled.load_state.__module__}) load and step as the Python models')
 
 
 if __name__ == '__main__':
-    warm()
+    check()

@@ -1,8 +1,7 @@
-"""Which core steps a model, and many steps of any model: numba is loaded only for the compiled core.
+"""Which core steps a model, and many steps of any model.
 
-A node on the Python core (`physics_core: python`) never imports `compiled_model`, so it
-does not carry numba and LLVM (about 60 MB of resident memory). Frames and quaternions are
-the core's (NED/FRD, scalar-first).
+The compiled core is the C kernels of `compiled`, loaded only when asked for. Frames and
+quaternions are the core's (NED/FRD, scalar-first).
 """
 
 from __future__ import annotations
@@ -23,7 +22,7 @@ def make_core_model(core: str, representation: str, params: VehicleParameters | 
     if core != 'compiled':
         raise ValueError(f'physics_core must be one of {list(CORES)}, got {core!r}')
     make_model(representation)  # its error for an unknown representation
-    from hexa_dynamics.physics.compiled_model import COMPILED_MODELS  # numba, only now
+    from hexa_dynamics.physics.compiled_model import COMPILED_MODELS  # the extension module, only now
 
     return COMPILED_MODELS[representation](params)
 

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 from hexa_dynamics.physics.parameter_spec import check_described, described
 
 _RATE_TOLERANCE = 1e-9
-CORES = ('compiled', 'python')  # how vehicles are stepped: numba kernels, or the readable reference models
+CORES = ('compiled', 'python')  # how vehicles are stepped: the C kernels, or the readable reference models
 
 
 @dataclass(frozen=True)
@@ -31,7 +31,7 @@ class WorldParameters:
         maximum=100000.0, read_only=True,
     )  # Hz
     physics_core: str = described(
-        'compiled', 'How the vehicles are stepped: compiled (numba kernels of the RK4 step) or python (the readable '
+        'compiled', 'How the vehicles are stepped: compiled (C kernels of the RK4 step) or python (the readable '
         'reference models: the same numbers, twenty times slower per vehicle-step).', choices=CORES, read_only=True,
     )
     lockstep: bool = described(

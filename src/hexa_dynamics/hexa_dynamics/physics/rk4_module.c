@@ -1,0 +1,292 @@
+/* The Python module `hexa_dynamics_rk4`: the RK4 kernels of rk4_kernels.c, called from
+ * `compiled_model`, and their layout (rk4_kernels.h) by name.
+ *
+ * Every call checks its arrays (float64, C-contiguous, shapes that agree) and raises
+ * TypeError or ValueError naming the one that does not, so a wrong call cannot write past
+ * an array. The arrays are numpy arrays, or anything with the buffer protocol.
+ */
+#define PY_SSIZE_T_CLEAN
+#include <Python.h>
+
+#include <string.h>
+
+#include "rk4_kernels.h"
+
+#define MAX_ARRAYS 8
+
+/* The buffers one call holds, released together. */
+typedef struct {
+    Py_buffer views[MAX_ARRAYS];
+    int held;
+} Buffers;
+
+static void release(Buffers *b) {
+    while (b->held > 0) PyBuffer_Release(&b->views[--b->held]);
+}
+
+/* A shape as text: "(3,)", "(11, 19)", "(n, 6)" (a size < 0: any). */
+static void dims(char *text, size_t room, int ndim, Py_ssize_t rows, Py_ssize_t cols) {
+    char r[24] = "n", c[24] = "m";
+    if (rows >= 0) PyOS_snprintf(r, sizeof r, "%zd", rows);
+    if (cols >= 0) PyOS_snprintf(c, sizeof c, "%zd", cols);
+    if (ndim == 1) PyOS_snprintf(text, room, "(%s,)", r);
+    else if (ndim == 2) PyOS_snprintf(text, room, "(%s, %s)", r, c);
+    else PyOS_snprintf(text, room, "(%d dimensions)", ndim);
+}
+
+/* A float64, C-contiguous array of ndim dimensions (and, where a size is >= 0, that shape); NULL on error. */
+static double *doubles(Buffers *b, PyObject *obj, const char *name, int ndim, Py_ssize_t rows, Py_ssize_t cols,
+                       int writable) {
+    Py_buffer *view = &b->views[b->held];
+    const int flags = PyBUF_C_CONTIGUOUS | PyBUF_FORMAT | (writable ? PyBUF_WRITABLE : 0);
+    if (PyObject_GetBuffer(obj, view, flags) < 0) {
+        PyErr_Format(PyExc_TypeError, "%s must be a %sC-contiguous float64 array", name, writable ? "writable " : "");
+        return NULL;
+    }
+    b->held++;
+    const char *format = view->format ? view->format : "B";
+    const int native = !strcmp(format, "d") || !strcmp(format, "=d") || !strcmp(format, "@d")
+                       || (PY_LITTLE_ENDIAN && !strcmp(format, "<d"));
+    if (view->itemsize != sizeof(double) || !native) {
+        PyErr_Format(PyExc_TypeError, "%s must be a float64 array, got format '%s'", name, format);
+        return NULL;
+    }
+    if (view->ndim != ndim || (rows >= 0 && view->shape[0] != rows) || (ndim == 2 && cols >= 0 && view->shape[1] != cols)) {
+        char expected[64], got[64];
+        dims(expected, sizeof expected, ndim, rows, cols);
+        dims(got, sizeof got, view->ndim, view->ndim > 0 ? view->shape[0] : 0, view->ndim > 1 ? view->shape[1] : 0);
+        PyErr_Format(PyExc_ValueError, "%s has shape %s, expected %s", name, got, expected);
+        return NULL;
+    }
+    return (double *)view->buf;
+}
+
+/* The vehicle of (kind, constants, rotors, work), its shapes checked against each other; 0 on success. */
+static int vehicle_of(Buffers *b, PyObject *kind, PyObject *constants, PyObject *rotors, PyObject *work, Vehicle *v) {
+    const long k = PyLong_AsLong(kind);
+    if (k == -1 && PyErr_Occurred()) return -1;
+    if (k != QUATERNION && k != EULER) {
+        PyErr_Format(PyExc_ValueError, "kind must be QUATERNION (%d) or EULER (%d), got %ld", QUATERNION, EULER, k);
+        return -1;
+    }
+    v->kind = (int)k;
+    if (!(v->c = doubles(b, constants, "constants", 1, CONSTANT_COUNT, -1, 0))) return -1;
+    if (!(v->rotor = doubles(b, rotors, "rotors", 2, -1, ROTOR_COLUMN_COUNT, 0))) return -1;
+    v->rotors = b->views[b->held - 1].shape[0];
+    v->size = 9 + (v->kind == QUATERNION ? 4 : 3) + v->rotors;
+    if (!(v->work = doubles(b, work, "work", 2, WORK_ROWS, v->size, 1))) return -1;
+    return 0;
+}
+
+/* Copies a sequence of exactly `count` numbers to out; 0 on success. */
+static int numbers(PyObject *sequence, const char *name, Py_ssize_t count, double *out) {
+    PyObject *fast = PySequence_Fast(sequence, name);
+    if (!fast) return -1;
+    const Py_ssize_t n = PySequence_Fast_GET_SIZE(fast);
+    if (n != count) {
+        PyErr_Format(PyExc_ValueError, "%s must have %zd values, got %zd", name, count, n);
+        Py_DECREF(fast);
+        return -1;
+    }
+    PyObject **items = PySequence_Fast_ITEMS(fast);
+    for (Py_ssize_t i = 0; i < n; i++) {
+        out[i] = PyFloat_AsDouble(items[i]);
+        if (out[i] == -1.0 && PyErr_Occurred()) {
+            Py_DECREF(fast);
+            return -1;
+        }
+    }
+    Py_DECREF(fast);
+    return 0;
+}
+
+static int arguments(const char *function, Py_ssize_t nargs, Py_ssize_t expected) {
+    if (nargs == expected) return 0;
+    PyErr_Format(PyExc_TypeError, "%s() takes %zd arguments (%zd given)", function, expected, nargs);
+    return -1;
+}
+
+PyDoc_STRVAR(load_state_doc, "load_state(position, velocity, attitude, angular_velocity, rotor_speeds, work)\n--\n\n"
+             "A state's sequences, in the flat layout, into work[Y].");
+
+static PyObject *load_state(PyObject *module, PyObject *const *args, Py_ssize_t nargs) {
+    (void)module;
+    if (arguments("load_state", nargs, 6) < 0) return NULL;
+    Buffers b = {.held = 0};
+    double *work = doubles(&b, args[5], "work", 2, WORK_ROWS, -1, 1);
+    if (!work) goto fail;
+    const Py_ssize_t size = b.views[0].shape[1];
+    static const char *const names[] = {"position", "velocity", "attitude", "angular_velocity"};
+    const Py_ssize_t attitude = PyObject_Length(args[2]);
+    if (attitude != 3 && attitude != 4) {
+        if (!PyErr_Occurred()) PyErr_Format(PyExc_ValueError, "attitude must have 3 or 4 values, got %zd", attitude);
+        goto fail;
+    }
+    const Py_ssize_t sizes[] = {3, 3, attitude, 3, size - 9 - attitude};
+    Py_ssize_t at = 0;
+    for (int part = 0; part < 5; part++) {
+        if (sizes[part] < 1 || numbers(args[part], part < 4 ? names[part] : "rotor_speeds", sizes[part], work + at) < 0)
+            goto fail;
+        at += sizes[part];
+    }
+    release(&b);
+    Py_RETURN_NONE;
+fail:
+    if (!PyErr_Occurred()) PyErr_SetString(PyExc_ValueError, "work is too small for this state");
+    release(&b);
+    return NULL;
+}
+
+PyDoc_STRVAR(load_command_doc, "load_command(command, constants, rotors, work)\n--\n\n"
+             "The command, clamped as `clamp_command` does (stopped motors to 0), into work[U].");
+
+static PyObject *load_command(PyObject *module, PyObject *const *args, Py_ssize_t nargs) {
+    (void)module;
+    if (arguments("load_command", nargs, 4) < 0) return NULL;
+    Buffers b = {.held = 0};
+    const double *c = doubles(&b, args[1], "constants", 1, CONSTANT_COUNT, -1, 0);
+    const double *rotor = c ? doubles(&b, args[2], "rotors", 2, -1, ROTOR_COLUMN_COUNT, 0) : NULL;
+    const Py_ssize_t n = rotor ? b.views[1].shape[0] : 0;
+    double *work = rotor ? doubles(&b, args[3], "work", 2, WORK_ROWS, -1, 1) : NULL;
+    if (!work || b.views[2].shape[1] < n) {
+        if (!PyErr_Occurred()) PyErr_SetString(PyExc_ValueError, "work is narrower than the rotor count");
+        release(&b);
+        return NULL;
+    }
+    double *u = work + U * b.views[2].shape[1];
+    if (numbers(args[0], "command", n, u) < 0) {
+        release(&b);
+        return NULL;
+    }
+    for (Py_ssize_t i = 0; i < n; i++) u[i] = hexa_clamped(u[i], c[MAX_SPEED], rotor[i * ROTOR_COLUMN_COUNT + STOPPED] != 0.0);
+    release(&b);
+    Py_RETURN_NONE;
+}
+
+static PyObject *taken_and_status(ptrdiff_t taken, int status) { return Py_BuildValue("(ni)", (Py_ssize_t)taken, status); }
+
+static int step_scalars(PyObject *dt_obj, PyObject *count_obj, double *dt, ptrdiff_t *count) {
+    *dt = PyFloat_AsDouble(dt_obj);
+    if (*dt == -1.0 && PyErr_Occurred()) return -1;
+    *count = PyLong_AsSsize_t(count_obj);
+    if (*count == -1 && PyErr_Occurred()) return -1;
+    if (*count < 0) {
+        PyErr_Format(PyExc_ValueError, "count must be >= 0, got %zd", (Py_ssize_t)*count);
+        return -1;
+    }
+    return 0;
+}
+
+PyDoc_STRVAR(steps_doc, "steps(kind, dt, count, constants, rotors, ground, work) -> (taken, status)\n--\n\n"
+             "`count` steps from work[Y] under the constant command work[U], the result in work[Y]. Stops before a\n"
+             "step that does not end OK, leaving work[Y] at the last good state.");
+
+static PyObject *steps(PyObject *module, PyObject *const *args, Py_ssize_t nargs) {
+    (void)module;
+    if (arguments("steps", nargs, 7) < 0) return NULL;
+    Buffers b = {.held = 0};
+    Vehicle v;
+    double dt;
+    ptrdiff_t count;
+    const int ground = vehicle_of(&b, args[0], args[3], args[4], args[6], &v) < 0 ? -1 : PyObject_IsTrue(args[5]);
+    if (ground < 0 || step_scalars(args[1], args[2], &dt, &count) < 0) {
+        release(&b);
+        return NULL;
+    }
+    int status;
+    const ptrdiff_t taken = hexa_steps(&v, dt, count, ground, &status);
+    release(&b);
+    return taken_and_status(taken, status);
+}
+
+PyDoc_STRVAR(scheduled_steps_doc,
+             "scheduled_steps(kind, dt, count, base, gains, frequencies, phases, constants, rotors, work)"
+             " -> (taken, status)\n--\n\n"
+             "`count` steps from work[Y] (t = 0) under a command schedule sampled at each RK4 stage, no ground:\n"
+             "the study's fixed-step run (`runs.run_rk4`), step for step. Returns as `steps`.");
+
+static PyObject *scheduled_steps(PyObject *module, PyObject *const *args, Py_ssize_t nargs) {
+    (void)module;
+    if (arguments("scheduled_steps", nargs, 10) < 0) return NULL;
+    Buffers b = {.held = 0};
+    Vehicle v;
+    Schedule s;
+    double dt, *sines = NULL;
+    ptrdiff_t count;
+    if (vehicle_of(&b, args[0], args[7], args[8], args[9], &v) < 0 || step_scalars(args[1], args[2], &dt, &count) < 0
+        || !(s.frequencies = doubles(&b, args[5], "frequencies", 1, -1, -1, 0)))
+        goto fail;
+    s.waves = b.views[b.held - 1].shape[0];
+    if (!(s.phases = doubles(&b, args[6], "phases", 1, s.waves, -1, 0))
+        || !(s.base = doubles(&b, args[3], "base", 1, v.rotors, -1, 0))
+        || !(s.gains = doubles(&b, args[4], "gains", 2, v.rotors, s.waves, 0)))
+        goto fail;
+    if (!(sines = PyMem_Malloc((size_t)(s.waves > 0 ? s.waves : 1) * sizeof(double)))) {
+        PyErr_NoMemory();
+        goto fail;
+    }
+    int status;
+    ptrdiff_t taken;
+    Py_BEGIN_ALLOW_THREADS  /* a run of the study is seconds long: let other threads (and signals' handlers) on */
+    taken = hexa_scheduled_steps(&v, dt, count, &s, sines, &status);
+    Py_END_ALLOW_THREADS
+    PyMem_Free(sines);
+    release(&b);
+    return taken_and_status(taken, status);
+fail:
+    release(&b);
+    return NULL;
+}
+
+static PyMethodDef methods[] = {
+    {"load_state", (PyCFunction)(void (*)(void))load_state, METH_FASTCALL, load_state_doc},
+    {"load_command", (PyCFunction)(void (*)(void))load_command, METH_FASTCALL, load_command_doc},
+    {"steps", (PyCFunction)(void (*)(void))steps, METH_FASTCALL, steps_doc},
+    {"scheduled_steps", (PyCFunction)(void (*)(void))scheduled_steps, METH_FASTCALL, scheduled_steps_doc},
+    {NULL, NULL, 0, NULL},
+};
+
+/* The layout by name: integer constants, and the names of `constants`' entries and `rotors`' columns in order. */
+static int add_layout(PyObject *m) {
+#define HEXA_ADD_INT(name) if (PyModule_AddIntConstant(m, #name, name) < 0) return -1;
+    HEXA_STATUSES(HEXA_ADD_INT)
+    HEXA_WORK_ROWS(HEXA_ADD_INT)
+    HEXA_ADD_INT(QUATERNION)
+    HEXA_ADD_INT(EULER)
+    HEXA_ADD_INT(WORK_ROWS)
+#if defined(__clang__)
+#define HEXA_COMPILER __VERSION__
+#elif defined(__GNUC__)
+#define HEXA_COMPILER "gcc " __VERSION__
+#else
+#define HEXA_COMPILER "an unknown compiler"
+#endif
+    if (PyModule_AddStringConstant(m, "COMPILER", HEXA_COMPILER) < 0) return -1; /* the benchmarks print it */
+#define HEXA_NAME(name) #name,
+    static const char *const constant_names[] = {HEXA_CONSTANTS(HEXA_NAME)};
+    static const char *const column_names[] = {HEXA_ROTOR_COLUMNS(HEXA_NAME)};
+    PyObject *constants = PyTuple_New(CONSTANT_COUNT), *columns = PyTuple_New(ROTOR_COLUMN_COUNT);
+    int failed = !constants || !columns;
+    for (int i = 0; !failed && i < CONSTANT_COUNT + ROTOR_COLUMN_COUNT; i++) {
+        const int constant = i < CONSTANT_COUNT;
+        PyObject *name = PyUnicode_FromString(constant ? constant_names[i] : column_names[i - CONSTANT_COUNT]);
+        failed = !name || PyTuple_SetItem(constant ? constants : columns, constant ? i : i - CONSTANT_COUNT, name) < 0;
+    }
+    if (!failed) failed = PyModule_AddObjectRef(m, "CONSTANTS", constants) < 0 || PyModule_AddObjectRef(m, "ROTOR_COLUMNS", columns) < 0;
+    Py_XDECREF(constants);
+    Py_XDECREF(columns);
+    return failed ? -1 : 0;
+}
+
+static PyModuleDef_Slot slots[] = {
+    {Py_mod_exec, add_layout},
+    {0, NULL},
+};
+
+static struct PyModuleDef module_def = {
+    PyModuleDef_HEAD_INIT, .m_name = "hexa_dynamics_rk4",
+    .m_doc = "The RK4 kernels of both attitude models, in C (hexa_dynamics.physics.compiled documents them).",
+    .m_size = 0, .m_methods = methods, .m_slots = slots,
+};
+
+PyMODINIT_FUNC PyInit_hexa_dynamics_rk4(void) { return PyModuleDef_Init(&module_def); }
