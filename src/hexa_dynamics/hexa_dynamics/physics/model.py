@@ -50,7 +50,7 @@ class QuaternionModel(MultirotorModel):
         return q
 
     def derivative(self, y: Sequence[float], command: Sequence[float]) -> list[float]:
-        b3, q_dot = quaternion_kinematics((y[6], y[7], y[8], y[9]), (y[10], y[11], y[12]))
+        b3, q_dot = quaternion_kinematics(y[6], y[7], y[8], y[9], y[10], y[11], y[12])
         return self._rates(y, command, b3, q_dot)
 
     def normalize_attitude(self, y: list[float]) -> None:
@@ -86,7 +86,7 @@ class EulerModel(MultirotorModel):
         return quaternion_to_euler(q)
 
     def derivative(self, y: Sequence[float], command: Sequence[float]) -> list[float]:
-        b3, euler_dot = euler_kinematics((y[6], y[7], y[8]), (y[9], y[10], y[11]))
+        b3, euler_dot = euler_kinematics(y[6], y[7], y[8], y[9], y[10], y[11])
         return self._rates(y, command, b3, euler_dot)
 
     def step_inputs(self, state: VehicleState, start: Sequence[float], middle: Sequence[float],

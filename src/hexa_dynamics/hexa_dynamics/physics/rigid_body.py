@@ -172,7 +172,7 @@ class MultirotorModel:
             pitch += c_pitch * w2
             yaw += c_yaw * w2
             spin += sign * w
-            rate = (u - w) * inv_tau if inv_tau else 0.0
+            rate = (u - w) * inv_tau  # ideal motors (inv_tau 0): ±0, which no sum below can tell from 0
             rates.append(rate)
             spin_up += sign * rate  # for ḣ_z: the reaction torque of the rotors' acceleration
         spin_up *= j_r

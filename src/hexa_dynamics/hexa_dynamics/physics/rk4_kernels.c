@@ -47,7 +47,7 @@ static void derivative(const Vehicle *v, const double *y, const double *u, doubl
         pitch += r[PITCH] * w2;
         yaw += r[YAW] * w2;
         spin += r[SPIN] * w;
-        const double rate = inv_tau != 0.0 ? (u[i] - w) * inv_tau : 0.0;
+        const double rate = (u[i] - w) * inv_tau; /* ideal motors (inv_tau 0): ±0, as in the Python model */
         out[wi + i] = rate;
         spin_up += r[SPIN] * rate;
     }

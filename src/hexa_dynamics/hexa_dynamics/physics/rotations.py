@@ -123,13 +123,14 @@ def yaw_quaternion(yaw: float) -> Quaternion:
     return (math.cos(0.5 * yaw), 0.0, 0.0, math.sin(0.5 * yaw))
 
 
-def quaternion_kinematics(q: Quaternion, omega: Vector3) -> tuple[Vector3, Quaternion]:
-    """(R e3, q̇): the body z axis in the world frame, and q̇ = ½ q ⊗ (0, ω) (docs/equations.md).
+def quaternion_kinematics(q0: float, q1: float, q2: float, q3: float, p: float, r_q: float,  # noqa: PLR0917
+                          r: float) -> tuple[Vector3, Quaternion]:
+    """(R e3, q̇) for q = (q0, q1, q2, q3) and the body rate ω = (p, q, r): the body z axis in the world
+    frame, and q̇ = ½ q ⊗ (0, ω) (docs/equations.md).
 
-    The model's right-hand side needs both at every evaluation; ω is the body rate.
+    The model's right-hand side needs both at every evaluation, four times a step: hence the
+    seven floats (as the flat state holds them) rather than two tuples to build and unpack.
     """
-    q0, q1, q2, q3 = q
-    p, r_q, r = omega
     body_z = (2.0 * (q1 * q3 + q0 * q2), 2.0 * (q2 * q3 - q0 * q1), 1.0 - 2.0 * (q1 * q1 + q2 * q2))
     return body_z, (
         0.5 * (-q1 * p - q2 * r_q - q3 * r),
@@ -141,17 +142,17 @@ def quaternion_kinematics(q: Quaternion, omega: Vector3) -> tuple[Vector3, Quate
 
 def quaternion_rates(q: Quaternion, omega: Vector3) -> Quaternion:
     """q̇ = S(q) ω = ½ q ⊗ (0, ω), with ω the body rate (docs/equations.md)."""
-    return quaternion_kinematics(q, omega)[1]
+    return quaternion_kinematics(*q, *omega)[1]
 
 
-def euler_kinematics(euler: Vector3, omega: Vector3) -> tuple[Vector3, Vector3]:
-    """(R e3, η̇): the body z axis in the world frame, and η̇ = W(η) ω for ZYX angles (docs/equations.md).
+def euler_kinematics(phi: float, theta: float, psi: float, p: float, q: float,  # noqa: PLR0917 - as above
+                     r: float) -> tuple[Vector3, Vector3]:
+    """(R e3, η̇) for ZYX angles η = (φ, θ, ψ) and the body rate ω = (p, q, r): the body z axis in the
+    world frame, and η̇ = W(η) ω (docs/equations.md).
 
-    The sines and cosines are taken once for both. At cos θ = 0 (gimbal lock) the roll and
-    yaw rates are infinite, signed as their numerator.
+    The sines and cosines are taken once for both; six floats, as `quaternion_kinematics`. At
+    cos θ = 0 (gimbal lock) the roll and yaw rates are infinite, signed as their numerator.
     """
-    phi, theta, psi = euler
-    p, q, r = omega
     cf, sf = math.cos(phi), math.sin(phi)
     ct, st = math.cos(theta), math.sin(theta)
     cp, sp = math.cos(psi), math.sin(psi)
@@ -162,7 +163,7 @@ def euler_kinematics(euler: Vector3, omega: Vector3) -> tuple[Vector3, Vector3]:
 
 def euler_rates(euler: Vector3, omega: Vector3) -> Vector3:
     """η̇ = W(η) ω for ZYX angles (docs/equations.md). Undefined at cos θ = 0 (gimbal lock)."""
-    return euler_kinematics(euler, omega)[1]
+    return euler_kinematics(*euler, *omega)[1]
 
 
 def body_rates_from_euler_rates(euler: Vector3, euler_dot: Vector3) -> Vector3:
