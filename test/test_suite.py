@@ -116,7 +116,7 @@ def _start_in_background(domain_id, tmp_path, scenario='waypoints', output=None,
                                 '--output', str(output or tmp_path / 'run')], env=ros_environment(domain_id),
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 60.0
-    while len(node_processes(domain_id)) < 3:  # bench, controller, and the dynamics world
+    while len(node_processes(domain_id)) < 3:  # bench, the controller (or their host), and the dynamics world
         assert process.poll() is None, process.communicate()
         assert time.monotonic() < deadline, 'the suite did not start its nodes'
         time.sleep(0.1)  # polling /proc; nothing here synchronises on the sleep
@@ -215,15 +215,17 @@ def _bench_holds_states(output, topics):
     return all(counts.get(topic, 0) > 0 for topic in topics)
 
 
-def test_a_dead_node_fails_the_run_and_is_named(domain_id, tmp_path):
-    process = _start_in_background(domain_id, tmp_path, 'flip')
-    controller = next(pid for pid in node_processes(domain_id)
-                      if b'controller_node' in Path(f'/proc/{pid}/cmdline').read_bytes())
+@pytest.mark.parametrize('vehicles, program, name', [(1, b'controller_node', 'hexa1_controller'),
+                                                     (2, b'controller_host', 'controllers')])
+def test_a_dead_node_fails_the_run_and_is_named(domain_id, tmp_path, vehicles, program, name):
+    """One vehicle's controller is its own process; more vehicles' controllers share one, the host."""
+    process = _start_in_background(domain_id, tmp_path, 'flip', vehicles=vehicles)
+    controller = next(pid for pid in node_processes(domain_id) if program in Path(f'/proc/{pid}/cmdline').read_bytes())
     os.kill(controller, signal.SIGKILL)
     _, stderr = process.communicate(timeout=60)
     print(stderr)
     assert process.returncode == 1
-    assert 'hexa1_controller' in stderr
+    assert f'{name} ' in stderr
     assert node_processes(domain_id) == []
 
 

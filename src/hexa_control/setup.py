@@ -23,6 +23,7 @@ setup(
     entry_points={
         'console_scripts': [
             'controller_node = hexa_control.node.entry:controller_node',
+            'controller_host = hexa_control.node.entry:controller_host',
         ],
     },
 )

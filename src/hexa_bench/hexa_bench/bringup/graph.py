@@ -26,6 +26,8 @@ from hexa_dynamics.physics.params import VehicleParameters
 LOCKSTEP_BUSY_WAIT = 0.002  # s a lockstep node polls for its next message before it sleeps
 WORLD = '/hexa_dynamics'  # the world node of the dynamics process
 BENCH = '/hexa_bench'
+CONTROLLER_HOST = '/hexa_controller_host'  # the node of the process that hosts a run's controllers
+CONTROLLERS = 'controllers'  # that process's label: logs/controllers.log
 SPACING = 2.0  # m between the start positions of neighbouring vehicles (ENU x)
 
 
@@ -93,6 +95,26 @@ def controller_launch(vehicle: FlownVehicle, mode: str, lockstep: bool, busy_wai
         '-r', f'__ns:={vehicle.namespace}', '--params-file', str(vehicle_path(vehicle.vehicle_file)),
         '--params-file', str(share('hexa_control', 'config', 'controller.yaml')),
     ), {'/**': {'mode': mode, 'use_sim_time': lockstep, 'frame_prefix': f'{name}/', 'busy_wait': busy_wait}})
+
+
+def controllers_launch(controlled: Sequence[FlownVehicle], mode: str, lockstep: bool,
+                       busy_wait: float) -> NodeLaunch:
+    """The controllers of a run: `controller_node` for one vehicle; for more, one `controller_host`
+    process with a /<ns>/hexa_controller per vehicle (a process each would pay a wake-up per vehicle
+    and period in lockstep), each vehicle's figures in its own section unless they are the first's."""
+    if len(controlled) == 1:
+        return controller_launch(controlled[0], mode, lockstep, busy_wait)
+    shared = controlled[0].vehicle_file
+    sections: dict[str, dict[str, Any]] = {
+        '/**': {'mode': mode, 'use_sim_time': lockstep, 'busy_wait': busy_wait},
+        CONTROLLER_HOST: {'vehicles': [v.namespace for v in controlled]}}
+    for vehicle in controlled:
+        own = {'frame_prefix': f'{vehicle.namespace.strip("/")}/'}
+        sections[f'{vehicle.namespace}/hexa_controller'] = (
+            own if vehicle.vehicle_file == shared else vehicle_figures(vehicle.vehicle_file) | own)
+    return NodeLaunch('hexa_control', 'controller_host', CONTROLLERS, (
+        '--params-file', str(vehicle_path(shared)),
+        '--params-file', str(share('hexa_control', 'config', 'controller.yaml'))), sections)
 
 
 def world_launch(flown: Sequence[FlownVehicle], lockstep: bool, busy_wait: float, end_time: float) -> NodeLaunch:

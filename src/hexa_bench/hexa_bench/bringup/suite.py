@@ -1,8 +1,9 @@
 """Start the whole suite as processes, fly a scenario, stop everything: the suite's launcher.
 
 ROS launch is not available here, so this is the front door. It starts the executables
-`ros2 run` would: one `bench_node` recording every vehicle, one `controller_node` per
-vehicle (`/hexa1`, ...), and one `dynamics_node` world that simulates every vehicle on one
+`ros2 run` would: one `bench_node` recording every vehicle, the controllers of the vehicles
+(`/hexa1`, ...: a `controller_node`, or for more than one vehicle a `controller_host` with a
+node per vehicle), and one `dynamics_node` world that simulates every vehicle on one
 clock, plus, when the scenario asks, an Euler-model shadow of vehicle 1 in the same world
 (`/hexa1_euler`, flying /hexa1's commands). Every process gets its own process group; all
 are stopped together at the end, on SIGINT or SIGTERM, and when any node dies.
@@ -35,7 +36,7 @@ from hexa_bench.bringup.graph import (
     WORLD,
     NodeLaunch,
     bench_launch,
-    controller_launch,
+    controllers_launch,
     flown_vehicles,
     lockstep_busy_wait,
     vehicle_rotor_count,
@@ -105,7 +106,7 @@ class Suite:
             check_rotors(self.scenario.faults, self.rotor_counts[vehicle.namespace])
         probe = self.probe
         assert probe is not None
-        self.busy_wait = lockstep_busy_wait(self.lockstep, 2 + len(self.controlled))  # bench, controllers, world
+        self.busy_wait = lockstep_busy_wait(self.lockstep, 2 + bool(self.controlled))  # bench, controllers, world
         # Deep: every node says its counts on the one topic. The others newest-only (depth 1), so
         # that the suite's looks every FOLLOW_PERIOD take one message each, not every period's.
         probe.subscribe('/diagnostics', DiagnosticArray, qos=1000, callback=self.watch.on_diagnostics, keep=False)
@@ -114,8 +115,8 @@ class Suite:
             probe.subscribe(topic_in(namespace, 'odom'), Odometry, qos=1, keep=False,
                             callback=lambda msg, ns=namespace: self.latest.__setitem__(ns, msg))
         self._start(bench_launch(self.output / 'recording', self.flown, self.lockstep))
-        for vehicle in self.controlled:
-            self._start(controller_launch(vehicle, self.scenario.mode, self.lockstep, self.busy_wait))
+        if self.controlled:
+            self._start(controllers_launch(self.controlled, self.scenario.mode, self.lockstep, self.busy_wait))
         publishers = [probe.publisher(f'{v.namespace}/setpoint', PoseStamped, SETPOINT_QOS_DEPTH)
                       for v in self.controlled]
         def unsubscribed() -> list[str]:

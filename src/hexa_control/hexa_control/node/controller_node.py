@@ -70,10 +70,10 @@ COUNTERS = (*(refusal.value for refusal in Refusal), 'repeated_odometry', 'satur
 
 
 class ControllerNode(Node):
-    """Closes the loop for one vehicle."""
+    """Closes the loop for one vehicle: its own (`ros2 run`), or one of a `controller_host`'s."""
 
-    def __init__(self) -> None:
-        super().__init__('hexa_controller')
+    def __init__(self, namespace: str = '') -> None:
+        super().__init__('hexa_controller', namespace=namespace)
         self._parameter_set = DataclassParameters(
             self, (VehicleParameters, ControllerGains, ControlNodeParameters, FailureDetection, SpinParameters),
             self._reconfigure)

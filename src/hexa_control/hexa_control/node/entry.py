@@ -5,3 +5,7 @@ from hexa_dynamics.ros.stop_signals import launch
 
 def controller_node() -> int:
     return launch('hexa_control.node.controller_node')
+
+
+def controller_host() -> int:
+    return launch('hexa_control.node.controller_host')

@@ -10,7 +10,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-NODE_PROGRAMS = (b'dynamics_node', b'controller_node', b'bench_node')
+NODE_PROGRAMS = (b'dynamics_node', b'controller_node', b'controller_host', b'bench_node')
 _PROC = Path('/proc')
 
 

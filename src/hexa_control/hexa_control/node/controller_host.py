@@ -1,0 +1,67 @@
+"""The `hexa_controller_host` node: one process, one executor, a `hexa_controller` per vehicle.
+
+    controller_host --ros-args -p "vehicles:=['/hexa1', '/hexa2']" --params-file <vehicle file> ...
+
+Each namespace of `vehicles` gets its own `/<ns>/hexa_controller`, the node `controller_node`
+would be under `-r __ns:=<ns>`: the same topics, parameters, diagnostics and refusals, its
+parameters read from the files by its full name (or `/**`). Only the process is shared, as
+the dynamics world shares one for its vehicles: with many vehicles in lockstep, one wake-up
+of one executor answers every vehicle whose odometry has come, where a process per vehicle
+pays a wake-up, a context switch and its own DDS threads for each. The host's own
+parameters are `vehicles` and, as every node's, `busy_wait`.
+"""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import dataclass
+
+from rclpy.node import Node
+
+from hexa_control.node.controller_node import ControllerNode
+from hexa_dynamics.physics.parameter_spec import check_described, described
+from hexa_dynamics.ros.node_main import SpinParameters, run
+from hexa_dynamics.ros.ros_parameters import DataclassParameters
+
+
+@dataclass(frozen=True)
+class ControllerHostParameters:
+    """Which vehicles the host controls."""
+
+    vehicles: tuple[str, ...] = described(
+        (), "Namespaces of the vehicles to control, e.g. ['/hexa1', '/hexa2']; each is a node "
+        '/<ns>/hexa_controller with its own parameters.', read_only=True,
+    )
+
+    def __post_init__(self) -> None:
+        check_described(self)
+        if len(set(self.vehicles)) != len(self.vehicles):
+            raise ValueError(f'vehicles must not repeat a namespace, got {list(self.vehicles)}')
+        if any(not ns.startswith('/') or ns == '/' for ns in self.vehicles):
+            raise ValueError(f"vehicles must be absolute namespaces such as '/hexa1', got {list(self.vehicles)}")
+
+
+class ControllerHost(Node):
+    """Hosts the controllers; `node_main.run` spins them with it on one executor."""
+
+    def __init__(self) -> None:
+        super().__init__('hexa_controller_host')
+        self._parameter_set = DataclassParameters(self, (ControllerHostParameters, SpinParameters), None)
+        settings, _ = self._parameter_set.values
+        if not settings.vehicles:  # not in the dataclass: its default, empty, must construct
+            raise ValueError('vehicles must name at least one namespace (for one vehicle, run controller_node)')
+        self.hosted_nodes = [ControllerNode(namespace) for namespace in settings.vehicles]
+        self.get_logger().info(f'controlling {len(self.hosted_nodes)} vehicles: {", ".join(settings.vehicles)}')
+
+    def destroy_node(self) -> None:
+        for node in self.hosted_nodes:
+            node.destroy_node()
+        super().destroy_node()
+
+
+def main(args: list[str] | None = None) -> int:
+    return run(ControllerHost, 'hexa_controller_host', args)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,108 @@
+"""`controller_host`: one process, a `/<ns>/hexa_controller` per vehicle, each as `controller_node` would be.
+
+The host runs as a process on a private domain; the probe plays the dynamics node for two
+vehicles over their real topics. Each vehicle answers its own odometry with its own stamp,
+reads its own section of the parameter file, refuses its own bad input and takes its own
+parameter changes, and the other vehicle does not notice.
+"""
+
+import math
+import signal
+
+import numpy as np
+from diagnostic_msgs.msg import DiagnosticArray
+from nav_msgs.msg import Odometry
+from sensor_msgs.msg import JointState
+
+from hexa_dynamics.physics.params import VehicleParameters
+from hexa_dynamics.ros.conversions import ns_from_time, time_from_ns
+from hexa_dynamics.ros.diagnostics import status_values
+
+VEHICLES = ('/hexa1', '/hexa2')
+PARAMETERS = """\
+/hexa_controller_host:
+  ros__parameters:
+    vehicles: ['/hexa1', '/hexa2']
+/**:
+  ros__parameters:
+    rate_kp: 20.0
+/hexa1/hexa_controller:
+  ros__parameters:
+    frame_prefix: hexa1/
+/hexa2/hexa_controller:
+  ros__parameters:
+    frame_prefix: hexa2/
+    rate_kp: 30.0
+"""
+PERIOD_NS = 4_000_000
+
+
+def _odometry(namespace, stamp_ns, z=3.0):
+    msg = Odometry()
+    msg.header.frame_id = f'{namespace.strip("/")}/odom'
+    msg.child_frame_id = f'{namespace.strip("/")}/base_link'
+    msg.header.stamp = time_from_ns(stamp_ns)
+    msg.pose.pose.position.z = z
+    return msg
+
+
+def _host(start_node, tmp_path):
+    parameters = tmp_path / 'host.yaml'
+    parameters.write_text(PARAMETERS)
+    return start_node('hexa_control', 'controller_host', ros_args=['--params-file', str(parameters)])
+
+
+def test_each_hosted_controller_answers_its_own_vehicle_with_its_own_parameters(probe, start_node, tmp_path):
+    host = _host(start_node, tmp_path)
+    commands = {ns: probe.subscribe(f'{ns}/command/motor_speed', JointState, qos=1000) for ns in VEHICLES}
+    diagnostics = probe.subscribe('/diagnostics', DiagnosticArray)
+    odometry = {ns: probe.publisher(f'{ns}/odom', Odometry) for ns in VEHICLES}
+    for ns in VEHICLES:
+        probe.wait_for_subscribers(f'{ns}/odom')
+    assert probe.get_parameter('/hexa1/hexa_controller', 'rate_kp') == 20.0  # '/**' of the file
+    assert probe.get_parameter('/hexa2/hexa_controller', 'rate_kp') == 30.0  # its own section
+    assert probe.get_parameter('/hexa2/hexa_controller', 'frame_prefix') == 'hexa2/'
+
+    periods = 30
+    for k in range(1, periods + 1):
+        odometry['/hexa1'].publish(_odometry('/hexa1', k * PERIOD_NS))
+        # hexa2 gets a NaN state each period besides its good one: refused and counted, there only
+        bad = _odometry('/hexa2', k * PERIOD_NS)
+        bad.pose.pose.position.x = math.nan
+        odometry['/hexa2'].publish(bad)
+        odometry['/hexa2'].publish(_odometry('/hexa2', k * PERIOD_NS, z=5.0))
+        probe.spin_until(lambda n=k: all(len(commands[ns]) >= n for ns in VEHICLES), 10.0,
+                         f'both vehicles to answer period {k}', watch=[host])
+    for ns in VEHICLES:
+        stamps = [ns_from_time(m.header.stamp) for m in commands[ns]]
+        print(f'{ns}: {len(stamps)} commands, last {list(commands[ns][-1].velocity)}')
+        assert stamps == [k * PERIOD_NS for k in range(1, periods + 1)]  # each its own, in order, once
+        assert all(math.isfinite(w) for m in commands[ns] for w in m.velocity)
+    hover = VehicleParameters().hover_rotor_speed
+    assert abs(np.mean(commands['/hexa1'][-1].velocity) - hover) < 0.2 * hover  # holds where it is
+
+    def refused(namespace):  # the newest count of the controller's status (hardware_id: its namespace)
+        counts = [int(status_values(status).get('rejected_odometry_non_finite', 0)) for m in diagnostics
+                  for status in m.status if status.hardware_id == namespace and 'hexa_controller' in status.name]
+        return counts[-1] if counts else -1
+
+    probe.spin_until(lambda: refused('/hexa2') == periods and refused('/hexa1') == 0, 10.0,
+                     'each controller to say what it refused', watch=[host])
+
+    assert probe.set_parameter('/hexa1/hexa_controller', 'mode', 'attitude').successful
+    assert probe.get_parameter('/hexa1/hexa_controller', 'mode') == 'attitude'
+    assert probe.get_parameter('/hexa2/hexa_controller', 'mode') == 'position'
+    assert not probe.set_parameter('/hexa2/hexa_controller', 'rate_kp', -3.0).successful
+
+    host.process.send_signal(signal.SIGTERM)
+    assert host.wait(timeout=20.0) == 0
+
+
+def test_a_host_without_vehicles_or_with_a_bad_one_does_not_start(start_node, tmp_path):
+    empty = start_node('hexa_control', 'controller_host')
+    assert empty.wait(timeout=30.0) == 1
+    assert 'vehicles must name at least one namespace' in empty.output
+    (tmp_path / 'bad.yaml').write_text(PARAMETERS + '    max_tilt: 3.0\n')
+    bad = start_node('hexa_control', 'controller_host', ros_args=['--params-file', str(tmp_path / 'bad.yaml')])
+    assert bad.wait(timeout=30.0) == 1
+    assert 'bad.yaml line 14' in bad.output and 'max_tilt' in bad.output  # where, in which file, and what
