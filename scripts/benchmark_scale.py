@@ -181,9 +181,10 @@ def main() -> int:
     lines, verdicts = report(runs)
     body = '\n'.join([f'Written by `bash scripts/benchmark.sh scale` on {time.strftime("%Y-%m-%d")}. The world\'s '
                       'physics alone, in one process, hovering vehicles:', '', '```', *physics, '```', '',
-                      '`hexa_suite waypoints --vehicles N` in lockstep (22 s of sim time), each vehicle with its '
-                      'own controller process, one dynamics world and one bench. Memory is the peak total over '
-                      'every process of the run.', '', '```', *lines, *verdicts, '```'])
+                      '`hexa_suite waypoints --vehicles N` in lockstep (22 s of sim time): one dynamics world, '
+                      'one bench, and the controllers (a controller_node for N = 1, one controller_host with a '
+                      'node per vehicle from N = 2). Memory is the peak total over every process of the run.', '',
+                      '```', *lines, *verdicts, '```'])
     print(body)
     if args.update:
         update(args.update, body)
