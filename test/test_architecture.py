@@ -145,3 +145,16 @@ def test_no_source_module_is_over_300_lines():
     """A module past 300 lines holds more than one job: split it before it grows (#12)."""
     long = {name: count for name, path in MODULES.items() if (count := len(path.read_text().splitlines())) > 300}
     assert long == {}
+
+
+def test_reading_the_parameter_registry_loads_no_node_and_no_optimiser():
+    """Every node imports the registered classes' modules, to tell a typo from another node's key: they must
+    stay light (a registration in controller_host's module once cost every node of the suite 38 MB)."""
+    script = ('import sys\n'
+              'from hexa_dynamics.ros.params_files import suite_parameter_names\n'
+              'assert suite_parameter_names()\n'
+              'print(sorted(m for m in sys.modules\n'
+              '             if m.endswith(("_node", "_host")) or m.startswith("scipy.optimize")))')
+    result = subprocess.run([sys.executable, '-c', script], capture_output=True, text=True, timeout=120, check=False)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip() == '[]', f'reading the parameter registry imported {result.stdout}'

@@ -14,31 +14,13 @@ parameters are `vehicles` and, as every node's, `busy_wait`.
 from __future__ import annotations
 
 import sys
-from dataclasses import dataclass
 
 from rclpy.node import Node
 
 from hexa_control.node.controller_node import ControllerNode
-from hexa_dynamics.physics.parameter_spec import check_described, described
+from hexa_control.node.parameters import ControllerHostParameters
 from hexa_dynamics.ros.node_main import SpinParameters, run
 from hexa_dynamics.ros.ros_parameters import DataclassParameters
-
-
-@dataclass(frozen=True)
-class ControllerHostParameters:
-    """Which vehicles the host controls."""
-
-    vehicles: tuple[str, ...] = described(
-        (), "Namespaces of the vehicles to control, e.g. ['/hexa1', '/hexa2']; each is a node "
-        '/<ns>/hexa_controller with its own parameters.', read_only=True,
-    )
-
-    def __post_init__(self) -> None:
-        check_described(self)
-        if len(set(self.vehicles)) != len(self.vehicles):
-            raise ValueError(f'vehicles must not repeat a namespace, got {list(self.vehicles)}')
-        if any(not ns.startswith('/') or ns == '/' for ns in self.vehicles):
-            raise ValueError(f"vehicles must be absolute namespaces such as '/hexa1', got {list(self.vehicles)}")
 
 
 class ControllerHost(Node):

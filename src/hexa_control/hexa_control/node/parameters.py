@@ -1,4 +1,5 @@
-"""The controller node's own parameters, in a module of their own: other nodes read their names (params_files)."""
+"""The controller node's and the controller host's own parameters, in a module of their own: every node of the
+suite imports it to read their names (params_files), and must not pay for the nodes' imports."""
 
 from __future__ import annotations
 
@@ -26,3 +27,20 @@ class ControlNodeParameters:
 
     def __post_init__(self) -> None:
         check_described(self)
+
+
+@dataclass(frozen=True)
+class ControllerHostParameters:
+    """Which vehicles the host controls."""
+
+    vehicles: tuple[str, ...] = described(
+        (), "Namespaces of the vehicles to control, e.g. ['/hexa1', '/hexa2']; each is a node "
+        '/<ns>/hexa_controller with its own parameters.', read_only=True,
+    )
+
+    def __post_init__(self) -> None:
+        check_described(self)
+        if len(set(self.vehicles)) != len(self.vehicles):
+            raise ValueError(f'vehicles must not repeat a namespace, got {list(self.vehicles)}')
+        if any(not ns.startswith('/') or ns == '/' for ns in self.vehicles):
+            raise ValueError(f"vehicles must be absolute namespaces such as '/hexa1', got {list(self.vehicles)}")
