@@ -186,9 +186,11 @@ class DynamicsNode(Node):
         self._wait_started_wall = self._last_publish_wall
 
     def _send(self) -> None:
-        # States first, for a controller answers odometry at once; /clock last: at t, t's states are out.
+        # Odometry of every vehicle first, for the controllers to start on; /clock last: at t, t's states are out.
         for endpoint in self._endpoints:
-            endpoint.send()
+            endpoint.send_odometry()
+        for endpoint in self._endpoints:
+            endpoint.send_others()
         if self._transforms is not None:
             self._transforms.send((e.transforms, e.messages.odometry) for e in self._endpoints)
         if self._clock_pub is not None:

@@ -50,7 +50,7 @@ class VehicleEndpoint:
         # A RELIABLE, VOLATILE publisher matches any volatile subscriber, so the default QoS-event
         # handlers would only add waitables that every executor iteration has to scan.
         quiet = {'qos_profile': STATE_QOS, 'event_callbacks': PublisherEventCallbacks(use_default_callbacks=False)}
-        self._publishers = [
+        self._publishers = [  # odometry first: send_odometry and send_others split the list there
             (node.create_publisher(Odometry, 'odom', **quiet), self.messages.odometry),
             (node.create_publisher(PoseStamped, 'pose', **quiet), self.messages.pose),
             (node.create_publisher(Imu, 'imu', **quiet), self.messages.imu),
@@ -81,10 +81,18 @@ class VehicleEndpoint:
         name = self.namespace.strip('/') or 'hexacopter'
         self._description_pub.publish(String(data=robot_description(self.sim.vehicle, self.transforms.tree, name)))
 
-    def send(self) -> None:
-        """Publish the current messages; serialising one that nobody subscribes to is wasted time."""
-        for publisher, message in self._publishers:
-            if publisher.get_subscription_count():
+    def send_odometry(self) -> None:
+        """Publish the odometry, which a controller answers: the world sends every vehicle's first."""
+        self._send(self._publishers[:1])
+
+    def send_others(self) -> None:
+        """Publish the pose, IMU and rotor speeds, which only recorders and tools read."""
+        self._send(self._publishers[1:])
+
+    @staticmethod
+    def _send(publishers: list) -> None:
+        for publisher, message in publishers:
+            if publisher.get_subscription_count():  # serialising one that nobody subscribes to is wasted time
                 publisher.publish(message)
 
     def status_values(self) -> dict[str, object]:
