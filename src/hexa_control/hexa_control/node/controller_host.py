@@ -24,7 +24,7 @@ from hexa_dynamics.ros.ros_parameters import DataclassParameters
 
 
 class ControllerHost(Node):
-    """Hosts the controllers; `node_main.run` spins them with it on one executor."""
+    """Hosts the controllers; `node_main.run` spins them with it on one executor and destroys them."""
 
     def __init__(self) -> None:
         super().__init__('hexa_controller_host')
@@ -34,11 +34,6 @@ class ControllerHost(Node):
             raise ValueError('vehicles must name at least one namespace (for one vehicle, run controller_node)')
         self.hosted_nodes = [ControllerNode(namespace) for namespace in settings.vehicles]
         self.get_logger().info(f'controlling {len(self.hosted_nodes)} vehicles: {", ".join(settings.vehicles)}')
-
-    def destroy_node(self) -> None:
-        for node in self.hosted_nodes:
-            node.destroy_node()
-        super().destroy_node()
 
 
 def main(args: list[str] | None = None) -> int:

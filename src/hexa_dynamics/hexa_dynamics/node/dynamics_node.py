@@ -151,8 +151,6 @@ class DynamicsNode(Node):
 
     def destroy_node(self) -> None:
         self.stop_physics()
-        for node in self.hosted_nodes:
-            node.destroy_node()
         super().destroy_node()
 
     def _republish_if_waiting(self) -> None:

@@ -4,7 +4,7 @@ rclpy.init, build the node and spin inside try; Ctrl-C, SIGTERM and an external 
 end it cleanly with status 0, between two callbacks; a parameter the node refuses ends it
 with status 1 and the message; finally the node is destroyed and rclpy shut down. A node may host others in the same
 process (`hosted_nodes`, as the dynamics world hosts one node per vehicle): they spin on
-the same executor, and the node's `destroy_node` destroys them.
+the same executor, and are destroyed with it.
 
 Every node declares `SpinParameters` (one `busy_wait` parameter, the same name and range on
 every node), and `run` hands its value to the executor, at start and on every change.
@@ -138,6 +138,8 @@ def run(make_node: Callable[[], Node], label: str, args: list[str] | None = None
             node.stop_physics()  # no thread may publish once the context is going
         executor.shutdown()
         if node is not None:
+            for hosted in getattr(node, 'hosted_nodes', ()):  # after the host's stop_physics, before the host
+                hosted.destroy_node()
             node.destroy_node()
         rclpy.try_shutdown()
         if stop.first == PARENT_GONE:
