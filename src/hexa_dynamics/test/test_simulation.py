@@ -164,6 +164,46 @@ def test_world_steps_only_when_every_vehicle_and_every_recorder_is_in():
     assert world.awaiting() == ['/a command', '/b command', '/bench recorded']
 
 
+def test_a_lagging_recorder_holds_the_world_only_past_its_lag_and_at_the_end():
+    world = _world(lockstep=True, lockstep_recorders=('/bench',), lockstep_recorder_lag=2, end_time=0.016)
+
+    def answered() -> World:
+        for sim in world.vehicles.values():
+            assert sim.submit([], [HOVER] * 6, stamp_ns=world.time_ns).accepted
+        return world
+
+    assert not answered().ready_to_step  # a recorder that said nothing may not have matched yet
+    assert world.awaiting() == ['/bench recorded']
+    world.acknowledge('/bench', 0)
+    for t in (0, 4_000_000, 8_000_000):  # the bench, at 0, stays within two periods
+        assert world.time_ns == t and world.ready_to_step
+        world.advance(4)
+        answered()
+    assert world.time_ns == 12_000_000 and not world.ready_to_step  # three periods behind: held
+    assert world.awaiting() == ['/bench recorded']
+    world.acknowledge('/bench', 4_000_000)
+    assert world.ready_to_step
+    world.advance(4)
+    answered()
+    world.acknowledge('/bench', 12_000_000)
+    assert world.finished and world.awaiting() == ['/bench recorded']  # at the end, every state is waited for
+    world.acknowledge('/bench', 16_000_000)
+    assert world.awaiting() == []
+
+
+@pytest.mark.parametrize('lag', [-1, 9, 2.5])
+def test_the_recorder_lag_is_a_whole_number_of_periods_within_the_topics_depth(lag):
+    with pytest.raises(ValueError, match='lockstep_recorder_lag'):
+        WorldParameters(lockstep_recorder_lag=lag)
+
+
+def test_the_recorder_lag_leaves_every_unrecorded_state_in_the_publishers_history():
+    from hexa_dynamics.physics.world_parameters import MAX_RECORDER_LAG
+    from hexa_dynamics.ros.topics import STATE_QOS
+
+    assert MAX_RECORDER_LAG + 1 < STATE_QOS.depth  # the lag's states, the current one and a republish
+
+
 def test_world_holds_while_paused_and_at_its_end_time():
     world = _world(lockstep=True, paused=True, end_time=0.008)
     for sim in world.vehicles.values():

@@ -26,6 +26,9 @@ from hexa_dynamics.physics.params import VehicleParameters
 LOCKSTEP_BUSY_WAIT = 0.002  # s a lockstep node polls for its next message before it sleeps
 WORLD = '/hexa_dynamics'  # the world node of the dynamics process
 BENCH = '/hexa_bench'
+# Publish periods the bench may trail the lockstep world: it records alongside the loop, not in it
+# (BENCHMARKS.md's 8-vehicle line), and the world still waits for every state at the end.
+BENCH_LAG = 4
 CONTROLLER_HOST = '/hexa_controller_host'  # the node of the process that hosts a run's controllers
 CONTROLLERS = 'controllers'  # that process's label: logs/controllers.log
 SPACING = 2.0  # m between the start positions of neighbouring vehicles (ENU x)
@@ -121,7 +124,7 @@ def world_launch(flown: Sequence[FlownVehicle], lockstep: bool, busy_wait: float
     world = {'vehicles': [v.namespace for v in flown], 'lockstep': lockstep, 'paused': not lockstep,
              'end_time': end_time, 'busy_wait': busy_wait}
     if lockstep:
-        world['lockstep_recorders'] = [BENCH]
+        world |= {'lockstep_recorders': [BENCH], 'lockstep_recorder_lag': BENCH_LAG}
     sections: dict[str, dict[str, Any]] = {WORLD: world}
     shared = flown[0].vehicle_file
     for vehicle in flown:

@@ -77,6 +77,10 @@ def check_described(instance: Any) -> None:
             raise FieldRangeError(f.name, f'{f.name} must be in {range_text(meta)}, got {value!r}')
         if isinstance(f.default, float) or f.type in ('float', float):
             object.__setattr__(instance, f.name, float(value))
+        elif f.type in ('int', int) and value != int(value):
+            raise FieldRangeError(f.name, f'{f.name} must be a whole number, got {value!r}')
+        elif f.type in ('int', int):
+            object.__setattr__(instance, f.name, int(value))
 
 
 def range_text(meta: dict[str, Any]) -> str:

@@ -3,7 +3,8 @@
 A `World` advances every `Simulator` it holds by the same steps, so all vehicles share
 one time. In lockstep it steps past a state only when every vehicle has taken the command
 stamped with it and every recorder named in `WorldParameters.lockstep_recorders` has said
-it holds that state: a slow recorder slows the loop instead of losing states. With
+it holds that state (or, with `lockstep_recorder_lag`, the state that many publish periods
+back): a slow recorder slows the loop instead of losing states. With
 `end_time` it stops stepping there and holds, in either mode.
 """
 
@@ -61,13 +62,21 @@ class World:
         if recorder in self.recorded_ns and stamp_ns > self.recorded_ns[recorder]:
             self.recorded_ns[recorder] = stamp_ns
 
+    @property
+    def recorder_floor_ns(self) -> int:
+        """The oldest stamp a recorder may hold and still let the world step: `lockstep_recorder_lag`
+        periods back, but never before t = 0 (a recorder that has said nothing may not have matched
+        the state topics yet), and once the world is finished, the current state itself."""
+        lag = 0 if self.finished else self.settings.lockstep_recorder_lag
+        return max(0, self.time_ns - lag * self.period_ns)
+
     def awaiting(self) -> list[str]:
         """Lockstep: what the current state still waits for, e.g. ['/hexa2 command', '/hexa_bench recorded']."""
         if not self.settings.lockstep:
             return []
-        now = self.time_ns
+        floor = self.recorder_floor_ns
         waiting = [f'{namespace} command' for namespace, sim in self.vehicles.items() if not sim.answered]
-        waiting += [f'{recorder} recorded' for recorder, stamp in self.recorded_ns.items() if stamp < now]
+        waiting += [f'{recorder} recorded' for recorder, stamp in self.recorded_ns.items() if stamp < floor]
         return waiting
 
     @property
@@ -75,9 +84,9 @@ class World:
         """Lockstep: every answer and every recorder is in, and time is neither held nor at its end."""
         if self.settings.paused or self.finished:
             return False
-        now = self.time_ns
+        floor = self.recorder_floor_ns
         return (all(sim.answered for sim in self.vehicles.values())
-                and all(stamp >= now for stamp in self.recorded_ns.values()))
+                and all(stamp >= floor for stamp in self.recorded_ns.values()))
 
     def advance(self, steps: int) -> None:
         """Integrate every vehicle `steps` physics steps."""

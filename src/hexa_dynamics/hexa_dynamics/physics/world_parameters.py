@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from hexa_dynamics.physics.parameter_spec import check_described, described
 
 _RATE_TOLERANCE = 1e-9
+MAX_RECORDER_LAG = 8  # publish periods; below the state topics' KEEP_LAST depth (hexa_dynamics.ros.topics)
 CORES = ('compiled', 'python')  # how vehicles are stepped: the C kernels, or the readable reference models
 
 
@@ -42,6 +43,12 @@ class WorldParameters:
         (), "Lockstep: nodes (e.g. ['/hexa_bench']) whose <node>/recorded stamp must reach each state before "
         'the world steps past it, so a recorder never loses a state.', read_only=True,
     )
+    lockstep_recorder_lag: int = described(
+        0, 'Lockstep: publish periods a lockstep recorder may trail the world before the world waits for it, '
+        'so the recorder works alongside the loop instead of inside it; at end_time the world still waits for '
+        'every state to be recorded. At most 8: the state topics keep 10, so what a recorder has not yet '
+        'said it holds is still in the publishers\' history.', minimum=0, maximum=MAX_RECORDER_LAG, read_only=True,
+    )  # publish periods
     end_time: float = described(
         0.0, 'Sim time at which the world stops stepping and holds, s; 0 = never.', minimum=0.0, maximum=1e6,
     )  # s

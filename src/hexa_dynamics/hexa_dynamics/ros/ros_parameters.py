@@ -13,7 +13,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import Field
 from typing import Any
 
-from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
@@ -90,6 +90,9 @@ class DataclassParameters:
                 to_value=meta['maximum'] if meta['maximum'] is not None else sys.float_info.max,
                 step=0.0,
             )]
+        elif type(default) is int and meta['minimum'] is not None and meta['maximum'] is not None:
+            descriptor.integer_range = [IntegerRange(from_value=int(meta['minimum']), to_value=int(meta['maximum']),
+                                                     step=1)]
         try:
             self._node.declare_parameter(f.name, _ros_value(default), descriptor)
         except Exception as error:  # rclpy raises several unrelated types for a bad override
