@@ -79,22 +79,27 @@ class _Entities:
         self.by_timer = {t.handle.pointer: t for t in self.timers}
         self.by_client = {c.handle.pointer: c for c in self.clients}
         self.by_service = {s.handle.pointer: s for s in self.services}
+        # The handles, looked up once: a node of the suite is woken several times per period, and
+        # each wait adds every one of them again (rcl empties a wait set's slots as it waits).
+        self._lean_handles = ([s.handle for s in self.subscriptions], [t.handle for t in self.timers],
+                              [g.handle for g in self.guards])
+        self._full_handles = ([c.handle for c in self.clients], [s.handle for s in self.services])
 
     def fill(self, full: bool) -> Any:
         """The wait set to wait on, filled: everything, or (full=False) what a busy loop needs at once."""
         wait_set = self.wait_set if full else self.lean_wait_set
         wait_set.clear_entities()
-        for subscription in self.subscriptions:
-            wait_set.add_subscription(subscription.handle)
-        for timer in self.timers:
-            wait_set.add_timer(timer.handle)
-        for guard in self.guards:
-            wait_set.add_guard_condition(guard.handle)
+        subscriptions, timers, guards = self._lean_handles
+        for add, handles in ((wait_set.add_subscription, subscriptions), (wait_set.add_timer, timers),
+                             (wait_set.add_guard_condition, guards)):
+            for handle in handles:
+                add(handle)
         if full:
-            for client in self.clients:
-                wait_set.add_client(client.handle)
-            for service in self.services:
-                wait_set.add_service(service.handle)
+            clients, services = self._full_handles
+            for handle in clients:
+                wait_set.add_client(handle)
+            for handle in services:
+                wait_set.add_service(handle)
             for waitable in self.waitables:
                 waitable.add_to_wait_set(wait_set)
         return wait_set
