@@ -48,15 +48,16 @@ from hexa_control.node.conversions import (
     RefusedInputError,
     WorldFrames,
     flight_state_from_odometry,
-    rotor_speeds_from_msg,
+    rotor_speeds_in_order,
     setpoint_from_pose,
 )
 from hexa_control.node.parameters import ControlNodeParameters
 from hexa_dynamics.physics.params import VehicleParameters
-from hexa_dynamics.ros.conversions import command_to_msg, serialized_odometry
+from hexa_dynamics.ros.conversions import serialized_command, serialized_odometry, serialized_stamp_ns
 from hexa_dynamics.ros.diagnostics import diagnostics_msg
 from hexa_dynamics.ros.node_main import SpinParameters, run
 from hexa_dynamics.ros.ros_parameters import DataclassParameters
+from hexa_dynamics.ros.serialized_messages import SerializedJointState
 from hexa_dynamics.ros.throttled_log import ThrottledWarnings
 from hexa_dynamics.ros.topics import STATE_QOS
 
@@ -82,7 +83,8 @@ class ControllerNode(Node):
         self._inputs = InputBounds.of(node_parameters)
         self._frames = WorldFrames.with_prefix(node_parameters.frame_prefix)
         self._odometry_convention = None
-        self._last_command: JointState | None = None
+        self._command_bytes = SerializedJointState(vehicle.rotor_names, vehicle.rotor_count)
+        self._last_command = b''  # serialised: the world and the bench read commands from their bytes
         self._counters = dict.fromkeys(COUNTERS, 0)
         self._warnings = ThrottledWarnings(self.get_logger())
         self._commands = 0
@@ -95,8 +97,8 @@ class ControllerNode(Node):
         self.create_subscription(Odometry, 'odom', self._on_odometry, STATE_QOS, raw=True,
                                  event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False))
         self.create_subscription(PoseStamped, 'setpoint', self._on_setpoint, SETPOINT_QOS)
-        # The measured rotor speeds, against the commands, tell of a stopped motor.
-        self.create_subscription(JointState, 'motor_speed', self._on_motor_speed, STATE_QOS,
+        # The measured rotor speeds, against the commands, tell of a stopped motor; read from the bytes.
+        self.create_subscription(JointState, 'motor_speed', self._on_motor_speed, STATE_QOS, raw=True,
                                  event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False))
         self.create_timer(DIAGNOSTICS_PERIOD, self._publish_diagnostics,
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
@@ -137,13 +139,18 @@ class ControllerNode(Node):
         self._commands += 1
         self._counters['saturated_commands'] += bool(output.allocation and output.allocation.saturated)
         self._counters['integrator_clamped_commands'] += output.integrators_clamped
-        self._last_command = command_to_msg(output.rotor_speeds, stamp, self._loop.controller.vehicle.rotor_names)
+        self._last_command = self._command_bytes.data(stamp, output.rotor_speeds)
         self._command_pub.publish(self._last_command)
 
-    def _on_motor_speed(self, msg: JointState) -> None:
-        measured = rotor_speeds_from_msg(msg, self._loop.controller.vehicle.rotor_names)
+    def _on_motor_speed(self, data: bytes) -> None:
+        try:
+            names, speeds = serialized_command(data)  # a JointState's names and velocities
+        except RuntimeError:  # not a JointState at all; the dynamics node is the only publisher
+            return
+        measured = rotor_speeds_in_order(names, speeds, serialized_stamp_ns(data),
+                                         self._loop.controller.vehicle.rotor_names)
         if measured is None:
-            return  # not this vehicle's rotors; the dynamics node is the only publisher
+            return  # not this vehicle's rotors
         for found in self._loop.on_rotor_speeds(*measured):
             self.get_logger().warning(
                 f'rotor {found.rotor + 1} has stopped (measured far below its command since '
@@ -183,6 +190,7 @@ class ControllerNode(Node):
     def _reconfigure(self, values: tuple) -> None:
         vehicle, gains, node_parameters, detection, _ = values
         self._loop.configure(vehicle, gains, node_parameters.mode, detection)
+        self._command_bytes = SerializedJointState(vehicle.rotor_names, vehicle.rotor_count)
         self._inputs = InputBounds.of(node_parameters)
         self.get_logger().info('parameters updated')
 

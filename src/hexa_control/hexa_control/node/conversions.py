@@ -14,7 +14,6 @@ from dataclasses import dataclass
 from typing import Any
 
 from geometry_msgs.msg import PoseStamped
-from sensor_msgs.msg import JointState
 
 from hexa_control.control.interfaces import FlightState, Setpoint
 from hexa_dynamics.physics.frames import FrameConvention, frame_convention
@@ -136,16 +135,17 @@ def setpoint_from_pose(msg: PoseStamped, frames: WorldFrames, fallback: FrameCon
     return Setpoint(core_position, yaw=heading(q)), ns_from_time(msg.header.stamp)
 
 
-def rotor_speeds_from_msg(msg: JointState, rotor_names: Sequence[str]) -> tuple[tuple[float, ...], int] | None:
-    """Measured speeds in rotor order and the stamp, ns, of a motor_speed message; None if it does not fit."""
-    if len(msg.velocity) != len(rotor_names):
+def rotor_speeds_in_order(names: Sequence[str], speeds: Sequence[float], stamp_ns: int,
+                          rotor_names: Sequence[str]) -> tuple[tuple[float, ...], int] | None:
+    """Measured speeds in rotor order and the stamp, ns, of a motor_speed message's names and velocities;
+    None if they do not fit this vehicle."""
+    if len(speeds) != len(rotor_names):
         return None
-    speeds = list(msg.velocity)
-    if msg.name:
-        if sorted(msg.name) != sorted(rotor_names):
+    if names:
+        if sorted(names) != sorted(rotor_names):
             return None
-        by_name = dict(zip(msg.name, speeds))
+        by_name = dict(zip(names, speeds))
         speeds = [by_name[name] for name in rotor_names]
     if not all(math.isfinite(v) for v in speeds):
         return None
-    return tuple(float(v) for v in speeds), ns_from_time(msg.header.stamp)
+    return tuple(float(v) for v in speeds), stamp_ns

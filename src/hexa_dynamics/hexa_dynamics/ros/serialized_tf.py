@@ -6,12 +6,9 @@ TFMessage of 8 vehicles (56 transforms) and its Python objects cost more to fill
 the numbers into bytes laid out once costs a small fraction of that, and rclpy's publish
 takes the bytes as they are.
 
-The layout is CDR (XCDR1) little endian, what rmw_fastrtps_cpp writes: a 4-byte
-encapsulation header, then each field aligned to its own size counted from the end of that
-header. A TFMessage is a uint32 count and that many TransformStamped: the header's stamp
-(int32 sec, uint32 nanosec) and frame_id, the child_frame_id (each string a uint32 length
-that counts the NUL, then the bytes), then translation x, y, z and rotation x, y, z, w.
-test_serialized_tf checks the message against rclpy's own serialisation.
+The layout (`serialized_messages`): a uint32 count and that many TransformStamped, each the
+header's stamp and frame_id, the child_frame_id, then translation x, y, z and rotation x, y,
+z, w. test_serialized_tf checks the message against rclpy's own serialisation.
 """
 
 from __future__ import annotations
@@ -19,10 +16,9 @@ from __future__ import annotations
 import struct
 from collections.abc import Sequence
 
-from hexa_dynamics.ros.conversions import NS_PER_S, cdr_padding
+from hexa_dynamics.ros.conversions import NS_PER_S
+from hexa_dynamics.ros.serialized_messages import STAMP, CdrTemplate
 
-_ENCAPSULATION = b'\x00\x01\x00\x00'  # CDR, little endian
-_STAMP = struct.Struct('<iI')
 _VALUES = struct.Struct('<7d')
 
 
@@ -31,30 +27,21 @@ class SerializedTFMessage:
 
     def __init__(self, frames: Sequence[tuple[str, str]]) -> None:
         self.frames = tuple(frames)
-        buffer = bytearray(_ENCAPSULATION) + struct.pack('<I', len(self.frames))
+        layout = CdrTemplate()
+        layout.uint32(len(self.frames))
         self._offsets: list[tuple[int, int]] = []  # per transform: where its stamp and its doubles go
         for parent, child in self.frames:
-            stamp_at = self._align(buffer, 4)
-            buffer += bytes(_STAMP.size)
-            for name in (parent, child):
-                text = name.encode() + b'\0'
-                self._align(buffer, 4)
-                buffer += struct.pack('<I', len(text)) + text
-            values_at = self._align(buffer, 8)
-            buffer += bytes(_VALUES.size)
-            self._offsets.append((stamp_at, values_at))
-        self._buffer = buffer
-
-    @staticmethod
-    def _align(buffer: bytearray, size: int) -> int:
-        buffer += bytes(cdr_padding(len(buffer), size))
-        return len(buffer)
+            stamp_at = layout.reserve(STAMP.size, 4)
+            layout.string(parent)
+            layout.string(child)
+            self._offsets.append((stamp_at, layout.reserve(_VALUES.size, 8)))
+        self._buffer = layout.buffer
 
     def pack(self, index: int, stamp_ns: int, translation: Sequence[float],
              rotation_xyzw: Sequence[float]) -> None:
         """Set transform `index`: its stamp, its translation and its rotation as a message's x, y, z, w."""
         stamp_at, values_at = self._offsets[index]
-        _STAMP.pack_into(self._buffer, stamp_at, stamp_ns // NS_PER_S, stamp_ns % NS_PER_S)
+        STAMP.pack_into(self._buffer, stamp_at, stamp_ns // NS_PER_S, stamp_ns % NS_PER_S)
         _VALUES.pack_into(self._buffer, values_at, *translation, *rotation_xyzw)
 
     @property
