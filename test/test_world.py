@@ -97,11 +97,11 @@ def test_four_vehicles_and_a_shadow_fly_one_clock_under_load(busy_cores, domain_
     vehicles = [f'/hexa{k}' for k in (1, 2, 3, 4)]
     bag, summary = _assert_every_state_recorded(tmp_path / 'four', [*vehicles, '/hexa1_euler'], vehicles, 22.0)
     assert all(summary['vehicles'][v]['settled_rms_error_m'] < 0.05 for v in vehicles)
-    # One clock: every vehicle's messages are logged at the world's sim time, as their stamps say
-    # (the bench may take a state before the /clock of its period, so at most one period behind).
-    for namespace in [*vehicles, '/hexa1_euler']:
-        lags = {stamp - log_time for stamp, log_time, _ in bag[f'{namespace}/odom']}
-        assert lags <= {0, PERIOD_NS}, f'{namespace}: log times off their stamps by {sorted(lags)[-3:]} ns'
+    # One clock: every vehicle's messages are logged at the world's sim time, as their stamps say,
+    # however far the bench's own /clock has run ahead of what it is recording.
+    for topic in [f'{namespace}/{name}' for namespace in [*vehicles, '/hexa1_euler'] for name in STATE_TOPICS]:
+        lags = {stamp - log_time for stamp, log_time, _ in bag[topic]}
+        assert lags == {0}, f'{topic}: log times off their stamps by {sorted(lags)[-3:]} ns'
 
 
 def test_two_runs_of_three_vehicles_record_identical_states(busy_cores, domain_id, tmp_path):
