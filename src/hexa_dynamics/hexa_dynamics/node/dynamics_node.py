@@ -190,7 +190,7 @@ class DynamicsNode(Node):
         for endpoint in self._endpoints:
             endpoint.send_others()
         if self._transforms is not None:
-            self._transforms.send((e.transforms, e.messages.odometry) for e in self._endpoints)
+            self._transforms.send((e.transforms, e.messages) for e in self._endpoints)
         if self._clock_pub is not None:
             self._clock_pub.publish(self._clock_msg)
         self._last_publish_wall = time.monotonic()

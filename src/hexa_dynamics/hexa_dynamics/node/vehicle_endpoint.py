@@ -50,12 +50,9 @@ class VehicleEndpoint:
         # A RELIABLE, VOLATILE publisher matches any volatile subscriber, so the default QoS-event
         # handlers would only add waitables that every executor iteration has to scan.
         quiet = {'qos_profile': STATE_QOS, 'event_callbacks': PublisherEventCallbacks(use_default_callbacks=False)}
-        self._publishers = [  # odometry first: send_odometry and send_others split the list there
-            (node.create_publisher(Odometry, 'odom', **quiet), self.messages.odometry),
-            (node.create_publisher(PoseStamped, 'pose', **quiet), self.messages.pose),
-            (node.create_publisher(Imu, 'imu', **quiet), self.messages.imu),
-            (node.create_publisher(JointState, 'motor_speed', **quiet), self.messages.motor_speed),
-        ]
+        # In the order of StateMessages.data; odometry first: send_odometry and send_others split the list there.
+        self._publishers = [node.create_publisher(kind, topic, **quiet) for kind, topic in (
+            (Odometry, 'odom'), (PoseStamped, 'pose'), (Imu, 'imu'), (JointState, 'motor_speed'))]
         # Any publisher matches a BEST_EFFORT, VOLATILE subscription: QoS events cannot fire.
         self.command_topic = node.resolve_topic_name(setup.command_topic)
         # Serialised (raw): the world reads the stamp first and deserialises only a command it may take.
@@ -83,17 +80,16 @@ class VehicleEndpoint:
 
     def send_odometry(self) -> None:
         """Publish the odometry, which a controller answers: the world sends every vehicle's first."""
-        self._send(self._publishers[:1])
+        self._send(0, 1)
 
     def send_others(self) -> None:
         """Publish the pose, IMU and rotor speeds, which only recorders and tools read."""
-        self._send(self._publishers[1:])
+        self._send(1, len(self._publishers))
 
-    @staticmethod
-    def _send(publishers: list) -> None:
-        for publisher, message in publishers:
-            if publisher.get_subscription_count():  # serialising one that nobody subscribes to is wasted time
-                publisher.publish(message)
+    def _send(self, first: int, end: int) -> None:
+        for publisher, data in zip(self._publishers[first:end], self.messages.data[first:end]):
+            if publisher.get_subscription_count():  # handing DDS one that nobody subscribes to is wasted time
+                publisher.publish(data)
 
     def status_values(self) -> dict[str, object]:
         """This vehicle's figures for /diagnostics."""

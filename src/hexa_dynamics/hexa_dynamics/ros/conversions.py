@@ -2,8 +2,8 @@
 
 The core is NED/FRD with scalar-first quaternions (q0, q1, q2, q3); messages carry named
 x, y, z, w fields in the node's output frames (ENU/FLU by default). The state messages are
-built into objects that live as long as the node, so a lockstep republish sends exactly
-what was sent before, with the same stamp.
+packed as CDR bytes into layouts that live as long as the node (`serialized_messages`), so
+a lockstep republish sends exactly what was sent before, with the same stamp.
 """
 
 from __future__ import annotations
@@ -13,24 +13,25 @@ from collections.abc import Sequence
 from typing import NamedTuple
 
 from builtin_interfaces.msg import Time
-from geometry_msgs.msg import PoseStamped, Quaternion
+from geometry_msgs.msg import Quaternion
 from nav_msgs.msg import Odometry
 from rclpy.serialization import deserialize_message
-from sensor_msgs.msg import Imu, JointState
+from sensor_msgs.msg import JointState
 
 from hexa_dynamics.physics.frames import FrameConvention
 from hexa_dynamics.physics.rigid_body import MultirotorModel
 from hexa_dynamics.physics.rotations import rotate_transposed
 from hexa_dynamics.physics.state import VehicleState
+from hexa_dynamics.ros.serialized_messages import (
+    CDR_ORIGIN,
+    NS_PER_S,
+    STAMP,
+    SerializedJointState,
+    SerializedStampedDoubles,
+    cdr_padding,
+)
 
-NS_PER_S = 1_000_000_000
-CDR_ORIGIN = 4  # the encapsulation header's length: CDR aligns every field counting from its end
-_AFTER_STAMP = CDR_ORIGIN + 8  # a Header's int32 sec and uint32 nanosec come first
-
-
-def cdr_padding(offset: int, size: int) -> int:
-    """Bytes of padding before a field of `size` bytes at offset, in CDR (XCDR1) data."""
-    return -(offset - CDR_ORIGIN) % size
+_AFTER_STAMP = CDR_ORIGIN + STAMP.size  # a Header's int32 sec and uint32 nanosec come first
 
 
 def time_from_ns(ns: int) -> Time:
@@ -211,52 +212,38 @@ def command_to_msg(speeds: Sequence[float], stamp_ns: int, names: Sequence[str] 
 
 
 class StateMessages:
-    """The messages one vehicle publishes each period, refilled in place."""
+    """The messages one vehicle publishes each period, as CDR bytes (`serialized_messages`) refilled in
+    place; `data` holds odom, pose, imu and motor_speed, in that order, as the last fill left them."""
+
+    ODOMETRY_TWIST = 43  # the twist's first double in an Odometry: after the pose (7) and its covariance (36)
+    IMU_RATE, IMU_FORCE = 13, 25  # after the orientation (4) and its covariance (9); then past the rate's
 
     def __init__(self, frames: FrameConvention, rotor_names: Sequence[str], imu_frame: str) -> None:
         self.frames = frames
-        self.odometry = Odometry()
-        self.odometry.header.frame_id = frames.world_frame
-        self.odometry.child_frame_id = frames.body_frame
-        self.pose = PoseStamped()
-        self.pose.header.frame_id = frames.world_frame
-        self.imu = Imu()
-        self.imu.header.frame_id = imu_frame
-        self.motor_speed = JointState()
-        self.motor_speed.name = list(rotor_names)
+        self.odometry = SerializedStampedDoubles(frames.world_frame, 85, strings=(frames.body_frame,))
+        self.pose = SerializedStampedDoubles(frames.world_frame, 7)
+        self.imu = SerializedStampedDoubles(imu_frame, 37)
+        self.motor_speed = SerializedJointState(rotor_names, len(rotor_names), len(rotor_names))
         self.stamp_ns = -1
+        self.position: tuple[float, float, float] = (0.0, 0.0, 0.0)  # of the last fill, in the output frame
+        self.orientation_xyzw: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)  # as published
+        self.data: tuple[bytes, ...] = ()
 
     def fill(self, model: MultirotorModel, state: VehicleState, stamp_ns: int) -> None:
         """Write one state, stamped stamp_ns, into every message."""
         frames = self.frames
-        stamp = time_from_ns(stamp_ns)
         self.stamp_ns = stamp_ns
-        position = frames.position_from_core(state.position)
-        orientation = frames.quaternion_from_core(model.quaternion(state))
-        rotation = model.rotation_matrix(state)
-        body_velocity = frames.body_vector_from_core(rotate_transposed(rotation, state.velocity))
+        position = self.position = frames.position_from_core(state.position)
+        orientation = self.orientation_xyzw = quaternion_xyzw(frames.quaternion_from_core(model.quaternion(state)))
+        body_velocity = frames.body_vector_from_core(rotate_transposed(model.rotation_matrix(state), state.velocity))
         body_rate = frames.body_vector_from_core(state.angular_velocity)
-
-        odometry = self.odometry
-        odometry.header.stamp = stamp
-        pose = odometry.pose.pose
-        pose.position.x, pose.position.y, pose.position.z = position
-        quaternion_to_msg(orientation, pose.orientation)
-        twist = odometry.twist.twist
-        twist.linear.x, twist.linear.y, twist.linear.z = body_velocity
-        twist.angular.x, twist.angular.y, twist.angular.z = body_rate
-
-        self.pose.header.stamp = stamp
-        self.pose.pose = pose
-
-        imu = self.imu
-        imu.header.stamp = stamp
-        imu.orientation = pose.orientation
-        imu.angular_velocity.x, imu.angular_velocity.y, imu.angular_velocity.z = body_rate
-        force = frames.body_vector_from_core(model.specific_force(state))
-        imu.linear_acceleration.x, imu.linear_acceleration.y, imu.linear_acceleration.z = force
-
-        motor = self.motor_speed
-        motor.header.stamp = stamp
-        motor.velocity = list(state.rotor_speeds)
-        motor.effort = [model.params.rotor_thrust(w) for w in state.rotor_speeds]  # N
+        pose = (*position, *orientation)
+        self.odometry.pack(stamp_ns, 0, pose)
+        self.odometry.pack(stamp_ns, self.ODOMETRY_TWIST, (*body_velocity, *body_rate))
+        self.pose.pack(stamp_ns, 0, pose)
+        self.imu.pack(stamp_ns, 0, orientation)
+        self.imu.pack(stamp_ns, self.IMU_RATE, body_rate)
+        self.imu.pack(stamp_ns, self.IMU_FORCE, frames.body_vector_from_core(model.specific_force(state)))
+        speeds = state.rotor_speeds
+        motor_speed = self.motor_speed.data(stamp_ns, speeds, [model.params.rotor_thrust(w) for w in speeds])  # N
+        self.data = (self.odometry.data, self.pose.data, self.imu.data, motor_speed)

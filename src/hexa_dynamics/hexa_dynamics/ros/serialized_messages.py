@@ -17,10 +17,15 @@ from __future__ import annotations
 import struct
 from collections.abc import Sequence
 
-from hexa_dynamics.ros.conversions import NS_PER_S, cdr_padding
-
+NS_PER_S = 1_000_000_000
 ENCAPSULATION = b'\x00\x01\x00\x00'  # CDR, little endian
+CDR_ORIGIN = len(ENCAPSULATION)  # CDR aligns every field counting from the end of the encapsulation header
 STAMP = struct.Struct('<iI')  # builtin_interfaces/Time: int32 sec, uint32 nanosec
+
+
+def cdr_padding(offset: int, size: int) -> int:
+    """Bytes of padding before a field of `size` bytes at offset, in CDR (XCDR1) data."""
+    return -(offset - CDR_ORIGIN) % size
 
 
 class CdrTemplate:
@@ -81,3 +86,31 @@ class SerializedJointState:
         self._velocity.pack_into(buffer, self._velocity_at, *velocity)
         self._effort.pack_into(buffer, self._effort_at, *effort)
         return bytes(buffer)
+
+
+class SerializedStampedDoubles:
+    """A message that is a std_msgs/Header, fixed strings, then `count` float64 in a row: nav_msgs/Odometry
+    (child_frame_id, then pose, its covariance, twist, its covariance: 85), geometry_msgs/PoseStamped (7),
+    sensor_msgs/Imu (orientation, angular velocity and linear acceleration, each with its covariance: 37).
+    The doubles not packed stay 0, as rclpy leaves an unset covariance."""
+
+    def __init__(self, frame_id: str, count: int, strings: Sequence[str] = ()) -> None:
+        layout = CdrTemplate()
+        self._stamp_at = layout.reserve(STAMP.size, 4)
+        for text in (frame_id, *strings):
+            layout.string(text)
+        self._doubles_at = layout.reserve(8 * count, 8)
+        self._count = count
+        self._buffer = layout.buffer
+
+    def pack(self, stamp_ns: int, first: int, values: Sequence[float]) -> None:
+        """Stamp the message and set doubles first, first + 1, ... to values."""
+        if not 0 <= first <= first + len(values) <= self._count:
+            raise IndexError(f'doubles {first} to {first + len(values)} of a message of {self._count}')
+        STAMP.pack_into(self._buffer, self._stamp_at, stamp_ns // NS_PER_S, stamp_ns % NS_PER_S)
+        struct.pack_into(f'<{len(values)}d', self._buffer, self._doubles_at + 8 * first, *values)
+
+    @property
+    def data(self) -> bytes:
+        """The message as it stands, for `Publisher.publish`."""
+        return bytes(self._buffer)

@@ -16,8 +16,7 @@ from __future__ import annotations
 import struct
 from collections.abc import Sequence
 
-from hexa_dynamics.ros.conversions import NS_PER_S
-from hexa_dynamics.ros.serialized_messages import STAMP, CdrTemplate
+from hexa_dynamics.ros.serialized_messages import NS_PER_S, STAMP, CdrTemplate
 
 _VALUES = struct.Struct('<7d')
 

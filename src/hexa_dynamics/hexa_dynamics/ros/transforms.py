@@ -16,7 +16,6 @@ from collections.abc import Iterable, Sequence
 
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import TransformStamped
-from nav_msgs.msg import Odometry
 from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -24,7 +23,7 @@ from tf2_msgs.msg import TFMessage
 
 from hexa_dynamics.description.frame_tree import FixedFrame, FrameTree, PropellerAngles, rotation_about_z
 from hexa_dynamics.physics.frames import FrameConvention
-from hexa_dynamics.ros.conversions import ns_from_time, quaternion_to_msg, quaternion_xyzw
+from hexa_dynamics.ros.conversions import StateMessages, quaternion_to_msg, quaternion_xyzw
 from hexa_dynamics.ros.serialized_tf import SerializedTFMessage
 
 # As tf2_ros' broadcasters: /tf keeps 100, /tf_static (and robot_description) latch the newest for late joiners.
@@ -64,13 +63,11 @@ class VehicleTransforms:
         """Turn the propellers to stamp_ns; done every period, so the angles do not depend on who listens."""
         self.spin.update(rotor_speeds, stamp_ns)
 
-    def pack(self, message: SerializedTFMessage, first: int, odometry: Odometry) -> int:
-        """The moving transforms at the odometry's stamp and pose, as transforms first, first + 1, ...
-        of message; the index after them."""
-        stamp_ns = ns_from_time(odometry.header.stamp)
-        position, orientation = odometry.pose.pose.position, odometry.pose.pose.orientation
-        message.pack(first, stamp_ns, (position.x, position.y, position.z),
-                     (orientation.x, orientation.y, orientation.z, orientation.w))
+    def pack(self, message: SerializedTFMessage, first: int, state: StateMessages) -> int:
+        """The moving transforms at the stamp and pose of the vehicle's state messages, as transforms
+        first, first + 1, ... of message; the index after them."""
+        stamp_ns = state.stamp_ns
+        message.pack(first, stamp_ns, state.position, state.orientation_xyzw)
         for index, (frame, angle) in enumerate(zip(self.tree.propellers, self.spin.angles), first + 1):
             message.pack(index, stamp_ns, frame.translation, quaternion_xyzw(rotation_about_z(angle)))
         return first + len(self.moving)
@@ -98,8 +95,8 @@ class TransformBroadcaster:
         self._static = node.create_publisher(TFMessage, '/tf_static', LATCHED_QOS)
         self._message: SerializedTFMessage | None = None  # laid out again when the frames change
 
-    def send(self, vehicles: Iterable[tuple[VehicleTransforms, Odometry]]) -> None:
-        """The moving transforms of every vehicle at its odometry, if anyone listens."""
+    def send(self, vehicles: Iterable[tuple[VehicleTransforms, StateMessages]]) -> None:
+        """The moving transforms of every vehicle at its state messages' pose, if anyone listens."""
         if not self._tf.get_subscription_count():
             return
         vehicles = list(vehicles)
@@ -107,8 +104,8 @@ class TransformBroadcaster:
         if self._message is None or self._message.frames != frames:
             self._message = SerializedTFMessage(frames)
         index = 0
-        for transforms, odometry in vehicles:
-            index = transforms.pack(self._message, index, odometry)
+        for transforms, state in vehicles:
+            index = transforms.pack(self._message, index, state)
         self._tf.publish(self._message.data)
 
     def send_static(self, vehicles: Iterable[VehicleTransforms], world_frame: str = '') -> None:
