@@ -9,7 +9,7 @@ import pytest
 from rclpy.serialization import deserialize_message, serialize_message
 from sensor_msgs.msg import JointState
 
-from hexa_dynamics.ros.conversions import command_from_cdr, time_from_ns
+from hexa_dynamics.ros.conversions import command_from_cdr, serialized_command, time_from_ns
 from hexa_dynamics.ros.serialized_messages import SerializedJointState
 
 
@@ -36,3 +36,32 @@ def test_a_serialized_joint_state_refuses_the_wrong_number_of_values():
     serialized = SerializedJointState(['rotor_1', 'rotor_2'], 2)
     with pytest.raises(Exception, match='pack'):
         serialized.data(0, [1.0, 2.0, 3.0])
+
+
+@pytest.mark.parametrize('seed', range(10))
+def test_a_layout_reads_its_own_bytes_at_once_and_nothing_else_differently(seed):
+    rng = random.Random(seed)
+    names = [f'rotor_{k + 1}' for k in range(6)]
+    layout = SerializedJointState(names, 6, 6)
+    ours = layout.data(rng.randrange(2**40), [rng.uniform(0, 838) for _ in range(6)], [rng.uniform(0, 9)] * 6)
+    assert layout.read(ours) == command_from_cdr(ours)[1]
+    others = [ours[:-1], ours[:30] + b'x' + ours[31:],
+              SerializedJointState(names[:5], 5, 5).data(0, [1.0] * 5, [1.0] * 5),
+              SerializedJointState(names, 6).data(0, [1.0] * 6),
+              SerializedJointState([], 6, 6).data(0, [1.0] * 6, [1.0] * 6)]
+    for _ in range(20):  # rclpy's bytes of the same layout (its padding is whatever its buffer held)
+        msg = JointState(name=names, velocity=[rng.uniform(0, 838) for _ in range(6)], effort=[2.0] * 6)
+        others.append(serialize_message(msg))
+    for _ in range(30):  # and ours with any one byte changed
+        garbled = bytearray(ours)
+        garbled[rng.randrange(len(ours))] = rng.randrange(256)
+        others.append(bytes(garbled))
+    for data in others:
+        read = layout.read(data)
+        assert read is None or read == command_from_cdr(data)[1]
+        try:
+            expected = serialized_command(data)
+        except RuntimeError:  # rclpy: not a JointState; the layout must not have read it either
+            assert read is None
+            continue
+        assert serialized_command(data, layout) == expected

@@ -83,7 +83,7 @@ class ControllerNode(Node):
         self._inputs = InputBounds.of(node_parameters)
         self._frames = WorldFrames.with_prefix(node_parameters.frame_prefix)
         self._odometry_convention = None
-        self._command_bytes = SerializedJointState(vehicle.rotor_names, vehicle.rotor_count)
+        self._lay_out(vehicle)
         self._last_command = b''  # serialised: the world and the bench read commands from their bytes
         self._counters = dict.fromkeys(COUNTERS, 0)
         self._warnings = ThrottledWarnings(self.get_logger())
@@ -103,6 +103,11 @@ class ControllerNode(Node):
         self.create_timer(DIAGNOSTICS_PERIOD, self._publish_diagnostics,
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f'{self._loop.mode} mode, {vehicle.rotor_count} rotors')
+
+    def _lay_out(self, vehicle: VehicleParameters) -> None:
+        """The byte layouts of this vehicle's commands (written) and motor_speed (read at once when they fit)."""
+        self._command_bytes = SerializedJointState(vehicle.rotor_names, vehicle.rotor_count)
+        self._motor_speed_layout = SerializedJointState(vehicle.rotor_names, vehicle.rotor_count, vehicle.rotor_count)
 
     def _refuse(self, refusal: RefusedInputError) -> None:
         self._counters[refusal.counter.value] += 1
@@ -144,7 +149,7 @@ class ControllerNode(Node):
 
     def _on_motor_speed(self, data: bytes) -> None:
         try:
-            names, speeds = serialized_command(data)  # a JointState's names and velocities
+            names, speeds = serialized_command(data, self._motor_speed_layout)  # a JointState's
         except RuntimeError:  # not a JointState at all; the dynamics node is the only publisher
             return
         measured = rotor_speeds_in_order(names, speeds, serialized_stamp_ns(data),
@@ -190,7 +195,7 @@ class ControllerNode(Node):
     def _reconfigure(self, values: tuple) -> None:
         vehicle, gains, node_parameters, detection, _ = values
         self._loop.configure(vehicle, gains, node_parameters.mode, detection)
-        self._command_bytes = SerializedJointState(vehicle.rotor_names, vehicle.rotor_count)
+        self._lay_out(vehicle)
         self._inputs = InputBounds.of(node_parameters)
         self.get_logger().info('parameters updated')
 

@@ -107,7 +107,7 @@ class DynamicsNode(Node):
         decoded: list[list[float]] = []
 
         def decode() -> tuple[list[str], list[float]]:
-            names, speeds = serialized_command(data)
+            names, speeds = serialized_command(data, endpoint.command_layout)
             decoded.append(speeds)
             return names, speeds
 

@@ -24,6 +24,7 @@ from hexa_dynamics.physics.simulation import COUNTER_NAMES, Simulator, VehicleSe
 from hexa_dynamics.physics.world_parameters import WorldParameters
 from hexa_dynamics.ros.conversions import StateMessages
 from hexa_dynamics.ros.ros_parameters import DataclassParameters
+from hexa_dynamics.ros.serialized_messages import SerializedJointState
 from hexa_dynamics.ros.throttled_log import ThrottledWarnings
 from hexa_dynamics.ros.topics import COMMAND_QOS, STATE_QOS
 from hexa_dynamics.ros.transforms import LATCHED_QOS, VehicleTransforms
@@ -45,6 +46,7 @@ class VehicleEndpoint:
         self.sim = Simulator(vehicle, setup, world)
         self.transforms = self._transforms()
         self.messages = StateMessages(self.sim.frames, vehicle.rotor_names, self.transforms.tree.imu.child)
+        self.command_layout = SerializedJointState(vehicle.rotor_names, vehicle.rotor_count)  # the controller's
         self._description_pub = node.create_publisher(String, 'robot_description', LATCHED_QOS)
         self._publish_description()
         # A RELIABLE, VOLATILE publisher matches any volatile subscriber, so the default QoS-event
@@ -68,6 +70,7 @@ class VehicleEndpoint:
     def describe(self) -> None:
         """After a change of the vehicle figures: rebuild the frames and publish the new robot model."""
         self.transforms = self._transforms(self.transforms.spin)
+        self.command_layout = SerializedJointState(self.sim.vehicle.rotor_names, self.sim.vehicle.rotor_count)
         self._publish_description()
 
     def _transforms(self, spin: PropellerAngles | None = None) -> VehicleTransforms:

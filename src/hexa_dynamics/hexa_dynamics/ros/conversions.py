@@ -120,9 +120,12 @@ def command_from_cdr(data: bytes) -> tuple[list[str], list[float]] | None:
         return None
 
 
-def serialized_command(data: bytes) -> tuple[list[str], list[float]]:
-    """Names and velocities of a serialised JointState command: from its bytes when they read as one
-    (command_from_cdr), else from rclpy's deserialiser, which raises on what is not a JointState."""
+def serialized_command(data: bytes, layout: SerializedJointState | None = None) -> tuple[list[str], list[float]]:
+    """Names and velocities of a serialised JointState command: at once when the bytes are laid out as
+    `layout` writes them, else from its bytes when they read as one (command_from_cdr), else from rclpy's
+    deserialiser, which raises on what is not a JointState."""
+    if layout is not None and (velocities := layout.read(data)) is not None:
+        return list(layout.names), velocities
     read = command_from_cdr(data)
     if read is not None:
         return read

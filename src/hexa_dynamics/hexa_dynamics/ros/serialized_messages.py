@@ -78,6 +78,20 @@ class SerializedJointState:
         self._velocity = struct.Struct(f'<{velocity_count}d')
         self._effort = struct.Struct(f'<{effort_count}d')
         self._buffer = layout.buffer
+        self.names = list(names)
+        # What read() compares: everything between the stamp and the velocities, and from there to the efforts.
+        self._fixed = (slice(self._stamp_at + STAMP.size, self._velocity_at),
+                       slice(self._velocity_at + self._velocity.size, self._effort_at))
+
+    def read(self, data: bytes) -> list[float] | None:
+        """The velocities of `data` if it is laid out exactly as this class writes it (a peer of the
+        suite's sent it), else None: then a full reader must decide (`conversions.serialized_command`).
+        Two slices compared and one unpack, where walking the names costs a dozen reads."""
+        buffer = self._buffer
+        if len(data) != len(buffer) or data[:self._stamp_at] != buffer[:self._stamp_at] or any(
+                data[part] != buffer[part] for part in self._fixed):
+            return None
+        return list(self._velocity.unpack_from(data, self._velocity_at))
 
     def data(self, stamp_ns: int, velocity: Sequence[float], effort: Sequence[float] = ()) -> bytes:
         """The message's bytes at this stamp, for `Publisher.publish`; the counts must be the layout's."""
