@@ -14,6 +14,7 @@ parameters are `vehicles` and, as every node's, `busy_wait`.
 from __future__ import annotations
 
 import sys
+from typing import Any
 
 from rclpy.node import Node
 
@@ -32,8 +33,17 @@ class ControllerHost(Node):
         settings, _ = self._parameter_set.values
         if not settings.vehicles:  # not in the dataclass: its default, empty, must construct
             raise ValueError('vehicles must name at least one namespace (for one vehicle, run controller_node)')
-        self.hosted_nodes = [ControllerNode(namespace) for namespace in settings.vehicles]
+        # The commands of one executor pass go out together, after it: the world steps only once it has
+        # every vehicle's, so one burst costs it no time and wakes it once, not once per vehicle.
+        self._outbox: list[tuple[Any, bytes]] = []
+        self.hosted_nodes = [ControllerNode(namespace, self._outbox) for namespace in settings.vehicles]
         self.get_logger().info(f'controlling {len(self.hosted_nodes)} vehicles: {", ".join(settings.vehicles)}')
+
+    def after_spin_once(self) -> None:
+        """Publish the commands the last executor pass computed (`node_main.run` calls it after each)."""
+        for publisher, data in self._outbox:
+            publisher.publish(data)
+        self._outbox.clear()
 
 
 def main(args: list[str] | None = None) -> int:

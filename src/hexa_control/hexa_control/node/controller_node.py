@@ -28,6 +28,7 @@ says which rotors are out and when each was found.
 from __future__ import annotations
 
 import sys
+from typing import Any
 
 import scipy.optimize  # noqa: F401 - the mix around a stopped rotor needs it: loaded at start, not mid-flight
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
@@ -73,8 +74,10 @@ COUNTERS = (*(refusal.value for refusal in Refusal), 'repeated_odometry', 'satur
 class ControllerNode(Node):
     """Closes the loop for one vehicle: its own (`ros2 run`), or one of a `controller_host`'s."""
 
-    def __init__(self, namespace: str = '') -> None:
+    def __init__(self, namespace: str = '', outbox: list[tuple[Any, bytes]] | None = None) -> None:
+        """outbox: where to leave each command for whoever publishes it (`controller_host`); None: publish it."""
         super().__init__('hexa_controller', namespace=namespace)
+        self._outbox = outbox
         self._parameter_set = DataclassParameters(
             self, (VehicleParameters, ControllerGains, ControlNodeParameters, FailureDetection, SpinParameters),
             self._reconfigure)
@@ -138,14 +141,20 @@ class ControllerNode(Node):
         output = self._loop.on_state(state, stamp)
         if output is None:  # the same state again: the same answer
             self._counters['repeated_odometry'] += 1
-            self._command_pub.publish(self._last_command)
+            self._send_command()
             return
         self._odometry_convention = convention
         self._commands += 1
         self._counters['saturated_commands'] += bool(output.allocation and output.allocation.saturated)
         self._counters['integrator_clamped_commands'] += output.integrators_clamped
         self._last_command = self._command_bytes.data(stamp, output.rotor_speeds)
-        self._command_pub.publish(self._last_command)
+        self._send_command()
+
+    def _send_command(self) -> None:
+        if self._outbox is None:
+            self._command_pub.publish(self._last_command)
+        else:
+            self._outbox.append((self._command_pub, self._last_command))
 
     def _on_motor_speed(self, data: bytes) -> None:
         try:

@@ -4,7 +4,8 @@ rclpy.init, build the node and spin inside try; Ctrl-C, SIGTERM and an external 
 end it cleanly with status 0, between two callbacks; a parameter the node refuses ends it
 with status 1 and the message; finally the node is destroyed and rclpy shut down. A node may host others in the same
 process (`hosted_nodes`, as the dynamics world hosts one node per vehicle): they spin on
-the same executor, and are destroyed with it.
+the same executor, and are destroyed with it. A node's `after_spin_once()`, if it has one, runs
+after every pass of the executor (the controller host publishes there what the pass computed).
 
 Every node declares `SpinParameters` (one `busy_wait` parameter, the same name and range on
 every node), and `run` hands its value to the executor, at start and on every change.
@@ -119,8 +120,10 @@ def run(make_node: Callable[[], Node], label: str, args: list[str] | None = None
             _follow_busy_wait(node, executor)
         for spun in (node, *getattr(node, 'hosted_nodes', ())):
             executor.add_node(spun)
+        after_spin_once = getattr(node, 'after_spin_once', lambda: None)
         while not stop.is_set():
             executor.spin_once(timeout_sec=STOP_POLL)
+            after_spin_once()
     except UnknownParametersError as error:
         print('\n'.join(f'{label}: cannot start: {problem}' for problem in error.problems), file=sys.stderr)
         return 1
