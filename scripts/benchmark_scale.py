@@ -8,7 +8,8 @@ the suite as a user runs it, in lockstep with the bench recording: the wall time
 flight, its real-time factor (the 8-vehicle world's has a target: at least 1x), the total
 memory of every process of the run (PSS, sampled every 0.5 s, the peak; RSS beside it),
 the share of every vehicle's states the bag holds, the worst settled RMS position error and
-the teardown time. N = 1 is the baseline of the same run. Timings are noisy: this is a
+the teardown time. N = 1 is the baseline of the same run; N = 8, the target's, is flown three
+times and judged by its median. Timings are noisy: this is a
 benchmark, not a test.
 
     bash scripts/benchmark.sh scale                     # print
@@ -20,6 +21,7 @@ from __future__ import annotations
 import argparse
 import json
 import re
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -38,6 +40,7 @@ from hexa_dynamics.ros.domains import private_domain, ros_environment
 from hexa_dynamics.ros.process_table import descendants
 
 COUNTS = (1, 2, 4, 8, 16)
+TARGET_N = 8  # the vehicles of the real-time target, flown --repeats times: its verdict takes the median
 SECTION = '## Many vehicles in one world (`benchmark.sh scale`)'
 
 
@@ -56,6 +59,7 @@ def memory_mb(pids: list[int]) -> tuple[float, float]:
 
 def fly(vehicles: int, folder: Path) -> dict:
     """One run of waypoints with this many vehicles; its figures."""
+    folder.mkdir(parents=True, exist_ok=True)
     output = folder / f'n{vehicles}'
     with private_domain() as domain:
         started = time.monotonic()
@@ -135,18 +139,21 @@ def report(runs: list[dict]) -> tuple[list[str], list[str]]:
         lines += [f'    FAILED: {p}' for p in r['problems']]
     by_n = {r['vehicles']: r for r in runs}
     verdicts = []
-    if 8 in by_n:
-        r = by_n[8]
-        verdicts.append(f'{"PASS" if r["rtf"] >= 1.0 else "FAIL"}: the world of 8 vehicles, lockstep with the bench '
-                        f'recording: real-time factor {r["rtf"]:.2f}x (target >= 1x; same run, N = 1: '
+    targeted = [r['rtf'] for r in runs if r['vehicles'] == TARGET_N]
+    if targeted:
+        median = statistics.median(targeted)
+        verdicts.append(f'{"PASS" if median >= 1.0 else "FAIL"}: the world of {TARGET_N} vehicles, lockstep with the '
+                        f'bench recording: real-time factor {median:.2f}x, the median of {len(targeted)} runs '
+                        f'({min(targeted):.2f}-{max(targeted):.2f}x; target >= 1x; same run, N = 1: '
                         f'{by_n[1]["rtf"] if 1 in by_n else float("nan"):.2f}x)')
-    for n in (8, 16):
-        if n in by_n:
-            r = by_n[n]
-            ok = r['exit'] == 0 and r['kept_min'] == 1.0 and r['rms_max'] < 0.05
-            verdicts.append(f'{"PASS" if ok else "FAIL"}: waypoints N = {n}: exit {r["exit"]}, '
-                            f'{100 * r["kept_min"]:.1f}% of every vehicle\'s states recorded, worst settled RMS '
-                            f'{100 * r["rms_max"]:.2f} cm (targets: exit 0, 100 %, < 5 cm)')
+    for n in (TARGET_N, 16):
+        flown = [r for r in runs if r['vehicles'] == n]
+        if flown:
+            worst = max(flown, key=lambda r: (r['exit'] != 0, -r['kept_min'], r['rms_max']))
+            ok = all(r['exit'] == 0 and r['kept_min'] == 1.0 and r['rms_max'] < 0.05 for r in flown)
+            verdicts.append(f'{"PASS" if ok else "FAIL"}: waypoints N = {n}, the worst of {len(flown)} run(s): exit '
+                            f'{worst["exit"]}, {100 * worst["kept_min"]:.1f}% of every vehicle\'s states recorded, '
+                            f'worst settled RMS {100 * worst["rms_max"]:.2f} cm (targets: exit 0, 100 %, < 5 cm)')
     if 1 in by_n and 16 in by_n:
         per = (by_n[16]['pss'] - by_n[1]['pss']) / 15
         verdicts.append(f'{"PASS" if per <= 80.0 else "FAIL"}: memory per added vehicle (PSS at N = 16 - PSS at '
@@ -170,14 +177,16 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--vehicles', type=int, nargs='+', default=list(COUNTS))
     parser.add_argument('--update', type=Path, help='replace this benchmark\'s section in a Markdown file')
+    parser.add_argument('--repeats', type=int, default=3, help=f'runs of N = {TARGET_N} (default 3)')
     args = parser.parse_args()
     physics = physics_scale()
     print('\n'.join(physics), flush=True)
     with tempfile.TemporaryDirectory() as folder:
         runs = []
         for n in args.vehicles:
-            runs.append(fly(n, Path(folder)))
-            print(f'N = {n}: done in {runs[-1]["wall"]:.1f} s', file=sys.stderr, flush=True)
+            for repeat in range(args.repeats if n == TARGET_N else 1):
+                runs.append(fly(n, Path(folder) / f'run{repeat}'))
+                print(f'N = {n}: done in {runs[-1]["wall"]:.1f} s', file=sys.stderr, flush=True)
     lines, verdicts = report(runs)
     body = '\n'.join([f'Written by `bash scripts/benchmark.sh scale` on {time.strftime("%Y-%m-%d")}. The world\'s '
                       'physics alone, in one process, hovering vehicles:', '', '```', *physics, '```', '',
