@@ -79,6 +79,7 @@ class BenchNode(Node):
         self._recorded_pub = self.create_publisher(Header, recorded_topic(self.get_fully_qualified_name()),
                                                    RECORDED_QOS)
         self._recorded_msg = Header(frame_id=self.get_fully_qualified_name())
+        self._say_recorded = False  # the word is due after this executor pass
         for vehicle in parameters.vehicles:
             for name, type_name in VEHICLE_TOPICS:
                 topic = topic_in(vehicle, name)
@@ -121,17 +122,24 @@ class BenchNode(Node):
                                           throttle_duration_sec=5.0)
                 return
             if not self._ledger.accept(topic, stamp):
-                if self._ledger.recorded_ns >= 0:
-                    self._recorded_pub.publish(self._recorded_msg)  # a republish: the world may not have heard
+                # A republish: the world may not have heard the word.
+                self._say_recorded = self._say_recorded or self._ledger.recorded_ns >= 0
                 return
             if self._settings.recording:  # paused on purpose, nothing is kept, and the world is not held up
                 self._recorder.write(topic, type_name, data, self._log_time(stamp))
                 if pose_of is not None:
                     self._poses[pose_of].append(pose_sample(data))
             if self._ledger.advance(lambda t: self.count_publishers(t) > 0):  # only once the message is in the bag
-                self._recorded_msg.stamp = time_from_ns(self._ledger.recorded_ns)
-                self._recorded_pub.publish(self._recorded_msg)
+                self._say_recorded = True
         return on_message
+
+    def after_spin_once(self) -> None:
+        """Say how far the bag holds every state, once per executor pass however many periods the pass
+        recorded (`node_main.run` calls it): each word wakes the world, which needs only the newest."""
+        if self._say_recorded:
+            self._say_recorded = False
+            self._recorded_msg.stamp = time_from_ns(self._ledger.recorded_ns)
+            self._recorded_pub.publish(self._recorded_msg)
 
     def _log_time(self, stamp_ns: int) -> int:
         """When a stamped message counts as received, ns: on sim time, its stamp, because the world sends
