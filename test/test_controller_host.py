@@ -26,6 +26,7 @@ PARAMETERS = """\
 /**:
   ros__parameters:
     rate_kp: 20.0
+    use_sim_time: true
 /hexa1/hexa_controller:
   ros__parameters:
     frame_prefix: hexa1/
@@ -62,6 +63,9 @@ def test_each_hosted_controller_answers_its_own_vehicle_with_its_own_parameters(
     assert probe.get_parameter('/hexa1/hexa_controller', 'rate_kp') == 20.0  # '/**' of the file
     assert probe.get_parameter('/hexa2/hexa_controller', 'rate_kp') == 30.0  # its own section
     assert probe.get_parameter('/hexa2/hexa_controller', 'frame_prefix') == 'hexa2/'
+    # One /clock subscription for the whole process, the host's: its hosted clocks follow it.
+    assert sorted(f'{i.node_namespace.rstrip("/")}/{i.node_name}'
+                  for i in probe.node.get_subscriptions_info_by_topic('/clock')) == ['/hexa_controller_host']
 
     periods = 30
     for k in range(1, periods + 1):
@@ -105,4 +109,8 @@ def test_a_host_without_vehicles_or_with_a_bad_one_does_not_start(start_node, tm
     (tmp_path / 'bad.yaml').write_text(PARAMETERS + '    max_tilt: 3.0\n')
     bad = start_node('hexa_control', 'controller_host', ros_args=['--params-file', str(tmp_path / 'bad.yaml')])
     assert bad.wait(timeout=30.0) == 1
-    assert 'bad.yaml line 14' in bad.output and 'max_tilt' in bad.output  # where, in which file, and what
+    assert 'bad.yaml line 15' in bad.output and 'max_tilt' in bad.output  # where, in which file, and what
+    (tmp_path / 'clock.yaml').write_text(PARAMETERS + '    use_sim_time: false\n')  # hexa2 alone off sim time
+    apart = start_node('hexa_control', 'controller_host', ros_args=['--params-file', str(tmp_path / 'clock.yaml')])
+    assert apart.wait(timeout=30.0) == 1
+    assert "/hexa2/hexa_controller: use_sim_time must be the host's (True)" in apart.output

@@ -4,7 +4,8 @@
 
 Each namespace of `vehicles` gets its own `/<ns>/hexa_controller`, the node `controller_node`
 would be under `-r __ns:=<ns>`: the same topics, parameters, diagnostics and refusals, its
-parameters read from the files by its full name (or `/**`). Only the process is shared, as
+parameters read from the files by its full name (or `/**`), `use_sim_time` excepted: the host's
+one /clock subscription drives every hosted clock (`share_sim_time`). Only the process is shared, as
 the dynamics world shares one for its vehicles: with many vehicles in lockstep, one wake-up
 of one executor answers every vehicle whose odometry has come, where a process per vehicle
 pays a wake-up, a context switch and its own DDS threads for each. The host's own
@@ -14,6 +15,7 @@ parameters are `vehicles` and, as every node's, `busy_wait`.
 from __future__ import annotations
 
 import sys
+from collections.abc import Sequence
 from typing import Any
 
 from rclpy.node import Node
@@ -37,6 +39,7 @@ class ControllerHost(Node):
         # every vehicle's, so one burst costs it no time and wakes it once, not once per vehicle.
         self._outbox: list[tuple[Any, bytes]] = []
         self.hosted_nodes = [ControllerNode(namespace, self._outbox) for namespace in settings.vehicles]
+        share_sim_time(self, self.hosted_nodes)
         self.get_logger().info(f'controlling {len(self.hosted_nodes)} vehicles: {", ".join(settings.vehicles)}')
 
     def after_spin_once(self) -> None:
@@ -44,6 +47,24 @@ class ControllerHost(Node):
         for publisher, data in self._outbox:
             publisher.publish(data)
         self._outbox.clear()
+
+
+def share_sim_time(host: Node, hosted: Sequence[Node]) -> None:
+    """One /clock subscription for the process: every hosted node's clock follows the host's.
+
+    rclpy gives each node on sim time a /clock subscription of its own, so each /clock message
+    cost the host a take and a callback per vehicle and period. rclpy has no public handle on a
+    node's TimeSource (Jazzy: `Node._time_source`); the pinned rclpy has it, and
+    test_controller_host checks that the host holds the only subscription. `use_sim_time` is
+    the host's (the suite sets it in `/**`): a hosted node must start with the same.
+    """
+    sim_time = host.get_parameter('use_sim_time').value
+    for node in hosted:
+        if node.get_parameter('use_sim_time').value != sim_time:
+            raise ValueError(f'{node.get_fully_qualified_name()}: use_sim_time must be the host\'s ({sim_time}): '
+                             'the hosted controllers share its clock; set it under /**')
+        node._time_source.detach_node()  # noqa: SLF001 - drops its /clock subscription
+        host._time_source.attach_clock(node.get_clock())  # noqa: SLF001
 
 
 def main(args: list[str] | None = None) -> int:
