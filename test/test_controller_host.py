@@ -63,9 +63,15 @@ def test_each_hosted_controller_answers_its_own_vehicle_with_its_own_parameters(
     assert probe.get_parameter('/hexa1/hexa_controller', 'rate_kp') == 20.0  # '/**' of the file
     assert probe.get_parameter('/hexa2/hexa_controller', 'rate_kp') == 30.0  # its own section
     assert probe.get_parameter('/hexa2/hexa_controller', 'frame_prefix') == 'hexa2/'
-    # One /clock subscription for the whole process, the host's: its hosted clocks follow it.
-    assert sorted(f'{i.node_namespace.rstrip("/")}/{i.node_name}'
-                  for i in probe.node.get_subscriptions_info_by_topic('/clock')) == ['/hexa_controller_host']
+    # One /clock subscription for the whole process, the host's: its hosted clocks follow it. (A
+    # subscription's node shows as _NODE_NAME_UNKNOWN_ until discovery has matched it to its node.)
+    def clock_subscribers():
+        return sorted(f'{i.node_namespace.rstrip("/")}/{i.node_name}'
+                      for i in probe.node.get_subscriptions_info_by_topic('/clock'))
+
+    probe.spin_until(lambda: '_NODE_NAME_UNKNOWN_' not in str(clock_subscribers()), 20.0,
+                     "every /clock subscription's node to be known", watch=[host])
+    assert clock_subscribers() == ['/hexa_controller_host']
 
     periods = 30
     for k in range(1, periods + 1):

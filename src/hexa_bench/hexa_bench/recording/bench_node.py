@@ -2,8 +2,7 @@
 
 For each vehicle namespace in `vehicles` it records `odom`, `pose`, `imu`, `motor_speed`
 and `command/motor_speed`, plus `/clock` and `/tf` (and, latched, `/tf_static` and each
-vehicle's `robot_description`), as received (serialised, with receive times: on sim time, a
-stamped message's own stamp) into
+vehicle's `robot_description`), as received (serialised, with receive times) into
 an MCAP bag under `output_dir`. It also keeps every vehicle's poses, and when it stops it
 writes `poses.csv`, and `divergence.csv` with `divergence.png` (not when the process that started it
 is gone, SIGHUP: it must follow that one at once): how far each vehicle
@@ -126,7 +125,7 @@ class BenchNode(Node):
                 self._say_recorded = self._say_recorded or self._ledger.recorded_ns >= 0
                 return
             if self._settings.recording:  # paused on purpose, nothing is kept, and the world is not held up
-                self._recorder.write(topic, type_name, data, self._log_time(stamp))
+                self._recorder.write(topic, type_name, data, self.get_clock().now().nanoseconds)
                 if pose_of is not None:
                     self._poses[pose_of].append(pose_sample(data))
             if self._ledger.advance(lambda t: self.count_publishers(t) > 0):  # only once the message is in the bag
@@ -140,14 +139,6 @@ class BenchNode(Node):
             self._say_recorded = False
             self._recorded_msg.stamp = time_from_ns(self._ledger.recorded_ns)
             self._recorded_pub.publish(self._recorded_msg)
-
-    def _log_time(self, stamp_ns: int) -> int:
-        """When a stamped message counts as received, ns: on sim time, its stamp, because the world sends
-        each state at the sim time it is stamped with and sim time stands still until it steps (this
-        node's own /clock may run a few periods ahead: the world need not wait for it,
-        `lockstep_recorder_lag`); on the system clock, the time it came."""
-        clock = self.get_clock()
-        return stamp_ns if clock.ros_time_is_active else clock.now().nanoseconds
 
     def _switch(self, on: bool, response: Trigger.Response) -> Trigger.Response:
         result = self.set_parameters([Parameter('recording', value=on)])[0]
