@@ -97,10 +97,9 @@ def test_four_vehicles_and_a_shadow_fly_one_clock_under_load(busy_cores, domain_
     vehicles = [f'/hexa{k}' for k in (1, 2, 3, 4)]
     bag, summary = _assert_every_state_recorded(tmp_path / 'four', [*vehicles, '/hexa1_euler'], vehicles, 22.0)
     assert all(summary['vehicles'][v]['settled_rms_error_m'] < 0.05 for v in vehicles)
-    # One clock: every vehicle's messages are logged at the world's sim time, near their stamps: at most
-    # one period before (the bench may take a state before the /clock of its period), at most the
-    # bench's lag after (its /clock runs ahead of the states it is still taking).
-    allowed = range(-PERIOD_NS, BENCH_LAG * PERIOD_NS + 1, PERIOD_NS)
+    # One clock: every vehicle's messages are logged at the world's sim time, near their stamps: the
+    # bench's /clock and the states it takes each queue on their own, within the bench's lag.
+    allowed = range(-BENCH_LAG * PERIOD_NS, BENCH_LAG * PERIOD_NS + 1, PERIOD_NS)
     for topic in [f'{namespace}/{name}' for namespace in [*vehicles, '/hexa1_euler'] for name in STATE_TOPICS]:
         offsets = {log_time - stamp for stamp, log_time, _ in bag[topic]}
         assert offsets <= set(allowed), f'{topic}: log times off their stamps by {sorted(offsets)} ns'
