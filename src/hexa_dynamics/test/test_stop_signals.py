@@ -85,3 +85,31 @@ def _alive(pid: int) -> bool:
         return b'State:\tZ' not in open(f'/proc/{pid}/status', 'rb').read()
     except FileNotFoundError:
         return False
+
+
+def test_a_signal_inside_the_import_machinery_is_raised_a_moment_later_not_lost(monkeypatch):
+    """A handler that raises inside importlib's callbacks has its exception reported and dropped
+    ('Exception ignored in ... _get_module_lock'); the handler sends it again instead."""
+    from hexa_dynamics.ros import stop_signals
+
+    importing = {}
+    exec(compile('import sys\nframe = sys._getframe()', '<frozen importlib._bootstrap>', 'exec'), importing)
+    sent = []
+    monkeypatch.setattr(stop_signals, 'STOP', stop_signals.StopRequest())
+    monkeypatch.setattr(stop_signals, '_immediate', [True])
+    monkeypatch.setattr(stop_signals, '_retry_pending', [False])
+    monkeypatch.setattr(stop_signals.os, 'kill', lambda pid, signum: sent.append((pid, signum)))
+    stop_signals._request_stop(signal.SIGINT, importing['frame'])  # no exception there
+    deadline = time.monotonic() + 5.0
+    while not sent and time.monotonic() < deadline:
+        time.sleep(0.005)  # polling for the retry's thread
+    assert sent == [(os.getpid(), signal.SIGINT)] and stop_signals.STOP.count == 1
+    try:
+        stop_signals._request_stop(signal.SIGINT, sys._getframe())  # the retry, outside it
+    except stop_signals.Interrupted as interrupted:
+        assert interrupted.signum == signal.SIGINT
+    else:
+        raise AssertionError('the retried signal was not raised')
+    assert stop_signals.STOP.count == 1 and stop_signals.STOP.first == signal.SIGINT  # noted once
+    stop_signals._request_stop(signal.SIGINT, sys._getframe())  # a second Ctrl-C: noted, not raised
+    assert stop_signals.STOP.count == 2

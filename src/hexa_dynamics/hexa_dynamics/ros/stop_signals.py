@@ -10,7 +10,8 @@ get `Interrupted` (a KeyboardInterrupt carrying the signal), raised either by th
 itself while `immediate` (pure computation: imports, the study) or, inside `deferred()`, by
 `raise_if_stopped()` at a safe point: an exception raised from a handler in the middle of
 subprocess or rclpy code can leave a lock held and hang the stop that follows. Only the
-first signal is raised; later ones are noted, so a second Ctrl-C never breaks a stop.
+first signal is raised; later ones are noted, so a second Ctrl-C never breaks a stop. One
+that lands inside the import machinery is sent again 20 ms later and raised then.
 
 Nodes also stop on SIGHUP, `PARENT_GONE`: the signal Linux sends them when the process that
 started them dies (`node_main.follow_parent`), so that a node can tell that stop from one a
@@ -21,13 +22,18 @@ from __future__ import annotations
 
 import contextlib
 import importlib
+import os
 import signal
+import threading
 from collections.abc import Iterator
+from types import FrameType
 
 STOP_SIGNALS = frozenset({signal.SIGINT, signal.SIGTERM})
 PARENT_GONE = signal.SIGHUP  # a node's stop signal when the process that started it has died
 _STARTING_BLOCKED = STOP_SIGNALS | {PARENT_GONE}
 _immediate = [False]  # raise from the handler itself
+_retry_pending = [False]  # the handler has sent the signal again, to raise it outside the import machinery
+IMPORT_RETRY = 0.02  # s of wall time
 
 
 class StopRequest:
@@ -62,10 +68,26 @@ class Interrupted(KeyboardInterrupt):
         self.signum = signum
 
 
-def _request_stop(signum: int, _frame: object) -> None:
-    STOP.note(signum)
-    if _immediate[0] and STOP.count == 1:
-        raise Interrupted(signum)
+def _request_stop(signum: int, frame: FrameType | None) -> None:
+    if _retry_pending[0]:
+        _retry_pending[0] = False  # the handler's own second try (below): already noted
+    else:
+        STOP.note(signum)
+    if not _immediate[0] or STOP.count != 1:
+        return
+    if _in_import_machinery(frame):
+        # There an exception may land in a callback Python can only report ('Exception ignored in
+        # ... _get_module_lock'), and the stop would be lost: try again 20 ms later, elsewhere.
+        _retry_pending[0] = True
+        retry = threading.Timer(IMPORT_RETRY, os.kill, (os.getpid(), signum))
+        retry.daemon = True
+        retry.start()
+        return
+    raise Interrupted(signum)
+
+
+def _in_import_machinery(frame: FrameType | None) -> bool:
+    return frame is not None and frame.f_code.co_filename.startswith('<frozen importlib')
 
 
 def catch_stop_signals(*, immediate: bool = False, hangup: bool = False) -> None:
