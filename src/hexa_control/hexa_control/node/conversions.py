@@ -141,7 +141,7 @@ def rotor_speeds_in_order(names: Sequence[str], speeds: Sequence[float], stamp_n
     None if they do not fit this vehicle."""
     if len(speeds) != len(rotor_names):
         return None
-    if names:
+    if names and list(names) != list(rotor_names):  # named, but not in rotor order (the world's are)
         if sorted(names) != sorted(rotor_names):
             return None
         by_name = dict(zip(names, speeds))

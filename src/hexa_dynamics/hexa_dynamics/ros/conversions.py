@@ -241,12 +241,10 @@ class StateMessages:
         body_velocity = frames.body_vector_from_core(rotate_transposed(model.rotation_matrix(state), state.velocity))
         body_rate = frames.body_vector_from_core(state.angular_velocity)
         pose = (*position, *orientation)
-        self.odometry.pack(stamp_ns, 0, pose)
-        self.odometry.pack(stamp_ns, self.ODOMETRY_TWIST, (*body_velocity, *body_rate))
-        self.pose.pack(stamp_ns, 0, pose)
-        self.imu.pack(stamp_ns, 0, orientation)
-        self.imu.pack(stamp_ns, self.IMU_RATE, body_rate)
-        self.imu.pack(stamp_ns, self.IMU_FORCE, frames.body_vector_from_core(model.specific_force(state)))
+        self.odometry.pack(stamp_ns, (0, pose), (self.ODOMETRY_TWIST, (*body_velocity, *body_rate)))
+        self.pose.pack(stamp_ns, (0, pose))
+        self.imu.pack(stamp_ns, (0, orientation), (self.IMU_RATE, body_rate),
+                      (self.IMU_FORCE, frames.body_vector_from_core(model.specific_force(state))))
         speeds = state.rotor_speeds
         motor_speed = self.motor_speed.data(stamp_ns, speeds, [model.params.rotor_thrust(w) for w in speeds])  # N
         self.data = (self.odometry.data, self.pose.data, self.imu.data, motor_speed)

@@ -117,12 +117,13 @@ class SerializedStampedDoubles:
         self._count = count
         self._buffer = layout.buffer
 
-    def pack(self, stamp_ns: int, first: int, values: Sequence[float]) -> None:
-        """Stamp the message and set doubles first, first + 1, ... to values."""
-        if not 0 <= first <= first + len(values) <= self._count:
-            raise IndexError(f'doubles {first} to {first + len(values)} of a message of {self._count}')
+    def pack(self, stamp_ns: int, *blocks: tuple[int, Sequence[float]]) -> None:
+        """Stamp the message and, for each (first, values) block, set doubles first, first + 1, ... to values."""
         STAMP.pack_into(self._buffer, self._stamp_at, stamp_ns // NS_PER_S, stamp_ns % NS_PER_S)
-        struct.pack_into(f'<{len(values)}d', self._buffer, self._doubles_at + 8 * first, *values)
+        for first, values in blocks:
+            if not 0 <= first <= first + len(values) <= self._count:
+                raise IndexError(f'doubles {first} to {first + len(values)} of a message of {self._count}')
+            struct.pack_into(f'<{len(values)}d', self._buffer, self._doubles_at + 8 * first, *values)
 
     @property
     def data(self) -> bytes:
