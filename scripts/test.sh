@@ -2,7 +2,8 @@
 # Every test of the workspace, from a fresh machine: bootstrap, then
 #   1. `colcon test` of each package (its unit tests and its ruff lint), then
 #      `colcon test-result --verbose`, which fails on any failed test,
-#   2. pytest over test/, the tests that cross packages (integration over real topics).
+#   2. the package tests once more with numpy and OpenBLAS forced onto another CPU code path,
+#   3. pytest over test/, the tests that cross packages (integration over real topics).
 # Exits non-zero when anything fails or when a stage ran no tests at all.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -22,6 +23,16 @@ if ! grep -Eq '^Summary: [1-9][0-9]* tests' <<<"$summary"; then
   echo "test.sh: colcon test ran no tests" >&2
   exit 1
 fi
+
+# Users run on other CPUs: numpy dispatches its loops and OpenBLAS its kernels by CPU, and they
+# round differently. The package tests run once more with both forced onto their oldest x86-64
+# path (numpy's baseline, OpenBLAS's Prescott kernels), which no current machine picks by itself,
+# so a float compared more tightly than the code's promise fails here too, not only elsewhere.
+echo "== package tests again, numpy and OpenBLAS on another code path"
+for package in hexa_dynamics hexa_control hexa_bench; do
+  (cd "src/$package" && NPY_DISABLE_CPU_FEATURES="X86_V3 X86_V4 AVX512_ICL AVX512_SPR" OPENBLAS_CORETYPE=Prescott \
+    python -m pytest test -q -p no:cacheprovider) || { echo "test.sh: $package failed on numpy's baseline and OpenBLAS Prescott" >&2; exit 1; }
+done
 
 echo "== pytest test/ (cross-package)"
 status=0

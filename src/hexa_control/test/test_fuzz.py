@@ -19,7 +19,7 @@ from hexa_control.control.controller import ControllerGains
 from hexa_control.control.interfaces import Setpoint
 from hexa_control.control.loop import ControlLoop
 from hexa_control.node.conversions import RefusedInputError, WorldFrames, flight_state_from_odometry, setpoint_from_pose
-from hexa_dynamics.physics.model import QuaternionModel
+from hexa_dynamics.physics.compiled_model import CompiledQuaternionModel
 from hexa_dynamics.physics.params import VehicleParameters
 from hexa_dynamics.physics.rotations import quaternion_angle_between
 from hexa_dynamics.ros.conversions import serialized_odometry, time_from_ns
@@ -82,8 +82,9 @@ def test_hostile_messages_never_break_the_loop_and_it_recovers(messages, mode):
                 loop.on_setpoint(target, stamp)
         except RefusedInputError:
             pass  # refused and (in the node) counted
-    # Valid input returns: a hover at 2 m, flown by the model, from a stamp past all the junk.
-    model = QuaternionModel(VEHICLE)
+    # Valid input returns: a hover at 2 m, flown by the model (compiled: the same steps as the Python
+    # model, 400 recoveries in seconds), from a stamp past all the junk.
+    model = CompiledQuaternionModel(VEHICLE)
     hover = [VEHICLE.hover_rotor_speed] * VEHICLE.rotor_count
     state = model.initial_state(position=(0.0, 0.0, -2.0), rotor_speeds=hover)
     target = Setpoint((0.0, 0.0, -2.0), attitude=(1.0, 0.0, 0.0, 0.0) if mode == 'attitude' else None)
@@ -91,8 +92,8 @@ def test_hostile_messages_never_break_the_loop_and_it_recovers(messages, mode):
     for period in range(500):  # 2 s at 250 Hz
         output = loop.on_state(flight_state(model, state), PAST_THE_JUNK + period * 4_000_000)
         assert output is not None and _command_is_sane(output), output
-        for _ in range(4):
-            state = model.step(state, output.rotor_speeds, 1e-3)
+        state, taken, error = model.advance(state, output.rotor_speeds, 1e-3, 4)
+        assert (taken, error) == (4, None), error
     # Recovered: level, not turning, at the altitude, and (tracking a position) not drifting away.
     tilt = quaternion_angle_between((1.0, 0.0, 0.0, 0.0), model.quaternion(state))
     assert abs(state.position[2] + 2.0) < 0.25 and abs(state.velocity[2]) < 0.5, state

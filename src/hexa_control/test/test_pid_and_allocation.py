@@ -1,6 +1,9 @@
 """The PID and the allocation on their own."""
 
 import math
+import os
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -78,7 +81,9 @@ def test_allocation_under_saturation_keeps_roll_and_pitch_before_yaw():
     wrench = _wrench(result)
     assert result.roll_pitch_scale == 1.0 and result.yaw_scale < 1.0
     np.testing.assert_allclose(wrench[1:3], asked[1:3], atol=1e-9)
-    assert 0.0 <= wrench[3] < asked[3]
+    # Little or no yaw is left (yaw_scale may be 0): the torque rebuilt from the speeds through a BLAS
+    # product is then zero up to that product's round-off, which depends on the CPU's kernel.
+    assert -1e-12 <= wrench[3] < asked[3]
     assert min(result.rotor_thrusts) >= 0.0 and max(result.rotor_thrusts) <= allocator.max_rotor_thrust + 1e-12
 
 
@@ -94,3 +99,24 @@ def test_allocation_clamps_speeds_to_the_motor_range():
     result = ControlAllocator(VEHICLE).allocate(1000.0, 0.0, 0.0, 0.0)
     assert max(result.rotor_speeds) == pytest.approx(VEHICLE.max_rotor_speed)
     assert ControlAllocator(VEHICLE).allocate(-5.0, 0.0, 0.0, 0.0).rotor_speeds == (0.0,) * 6
+
+
+_MIX_BITS = """
+from hexa_control.control.allocation import ControlAllocator
+from hexa_dynamics.physics.params import VehicleParameters
+vehicle = VehicleParameters()
+allocator = ControlAllocator(vehicle)
+for wrench in [(vehicle.weight, 0.2, -0.15, 0.05), (vehicle.weight, 1.5, 1.0, 0.5), (0.5, 3.0, 0.0, 0.0)]:
+    print(' '.join(speed.hex() for speed in allocator.allocate(*wrench).rotor_speeds))
+"""
+
+
+def test_the_healthy_mix_is_the_same_bits_whatever_blas_kernel_numpy_picks():
+    """The pseudo-inverse is plain Python floats (exact_linear_algebra), so the commands of a healthy
+    vehicle do not depend on which OpenBLAS kernel or numpy SIMD path this CPU gets: compared bit for bit."""
+    runs = set()
+    for core, disabled in [('', ''), ('Prescott', 'X86_V3 X86_V4 AVX512_ICL AVX512_SPR'), ('SandyBridge', '')]:
+        env = {**os.environ, 'OPENBLAS_CORETYPE': core, 'NPY_DISABLE_CPU_FEATURES': disabled}
+        runs.add(subprocess.run([sys.executable, '-c', _MIX_BITS], env=env, capture_output=True, text=True,
+                                check=True, timeout=60).stdout)
+    assert len(runs) == 1 and len(next(iter(runs)).split()) == 3 * VEHICLE.rotor_count

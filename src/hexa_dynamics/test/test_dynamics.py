@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from hexa_dynamics.physics.exact_linear_algebra import pseudo_inverse
 from hexa_dynamics.physics.integrators import integrate_adaptive, solve_ivp_step
 from hexa_dynamics.physics.model import EULER_SINGULARITY_COS, EulerModel, QuaternionModel, make_model
 from hexa_dynamics.physics.parameter_spec import parameter_fields
@@ -265,6 +266,19 @@ def test_allocation_matrix_and_its_pseudo_inverse():
     wrench = a @ np.full(6, FIREFLY.hover_rotor_speed**2)
     assert wrench[0] == pytest.approx(FIREFLY.weight)
     np.testing.assert_allclose(wrench[1:], 0.0, atol=1e-12)
+
+
+def test_the_plain_float_pseudo_inverse_is_numpys_within_round_off_and_refuses_a_dependent_row():
+    rng = np.random.default_rng(20261218)
+    for shape in [(4, 6), (4, 4), (3, 8), (1, 5)]:
+        matrix = rng.normal(size=shape)
+        ours = np.array(pseudo_inverse(matrix.tolist()))
+        np.testing.assert_allclose(ours, np.linalg.pinv(matrix), rtol=0.0, atol=1e-12)  # LAPACK rounds otherwise
+        np.testing.assert_allclose(matrix @ ours, np.eye(shape[0]), rtol=0.0, atol=1e-12)
+    with pytest.raises(ValueError, match='row 2 depends'):
+        pseudo_inverse([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 0.0]])
+    with pytest.raises(ValueError, match='m <= n'):
+        pseudo_inverse([[1.0], [2.0]])
 
 
 def test_motor_lag_is_first_order_and_clamped():

@@ -113,9 +113,11 @@ def test_services_are_answered_while_messages_never_stop(peer, served):
     try:
         peer.until(lambda: len(seen['messages']) > 50, 10.0, 'the stream to arrive')
         for _ in range(5):
-            heard = len(seen['messages'])
             assert peer.call(Trigger, '/ping', Trigger.Request()).message == 'pong'
-            assert len(seen['messages']) > heard  # the answer came while the stream went on
+            # and the stream goes on being heard after the answer (the answer can come before the
+            # next message does: asking for one in the same instant made this flaky under load)
+            heard = len(seen['messages'])
+            peer.until(lambda heard=heard: len(seen['messages']) > heard, 10.0, 'the stream after the answer')
     finally:
         stop.set()
         streaming.join(timeout=5.0)

@@ -113,3 +113,25 @@ def test_a_signal_inside_the_import_machinery_is_raised_a_moment_later_not_lost(
     assert stop_signals.STOP.count == 1 and stop_signals.STOP.first == signal.SIGINT  # noted once
     stop_signals._request_stop(signal.SIGINT, sys._getframe())  # a second Ctrl-C: noted, not raised
     assert stop_signals.STOP.count == 2
+
+
+def test_a_second_signal_before_the_retry_still_stops_with_the_first(monkeypatch):
+    """SIGTERM inside the import machinery, then SIGINT before its retry lands: the command ends as
+    SIGTERM asked (143), the SIGINT is counted when the retry comes (seen in the twenty-signals test)."""
+    from hexa_dynamics.ros import stop_signals
+
+    importing = {}
+    exec(compile('import sys\nframe = sys._getframe()', '<frozen importlib._bootstrap>', 'exec'), importing)
+    monkeypatch.setattr(stop_signals, 'STOP', stop_signals.StopRequest())
+    monkeypatch.setattr(stop_signals, '_immediate', [True])
+    monkeypatch.setattr(stop_signals, '_retry_pending', [False])
+    monkeypatch.setattr(stop_signals.os, 'kill', lambda pid, signum: None)  # the retry lands below, by hand
+    stop_signals._request_stop(signal.SIGTERM, importing['frame'])
+    try:
+        stop_signals._request_stop(signal.SIGINT, sys._getframe())  # the user's second signal comes first
+    except stop_signals.Interrupted as interrupted:
+        assert interrupted.signum == signal.SIGTERM
+    else:
+        raise AssertionError('the stop was not raised')
+    stop_signals._request_stop(signal.SIGTERM, sys._getframe())  # the retry, late: counted, not raised
+    assert stop_signals.STOP.first == signal.SIGTERM and stop_signals.STOP.count == 2

@@ -31,6 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hexa_dynamics.physics.exact_linear_algebra import pseudo_inverse
 from hexa_dynamics.physics.params import VehicleParameters, allocation_matrix
 
 YAW_PRIORITY = 1e-3  # weight of a yaw torque error against thrust, roll and pitch ones when rotors fail
@@ -64,7 +65,6 @@ class ControlAllocator:
         # so the wrench is (A / k) diag(e) f.
         thrust_space = allocation_matrix(params) / params.thrust_coefficient * np.array(params.efficiencies)
         self._fault_mix: tuple[np.ndarray, np.ndarray, list[int], np.ndarray] | None = None
-        pinv = np.linalg.pinv(thrust_space)
         self.max_rotor_thrust = params.rotor_thrust(params.max_rotor_speed)  # N
         self.rotor_count = params.rotor_count
         self.holds_yaw = True
@@ -86,9 +86,12 @@ class ControlAllocator:
                                weights, healthy, thrust_space)
             least, most = self.yaw_torque_range()
             self.holds_yaw = least < -YAW_MARGIN and most > YAW_MARGIN  # zero yaw torque inside, with room
-        self._per_thrust = pinv[:, 0].tolist()
-        self._roll_pitch = pinv[:, 1:3].tolist()
-        self._per_yaw = pinv[:, 3].tolist()
+        else:
+            # In plain floats, not LAPACK: the mix of a healthy vehicle is then the same bits on every CPU.
+            pinv = pseudo_inverse(thrust_space.tolist())
+            self._per_thrust = [row[0] for row in pinv]
+            self._roll_pitch = [row[1:3] for row in pinv]
+            self._per_yaw = [row[3] for row in pinv]
 
     def yaw_torque_range(self) -> tuple[float, float]:
         """The least and the most yaw torque (N m) the healthy rotors give at hover thrust with

@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from hexa_dynamics.physics.exact_linear_algebra import pseudo_inverse
 from hexa_dynamics.physics.parameter_spec import check_described, described
 
 ROTOR_COUNT_DEFAULT = 6
@@ -203,8 +204,9 @@ def rotor_hub_positions(params: VehicleParameters) -> tuple[tuple[float, float, 
 
 
 def allocation_pseudo_inverse(params: VehicleParameters) -> np.ndarray:
-    """Minimum-norm squared rotor speeds for a wrench (T, τ_roll, τ_pitch, τ_yaw)."""
-    return np.linalg.pinv(allocation_matrix(params))
+    """Minimum-norm squared rotor speeds for a wrench (T, τ_roll, τ_pitch, τ_yaw); the same bits on any CPU
+    (`exact_linear_algebra`)."""
+    return np.array(pseudo_inverse(allocation_matrix(params).tolist()))
 
 
 def _as_sequence(name: str, value: Any) -> tuple:

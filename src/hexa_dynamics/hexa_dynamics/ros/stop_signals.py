@@ -70,7 +70,9 @@ class Interrupted(KeyboardInterrupt):
 
 def _request_stop(signum: int, frame: FrameType | None) -> None:
     if _retry_pending[0]:
-        _retry_pending[0] = False  # the handler's own second try (below): already noted
+        # The handler's own second try (below), or another signal that came first: one of the two is
+        # left uncounted, and the other is counted when it lands, so the count stays right.
+        _retry_pending[0] = False
     else:
         STOP.note(signum)
     if not _immediate[0] or STOP.count != 1:
@@ -83,7 +85,7 @@ def _request_stop(signum: int, frame: FrameType | None) -> None:
         retry.daemon = True
         retry.start()
         return
-    raise Interrupted(signum)
+    raise Interrupted(STOP.first)  # the first signal, even when a later one lands before the retry
 
 
 def _in_import_machinery(frame: FrameType | None) -> bool:
