@@ -234,12 +234,17 @@ def test_a_dead_node_fails_the_run_and_is_named(domain_id, tmp_path, vehicles, p
     ('duration: 5.0\nmode: hover\nsetpoints: []\n', 'line 2'),
     ('duration: 5.0\nsetpoints:\n  - {t: 0.0, position: [0, 0, 1]\n', 'line 4'),
     ('duration: 5.0\nspeed: 3\nsetpoints:\n  - {t: 0.0, position: [0, 0, 1]}\n', "unknown key 'speed'"),
+    ('duration: 5.0\nvehicle: [firefly.yaml, hexacopter.yaml]\nsetpoints:\n  - {t: 0.0, position: [0, 0, 1]}\n',
+     "line 2: vehicle 'hexacopter.yaml': "),
+    ('duration: 5.0\nsetpoints:\n  - {t: 0.0, position: [0, 0, 1]}\nfaults:\n  - {t: 1.0, rotor: 9, kind: stop}\n',
+     'line 5: faults: rotor 9 at t = 1 s: the vehicle has rotors 1-6'),
 ])
 def test_malformed_scenario_is_refused_before_anything_starts(domain_id, tmp_path, content, message):
     scenario = tmp_path / 'bad.yaml'
     scenario.write_text(content)
     result = _suite(domain_id, str(scenario), '--output', str(tmp_path / 'out'), timeout=60)
     assert result.returncode == 2 and message in result.stderr and 'bad.yaml' in result.stderr, result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1 and 'Traceback' not in result.stderr, result.stderr  # one line
     assert not (tmp_path / 'out' / 'logs').exists()
 
 

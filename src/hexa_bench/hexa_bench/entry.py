@@ -3,7 +3,9 @@
 `bench_node` stops at a callback boundary, like every node (`stop_signals.launch`). The two
 commands, `hexa_suite` and `bench_study`, end on the first signal with one line and status
 128 + the signal (130 for SIGINT, 143 for SIGTERM), never a traceback, after stopping
-whatever they started (see `stop_signals` for where the signal becomes `Interrupted`).
+whatever they started (see `stop_signals` for where the signal becomes `Interrupted`). An
+error of the program itself ends it with one line and status 1; `HEXA_TRACEBACK=1` shows the
+traceback instead.
 Both signals are caught even when the parent shell ignores SIGINT (a script's `hexa_suite &`).
 """
 
@@ -31,7 +33,13 @@ def _command(label: str, module: str) -> int:
         # (seen mid-import of scipy.optimize): after a stop signal, whatever ends the command is that stop.
         signum = error.signum if isinstance(error, Interrupted) else STOP.first
         if not signum:
-            raise
+            if os.environ.get('HEXA_TRACEBACK') or not isinstance(error, Exception):
+                raise
+            # A bug of ours, not bad input (that is refused with exit 2 before anything starts): one line,
+            # and the way to the traceback, which a user should not have to read.
+            print(f'{label}: internal error: {type(error).__name__}: {error} (HEXA_TRACEBACK=1 {label} ... shows '
+                  'where; please report it)', file=sys.stderr)
+            return 1
         print(f'\n{label}: interrupted by {signal.Signals(signum).name}; everything it started has stopped',
               file=sys.stderr)
         return 128 + signum

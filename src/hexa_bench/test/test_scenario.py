@@ -76,3 +76,52 @@ def test_a_list_of_vehicle_files_flies_one_vehicle_each(tmp_path):
     path.write_text(GOOD + 'vehicle: []\n')
     with pytest.raises(ScenarioError, match='or a list of them'):
         load(path)
+
+
+def _firefly_text():
+    from hexa_bench.bringup.graph import share
+
+    return share('hexa_dynamics', 'config', 'firefly.yaml').read_text()
+
+
+@pytest.mark.parametrize('name, text, words', [
+    ('nowhere.yaml', None, 'nowhere.yaml: no such vehicle file (installed: firefly.yaml'),
+    ('broken.yaml', '/**:\n  ros__parameters:\n    mass: [1.5\n', 'cannot be read as YAML'),
+    ('flat.yaml', 'mass: 1.5\n', "expected a ROS 2 parameter file with a '/**: ros__parameters:' section"),
+    ('heavy.yaml', 'mass: 1.5 ', 'mass must be in (0, ], got -1.5'),
+    ('typo.yaml', 'mass: 1.5 ', "'mas' is not a vehicle figure"),
+    ('sticky.yaml', 'linear_drag: 0.0 ', 'linear_drag: the vehicle has a mode at -6.667e+04'),
+    ('needle.yaml', 'inertia: [0.0347563, 0.0458929, 0.0977]', 'inertia (against rotor_inertia): the vehicle has'),
+])
+def test_a_vehicle_file_that_cannot_fly_is_refused_naming_the_scenario_the_key_and_the_file(
+        tmp_path, monkeypatch, name, text, words):
+    from hexa_bench.bringup import graph
+
+    config = tmp_path / 'config'
+    config.mkdir()
+    (config / 'firefly.yaml').write_text(_firefly_text())
+    replacements = {'heavy.yaml': 'mass: -1.5 ', 'typo.yaml': 'mas: 1.5 ', 'sticky.yaml': 'linear_drag: 1.0e+5 ',
+                    'needle.yaml': 'inertia: [1.0e-9, 0.05, 0.05]'}
+    if text is not None:
+        content = _firefly_text().replace(text, replacements[name]) if name in replacements else text
+        assert name not in replacements or content != _firefly_text()
+        (config / name).write_text(content)
+    monkeypatch.setattr(graph, 'vehicle_path', lambda file_name: config / file_name)
+    path = tmp_path / 'scenario.yaml'
+    path.write_text(GOOD + f'vehicle: [firefly.yaml, {name}]\n')
+    with pytest.raises(ScenarioError) as raised:
+        graph.check_flight(load(path), 2)
+    message = str(raised.value)
+    assert message.startswith(f"{path}: line 5: vehicle '{name}': {config / name}: ") and words in message, message
+    assert '\n' not in message
+
+
+def test_a_fault_on_a_rotor_the_vehicle_lacks_is_refused_at_its_line(tmp_path):
+    from hexa_bench.bringup.graph import check_flight
+
+    path = tmp_path / 'nine.yaml'
+    path.write_text(GOOD + 'faults:\n  - {t: 1.0, rotor: 2, kind: stop}\n  - {t: 2.0, rotor: 9, kind: stop}\n')
+    with pytest.raises(ScenarioError) as raised:
+        check_flight(load(path), 1)
+    assert str(raised.value) == (f'{path}: line 7: faults: rotor 9 at t = 2 s: the vehicle has rotors 1-6 '
+                                 '(firefly.yaml)')

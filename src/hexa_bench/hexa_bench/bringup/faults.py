@@ -30,6 +30,7 @@ class FaultEvent:
     rotor: int  # from 1
     kind: str  # 'stop' or 'efficiency'
     value: float = 0.0  # the efficiency, in [0, 1] (kind 'efficiency')
+    entry: int = -1  # its place in the scenario's faults list (from 0), for errors; -1 when built in code
 
 
 def parse_faults(entries: Any, duration: float, fail_at: Callable[[int, str], Exception]) -> tuple[FaultEvent, ...]:
@@ -61,16 +62,17 @@ def parse_faults(entries: Any, duration: float, fail_at: Callable[[int, str], Ex
             raise fail(f'an efficiency fault takes value in [0, 1], got {value!r}')
         if kind == 'stop' and 'value' in entry:
             raise fail('a stop takes no value')
-        events.append(FaultEvent(float(t), rotor, kind, float(value)))
+        events.append(FaultEvent(float(t), rotor, kind, float(value), index))
     return tuple(sorted(events, key=lambda e: e.t))
 
 
-def check_rotors(events: Sequence[FaultEvent], rotor_count: int) -> None:
-    """Refuse an event for a rotor the flown vehicle does not have."""
+def check_rotors(events: Sequence[FaultEvent], rotor_count: int,
+                 fail_at: Callable[[int, str], Exception] = lambda _index, message: ValueError(message)) -> None:
+    """Refuse an event for a rotor the flown vehicle does not have; fail_at(entry, message) builds the error."""
     for event in events:
         if event.rotor > rotor_count:
-            raise ValueError(f'faults: rotor {event.rotor} at t = {event.t:g} s: the vehicle has rotors '
-                             f'1-{rotor_count}')
+            raise fail_at(event.entry, f'faults: rotor {event.rotor} at t = {event.t:g} s: the vehicle has rotors '
+                                       f'1-{rotor_count}')
 
 
 def fault_times(events: Sequence[FaultEvent]) -> list[float]:

@@ -12,16 +12,19 @@ from __future__ import annotations
 
 import os
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
 
 import yaml
 from ament_index_python.packages import get_package_share_directory
 
+from hexa_bench.bringup.faults import check_rotors
 from hexa_bench.bringup.flight_summary import FlownVehicle
 from hexa_bench.bringup.scenario import Scenario
 from hexa_dynamics.physics.params import VehicleParameters
+from hexa_dynamics.physics.simulation import Simulator
+from hexa_dynamics.physics.world_parameters import WorldParameters
 
 LOCKSTEP_BUSY_WAIT = 0.002  # s a lockstep node polls for its next message before it sleeps
 WORLD = '/hexa_dynamics'  # the world node of the dynamics process
@@ -54,17 +57,58 @@ def vehicle_path(name: str) -> Path:
     return share('hexa_dynamics', 'config', name)
 
 
+class VehicleFileError(ValueError):
+    """A vehicle file that cannot be flown; the message names the file and what is wrong with it."""
+
+
 def vehicle_figures(name: str) -> dict[str, Any]:
-    """The vehicle parameters a vehicle file gives every node (its '/**' section)."""
+    """The vehicle parameters a vehicle file gives every node (its '/**' section), each a vehicle figure."""
     path = vehicle_path(name)
     if not path.is_file():
-        raise ValueError(f'vehicle {name!r}: no such file in {path.parent}')
-    return dict(yaml.safe_load(path.read_text())['/**']['ros__parameters'])
+        installed = ', '.join(sorted(p.name for p in path.parent.glob('*.yaml') if p.is_file()))
+        raise VehicleFileError(f'{path}: no such vehicle file (installed: {installed})')
+    try:
+        document = yaml.safe_load(path.read_text())
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as error:
+        raise VehicleFileError(f'{path}: cannot be read as YAML: {error}'.replace('\n', ' ')) from None
+    section = document.get('/**') if isinstance(document, dict) else None
+    figures = section.get('ros__parameters') if isinstance(section, dict) else None
+    if not isinstance(figures, dict):
+        raise VehicleFileError(f"{path}: expected a ROS 2 parameter file with a '/**: ros__parameters:' section")
+    known = {f.name for f in fields(VehicleParameters)}
+    unknown = sorted(str(key) for key in figures if key not in known)
+    if unknown:
+        raise VehicleFileError(f'{path}: {unknown[0]!r} is not a vehicle figure; known: {", ".join(sorted(known))}')
+    return dict(figures)
 
 
-def vehicle_rotor_count(name: str) -> int:
-    """The number of rotors of a vehicle file, checked as the nodes will check it."""
-    return VehicleParameters.from_mapping(vehicle_figures(name)).rotor_count
+def vehicle_parameters(name: str) -> VehicleParameters:
+    """A vehicle file's figures, checked as the world will check them: valid, and integrable at its rate."""
+    figures = vehicle_figures(name)
+    try:
+        vehicle = VehicleParameters.from_mapping(figures)
+        Simulator.check(vehicle, WorldParameters())  # the suite's world keeps the default rates
+    except (TypeError, ValueError) as error:
+        raise VehicleFileError(f'{vehicle_path(name)}: {error}') from None
+    return vehicle
+
+
+def check_flight(scenario: Scenario, vehicles: int) -> dict[str, VehicleParameters]:
+    """Every vehicle file the run flies and every fault against it, before anything starts; by file name.
+
+    Raises ScenarioError naming the scenario file, the key's line and what is wrong."""
+    checked: dict[str, VehicleParameters] = {}
+    for index in range(vehicles):
+        name = scenario.vehicle_file(index)
+        if name in checked:
+            continue
+        try:
+            checked[name] = vehicle = vehicle_parameters(name)
+        except VehicleFileError as error:
+            raise scenario.error('vehicle', f'vehicle {name!r}: {error}') from None
+        check_rotors(scenario.faults, vehicle.rotor_count,
+                     lambda entry, message, name=name: scenario.error(f'faults.{entry}', f'{message} ({name})'))
+    return checked
 
 
 def lockstep_busy_wait(lockstep: bool, nodes: int) -> float:

@@ -28,7 +28,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from hexa_bench.bringup.flight_summary import FlownVehicle, summarise, summary_table, write_results
-from hexa_bench.bringup.graph import share
+from hexa_bench.bringup.graph import check_flight, share
 from hexa_bench.bringup.layouts import FOXGLOVE_FILE, RVIZ_FILE, shown, write_layouts
 from hexa_bench.bringup.scenario import Scenario, ScenarioError, load
 from hexa_bench.bringup.suite import Suite
@@ -132,6 +132,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         requested_domain = _requested_domain(args.domain_id)
         scenario = load(resolve(args.scenario))
         vehicles = scenario.vehicle_count(args.vehicles)
+        check_flight(scenario, vehicles)  # the vehicle files and the faults against them
         output = args.output or Path('results') / f'{scenario.name}-{time.strftime("%Y%m%d-%H%M%S")}'
         check_output(output)
     except ScenarioError as error:

@@ -19,7 +19,7 @@ from pathlib import Path
 import yaml
 
 from hexa_bench.bringup.flight_summary import FlownVehicle
-from hexa_bench.bringup.graph import flown_vehicles, share, vehicle_rotor_count
+from hexa_bench.bringup.graph import flown_vehicles, share, vehicle_parameters
 from hexa_bench.bringup.scenario import load
 
 WORLD_FRAME = 'world'  # the dynamics world's default world_frame
@@ -131,7 +131,7 @@ def write_layouts(folder: Path, vehicles: Sequence[ShownVehicle]) -> list[Path]:
 
 def shown(flown: Sequence[FlownVehicle]) -> list[ShownVehicle]:
     """The vehicles of a run, each with its vehicle file's rotor count."""
-    return [ShownVehicle(v.namespace, vehicle_rotor_count(v.vehicle_file)) for v in flown]
+    return [ShownVehicle(v.namespace, vehicle_parameters(v.vehicle_file).rotor_count) for v in flown]
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -66,6 +66,14 @@ class Scenario:
     expect_euler_halt: bool = False  # the Euler shadow's gimbal-lock halt does not fail the run
     vehicles: tuple[str, ...] = ('firefly.yaml',)  # vehicle files in hexa_dynamics' share/config: one, or one each
     faults: tuple[FaultEvent, ...] = ()
+    source: Path | None = None  # the file it was loaded from; None for one built in code
+    key_lines: dict[str, int] = field(default_factory=dict, compare=False)  # 1-based line of each key ('faults.0')
+
+    def error(self, key: str, message: str) -> ScenarioError:
+        """An error about one key of this scenario, naming its file and line as `load`'s errors do."""
+        where = f'{self.source}: line {self.key_lines.get(key, self.key_lines.get(key.split(".")[0], 1))}: ' \
+            if self.source is not None else f'scenario {self.name!r}: '
+        return ScenarioError(where + message)
 
     def vehicle_file(self, index: int) -> str:
         """The vehicle file of vehicle `index` (from 0): the one file, or that vehicle's own."""
@@ -146,7 +154,7 @@ def load(path: Path) -> Scenario:
     faults = parse_faults(data.get('faults'), float(duration), fault_error)
     return Scenario(path.stem, str(data.get('description', '')), float(duration), mode, tuple(setpoints),
                     flags['euler_shadow'], {'enabled': study is not None, **(study or {})},
-                    flags['expect_euler_halt'], tuple(vehicles), faults)
+                    flags['expect_euler_halt'], tuple(vehicles), faults, path, lines)
 
 
 def _setpoint(path: Path, line: int, entry: Any, mode: str, *, previous_t: float,

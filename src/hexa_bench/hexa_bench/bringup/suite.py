@@ -30,7 +30,7 @@ from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 
 from hexa_bench.bringup.conversions import setpoint_pose
-from hexa_bench.bringup.faults import apply_faults, check_rotors, fault_times
+from hexa_bench.bringup.faults import apply_faults, fault_times
 from hexa_bench.bringup.flight_summary import FlownVehicle
 from hexa_bench.bringup.graph import (
     WORLD,
@@ -38,8 +38,8 @@ from hexa_bench.bringup.graph import (
     bench_launch,
     controllers_launch,
     flown_vehicles,
+    check_flight,
     lockstep_busy_wait,
-    vehicle_rotor_count,
     world_launch,
 )
 from hexa_bench.bringup.processes import NodeProcess
@@ -101,9 +101,9 @@ class Suite:
 
     def start(self) -> None:
         """Bring the graph up, queue the setpoints, then start the world."""
+        checked = check_flight(self.scenario, len(self.controlled))  # ScenarioError before any process starts
         for vehicle in self.flown:
-            self.rotor_counts[vehicle.namespace] = vehicle_rotor_count(vehicle.vehicle_file)
-            check_rotors(self.scenario.faults, self.rotor_counts[vehicle.namespace])
+            self.rotor_counts[vehicle.namespace] = checked[vehicle.vehicle_file].rotor_count
         probe = self.probe
         assert probe is not None
         self.busy_wait = lockstep_busy_wait(self.lockstep, 2 + bool(self.controlled))  # bench, controllers, world

@@ -25,6 +25,7 @@ from hexa_dynamics.physics.params import VehicleParameters
 from hexa_dynamics.physics.rigid_body import MultirotorModel
 from hexa_dynamics.physics.rotations import yaw_quaternion
 from hexa_dynamics.physics.state import VehicleState
+from hexa_dynamics.physics.stiffness import check_integrable
 from hexa_dynamics.physics.world_parameters import WorldParameters
 
 
@@ -270,6 +271,7 @@ class Simulator:
             raise ValueError(
                 f'motor_time_constant {tau:g} s is shorter than the physics step {world.dt:g} s, which cannot '
                 f'integrate it stably; use 0 (ideal motors) or at least {world.dt:g} s (or raise physics_rate)')
+        check_integrable(vehicle, world.dt)  # drag, inertia: every other fast mode against RK4's bound
         if rotor_count is not None and vehicle.rotor_count != rotor_count:
             raise ValueError(f'rotor_angles: the number of rotors ({rotor_count}) cannot change while the node runs')
 
