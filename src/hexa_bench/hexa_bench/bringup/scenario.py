@@ -71,7 +71,7 @@ class Scenario:
 
     def error(self, key: str, message: str) -> ScenarioError:
         """An error about one key of this scenario, naming its file and line as `load`'s errors do."""
-        where = f'{self.source}: line {self.key_lines.get(key, self.key_lines.get(key.split(".")[0], 1))}: ' \
+        where = f'{self.source}: line {self.key_lines.get(key, self.key_lines.get(key.split(".", maxsplit=1)[0], 1))}: ' \
             if self.source is not None else f'scenario {self.name!r}: '
         return ScenarioError(where + message)
 

@@ -36,9 +36,9 @@ from hexa_bench.bringup.graph import (
     WORLD,
     NodeLaunch,
     bench_launch,
+    check_flight,
     controllers_launch,
     flown_vehicles,
-    check_flight,
     lockstep_busy_wait,
     world_launch,
 )
