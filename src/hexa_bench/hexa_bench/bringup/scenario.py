@@ -71,9 +71,10 @@ class Scenario:
 
     def error(self, key: str, message: str) -> ScenarioError:
         """An error about one key of this scenario, naming its file and line as `load`'s errors do."""
-        where = f'{self.source}: line {self.key_lines.get(key, self.key_lines.get(key.split(".", maxsplit=1)[0], 1))}: ' \
-            if self.source is not None else f'scenario {self.name!r}: '
-        return ScenarioError(where + message)
+        if self.source is None:
+            return ScenarioError(f'scenario {self.name!r}: {message}')
+        line = self.key_lines.get(key, self.key_lines.get(key.partition('.')[0], 1))  # 'faults.1', else 'faults'
+        return ScenarioError(f'{self.source}: line {line}: {message}')
 
     def vehicle_file(self, index: int) -> str:
         """The vehicle file of vehicle `index` (from 0): the one file, or that vehicle's own."""
