@@ -96,3 +96,60 @@ def test_the_controller_gives_up_yaw_exactly_where_the_analysis_finds_control_lo
             allocator = ControlAllocator(vehicle, [k - 1 for k in analysed.failed])
             assert allocator.holds_yaw == analysed.controllable, (layout, analysed.failed)
     assert len(table) == 1 + 6 + 15  # none, every single stop and every pair
+
+
+def _forged(stamp_ns, speed_of_rotor_1=0.0):
+    from sensor_msgs.msg import JointState
+
+    from hexa_dynamics.ros.conversions import time_from_ns
+
+    firefly = _vehicle('firefly.yaml')
+    msg = JointState(name=list(firefly.rotor_names), velocity=[speed_of_rotor_1] + [firefly.hover_rotor_speed] * 5)
+    msg.header.stamp = time_from_ns(stamp_ns)
+    return msg
+
+
+def test_forged_motor_speed_over_the_topic_cannot_make_a_healthy_vehicle_give_up_a_rotor(probe, start_node):
+    """A stray publisher on motor_speed claims rotor 1 stopped: a burst of three messages 0.06 s apart
+    (which made the controller give up a healthy rotor, and with it the Firefly's yaw, for good), the
+    same in the past, and then one forgery racing the world's own reading at every state for a second,
+    half of them a period ahead. The vehicle keeps its heading; every forgery outside the clock is counted."""
+    from rosgraph_msgs.msg import Clock
+    from sensor_msgs.msg import JointState
+
+    files = ['--params-file', str(CONFIG / 'firefly.yaml')]
+    diagnostics = probe.subscribe('/diagnostics', DiagnosticArray)
+    controller = start_node('hexa_control', 'controller_node', ros_args=files, parameters={'use_sim_time': True})
+    recorder = LockstepRecorder(probe)
+    recorder.hold(1_000_000_000)
+    world = start_node('hexa_dynamics', 'dynamics_node', ros_args=files, parameters={
+        'lockstep': True, 'lockstep_recorders': [probe.node.get_fully_qualified_name()],
+        'initial_position': [0.0, 0.0, 2.0]})
+    nodes = [controller, world]
+    forger = probe.publisher('motor_speed', JointState, 100)
+    probe.spin_until(lambda: recorder.holding and forger.get_subscription_count() >= 1, STARTUP + 30.0,
+                     'the world held at t = 1 s, with the controller on motor_speed', watch=nodes)
+    held = 1_000_000_000
+    for offset in (0, 60_000_000, 120_000_000, -120_000_000, -60_000_000):  # a burst ahead, then one behind
+        forger.publish(_forged(held + offset))
+    racing = {'left': 250}
+
+    def race(clock):  # one forgery per state, for a second of sim time, every other one a period ahead
+        if racing['left'] > 0:
+            racing['left'] -= 1
+            forger.publish(_forged(ns_from_time(clock.clock) + 4_000_000 * (racing['left'] % 2)))
+
+    probe.subscribe('/clock', Clock, qos=1000, callback=race, keep=False)
+    recorder.hold(5_000_000_000)
+    probe.spin_until(lambda: recorder.holding and racing['left'] == 0, 120.0, '5 s of sim time', watch=nodes)
+    probe.spin_until(lambda: len(diagnostics) > 4, 10.0, 'the controller to report')
+    report = next(v for msg in reversed(diagnostics) if (v := diagnostic_values(msg, 'hexa_controller')))
+    after = [m for m in recorder.states if ns_from_time(m.header.stamp) >= held]
+    headings = np.degrees([Rotation.from_quat([m.pose.pose.orientation.x, m.pose.pose.orientation.y,
+                                               m.pose.pose.orientation.z, m.pose.pose.orientation.w]).as_euler('ZYX')[0]
+                           for m in after])
+    print(f"forged: stopped_rotors {report['stopped_rotors']}, future {report['rejected_motor_speed_future']}, "
+          f"stale {report['rejected_motor_speed_stale']}, largest heading {np.abs(headings).max():.3f} deg")
+    assert report['stopped_rotors'] == 'none' and report['rotor_failures_detected'] == 'none'
+    assert int(report['rejected_motor_speed_future']) >= 2 and int(report['rejected_motor_speed_stale']) >= 2
+    assert np.abs(headings).max() < 1.0 and min(m.pose.pose.position.z for m in after) > 1.9

@@ -105,18 +105,19 @@ _MIX_BITS = """
 from hexa_control.control.allocation import ControlAllocator
 from hexa_dynamics.physics.params import VehicleParameters
 vehicle = VehicleParameters()
-allocator = ControlAllocator(vehicle)
-for wrench in [(vehicle.weight, 0.2, -0.15, 0.05), (vehicle.weight, 1.5, 1.0, 0.5), (0.5, 3.0, 0.0, 0.0)]:
-    print(' '.join(speed.hex() for speed in allocator.allocate(*wrench).rotor_speeds))
+for allocator in (ControlAllocator(vehicle), ControlAllocator(vehicle, failed=[0])):
+    for wrench in [(vehicle.weight, 0.2, -0.15, 0.05), (vehicle.weight, 1.5, 1.0, 0.5), (0.5, 3.0, 0.0, 0.0)]:
+        print(' '.join(speed.hex() for speed in allocator.allocate(*wrench).rotor_speeds))
 """
 
 
-def test_the_healthy_mix_is_the_same_bits_whatever_blas_kernel_numpy_picks():
-    """The pseudo-inverse is plain Python floats (exact_linear_algebra), so the commands of a healthy
-    vehicle do not depend on which OpenBLAS kernel or numpy SIMD path this CPU gets: compared bit for bit."""
+def test_the_mix_is_the_same_bits_whatever_blas_kernel_numpy_picks():
+    """The pseudo-inverse and the bounded least squares around a stopped rotor are plain Python floats
+    (exact_linear_algebra), so the commands do not depend on which OpenBLAS kernel or numpy SIMD path
+    this CPU gets: compared bit for bit."""
     runs = set()
     for core, disabled in [('', ''), ('Prescott', 'X86_V3 X86_V4 AVX512_ICL AVX512_SPR'), ('SandyBridge', '')]:
         env = {**os.environ, 'OPENBLAS_CORETYPE': core, 'NPY_DISABLE_CPU_FEATURES': disabled}
         runs.add(subprocess.run([sys.executable, '-c', _MIX_BITS], env=env, capture_output=True, text=True,
                                 check=True, timeout=60).stdout)
-    assert len(runs) == 1 and len(next(iter(runs)).split()) == 3 * VEHICLE.rotor_count
+    assert len(runs) == 1 and len(next(iter(runs)).split()) == 2 * 3 * VEHICLE.rotor_count

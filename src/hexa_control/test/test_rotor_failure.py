@@ -14,9 +14,10 @@ import pytest
 
 from hexa_control.control.allocation import ControlAllocator
 from hexa_control.control.controller import ControllerGains
-from hexa_control.control.fault_detection import FailureDetection, RotorFailureDetector
+from hexa_control.control.fault_detection import FailureDetection, ReadingRefusal, RotorFailureDetector
 from hexa_control.control.interfaces import FlightState, Setpoint
 from hexa_control.control.loop import ControlLoop
+from hexa_dynamics.physics.compiled_model import CompiledQuaternionModel
 from hexa_dynamics.physics.model import QuaternionModel
 from hexa_dynamics.physics.params import VehicleParameters, allocation_matrix
 from hexa_dynamics.physics.rotations import heading
@@ -30,7 +31,8 @@ def _hover_through_a_fault(vehicle, faulty, tell=False):
     """Hover at 2 m; from t = 5 s the dynamics fly `faulty` (the vehicle with a fault); the
     controller, which flies `vehicle`, is told then (given `faulty`, as the node's parameters
     would) if `tell`, else left to find out. The run as (t, state, commanded speeds), and the loop."""
-    healthy, broken = QuaternionModel(vehicle), QuaternionModel(faulty)
+    # The compiled models: the Python models' steps (test_compiled), a dozen flights in seconds.
+    healthy, broken = CompiledQuaternionModel(vehicle), CompiledQuaternionModel(faulty)
     loop = ControlLoop(vehicle, ControllerGains(), 'position')
     loop.on_setpoint(Setpoint((0.0, 0.0, -2.0)), 0)
     state = healthy.initial_state(position=(0.0, 0.0, -2.0), rotor_speeds=[vehicle.hover_rotor_speed] * 6)
@@ -45,8 +47,8 @@ def _hover_through_a_fault(vehicle, faulty, tell=False):
         output = loop.on_state(FlightState(state.position, state.velocity, model.quaternion(state),
                                            state.angular_velocity), stamp)
         log.append((t, state, output.rotor_speeds))
-        for _ in range(4):
-            state = model.step(state, output.rotor_speeds, 1e-3)
+        state, taken, error = model.advance(state, output.rotor_speeds, 1e-3, 4)
+        assert (taken, error) == (4, None), error
     return log, loop
 
 
@@ -138,9 +140,9 @@ def test_a_healthy_motor_stepping_up_is_not_taken_for_a_stopped_one():
     tau = FIREFLY.motor_time_constant
     for k in range(100):  # a 0 -> 800 rad/s step, followed through the lag, 4 ms at a time
         speed = 800.0 * (1.0 - math.exp(-k * 0.004 / tau))
-        assert detector.update([800.0] * 6, [speed] * 6, k * PERIOD_NS) == []
+        assert detector.update([800.0] * 6, [speed] * 6, k * PERIOD_NS).found == ()
     stuck = [found.rotor for k in range(100, 140) for found in detector.update([800.0] * 6, [800.0] * 5 + [0.0],
-                                                                                 k * PERIOD_NS)]
+                                                                                 k * PERIOD_NS).found]
     assert stuck == [5] and detector.detected[5].detected_ns - detector.detected[5].suspect_since_ns == 100_000_000
 
 
@@ -149,11 +151,11 @@ def test_every_motor_spun_down_at_once_is_not_six_failures():
     that took that for six stopped rotors had nothing left to mix with, and its node crashed."""
     detector = RotorFailureDetector(FailureDetection(), 6)
     for k in range(200):  # 0.8 s of every rotor at 0 while commanded 500 rad/s
-        assert detector.update([500.0] * 6, [0.0] * 6, k * PERIOD_NS) == []
+        assert detector.update([500.0] * 6, [0.0] * 6, k * PERIOD_NS).found == ()
     assert detector.detected == {}
     # Two stopped at once, four still turning: both are found.
     found = [f.rotor for k in range(200, 240) for f in detector.update([500.0] * 6, [0.0, 0.0] + [500.0] * 4,
-                                                                        k * PERIOD_NS)]
+                                                                        k * PERIOD_NS).found]
     assert found == [0, 1]
 
 
@@ -171,3 +173,67 @@ def test_the_fault_mix_keeps_thrust_roll_and_pitch_without_the_stopped_rotor():
         wrench = allocation @ np.array(mix.rotor_thrusts)
         assert mix.rotor_thrusts[rotor] == 0.0 and min(mix.rotor_thrusts) >= 0.0
         assert wrench[:3] == pytest.approx([FIREFLY.weight, 0.05, -0.03], abs=1e-6)  # yaw weighs 1e-3 of them
+
+
+LOW_ROTOR_1, TURNING = [0.0] + [500.0] * 5, [500.0] * 6
+
+
+def test_readings_that_do_not_cover_the_window_never_declare_a_stop():
+    """The forgeries of issue #25, against the detector: none gives up a healthy rotor."""
+    detector = RotorFailureDetector(FailureDetection(), 6)
+    for k in range(3):  # three messages 0.06 s apart claiming rotor 1 at 0, and nothing between them
+        judgement = detector.update(TURNING, LOW_ROTOR_1, k * 60_000_000, clock_ns=k * 60_000_000)
+        assert judgement.refused is None and judgement.found == ()
+    for k in range(100):  # a forgery at every state, before the world's own reading of it
+        stamp = 200_000_000 + k * PERIOD_NS
+        assert detector.update(TURNING, LOW_ROTOR_1, stamp, stamp).found == ()
+        assert detector.update(TURNING, TURNING, stamp, stamp).refused is None  # the same stamp: judged too
+    for k in range(100):  # stamped one period ahead of the world: the world's readings come late
+        stamp = 700_000_000 + k * PERIOD_NS
+        assert detector.update(TURNING, LOW_ROTOR_1, stamp + PERIOD_NS, stamp).found == ()
+        assert detector.update(TURNING, TURNING, stamp, stamp).refused is ReadingRefusal.STALE
+    assert detector.detected == {}
+
+
+def test_stale_and_future_readings_are_refused_and_a_real_stop_is_still_found():
+    detector = RotorFailureDetector(FailureDetection(), 6)
+    assert detector.update(TURNING, TURNING, 40 * PERIOD_NS, 40 * PERIOD_NS).refused is None
+    assert detector.update(TURNING, LOW_ROTOR_1, 0, 40 * PERIOD_NS).refused is ReadingRefusal.STALE
+    ahead = 40 * PERIOD_NS + 10_000_001  # past the 10 ms tolerance
+    assert detector.update(TURNING, LOW_ROTOR_1, ahead, 40 * PERIOD_NS).refused is ReadingRefusal.FUTURE
+    found = [f.rotor for k in range(41, 80) for f in detector.update(TURNING, LOW_ROTOR_1, k * PERIOD_NS,
+                                                                     k * PERIOD_NS).found]
+    assert found == [0] and detector.detected[0].detected_ns - detector.detected[0].suspect_since_ns == 100_000_000
+
+
+def test_a_gap_in_the_readings_restarts_the_window():
+    detector = RotorFailureDetector(FailureDetection(), 6)
+    stamps = [k * PERIOD_NS for k in range(20)] + [k * PERIOD_NS for k in range(26, 60)]  # 24 ms missing
+    found = [(stamp, f.rotor) for stamp in stamps for f in detector.update(TURNING, LOW_ROTOR_1, stamp, stamp).found]
+    assert found == [(26 * PERIOD_NS + 100_000_000, 0)]  # 0.1 s counted from after the gap
+
+
+def test_a_declared_rotor_is_probed_and_taken_back_when_it_turns_again():
+    """A motor that restarts: the probe command shows it, and after the recovery time it is mixed in again."""
+    loop = ControlLoop(FIREFLY, ControllerGains(), 'position')
+    loop.on_setpoint(Setpoint((0.0, 0.0, -2.0)), 0)
+    model = QuaternionModel(FIREFLY)
+    state = model.initial_state(position=(0.0, 0.0, -2.0), rotor_speeds=[FIREFLY.hover_rotor_speed] * 6)
+    hover = FlightState(state.position, state.velocity, model.quaternion(state), state.angular_velocity)
+    probe = FailureDetection().failure_min_command
+    events = []
+    for period in range(300):
+        stamp = period * PERIOD_NS
+        command = loop.on_state(hover, stamp).rotor_speeds
+        stopped = 50 <= period < 100  # rotor 1 reads 0 for 0.2 s, then follows its command again
+        measured = [0.0 if stopped and i == 0 else c for i, c in enumerate(command)]
+        judgement = loop.on_rotor_speeds(measured, stamp)
+        events += [('found', stamp, f.rotor) for f in judgement.found]
+        events += [('back', stamp, rotor) for rotor in judgement.restored]
+        if 0 in loop.detector.detected:
+            assert command[0] >= probe and loop.controller.allocator.failed == (0,)
+    found_at, back_at = events[0][1], events[1][1]
+    assert [e[0] for e in events] == ['found', 'back'] and {e[2] for e in events} == {0}
+    assert found_at == 75 * PERIOD_NS  # 0.1 s of readings after the first low one at period 50
+    assert back_at == 100 * PERIOD_NS + 500_000_000  # turning with the probe from period 100, for 0.5 s
+    assert loop.controller.allocator.failed == () and loop.detector.detected == {}

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from hexa_dynamics.physics.exact_linear_algebra import pseudo_inverse
+from hexa_dynamics.physics.exact_linear_algebra import BoxLeastSquares, pseudo_inverse
 from hexa_dynamics.physics.integrators import integrate_adaptive, solve_ivp_step
 from hexa_dynamics.physics.model import EULER_SINGULARITY_COS, EulerModel, QuaternionModel, make_model
 from hexa_dynamics.physics.parameter_spec import parameter_fields
@@ -279,6 +279,24 @@ def test_the_plain_float_pseudo_inverse_is_numpys_within_round_off_and_refuses_a
         pseudo_inverse([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 0.0]])
     with pytest.raises(ValueError, match='m <= n'):
         pseudo_inverse([[1.0], [2.0]])
+
+
+def test_the_plain_float_box_least_squares_finds_scipys_minimum():
+    from scipy.optimize import lsq_linear
+
+    rng = np.random.default_rng(20261218)
+    for _ in range(200):
+        n = int(rng.integers(2, 7))
+        matrix, upper = rng.normal(size=(n + int(rng.integers(0, 5)), n)), float(rng.uniform(0.2, 3.0))
+        solver = BoxLeastSquares(matrix.tolist(), upper)
+        for _ in range(3):  # one solver, several targets: each solve starts from the last
+            target = rng.normal(size=matrix.shape[0]) * rng.uniform(0.1, 10.0)
+            ours = np.array(solver.solve(target.tolist()))
+            reference = lsq_linear(matrix, target, bounds=(0.0, upper), method='bvls', tol=1e-15).x
+            assert ours.min() >= 0.0 and ours.max() <= upper
+            np.testing.assert_allclose(ours, reference, rtol=0.0, atol=1e-9)  # one strictly convex minimum
+    with pytest.raises(ValueError, match='positive definite'):
+        BoxLeastSquares([[1.0, 1.0], [2.0, 2.0]], 1.0)  # dependent columns: no unique minimum
 
 
 def test_motor_lag_is_first_order_and_clamped():

@@ -31,7 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hexa_dynamics.physics.exact_linear_algebra import pseudo_inverse
+from hexa_dynamics.physics.exact_linear_algebra import BoxLeastSquares, pseudo_inverse
 from hexa_dynamics.physics.params import VehicleParameters, allocation_matrix
 
 YAW_PRIORITY = 1e-3  # weight of a yaw torque error against thrust, roll and pitch ones when rotors fail
@@ -64,7 +64,7 @@ class ControlAllocator:
         # Rotor thrusts f_i = k ω_i² (as commanded; a weak rotor delivers its efficiency's share),
         # so the wrench is (A / k) diag(e) f.
         thrust_space = allocation_matrix(params) / params.thrust_coefficient * np.array(params.efficiencies)
-        self._fault_mix: tuple[np.ndarray, np.ndarray, list[int], np.ndarray] | None = None
+        self._fault_mix: tuple[BoxLeastSquares, list[float], list[int], list[list[float]]] | None = None
         self.max_rotor_thrust = params.rotor_thrust(params.max_rotor_speed)  # N
         self.rotor_count = params.rotor_count
         self.holds_yaw = True
@@ -73,17 +73,16 @@ class ControlAllocator:
         if not healthy:  # every rotor stopped: nothing to allocate, and nothing to solve for
             self.holds_yaw = False
         elif self.failed or min(params.efficiencies) < 1.0:
-            # Imported here: the healthy vehicle never needs it (the controller node loads it at start).
-            from scipy.optimize import lsq_linear
-
-            self._solve = lsq_linear
             # Bounded least squares over the healthy rotors, rows weighted so that thrust, roll and
             # pitch come first (torques at the arm count as forces there), yaw next, an even share last.
+            # Solved in plain floats (BoxLeastSquares): the same bits on any CPU, and a tenth of
+            # scipy's lsq_linear per period.
             weights = np.array([1.0, 1.0 / params.arm_length, 1.0 / params.arm_length,
                                 YAW_PRIORITY / max(params.moment_constant, 1e-9)])
             even_share = EVEN_SHARE_WEIGHT * (np.eye(len(healthy)) - 1.0 / len(healthy))
-            self._fault_mix = (np.vstack([weights[:, None] * thrust_space[:, healthy], even_share]),
-                               weights, healthy, thrust_space)
+            weighted = np.vstack([weights[:, None] * thrust_space[:, healthy], even_share])
+            self._fault_mix = (BoxLeastSquares(weighted.tolist(), self.max_rotor_thrust), weights.tolist(), healthy,
+                               thrust_space.tolist())
             least, most = self.yaw_torque_range()
             self.holds_yaw = least < -YAW_MARGIN and most > YAW_MARGIN  # zero yaw torque inside, with room
         else:
@@ -154,17 +153,18 @@ class ControlAllocator:
         )
 
     def _allocate_around_faults(self, thrust: float, roll: float, pitch: float, yaw: float) -> Allocation:
-        weighted, weights, healthy, thrust_space = self._fault_mix
-        asked = np.array([thrust, roll, pitch, yaw if self.holds_yaw else 0.0])
-        target = np.concatenate([weights * asked, np.zeros(len(healthy))])
-        solved = self._solve(weighted, target, bounds=(0.0, self.max_rotor_thrust), method='bvls').x
-        thrusts = np.zeros(self.rotor_count)
-        thrusts[healthy] = np.clip(solved, 0.0, self.max_rotor_thrust)
-        got = thrust_space @ thrusts
+        solver, weights, healthy, thrust_space = self._fault_mix
+        asked = (thrust, roll, pitch, yaw if self.holds_yaw else 0.0)
+        solved = solver.solve([w * a for w, a in zip(weights, asked)])  # the even-share rows aim at 0
+        top = self.max_rotor_thrust
+        thrusts = [0.0] * self.rotor_count
+        for rotor, value in zip(healthy, solved):
+            thrusts[rotor] = min(top, max(0.0, value))
+        got = [sum(c * f for c, f in zip(row, thrusts)) for row in thrust_space]
         asked_rp, got_rp = math.hypot(roll, pitch), math.hypot(got[1], got[2])
         return Allocation(
             rotor_speeds=tuple(self.params.rotor_speed_for_thrust(f) for f in thrusts),
-            rotor_thrusts=tuple(float(f) for f in thrusts),
+            rotor_thrusts=tuple(thrusts),
             roll_pitch_scale=1.0 if asked_rp < 1e-12 or got_rp >= asked_rp * (1.0 - 1e-6) else got_rp / asked_rp,
             yaw_scale=1.0 if abs(yaw) < 1e-12 else float(min(1.0, max(0.0, got[3] / yaw))),
             thrust_shift=float(got[0] - thrust) if abs(got[0] - thrust) > 1e-9 * max(thrust, 1.0) else 0.0,

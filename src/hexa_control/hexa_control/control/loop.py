@@ -9,9 +9,10 @@ for their stamps. Before any setpoint the vehicle holds where it is (on the grou
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import replace
 
 from hexa_control.control.controller import CascadedController, ControllerGains
-from hexa_control.control.fault_detection import DetectedFailure, FailureDetection, RotorFailureDetector
+from hexa_control.control.fault_detection import FailureDetection, Judgement, RotorFailureDetector
 from hexa_control.control.interfaces import ControlOutput, FlightState, Setpoint
 from hexa_control.control.setpoints import SetpointSchedule
 from hexa_dynamics.physics.params import VehicleParameters
@@ -28,6 +29,7 @@ class ControlLoop:
         self.mode = mode
         self.setpoints = SetpointSchedule()
         self.last_stamp: int | None = None  # ns, of the state last answered
+        self.newest_stamp: int | None = None  # ns, the newest state answered: the loop's sim clock
         self.last_output: ControlOutput | None = None
 
     def on_setpoint(self, setpoint: Setpoint, stamp_ns: int) -> bool:
@@ -46,17 +48,21 @@ class ControlLoop:
         last = self.last_stamp
         dt = 0.0 if last is None or stamp_ns < last else (stamp_ns - last) * 1e-9
         output = self.controller.update(state, setpoint, dt)
+        if self.detector.detected and not output.idle:  # a rotor found stopped is probed, to see it restart
+            output = replace(output, rotor_speeds=self.detector.probed(output.rotor_speeds))
         self.last_stamp, self.last_output = stamp_ns, output
+        self.newest_stamp = stamp_ns if self.newest_stamp is None else max(self.newest_stamp, stamp_ns)
         return output
 
-    def on_rotor_speeds(self, measured: Sequence[float], stamp_ns: int) -> list[DetectedFailure]:
-        """Measured rotor speeds: rotors newly found stopped, which the mix leaves out from now on."""
+    def on_rotor_speeds(self, measured: Sequence[float], stamp_ns: int) -> Judgement:
+        """Measured rotor speeds, judged against the last command and the loop's sim clock: rotors newly
+        found stopped, which the mix leaves out from now on, and rotors found turning again, which it takes back."""
         if self.last_output is None:
-            return []
-        found = self.detector.update(self.last_output.rotor_speeds, measured, stamp_ns)
-        if found:
+            return Judgement()
+        judgement = self.detector.update(self.last_output.rotor_speeds, measured, stamp_ns, self.newest_stamp)
+        if judgement.found or judgement.restored:
             self.controller.set_failed_rotors(sorted(self.detector.detected))
-        return found
+        return judgement
 
     def configure(self, vehicle: VehicleParameters, gains: ControllerGains, mode: str,
                   detection: FailureDetection | None = None) -> None:

@@ -41,7 +41,7 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 
 from hexa_control.control.controller import ControllerGains
-from hexa_control.control.fault_detection import FailureDetection
+from hexa_control.control.fault_detection import FailureDetection, ReadingRefusal
 from hexa_control.control.loop import ControlLoop
 from hexa_control.node.conversions import (
     InputBounds,
@@ -49,12 +49,12 @@ from hexa_control.node.conversions import (
     RefusedInputError,
     WorldFrames,
     flight_state_from_odometry,
-    rotor_speeds_in_order,
+    motor_speed_reading,
     setpoint_from_pose,
 )
 from hexa_control.node.parameters import ControlNodeParameters
 from hexa_dynamics.physics.params import VehicleParameters
-from hexa_dynamics.ros.conversions import serialized_command, serialized_odometry, serialized_stamp_ns
+from hexa_dynamics.ros.conversions import serialized_odometry
 from hexa_dynamics.ros.diagnostics import diagnostics_msg
 from hexa_dynamics.ros.node_main import SpinParameters, run
 from hexa_dynamics.ros.ros_parameters import DataclassParameters
@@ -67,8 +67,8 @@ COMMAND_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
 # Deep enough for a trajectory sent ahead in one burst.
 SETPOINT_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
 DIAGNOSTICS_PERIOD = 0.5  # s of wall time
-COUNTERS = (*(refusal.value for refusal in Refusal), 'repeated_odometry', 'saturated_commands',
-            'integrator_clamped_commands')
+COUNTERS = (*(refusal.value for refusal in Refusal), *(refusal.value for refusal in ReadingRefusal),
+            'repeated_odometry', 'saturated_commands', 'integrator_clamped_commands')
 
 
 class ControllerNode(Node):
@@ -158,18 +158,24 @@ class ControllerNode(Node):
 
     def _on_motor_speed(self, data: bytes) -> None:
         try:
-            names, speeds = serialized_command(data, self._motor_speed_layout)  # a JointState's
-        except RuntimeError:  # not a JointState at all; the dynamics node is the only publisher
+            measured = motor_speed_reading(data, self._motor_speed_layout, self._loop.controller.vehicle.rotor_names)
+        except RefusedInputError as refusal:
+            self._refuse(refusal)
             return
-        measured = rotor_speeds_in_order(names, speeds, serialized_stamp_ns(data),
-                                         self._loop.controller.vehicle.rotor_names)
-        if measured is None:
-            return  # not this vehicle's rotors
-        for found in self._loop.on_rotor_speeds(*measured):
+        stamp = measured[1]
+        judgement = self._loop.on_rotor_speeds(*measured)
+        if judgement.refused is not None:
+            self._counters[judgement.refused.value] += 1
+            self._warnings.warning(judgement.refused.value, f'motor_speed stamped {stamp * 1e-9:.3f} s refused '
+                                   f'({judgement.refused.value}): the newest state flown is at '
+                                   f'{(self._loop.newest_stamp or 0) * 1e-9:.3f} s')
+        for found in judgement.found:
             self.get_logger().warning(
                 f'rotor {found.rotor + 1} has stopped (measured far below its command since '
                 f'{found.suspect_since_ns * 1e-9:.3f} s, declared at {found.detected_ns * 1e-9:.3f} s): '
                 'mixing around it, yaw last')
+        for rotor in judgement.restored:
+            self.get_logger().warning(f'rotor {rotor + 1} turns with its command again: taken back into the mix')
 
     def _publish_diagnostics(self) -> None:
         output = self._loop.last_output

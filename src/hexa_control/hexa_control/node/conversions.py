@@ -18,7 +18,14 @@ from geometry_msgs.msg import PoseStamped
 from hexa_control.control.interfaces import FlightState, Setpoint
 from hexa_dynamics.physics.frames import FrameConvention, frame_convention
 from hexa_dynamics.physics.rotations import Quaternion, heading, quaternion_to_rotation_matrix, rotate
-from hexa_dynamics.ros.conversions import OdometryFields, ns_from_time, quaternion_from_msg
+from hexa_dynamics.ros.conversions import (
+    OdometryFields,
+    ns_from_time,
+    quaternion_from_msg,
+    serialized_command,
+    serialized_stamp_ns,
+)
+from hexa_dynamics.ros.serialized_messages import SerializedJointState
 
 
 class Refusal(enum.Enum):
@@ -32,6 +39,7 @@ class Refusal(enum.Enum):
     SETPOINT_QUEUE_FULL = 'rejected_setpoint_queue_full'
     ODOMETRY_OUT_OF_BOUNDS = 'rejected_odometry_out_of_bounds'
     SETPOINT_OUT_OF_BOUNDS = 'rejected_setpoint_out_of_bounds'
+    MOTOR_SPEED_MALFORMED = 'rejected_motor_speed_malformed'  # not a JointState of this vehicle's rotors, or not finite
 
     @classmethod
     def of(cls, kind: str, problem: str) -> Refusal:
@@ -133,6 +141,23 @@ def setpoint_from_pose(msg: PoseStamped, frames: WorldFrames, fallback: FrameCon
         return Setpoint(core_position, attitude=q), ns_from_time(msg.header.stamp)
     # The heading of the body x axis: a direction, not an Euler angle of the attitude loop.
     return Setpoint(core_position, yaw=heading(q)), ns_from_time(msg.header.stamp)
+
+
+def motor_speed_reading(data: bytes, layout: SerializedJointState,
+                        rotor_names: Sequence[str]) -> tuple[tuple[float, ...], int]:
+    """The measured speeds in rotor order and the stamp, ns, of a serialised motor_speed message;
+    RefusedInputError (MOTOR_SPEED_MALFORMED) when it is no JointState of these rotors with finite speeds."""
+    try:
+        names, speeds = serialized_command(data, layout)
+    except RuntimeError as error:  # rclpy's deserialiser: not a JointState at all
+        raise RefusedInputError(Refusal.MOTOR_SPEED_MALFORMED,
+                                f'motor_speed that does not deserialise: {error}') from None
+    stamp = serialized_stamp_ns(data)
+    reading = rotor_speeds_in_order(names, speeds, stamp if stamp is not None else 0, rotor_names)
+    if reading is None or stamp is None:
+        raise RefusedInputError(Refusal.MOTOR_SPEED_MALFORMED, f'motor_speed with {len(speeds)} speeds named '
+                                f'{list(names)[:8]}, or not finite: not the {len(rotor_names)} rotors of this vehicle')
+    return reading
 
 
 def rotor_speeds_in_order(names: Sequence[str], speeds: Sequence[float], stamp_ns: int,

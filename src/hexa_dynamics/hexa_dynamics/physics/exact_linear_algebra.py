@@ -55,3 +55,92 @@ def pseudo_inverse(rows: Sequence[Sequence[float]]) -> Matrix:
     n = len(matrix[0])
     return tuple(tuple(math.fsum(basis[k][r] * inverse[k][c] for k in range(m)) for c in range(m))
                  for r in range(n))
+
+
+def _cholesky(matrix: Sequence[Sequence[float]]) -> list[list[float]]:
+    """The lower Cholesky factor of a symmetric positive definite matrix; ValueError if it is not one."""
+    size = len(matrix)
+    factor = [[0.0] * size for _ in range(size)]
+    for i in range(size):
+        for j in range(i + 1):
+            value = matrix[i][j] - sum(factor[i][k] * factor[j][k] for k in range(j))
+            if i == j:
+                if not value > 0.0:
+                    raise ValueError('the matrix is not positive definite')
+                factor[i][i] = math.sqrt(value)
+            else:
+                factor[i][j] = value / factor[j][j]
+    return factor
+
+
+def _cholesky_solve(factor: Sequence[Sequence[float]], rhs: Sequence[float]) -> list[float]:
+    size = len(factor)
+    y = [0.0] * size
+    for i in range(size):
+        y[i] = (rhs[i] - sum(factor[i][k] * y[k] for k in range(i))) / factor[i][i]
+    x = [0.0] * size
+    for i in reversed(range(size)):
+        x[i] = (y[i] - sum(factor[k][i] * x[k] for k in range(i + 1, size))) / factor[i][i]
+    return x
+
+
+class BoxLeastSquares:
+    """min ||M x - b||² over 0 <= x <= upper, for one full-column-rank M and many b: a primal active set.
+
+    The Gram matrix MᵀM is formed once and each free set's Cholesky factor is kept, so a solve is
+    a few small triangular solves; each starts from the last solution, which for a controller's
+    consecutive periods is usually already the right active set (one iteration). The problem is
+    strictly convex, so the answer is scipy's `lsq_linear` one up to round-off, in plain floats.
+    """
+
+    def __init__(self, rows: Sequence[Sequence[float]], upper: float) -> None:
+        self._rows = [[float(v) for v in row] for row in rows]
+        n = len(self._rows[0])
+        self._n, self._upper = n, float(upper)
+        self._gram = [[math.fsum(row[i] * row[j] for row in self._rows) for j in range(n)] for i in range(n)]
+        _cholesky(self._gram)  # refuses a rank-deficient M now, not mid-flight
+        self._factors: dict[tuple[int, ...], list[list[float]]] = {}
+        self._last = [0.0] * n
+
+    def solve(self, target: Sequence[float]) -> tuple[float, ...]:
+        n, upper, gram = self._n, self._upper, self._gram
+        c = [sum(row[j] * b for row, b in zip(self._rows, target) if b) for j in range(n)]
+        scale = max([1.0, *map(abs, c)])
+        x = list(self._last)
+        # -1 at the lower bound, +1 at the upper one, 0 free
+        status = [-1 if v <= 0.0 else (1 if v >= upper else 0) for v in x]
+        for _ in range(8 * n + 8):  # every iteration fixes or frees one variable; a few suffice
+            free = tuple(i for i in range(n) if status[i] == 0)
+            if free:
+                factor = self._factors.get(free)
+                if factor is None:
+                    factor = self._factors[free] = _cholesky([[gram[i][j] for j in free] for i in free])
+                rhs = [c[i] - sum(gram[i][j] * x[j] for j in range(n) if status[j]) for i in free]
+                wanted = _cholesky_solve(factor, rhs)
+                step, blocking = 1.0, None
+                for i, value in zip(free, wanted):
+                    change = value - x[i]
+                    if value < 0.0 and change < 0.0 and -x[i] / change < step:
+                        step, blocking = -x[i] / change, (i, -1)
+                    elif value > upper and change > 0.0 and (upper - x[i]) / change < step:
+                        step, blocking = (upper - x[i]) / change, (i, 1)
+                for i, value in zip(free, wanted):
+                    # A full step lands on the free set's minimum itself: the answer then depends only on
+                    # the final active set, not on the path (x + (v - x) need not be v in floats).
+                    x[i] = value if blocking is None else x[i] + step * (value - x[i])
+                if blocking is not None:
+                    index, side = blocking
+                    x[index], status[index] = (0.0 if side < 0 else upper), side
+                    continue
+            gradient = [sum(gram[i][j] * x[j] for j in range(n)) - c[i] for i in range(n)]
+            released, worst = None, 1e-12 * scale
+            for i in range(n):
+                # At the lower bound the gradient must not point inwards (< 0), at the upper not outwards (> 0):
+                # gradient * status > 0 is how much the objective falls per unit that x_i leaves its bound.
+                if status[i] and gradient[i] * status[i] > worst:
+                    released, worst = i, gradient[i] * status[i]
+            if released is None:
+                break
+            status[released] = 0
+        self._last = x
+        return tuple(x)
