@@ -1,6 +1,7 @@
 """The bench node recording live lockstep flights of a quaternion vehicle and its Euler shadow."""
 
 import signal
+import time
 from collections import Counter
 
 import numpy as np
@@ -118,6 +119,27 @@ def test_unwritable_output_folder_stops_the_bench_at_start(start_node, tmp_path)
     bench = start_node('hexa_bench', 'bench_node', parameters={'output_dir': str(blocker / 'results')})
     assert bench.wait(timeout=STARTUP) != 0
     assert 'cannot take a recording' in bench.output
+
+
+def test_a_bench_that_hears_nothing_leaves_an_empty_bag_says_so_and_never_writes_over_an_earlier_run(
+        start_node, tmp_path):
+    output = tmp_path / 'quiet'
+    bench = start_node('hexa_bench', 'bench_node', parameters={'output_dir': str(output), 'vehicles': ['/']})
+    deadline = time.monotonic() + STARTUP
+    while not (output / 'bag' / 'metadata.yaml').exists() and time.monotonic() < deadline and bench.poll() is None:
+        time.sleep(0.05)  # polling the folder: the bag is made at start, before any message
+    assert (output / 'bag' / 'metadata.yaml').exists(), bench.output
+    assert bench.stop() == 0
+    assert list(read_recording(output / 'bag')) == [] and 'heard no odometry of /' in bench.output
+    written = {name: (output / name).read_bytes() for name in ('poses.csv', 'divergence.csv', 'divergence.png')}
+    for leftover in ('bag', 'poses.csv', 'divergence.png'):  # an earlier run's results, whichever is left
+        folder = tmp_path / f'again_{leftover}'
+        folder.mkdir()
+        (folder / leftover).write_bytes(b'an earlier run')
+        again = start_node('hexa_bench', 'bench_node', parameters={'output_dir': str(folder), 'vehicles': ['/']})
+        assert again.wait(timeout=STARTUP) != 0 and f'it holds {leftover} of an earlier run' in again.output
+        assert (folder / leftover).read_bytes() == b'an earlier run'
+    assert {name: (output / name).read_bytes() for name in written} == written
 
 
 def test_recording_pauses_and_resumes_by_parameter_and_service(probe, start_node, tmp_path):

@@ -3,6 +3,9 @@
 import pathlib
 import re
 
+import pytest
+
+from hexa_dynamics.physics.parameter_spec import parameter_fields
 from hexa_dynamics.ros.parameter_table import load, markdown_table
 
 DOCS = pathlib.Path(__file__).resolve().parents[1] / 'docs'
@@ -27,6 +30,24 @@ def test_parameter_tables_match_the_code():
         assert match, f'{document} has no parameter table for {key}'
         assert match.group(1) == markdown_table([load(spec) for spec in specs]), (
             f'{document} is stale: regenerate with python -m hexa_dynamics.ros.parameter_table {" ".join(specs)}')
+
+
+@pytest.mark.parametrize('spec', sorted({spec for _, specs in TABLES.values() for spec in specs}))
+def test_every_range_a_node_describes_is_enforced_by_its_dataclass(spec):
+    """Each node's descriptors and its dataclass take their ranges from one place: each bound holds in both
+    (BenchParameters once took bag_split_seconds = -1)."""
+    cls = load(spec)
+    for f in parameter_fields(cls):
+        low, high = f.metadata['minimum'], f.metadata['maximum']
+        for outside in ([low - 1.0 - abs(low)] if low is not None else []) + ([2.0 * high + 1.0] if high else []):
+            with pytest.raises(ValueError, match=f.name):
+                cls(**{f.name: outside})
+        if f.metadata['positive']:
+            with pytest.raises(ValueError, match=f.name):
+                cls(**{f.name: low})
+        if f.metadata['choices']:
+            with pytest.raises(ValueError, match=f.name):
+                cls(**{f.name: 'none of them'})
 
 
 def test_every_test_docs_equations_names_exists():

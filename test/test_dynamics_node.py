@@ -267,6 +267,10 @@ def test_pause_holds_free_running_time_and_resume_goes_on(probe, start_node):
 def test_command_timeout_spins_motors_down_and_control_returns(probe, start_node):
     node = start_node('hexa_dynamics', 'dynamics_node', parameters={'command_timeout': 0.3})
     motors = probe.subscribe('motor_speed', JointState)
+    # Before the first command nothing flies the vehicle: the failsafe holds, and the status is WARN, not OK.
+    first = _latest_diagnostics(probe, node, timeout=STARTUP)
+    assert first['failsafe_active'] == 'True' and first['_level'] == '1'  # DiagnosticStatus.WARN
+    assert 'waiting for the first command' in first['_message']
     sending = {'on': True}
     publisher = probe.publisher('command/motor_speed', JointState)
     probe.node.create_timer(0.01, lambda: sending['on'] and publisher.publish(command_to_msg([300.0] * 6, 0)))
@@ -593,3 +597,23 @@ def test_a_rotor_stopped_at_run_time_spins_down_through_its_lag_and_is_named(pro
     assert values['active_faults'] == 'rotor 3 stopped'
     refused = probe.set_parameter('/hexa_dynamics', 'rotor_efficiency', [1.0, 1.0, 1.0, 1.0, 1.0, 1.5])
     assert not refused.successful and 'rotor_efficiency' in refused.reason
+
+
+def test_a_stalled_lockstep_world_warns_after_one_second_naming_who_it_waits_for(probe, start_node):
+    """Nobody answers the first state: within a second and a little the log and /diagnostics say so, by name."""
+    from diagnostic_msgs.msg import DiagnosticStatus
+
+    received = probe.subscribe('/diagnostics', DiagnosticArray)
+    node = _lockstep(start_node, lockstep_recorders=['/nobody_records'])
+
+    def warned():
+        return [s for m in received for s in m.status
+                if s.name.startswith('hexa_dynamics') and s.level == DiagnosticStatus.WARN and 'stalled' in s.message]
+
+    probe.spin_until(lambda: warned() and 'lockstep: waiting' in node.output, STARTUP, 'the stall warning',
+                     watch=[node])
+    line = next(line for line in node.output.splitlines() if 'lockstep: waiting' in line)
+    waited = float(line.split('lockstep: waiting ')[1].split(' s')[0])
+    print(line)
+    assert 1.0 <= waited < 1.9 and 'for: / command, /nobody_records recorded' in line  # named, from 1 s on
+    assert 'waiting for / command, /nobody_records recorded' in warned()[0].message

@@ -51,6 +51,7 @@ from hexa_dynamics.ros.transforms import LATCHED_QOS
 
 MESSAGE_CLASSES = {'nav_msgs/msg/Odometry': Odometry, 'geometry_msgs/msg/PoseStamped': PoseStamped,
                    'sensor_msgs/msg/Imu': Imu, 'sensor_msgs/msg/JointState': JointState}
+OUTPUTS = ('bag', 'poses.csv', 'divergence.csv', 'divergence.png')  # what a bench writes into its output_dir
 # Deep reliable queues: what the world does not wait for (commands) still has room.
 RECORD_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
 
@@ -66,8 +67,12 @@ class BenchNode(Node):
         self._output = Path(parameters.output_dir)
         try:
             ensure_writable(self._output)
+            earlier = [name for name in OUTPUTS if (self._output / name).exists()]
+            if earlier:  # an earlier run's results: never written over
+                raise FileExistsError(f'it holds {", ".join(earlier)} of an earlier run; choose a new folder')
             self._recorder = BagRecorder(self._output / 'bag', parameters.bag_split_seconds)
-        except (OSError, FileExistsError) as error:
+            self._recorder.open()  # the bag exists from the start, empty until a message comes
+        except OSError as error:
             raise ValueError(f'output_dir {str(self._output)!r} cannot take a recording: {error}') from None
         self._poses: dict[str, list[PoseSample]] = {v: [] for v in parameters.vehicles}
         self._finished = False
@@ -169,6 +174,9 @@ class BenchNode(Node):
             self.get_logger().warning('stopped by SIGHUP, the process that started this bench is gone: the bag '
                                       'is closed; poses.csv and divergence.csv/png are not written')
             return
+        if not any(self._recorder.counts.get(topic_in(v, 'odom'), 0) for v in self._settings.vehicles):
+            self.get_logger().warning(f'heard no odometry of {", ".join(self._settings.vehicles)}: the bag holds '
+                                      f'{sum(self._recorder.counts.values())} messages and poses.csv no pose')
         write_poses(self._output / 'poses.csv', self._poses)
         write_divergence(self._output, self._poses, self._settings.vehicles)
 

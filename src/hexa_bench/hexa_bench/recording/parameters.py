@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from hexa_dynamics.physics.parameter_spec import described
+from hexa_dynamics.physics.parameter_spec import check_described, described
 
 
 @dataclass(frozen=True)
@@ -31,3 +31,4 @@ class BenchParameters:
             raise ValueError(f'vehicles must not repeat a namespace, got {self.vehicles!r}')
         if not self.output_dir:
             raise ValueError('output_dir must not be empty')
+        check_described(self)  # bag_split_seconds' range, as the node's descriptor gives it

@@ -64,6 +64,11 @@ class BagRecorder:
         if path.exists():
             raise FileExistsError(f'{path} already exists; choose a new output folder')
 
+    def open(self) -> None:
+        """Create the bag now (a whole, empty MCAP file), not at the first message; once."""
+        if self._writer is None:
+            self._open()
+
     def _open(self) -> None:
         target = self.path / f'part_{self._part:04d}' if self.split_seconds > 0 else self.path
         if self.split_seconds > 0:

@@ -27,6 +27,8 @@ from hexa_dynamics.ros.conversions import (
 )
 from hexa_dynamics.ros.serialized_messages import SerializedJointState
 
+UNIT_TOLERANCE = 1e-3  # how far from 1 the norm of a message's orientation may be (RViz warns at about 5e-3)
+
 
 class Refusal(enum.Enum):
     """Why an input was not used. The value is its counter name in /diagnostics."""
@@ -100,10 +102,13 @@ def _finite(kind: str, values: tuple[float, ...]) -> None:
 
 
 def _unit_quaternion(kind: str, q: Quaternion) -> Quaternion:
+    """q scaled to unit norm; refused unless it is a unit quaternion to within UNIT_TOLERANCE (float32
+    sources are 1e-7 off, a quaternion of a message left at its zero default or built wrongly is not)."""
     norm = math.sqrt(sum(c * c for c in q))
-    if not 0.5 < norm < 1.5:
+    if not abs(norm - 1.0) <= UNIT_TOLERANCE:
         raise RefusedInputError(Refusal.of(kind, 'non_finite'),
-                                f'{kind} orientation is not a unit quaternion (norm {norm:.3g})')
+                                f'{kind} orientation is not a unit quaternion (norm {norm:.6g}, off 1 by more '
+                                f'than {UNIT_TOLERANCE:g})')
     return (q[0] / norm, q[1] / norm, q[2] / norm, q[3] / norm)
 
 

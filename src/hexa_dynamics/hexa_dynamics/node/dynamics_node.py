@@ -249,8 +249,8 @@ class DynamicsNode(Node):
                 level, message = DiagnosticStatus.ERROR, f'model halted: {sim.halted_reason}'
             elif sim.failsafe_active and sim.counters['commands_accepted'] and not self._world.settings.lockstep:
                 level, message = DiagnosticStatus.WARN, 'failsafe: command timeout, motors spun down'
-            elif sim.failsafe_active:
-                level, message = DiagnosticStatus.OK, 'waiting for the first command; motors off'
+            elif sim.failsafe_active:  # nothing flies this vehicle yet: not OK, though nothing is broken
+                level, message = DiagnosticStatus.WARN, 'failsafe: waiting for the first command; motors off'
             else:
                 level, message = world_level, world_message
             faults = sim.vehicle.fault_text()

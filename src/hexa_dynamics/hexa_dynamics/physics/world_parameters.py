@@ -80,7 +80,7 @@ class WorldParameters:
         'still republished. Start paused to let every subscriber join before t = 0 moves.',
     )
     lockstep_warn_after: float = described(
-        2.0, 'Lockstep: wall-clock wait after which a (throttled) warning is logged and /diagnostics says WARN '
+        1.0, 'Lockstep: wall-clock wait after which a (throttled) warning is logged and /diagnostics says WARN '
         'with what the loop waits for, s.', minimum=0.01, maximum=3600.0,
     )  # s
 

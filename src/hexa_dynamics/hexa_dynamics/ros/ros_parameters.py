@@ -76,12 +76,11 @@ class DataclassParameters:
     def _declare(self, f: Field, default: Any) -> None:
         meta = f.metadata
         kind = _parameter_type(default, str(f.type))
+        # Every parameter is statically typed, an empty list too: its element type comes from the field's
+        # annotation, so `ros2 param describe` says 'boolean array' (not rclpy's guess for [], 'byte array')
+        # and a set of the wrong type is refused by rclpy and changes nothing.
         descriptor = ParameterDescriptor(
-            name=f.name, type=kind.value, description=meta['description'], read_only=meta['read_only'],
-            # An empty list default says nothing of its element type, so such a list is typed by
-            # what it is given; the dataclass still checks every element.
-            dynamic_typing=default == (),
-        )
+            name=f.name, type=kind.value, description=meta['description'], read_only=meta['read_only'])
         if meta['choices']:
             descriptor.additional_constraints = 'one of: ' + ', '.join(meta['choices'])
         if isinstance(default, float) and (meta['minimum'] is not None or meta['maximum'] is not None):
@@ -94,7 +93,19 @@ class DataclassParameters:
             descriptor.integer_range = [IntegerRange(from_value=int(meta['minimum']), to_value=int(meta['maximum']),
                                                      step=1)]
         try:
-            self._node.declare_parameter(f.name, _ros_value(default), descriptor)
+            if default == ():
+                # rclpy cannot declare a typed empty list (it infers 'byte array' from []), and rcl reads an
+                # empty list in a parameters file or `-p name:=[]` (what `ros2 param dump` writes) as no value:
+                # declare the type, give an empty one the typed empty list, and only then make it read-only.
+                writable = ParameterDescriptor()
+                writable.name, writable.type, writable.description = f.name, kind.value, descriptor.description
+                declared = self._node.declare_parameter(f.name, kind, writable)
+                if declared.type_ == Parameter.Type.NOT_SET:
+                    self._node.set_parameters([Parameter(f.name, kind, [])])
+                if descriptor.read_only:
+                    self._node.set_descriptor(f.name, descriptor)
+            else:
+                self._node.declare_parameter(f.name, _ros_value(default), descriptor)
         except Exception as error:  # rclpy raises several unrelated types for a bad override
             raise ParameterError(f'parameter {f.name!r}: {error}', f.name) from None
 
