@@ -54,10 +54,10 @@ def test_a_dump_of_every_node_fed_back_starts_the_same_node_with_the_same_values
         assert process.stop() == 0, process.output[-2000:]
     files = {}
     for name, text in first.items():
-        # The bench refuses to record over a recording: its dump goes to a fresh folder, else unchanged.
-        text = text.replace(str(tmp_path / 'bench'), str(tmp_path / 'again')) if name == '/hexa_bench' else text
         files[name] = tmp_path / f'{name.strip("/").replace("/", "__")}.yaml'
-        files[name].write_text(text)
+        # The bench refuses to record over a recording: its dump goes to a fresh folder, else unchanged.
+        files[name].write_text(text.replace(str(tmp_path / 'bench'), str(tmp_path / 'again'))
+                               if name == '/hexa_bench' else text)
     again = _dump_all(probe, _start_all(start_node, tmp_path, files))
     for name in first:
         expected = first[name].replace(str(tmp_path / 'bench'), str(tmp_path / 'again'))
