@@ -165,3 +165,68 @@ def test_a_slow_recorder_free_running_is_reported_and_fails_strict(domain_id, tm
     code, stderr, summary = _fly_with_a_stalled_bench(domain_id, tmp_path, 'strict', '--strict')
     assert code == 1 and 'hexa_suite: FAILED: /hexa1/odom: the bag holds' in stderr, stderr
     assert summary['status'] == 'failed'
+
+
+SLOW_DISK = '''# Loaded by every process of the run (PYTHONPATH); slows the bench's writes alone, as a slow disk would.
+import os, sys, time
+if os.path.basename(sys.argv[0]) == 'bench_node':
+    from hexa_bench.recording import committed_file
+    _write = committed_file.CommittedFile._write
+    def _slow_write(self, data, offset):
+        time.sleep({delay})
+        return _write(self, data, offset)
+    committed_file.CommittedFile._write = _slow_write
+'''
+LOSSLESS = 'duration: 6.0\nmode: position\nsetpoints:\n  - {t: 0.0, position: [0.0, 0.0, 1.0]}\n' \
+           '  - {t: 3.0, position: [1.0, 0.0, 1.5]}\n'
+
+
+def _fly_lossless(domain_id, tmp_path, name, environment=None, during=None):
+    """A lockstep flight of two vehicles; during(bench_pid, probe) runs once the world passes 2 s of sim time."""
+    from rosgraph_msgs.msg import Clock
+
+    scenario = tmp_path / 'lossless.yaml'
+    scenario.write_text(LOSSLESS)
+    probe = RosProbe(domain_id)
+    clock = probe.subscribe('/clock', Clock, qos=1)
+    process = subprocess.Popen([SUITE, str(scenario), '--vehicles', '2', '--domain-id', str(domain_id), '--quiet',
+                                '--output', str(tmp_path / name)], env=ros_environment(domain_id) | (environment or {}),
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        if during is not None:
+            probe.spin_until(lambda: clock and clock[-1].clock.sec >= 2, 120.0, 'two seconds of flight')
+            during(child_running(process.pid, 'bench_node'), probe)
+        stdout, stderr = process.communicate(timeout=300)
+    finally:
+        probe.close()
+        if process.poll() is None:
+            process.kill()
+    print(stdout[-1500:])
+    assert process.returncode == 0, stderr[-3000:]
+    return _assert_every_state_recorded(tmp_path / name, ['/hexa1', '/hexa2'], ['/hexa1', '/hexa2'], 6.0)
+
+
+def test_a_bench_stopped_for_two_seconds_mid_flight_under_load_loses_no_state(busy_cores, domain_id, tmp_path):
+    """SIGSTOP freezes the bench, its DDS threads too, with up to lockstep_recorder_lag states it has not
+    taken; the world waits, and withholds the republishes that would push those out of the writers'
+    history (World.may_publish). Every state is in the bag exactly once."""
+    def stall(bench, probe):
+        os.kill(bench, signal.SIGSTOP)
+        deadline = time.monotonic() + 2.0
+        try:
+            probe.spin_until(lambda: time.monotonic() > deadline, 5.0, 'the stall')  # spins; the wait is the point
+        finally:
+            os.kill(bench, signal.SIGCONT)
+
+    _fly_lossless(domain_id, tmp_path, 'stopped', during=stall)
+
+
+def test_a_bench_on_a_slow_disk_slows_the_flight_and_loses_no_state(busy_cores, domain_id, tmp_path):
+    """Every write of the bench's bag takes 20 ms (a sitecustomize in the run's PYTHONPATH slows it):
+    the bench falls behind by its lag at every checkpoint, and the world waits for it, losslessly."""
+    slow = tmp_path / 'slow_disk'
+    slow.mkdir()
+    (slow / 'sitecustomize.py').write_text(SLOW_DISK.format(delay=0.02))
+    started = time.monotonic()
+    _fly_lossless(domain_id, tmp_path, 'slow', {'PYTHONPATH': f'{slow}:{os.environ["PYTHONPATH"]}'})
+    print(f'slow disk: flown in {time.monotonic() - started:.1f} s of wall time')

@@ -191,6 +191,33 @@ def test_a_lagging_recorder_holds_the_world_only_past_its_lag_and_at_the_end():
     assert world.awaiting() == []
 
 
+def test_no_publish_pushes_a_state_a_recorder_lacks_out_of_the_writers_history():
+    """A recorder stopped with states unrecorded: the republishes that fill the history stop before they
+    would push the oldest unrecorded state out; it comes back once the recorder says it holds it."""
+    setup, settings = _split({'lockstep': True, 'lockstep_recorders': ('/bench',), 'lockstep_recorder_lag': 4})
+    world = World(settings, {'/a': Simulator(VehicleParameters(), setup, settings)}, history_depth=10)
+    sim = world.vehicles['/a']
+    world.note_published()  # t = 0
+    for _ in range(3):  # the bench has not spoken yet: copies of t = 0 replace each other freely
+        assert world.may_publish
+        world.note_published()
+    world.acknowledge('/bench', 0)
+    for _ in range(5):  # the bench stays at 0: the world goes on to 20 ms, four periods ahead of it
+        assert sim.submit([], [HOVER] * 6, stamp_ns=world.time_ns).accepted and world.ready_to_step
+        world.advance(4)
+        world.note_published()
+    assert sim.submit([], [HOVER] * 6, stamp_ns=world.time_ns).accepted and not world.ready_to_step  # the lag
+    republished = 0
+    while world.may_publish:  # the world waits for the bench, and republishes the state at 20 ms
+        world.note_published()
+        republished += 1
+    # History [0, 0, 0, 0, 4, 8, 12, 16, 20]: one republish fills it, three drop spare copies of 0, one
+    # drops the last 0 (the bench holds it); the next would drop 4 ms, which the bench lacks.
+    assert republished == 5
+    world.acknowledge('/bench', 4_000_000)
+    assert world.may_publish and world.ready_to_step  # 4 ms is held now: it may go, and the bench is in its lag
+
+
 @pytest.mark.parametrize('lag', [-1, 9, 2.5])
 def test_the_recorder_lag_is_a_whole_number_of_periods_within_the_topics_depth(lag):
     with pytest.raises(ValueError, match='lockstep_recorder_lag'):

@@ -45,7 +45,7 @@ from hexa_dynamics.ros.diagnostics import diagnostic_status
 from hexa_dynamics.ros.node_main import SpinParameters, run
 from hexa_dynamics.ros.ros_parameters import DataclassParameters
 from hexa_dynamics.ros.topics import RECORDED_QOS, STATE_QOS, recorded_topic
-from hexa_dynamics.ros.transforms import TransformBroadcaster
+from hexa_dynamics.ros.transforms import TF_QOS, TransformBroadcaster
 
 DIAGNOSTICS_PERIOD = 0.5  # s of wall time between /diagnostics messages
 
@@ -62,7 +62,9 @@ class DynamicsNode(Node):
         self.hosted_nodes = [node for node in nodes if node is not self]
         self._endpoints = [VehicleEndpoint(node, settings, self._on_command, self._reconfigure_vehicle)
                            for node in nodes]
-        self._world = World(settings, {e.namespace: e.sim for e in self._endpoints})
+        # The state writers' history, the shallowest of them: what a lagging recorder can still be sent.
+        self._world = World(settings, {e.namespace: e.sim for e in self._endpoints},
+                            history_depth=min(STATE_QOS.depth, TF_QOS.depth))
         quiet = PublisherEventCallbacks(use_default_callbacks=False)
         self._clock_pub = self.create_publisher(ClockMsg, '/clock', STATE_QOS, event_callbacks=quiet) \
             if settings.publish_clock else None
@@ -78,6 +80,7 @@ class DynamicsNode(Node):
         self._wait_started_wall = time.monotonic()
         self._longest_wait = 0.0
         self._republishes = 0
+        self._republishes_withheld = 0
         self._stopping = threading.Event()
         # Lockstep periods, s: (waiting for the answers, physics, building and publishing the states)
         self._period_costs: collections.deque[tuple[float, float, float]] = collections.deque(maxlen=2_000)
@@ -164,8 +167,11 @@ class DynamicsNode(Node):
             awaiting = self._world.awaiting()
             if not (awaiting or settings.paused):
                 return  # free-running, or a finished world that everyone has answered
-            self._republishes += 1
-            self._send()
+            if self._world.may_publish:
+                self._republishes += 1
+                self._send()
+            else:  # a recorder still lacks the oldest state the writers hold: a republish would drop it
+                self._republishes_withheld += 1
             wait = now - self._wait_started_wall
             self._longest_wait = max(self._longest_wait, wait)
         if wait > settings.lockstep_warn_after and awaiting and not settings.paused:
@@ -193,6 +199,7 @@ class DynamicsNode(Node):
             self._transforms.send((e.transforms, e.messages) for e in self._endpoints)
         if self._clock_pub is not None:
             self._clock_pub.publish(self._clock_msg)
+        self._world.note_published()
         self._last_publish_wall = time.monotonic()
 
     def _publish_static_transforms(self) -> None:
@@ -227,6 +234,7 @@ class DynamicsNode(Node):
             'lockstep_awaited_stamp_ns': world.time_ns if settings.lockstep else '',
             'lockstep_waiting_for': ' '.join(awaiting), 'lockstep_current_wait': f'{waiting:.3f}',
             'lockstep_longest_wait': f'{self._longest_wait:.3f}', 'lockstep_republishes': self._republishes,
+            'lockstep_republishes_withheld': self._republishes_withheld,
             **{f'recorded {r}': stamp for r, stamp in world.recorded_ns.items()},
         }
         if self._period_costs:

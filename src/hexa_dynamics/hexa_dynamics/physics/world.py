@@ -5,11 +5,13 @@ one time. In lockstep it steps past a state only when every vehicle has taken th
 stamped with it and every recorder named in `WorldParameters.lockstep_recorders` has said
 it holds that state (or, with `lockstep_recorder_lag`, the state that many publish periods
 back): a slow recorder slows the loop instead of losing states. With
-`end_time` it stops stepping there and holds, in either mode.
+`end_time` it stops stepping there and holds, in either mode. It never publishes a sample that
+would push out of the state writers' history a state a recorder still lacks (`may_publish`).
 """
 
 from __future__ import annotations
 
+import collections
 from collections.abc import Mapping
 
 from hexa_dynamics.physics.simulation import Simulator
@@ -19,13 +21,17 @@ from hexa_dynamics.physics.world_parameters import WorldParameters
 class World:
     """The vehicles of one process, stepped together."""
 
-    def __init__(self, settings: WorldParameters, vehicles: Mapping[str, Simulator]) -> None:
+    def __init__(self, settings: WorldParameters, vehicles: Mapping[str, Simulator],
+                 history_depth: int | None = None) -> None:
+        """history_depth: how many samples each state topic's writer keeps (KEEP_LAST); None = not tracked."""
         if not vehicles:
             raise ValueError('a world needs at least one vehicle')
         self.settings = settings
         self.vehicles = dict(vehicles)  # namespace -> simulator, in the order given
         self.recorded_ns = {recorder: -1 for recorder in settings.lockstep_recorders}
         self._clock = next(iter(self.vehicles.values()))
+        # The stamps of the samples the state writers hold, oldest first: one per publish, republishes too.
+        self._history: collections.deque[int] = collections.deque(maxlen=history_depth)
 
     @property
     def step_index(self) -> int:
@@ -81,12 +87,36 @@ class World:
 
     @property
     def ready_to_step(self) -> bool:
-        """Lockstep: every answer and every recorder is in, and time is neither held nor at its end."""
+        """Lockstep: every answer and every recorder is in, the state it leads to may go out (`may_publish`),
+        and time is neither held nor at its end."""
         if self.settings.paused or self.finished:
             return False
         floor = self.recorder_floor_ns
         return (all(sim.answered for sim in self.vehicles.values())
-                and all(stamp >= floor for stamp in self.recorded_ns.values()))
+                and all(stamp >= floor for stamp in self.recorded_ns.values()) and self.may_publish)
+
+    def note_published(self) -> None:
+        """The current state went out once more on every state topic: a new state, or a republish."""
+        self._history.append(self.time_ns)
+
+    @property
+    def may_publish(self) -> bool:
+        """Whether one more sample on every state topic keeps, in the writers' history, every state that a
+        lockstep recorder which has spoken does not yet hold.
+
+        A full KEEP_LAST history drops its oldest sample for a new one, and a reliable writer resends
+        only what it still has: a recorder stopped for a while (SIGSTOP, a slow disk) that had not yet
+        taken a state would lose it to the republishes the world sends while it waits. Dropping a
+        sample is safe when another copy of its stamp stays, or when every recorder that has spoken holds
+        it (one that has not may not be matched, and gets only what comes after it is).
+        """
+        history = self._history
+        if history.maxlen is None or len(history) < history.maxlen:
+            return True
+        oldest = history[0]
+        if len(history) > 1 and history[1] == oldest:
+            return True
+        return all(stamp >= oldest for stamp in self.recorded_ns.values() if stamp >= 0)
 
     def advance(self, steps: int) -> None:
         """Integrate every vehicle `steps` physics steps."""
