@@ -38,6 +38,7 @@ from benchmark_node import (
     resident_mb,
 )
 from benchmark_scale import SECTION as SCALE_SECTION
+from benchmark_suite_memory import SECTION as MEMORY_SECTION
 from diagnostic_msgs.msg import DiagnosticArray
 
 from hexa_bench.bringup.processes import NodeProcess, executable_path
@@ -245,10 +246,11 @@ def main() -> int:
              'node loop or message conversion.', '', '## Targets', '', '```', *verdicts, '```', '']
     for title, body in sections:
         lines += [f'## {title}', '', '```', body, '```', '']
-    # The scale benchmark writes its own section (`benchmark.sh scale --update`); keep it.
-    kept = re.search(rf'{re.escape(SCALE_SECTION)}\n.*?(?=\n## |\Z)', args.output.read_text(), re.S) \
-        if args.output.exists() else None
-    args.output.write_text('\n'.join(lines) + (f'\n{kept.group(0).rstrip()}\n' if kept else ''))
+    # The scale and memory benchmarks write their own sections (`benchmark.sh scale|memory --update`); keep them.
+    earlier = args.output.read_text() if args.output.exists() else ''
+    kept = [found.group(0).rstrip() for heading in (MEMORY_SECTION, SCALE_SECTION)
+            if (found := re.search(rf'{re.escape(heading)}\n.*?(?=\n## |\Z)', earlier, re.S))]
+    args.output.write_text('\n'.join(lines) + ''.join(f'\n{section}\n' for section in kept))
     print('\n'.join(verdicts))
     print(f'wrote {args.output}')
     return 0 if all(v.startswith('PASS') for v in verdicts) else 1

@@ -163,11 +163,11 @@ def report(runs: list[dict]) -> tuple[list[str], list[str]]:
     return lines, verdicts
 
 
-def update(path: Path, body: str) -> None:
-    """Replace (or append) this benchmark's section of a Markdown file."""
+def update(path: Path, heading: str, body: str) -> None:
+    """Replace (or append) one benchmark's section, under its heading, of a Markdown file."""
     text = path.read_text() if path.exists() else '# Benchmarks\n'
-    section = f'{SECTION}\n\n{body}\n'
-    pattern = re.compile(rf'{re.escape(SECTION)}\n.*?(?=\n## |\Z)', re.S)
+    section = f'{heading}\n\n{body}\n'
+    pattern = re.compile(rf'{re.escape(heading)}\n.*?(?=\n## |\Z)', re.S)
     text = pattern.sub(lambda _m: section.rstrip('\n'), text) if pattern.search(text) else \
         text.rstrip('\n') + '\n\n' + section
     path.write_text(text if text.endswith('\n') else text + '\n')
@@ -196,7 +196,7 @@ def main() -> int:
                       '```', *lines, *verdicts, '```'])
     print(body)
     if args.update:
-        update(args.update, body)
+        update(args.update, SECTION, body)
         print(f'updated {args.update}')
     return 0 if all(v.startswith('PASS') for v in verdicts) else 1
 

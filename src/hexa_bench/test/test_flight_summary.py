@@ -123,3 +123,29 @@ def test_flight_png_draws_tracks_of_no_extent(tmp_path):
     assert drawn == tmp_path / 'flight.png' and drawn.read_bytes()[:4] == b'\x89PNG'
     assert plot_flight(tmp_path / 'none.png', SCENARIO, [FlownVehicle('/hexa9', (0.0, 0.0, 0.0))],
                        tmp_path / 'bag') is None  # no odometry of that vehicle: no figure
+
+
+def test_a_stamp_written_behind_a_later_one_is_named_not_miscounted(tmp_path):
+    """The summary reads the bag once, remembering only each topic's last stamp: a stamp below it cannot
+    come from the bench (it writes each topic's states in order), so it is named, never counted twice."""
+    recorder = BagRecorder(tmp_path / 'bag')
+    for logged, k in enumerate((0, 1, 2, 1, 3)):  # logged in order, the fourth stamped behind the third
+        msg = Odometry()
+        msg.header.stamp = time_from_ns(k * PERIOD_NS)
+        msg.pose.pose.orientation.w = 1.0
+        recorder.write('/hexa1/odom', 'nav_msgs/msg/Odometry', serialize_message(msg), logged * PERIOD_NS)
+    recorder.close()
+    summary = summarise(SCENARIO, VEHICLES[:1], tmp_path / 'bag', _world(), lockstep=True, strict=False)
+    assert summary.vehicles['/hexa1'].recorded['odom'] == 4
+    assert '/hexa1/odom: 1 messages in the bag are stamped before one written ahead of them' in summary.problems
+
+
+def test_the_flight_figure_keeps_a_bounded_evenly_spaced_track_and_its_end():
+    from hexa_bench.bringup.flight_figure import Thinned
+
+    thinned = Thinned(limit=10)
+    for k in range(1000):
+        thinned.add((float(k),))
+    kept = [point[0] for point in thinned.points]
+    steps = {b - a for a, b in zip(kept[:-2], kept[1:-1])}
+    assert len(kept) <= 21 and kept[0] == 0.0 and kept[-1] == 999.0 and len(steps) == 1

@@ -101,24 +101,42 @@ def apply_faults(set_parameter: Callable[[str, str, Any], Any], node: str,
             raise RuntimeError(f'{node} refused {name} = {value}: {result.reason}')
 
 
-def fault_figures(events: Sequence[FaultEvent], times: Sequence[float], altitudes: Sequence[float],
-                  yaw_rates: Sequence[float], detected_at: float | None) -> dict[str, Any]:
-    """A vehicle's flight around its first fault: the summary's figures (empty without faults).
+class FaultWindow:
+    """A vehicle's flight around its first fault, taken one recorded state at a time: the summary's figures.
 
-    times, altitudes (m, up) and yaw_rates (rad/s) are the recorded states in order;
+    Each state is (t, altitude, yaw rate): s of sim time, m up, rad/s, in stamp order;
     detected_at is the sim time the controller first found a stopped rotor (its /diagnostics
     `first_failure_detected_s`), None if it never did.
     """
-    if not events or not times:
-        return {}
-    at = events[0].t
-    before = [z for t, z in zip(times, altitudes) if t <= at]
-    after = [(z, r) for t, z, r in zip(times, altitudes, yaw_rates) if t >= at]
-    figures: dict[str, Any] = {'fault_at_s': at, 'detection_latency_s': math.nan,
-                               'peak_altitude_loss_m': math.nan, 'mean_yaw_rate_after_rad_s': math.nan}
-    if before and after:
-        figures['peak_altitude_loss_m'] = max(0.0, before[-1] - min(z for z, _r in after))
-        figures['mean_yaw_rate_after_rad_s'] = sum(r for _z, r in after) / len(after)
-    if detected_at is not None:
-        figures['detection_latency_s'] = detected_at - at
-    return figures
+
+    def __init__(self, events: Sequence[FaultEvent], detected_at: float | None) -> None:
+        self._at = events[0].t if events else None
+        self._detected_at = detected_at
+        self._altitude_at_fault: float | None = None  # the last state at or before the fault
+        self._lowest_after = math.inf
+        self._yaw_rates_after = 0.0
+        self._after = 0
+
+    def add(self, t: float, altitude: float, yaw_rate: float) -> None:
+        at = self._at
+        if at is None:
+            return
+        if t <= at:
+            self._altitude_at_fault = altitude
+        if t >= at:
+            self._lowest_after = min(self._lowest_after, altitude)
+            self._yaw_rates_after += yaw_rate
+            self._after += 1
+
+    def figures(self, any_state: bool) -> dict[str, Any]:
+        """The figures; empty without faults or without a recorded state."""
+        if self._at is None or not any_state:
+            return {}
+        figures: dict[str, Any] = {'fault_at_s': self._at, 'detection_latency_s': math.nan,
+                                   'peak_altitude_loss_m': math.nan, 'mean_yaw_rate_after_rad_s': math.nan}
+        if self._altitude_at_fault is not None and self._after:
+            figures['peak_altitude_loss_m'] = max(0.0, self._altitude_at_fault - self._lowest_after)
+            figures['mean_yaw_rate_after_rad_s'] = self._yaw_rates_after / self._after
+        if self._detected_at is not None:
+            figures['detection_latency_s'] = self._detected_at - self._at
+        return figures

@@ -14,19 +14,57 @@ from pathlib import Path
 
 from hexa_bench.bringup.flight_summary import FlownVehicle, setpoint_error, target_at
 from hexa_bench.bringup.scenario import Scenario
-from hexa_bench.recording.recorder import read_recording
+from hexa_bench.recording.recorder import read_raw
 from hexa_bench.recording.topics import topic_in
 from hexa_dynamics.physics.rotations import heading
-from hexa_dynamics.ros.conversions import ns_from_time, quaternion_from_msg
+from hexa_dynamics.ros.conversions import serialized_odometry
+
+MAX_POINTS = 3000  # per vehicle: more than the figure's 1200 pixels across show
+
+
+class Thinned:
+    """Every k-th point of a stream, k doubling whenever more than twice `limit` are kept: evenly
+    spaced, at most 2 × limit points, however long the stream."""
+
+    def __init__(self, limit: int = MAX_POINTS) -> None:
+        self._kept: list[tuple[float, ...]] = []
+        self._limit, self._stride, self._seen = limit, 1, 0
+        self._last: tuple[float, ...] | None = None
+
+    def add(self, point: tuple[float, ...]) -> None:
+        if self._seen % self._stride == 0:
+            self._kept.append(point)
+            if len(self._kept) > 2 * self._limit:
+                del self._kept[1::2]  # the kept ones are the multiples of the doubled stride
+                self._stride *= 2
+        self._seen += 1
+        self._last = point
+
+    @property
+    def points(self) -> list[tuple[float, ...]]:
+        """The kept points, and the stream's last one: a figure shows where the flight ended."""
+        if self._last is None or (self._kept and self._kept[-1] is self._last):
+            return list(self._kept)
+        return [*self._kept, self._last]
 
 
 def plot_flight(path: Path, scenario: Scenario, vehicles: Sequence[FlownVehicle], bag: Path) -> Path | None:
-    """Draw the figure into path; None when the bag holds no odometry of these vehicles."""
-    tracks: dict[str, dict[float, object]] = {v.namespace: {} for v in vehicles}
-    wanted = {topic_in(v.namespace, 'odom'): tracks[v.namespace] for v in vehicles}
-    for topic, _time, message in read_recording(bag, topics=wanted):
-        wanted[topic].setdefault(ns_from_time(message.header.stamp) * 1e-9, message)
-    if not any(tracks.values()):
+    """Draw the figure into path; None when the bag holds no odometry of these vehicles. The bag is read
+    a message at a time, each vehicle's track thinned to MAX_POINTS or so."""
+    tracks = {topic_in(v.namespace, 'odom'): (v, Thinned()) for v in vehicles}
+    last: dict[str, float] = {}
+    for topic, _time, data in read_raw(bag, topics=tracks):
+        odometry = serialized_odometry(data)
+        t = odometry.stamp_ns * 1e-9
+        if t <= last.get(topic, -math.inf):
+            continue  # a republished copy
+        last[topic] = t
+        vehicle, points = tracks[topic]
+        position = odometry.position
+        target = target_at(scenario, vehicle.start, t)
+        points.add((t, *position, *target, math.degrees(heading(odometry.orientation)),
+                    setpoint_error(scenario, position, target)))
+    if not last:
         return None
     import matplotlib  # here: the suite needs no plotting backend until the run is over
 
@@ -35,22 +73,17 @@ def plot_flight(path: Path, scenario: Scenario, vehicles: Sequence[FlownVehicle]
 
     figure, axes = plt.subplots(2, 2, figsize=(12, 8))
     track, altitude, yaw, error = axes.flat
-    for vehicle in vehicles:
-        states = tracks[vehicle.namespace]
-        times = sorted(states)
-        if not times:
+    for vehicle, thinned in tracks.values():
+        if not thinned.points:
             continue
-        positions = [states[t].pose.pose.position for t in times]
-        targets = [target_at(scenario, vehicle.start, t) for t in times]
-        line = track.plot([p.x for p in positions], [p.y for p in positions], label=vehicle.namespace)[0]
+        times, x, y, z, _gx, _gy, gz, headings, errors = zip(*thinned.points)
+        line = track.plot(x, y, label=vehicle.namespace)[0]
         colour = line.get_color()
         marks = [target_at(scenario, vehicle.start, s.t) for s in scenario.setpoints]
         track.plot([m[0] for m in marks], [m[1] for m in marks], 'x', color=colour, markersize=8)
-        altitude.plot(times, [p.z for p in positions], color=colour, label=vehicle.namespace)
-        altitude.plot(times, [g[2] for g in targets], '--', color=colour, linewidth=0.8)
-        yaw.plot(times, [math.degrees(heading(quaternion_from_msg(states[t].pose.pose.orientation))) for t in times],
-                 color=colour, label=vehicle.namespace)
-        errors = [setpoint_error(scenario, (p.x, p.y, p.z), g) for p, g in zip(positions, targets)]
+        altitude.plot(times, z, color=colour, label=vehicle.namespace)
+        altitude.plot(times, gz, '--', color=colour, linewidth=0.8)
+        yaw.plot(times, headings, color=colour, label=vehicle.namespace)
         error.plot(times, errors, color=colour, label=vehicle.namespace)
     track.set(title=f'{scenario.name}: track seen from above (x: setpoints)', xlabel='x east [m]',
               ylabel='y north [m]')

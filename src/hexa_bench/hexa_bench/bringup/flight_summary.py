@@ -1,7 +1,9 @@
 """What a suite run flew and recorded, from its bag, and what went wrong, by name.
 
 The figures and the counts come from the bag the bench wrote, not from anything heard on
-the way: a state the recorder lost is a state the summary does not count. Each count is
+the way: a state the recorder lost is a state the summary does not count. The bag is read
+once, a message at a time, into running figures: the suite's memory does not grow with
+the number of vehicles or the length of the flight (BENCHMARKS.md measures it). Each count is
 set against what the dynamics world says it published (its own counters), and every
 shortfall, dropped step, failsafe, model halt or unclean stop is named. In lockstep any of
 them fails the run; free-running they are warnings unless the run is strict.
@@ -16,15 +18,17 @@ from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-import numpy as np
-from rosbags.highlevel import AnyReader
-
-from hexa_bench.bringup.faults import fault_figures
+from hexa_bench.bringup.faults import FaultWindow
 from hexa_bench.bringup.scenario import Scenario
-from hexa_bench.recording.recorder import TYPESTORE, recording_parts
+from hexa_bench.recording.recorder import read_raw, recording_parts
 from hexa_bench.recording.topics import COMMAND_TOPIC, STATE_TOPICS, topic_in
 from hexa_dynamics.physics.rotations import tilt
-from hexa_dynamics.ros.conversions import ns_from_time, quaternion_from_msg, serialized_stamp_ns
+from hexa_dynamics.ros.conversions import (
+    OdometryFields,
+    serialized_odometry,
+    serialized_stamp_ns,
+    serialized_tf_stamp_ns,
+)
 
 
 @dataclass(frozen=True)
@@ -72,24 +76,30 @@ class RunSummary:
         return bool(self.problems)
 
 
-def read_bag(path: Path) -> tuple[dict[str, int], dict[str, list]]:
-    """Distinct stamps per topic, and every odometry message by topic, from a recording."""
-    counts: dict[str, set[int]] = {}
-    odometry: dict[str, list] = {}
-    parts = recording_parts(path)
-    if not parts:
-        return {}, {}
-    with AnyReader(parts, default_typestore=TYPESTORE) as reader:
-        for connection, _time, data in reader.messages():
-            topic = connection.topic
-            stamp = serialized_stamp_ns(data)
-            seen = counts.setdefault(topic, set())
-            if stamp in seen:
-                continue
-            seen.add(stamp)
-            if topic.endswith('/odom'):
-                odometry.setdefault(topic, []).append(reader.deserialize(data, connection.msgtype))
-    return {topic: len(stamps) for topic, stamps in counts.items()}, odometry
+class StampTally:
+    """Distinct stamps per topic of a recording read once, in constant memory.
+
+    The bench writes each topic's states with increasing stamps (its ledger keeps the first copy
+    of each), so a stamp equal to the last one of its topic is a republished copy and one below
+    it cannot come from the bench: such stamps are counted as out of order, and the summary names
+    them, instead of any memory of every stamp ever seen.
+    """
+
+    def __init__(self) -> None:
+        self.counts: dict[str, int] = {}
+        self.out_of_order: dict[str, int] = {}
+        self._last: dict[str, int] = {}
+
+    def add(self, topic: str, stamp: int | None) -> bool:
+        """Whether this message is a state not counted yet."""
+        last = self._last.get(topic)
+        if stamp is None or (last is not None and stamp <= last):
+            if stamp is None or stamp < last:
+                self.out_of_order[topic] = self.out_of_order.get(topic, 0) + 1
+            return False
+        self._last[topic] = stamp
+        self.counts[topic] = self.counts.get(topic, 0) + 1
+        return True
 
 
 def target_at(scenario: Scenario, start: Sequence[float], t: float) -> tuple[float, float, float]:
@@ -112,45 +122,82 @@ def setpoint_error(scenario: Scenario, position: Sequence[float], target: Sequen
     return math.dist(position, target)
 
 
-def flight_figures(scenario: Scenario, vehicle: FlownVehicle, messages: list, result: VehicleResult,
-                   detected_at: float | None = None) -> None:
-    """Errors, tilt and pitch (and the figures around a fault) from a vehicle's recorded odometry, into result."""
-    if not messages:
-        return
-    stamps = np.array([ns_from_time(m.header.stamp) for m in messages])
-    order = np.argsort(stamps)
-    t = stamps[order] * 1e-9
-    ordered = [messages[i] for i in order]
-    p = np.array([[m.pose.pose.position.x, m.pose.pose.position.y, m.pose.pose.position.z] for m in ordered])
-    attitudes = [quaternion_from_msg(m.pose.pose.orientation) for m in ordered]
-    targets = np.array([target_at(scenario, vehicle.start, ti) for ti in t])
-    errors = np.array([setpoint_error(scenario, position, target) for position, target in zip(p, targets)])
-    last_change = max((s.t for s in scenario.setpoints), default=0.0)
-    settled = t >= min(last_change + 3.0, t[-1] - 1.0)
-    result.states = len(t)
-    result.first_state_s = float(t[0])  # 0 when the run is recorded from its start
-    result.sim_time_s = float(t[-1])
-    result.final_position_error_m = float(errors[-1])
-    result.settled_rms_error_m = float(np.sqrt(np.mean(errors[settled] ** 2)))
-    result.max_error_m = float(errors.max())
-    result.peak_tilt_deg = math.degrees(max(tilt(q) for q in attitudes))  # Euler pitch stops at 90
-    result.final_tilt_deg = math.degrees(tilt(attitudes[-1]))  # from level, whatever the heading
-    result.faults = fault_figures(scenario.faults, t.tolist(), p[:, 2].tolist(),
-                                  [m.twist.twist.angular.z for m in ordered], detected_at)
+class FlightTrack:
+    """One vehicle's errors, tilt and the figures around a fault, from its recorded odometry one state at a
+    time (in stamp order), into a VehicleResult: a flight of any length costs the same memory."""
+
+    def __init__(self, scenario: Scenario, vehicle: FlownVehicle, end_s: float, detected_at: float | None) -> None:
+        """end_s: where the flight ended, s of sim time; the errors are settled from 3 s after the last
+        setpoint change, or over the last second when the flight is shorter."""
+        self._scenario, self._vehicle = scenario, vehicle
+        last_change = max((s.t for s in scenario.setpoints), default=0.0)
+        self._settled_from = min(last_change + 3.0, end_s - 1.0)
+        self._fault = FaultWindow(scenario.faults, detected_at)
+        self._states = self._settled = 0
+        self._first = self._last = math.nan
+        self._squares = self._largest = self._peak_tilt = 0.0
+        self._final_error = self._final_tilt = math.nan
+
+    def add(self, odometry: OdometryFields) -> None:
+        t = odometry.stamp_ns * 1e-9
+        position = odometry.position
+        error = setpoint_error(self._scenario, position, target_at(self._scenario, self._vehicle.start, t))
+        attitude_tilt = tilt(odometry.orientation)
+        if not self._states:
+            self._first = t
+        self._states += 1
+        self._last, self._final_error, self._final_tilt = t, error, attitude_tilt
+        self._largest = max(self._largest, error)
+        self._peak_tilt = max(self._peak_tilt, attitude_tilt)  # Euler pitch stops at 90
+        if t >= self._settled_from:
+            self._squares += error * error
+            self._settled += 1
+        self._fault.add(t, position[2], odometry.angular[2])
+
+    def finish(self, result: VehicleResult) -> None:
+        result.faults = self._fault.figures(bool(self._states))
+        if not self._states:
+            return
+        result.states = self._states
+        result.first_state_s = self._first  # 0 when the run is recorded from its start
+        result.sim_time_s = self._last
+        result.final_position_error_m = self._final_error
+        result.settled_rms_error_m = math.sqrt(self._squares / self._settled) if self._settled else math.nan
+        result.max_error_m = self._largest
+        result.peak_tilt_deg = math.degrees(self._peak_tilt)
+        result.final_tilt_deg = math.degrees(self._final_tilt)  # from level, whatever the heading
+
+
+def _read_flight(bag: Path, vehicles: Sequence[FlownVehicle], tracks: Mapping[str, FlightTrack]) -> StampTally:
+    """The vehicles' stamped messages once: the states counted per topic, each odometry given to its track."""
+    tally = StampTally()
+    if not recording_parts(bag):
+        return tally
+    topics = {topic_in(v.namespace, name) for v in vehicles for name in (*STATE_TOPICS, COMMAND_TOPIC)}
+    for topic, _time, data in read_raw(bag, topics | {'/clock', '/tf'}):
+        stamp = serialized_tf_stamp_ns(data) if topic == '/tf' else serialized_stamp_ns(data)
+        if tally.add(topic, stamp) and topic in tracks:
+            tracks[topic].add(serialized_odometry(data))
+    return tally
 
 
 def summarise(scenario: Scenario, vehicles: Sequence[FlownVehicle], bag: Path,
               world_counts: Mapping[str, Mapping[str, str]], *, lockstep: bool, strict: bool,
               stop_codes: Sequence[tuple[str, int]] = (), detections: Mapping[str, float] | None = None) -> RunSummary:
     """Results and verdicts of a run from its bag and the world's last per-vehicle counters."""
-    counts, odometry = read_bag(bag)
+    tracks = {topic_in(v.namespace, 'odom'): FlightTrack(
+        scenario, v, float(world_counts.get(v.namespace, {}).get('sim_time', scenario.duration)),
+        (detections or {}).get(v.namespace)) for v in vehicles}
+    tally = _read_flight(bag, vehicles, tracks)
+    counts = tally.counts
     summary = RunSummary({})
     losses = summary.problems if lockstep or strict else summary.warnings
+    for topic, count in sorted(tally.out_of_order.items()):
+        summary.problems.append(f'{topic}: {count} messages in the bag are stamped before one written ahead of them')
     for vehicle in vehicles:
         result = VehicleResult()
         summary.vehicles[vehicle.namespace] = result
-        flight_figures(scenario, vehicle, odometry.get(topic_in(vehicle.namespace, 'odom'), []), result,
-                       (detections or {}).get(vehicle.namespace))
+        tracks[topic_in(vehicle.namespace, 'odom')].finish(result)
         world = world_counts.get(vehicle.namespace)
         if world is None:
             summary.problems.append(f'{vehicle.namespace}: the dynamics world never reported its counts')

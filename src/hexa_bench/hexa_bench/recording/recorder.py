@@ -178,12 +178,27 @@ def recording_parts(path: Path) -> list[Path]:
 def read_recording(path: Path, topics: Collection[str] | None = None) -> Iterator[tuple[str, int, object]]:
     """(topic, receive time ns, deserialised message) for every message of a recording, or of
     `topics` only (the others are not even deserialised)."""
+    with AnyReader(_parts(path), default_typestore=TYPESTORE) as reader:
+        for connection, timestamp, data in _messages(reader, topics):
+            yield connection.topic, timestamp, reader.deserialize(data, connection.msgtype)
+
+
+def read_raw(path: Path, topics: Collection[str] | None = None) -> Iterator[tuple[str, int, bytes]]:
+    """(topic, receive time ns, CDR bytes) of every message of a recording, or of `topics` only, one at a
+    time: a reader of a long flight holds one message, not the flight."""
+    with AnyReader(_parts(path), default_typestore=TYPESTORE) as reader:
+        for connection, timestamp, data in _messages(reader, topics):
+            yield connection.topic, timestamp, data
+
+
+def _parts(path: Path) -> list[Path]:
     parts = recording_parts(path)
     if not parts:
         raise FileNotFoundError(f'no readable bag in {path}')
-    with AnyReader(parts, default_typestore=TYPESTORE) as reader:
-        chosen = reader.connections if topics is None else [c for c in reader.connections if c.topic in topics]
-        if not chosen:
-            return
-        for connection, timestamp, data in reader.messages(connections=chosen):
-            yield connection.topic, timestamp, reader.deserialize(data, connection.msgtype)
+    return parts
+
+
+def _messages(reader: AnyReader, topics: Collection[str] | None) -> Iterator[tuple[object, int, bytes]]:
+    chosen = reader.connections if topics is None else [c for c in reader.connections if c.topic in topics]
+    if chosen:
+        yield from reader.messages(connections=chosen)
