@@ -5,8 +5,9 @@ hexa_suite starts the nodes, follows the flight and then makes its summary and f
 the bag. It reads the bag once, a message at a time (`flight_summary.StampTally`,
 `FlightTrack`; flight.png thins each track), so its memory should not grow with vehicles ×
 duration. Measured as the suite's own peak resident set (getrusage RUSAGE_SELF at its exit,
-the nodes not included) for one vehicle and 10 s of hover, the same run's baseline, and for
-16 vehicles and 60 s; then, on that 16-vehicle bag, the summary alone against what it did
+the nodes not included) for 1 vehicle and 16 vehicles hovering 10 s, the same run's
+baselines (their difference is what each vehicle of the graph costs, whatever the flight's
+length), and for 16 vehicles and 60 s; then, on that 16-vehicle bag, the summary alone against what it did
 before (every odometry message deserialised and held, and a set of every stamp), each in a
 fresh process. Timings and memory vary between machines: this is a benchmark, not a test.
 
@@ -29,7 +30,7 @@ from benchmark_scale import update
 from hexa_dynamics.ros.domains import private_domain, ros_environment
 
 SECTION = "## The suite's own memory (`benchmark.sh memory`)"
-TARGET_RATIO = 1.25  # 16 vehicles x 60 s against 1 vehicle x 10 s: "does not grow"
+TARGET_RATIO = 1.1  # 16 vehicles x 60 s against 16 x 10 s: the flight's length costs no memory
 
 _SUITE = '''import atexit, resource, sys
 peak = sys.argv.pop(1)  # the file for the peak; the rest is hexa_suite's command line
@@ -113,15 +114,17 @@ def main() -> int:
     commit = subprocess.run(['git', 'rev-parse', '--short', 'HEAD'], capture_output=True, text=True,
                             check=False).stdout.strip()
     with tempfile.TemporaryDirectory() as folder:
-        runs = [fly(Path(folder), 1, 10.0), fly(Path(folder), args.vehicles, args.seconds)]
+        runs = [fly(Path(folder), 1, 10.0), fly(Path(folder), args.vehicles, 10.0),
+                fly(Path(folder), args.vehicles, args.seconds)]
         for run in runs:
             if run['exit'] != 0:
                 print(f'FAIL: the {run["vehicles"]}-vehicle run exited {run["exit"]}:\n{run["stderr"]}')
                 return 1
         big = runs[-1]
         streamed, held = summary_alone(big, 'streamed'), summary_alone(big, 'held')
-    small = runs[0]
-    ratio = big['peak_mb'] / small['peak_mb']
+    small, short = runs[0], runs[1]
+    ratio = big['peak_mb'] / short['peak_mb']  # the same graph, six times the flight
+    per_vehicle = (short['peak_mb'] - small['peak_mb']) / (short['vehicles'] - 1)
     lines = [f'Written by `bash scripts/benchmark.sh memory` on {time.strftime("%Y-%m-%d")} at {commit}, '
              f'{platform.processor() or platform.machine()}, Python {platform.python_version()}. Peak resident '
              'memory of the hexa_suite process alone (getrusage at its exit; the nodes are other processes), '
@@ -131,9 +134,12 @@ def main() -> int:
               f'{r["peak_mb"]:13.1f}' for r in runs]
     lines += [f'the summary alone of the {big["vehicles"]}-vehicle bag, a fresh process each: read a message at a '
               f'time {streamed:.1f} MB; every odometry held, as at 39f2c2f: {held:.1f} MB ({held / streamed:.1f}x)',
+              f'per vehicle of the graph (its topics\' endpoints, its setpoint publisher, its lines in flight.png): '
+              f'{per_vehicle:.1f} MB, ({short["peak_mb"]:.0f} - {small["peak_mb"]:.0f}) / {short["vehicles"] - 1}',
               f'{"PASS" if ratio <= TARGET_RATIO else "FAIL"}: hexa_suite\'s peak for {big["vehicles"]} vehicles x '
-              f'{big["seconds"]:g} s is {ratio:.2f}x its peak for 1 vehicle x 10 s ({big["peak_mb"]:.0f} vs '
-              f'{small["peak_mb"]:.0f} MB; target <= {TARGET_RATIO}x: no growth with vehicles x duration)', '```']
+              f'{big["seconds"]:g} s is {ratio:.2f}x its peak for {short["vehicles"]} x 10 s ({big["peak_mb"]:.0f} '
+              f'vs {short["peak_mb"]:.0f} MB; target <= {TARGET_RATIO}x: no growth with the flight\'s length, so none '
+              'with vehicles x duration)', '```']
     body = '\n'.join(lines)
     print(body)
     if args.update:

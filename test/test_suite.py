@@ -10,10 +10,13 @@ import time
 from pathlib import Path
 
 import pytest
+from rosgraph_msgs.msg import Clock
 
 from hexa_bench.bringup.processes import executable_path
 from hexa_bench.bringup.session import running_suite
 from hexa_bench.recording.recorder import read_recording
+from hexa_bench.testing.probe import RosProbe
+from hexa_dynamics.ros.conversions import ns_from_time
 from hexa_dynamics.ros.domains import ros_environment
 from hexa_dynamics.ros.process_table import node_processes, program_of
 
@@ -155,9 +158,19 @@ def test_a_suite_killed_at_random_moments_under_load_leaves_nothing_running_and_
                 time.sleep(0.05)  # polling the file system
             if attempt == 0:
                 _assert_the_suite_receives_over_loopback_udp_only(process.pid, domain_id)
-            time.sleep(moments.uniform(0.5, 3.5))  # the random moment mid-flight, not a synchronisation
-            process.kill()  # SIGKILL: the suite cannot clean up; its nodes must follow it by themselves
-            killed_at = time.monotonic()
+            # Which sim time the world had reached when, in wall time: a probe follows /clock until the kill.
+            probe, heard = RosProbe(domain_id), []
+            probe.subscribe('/clock', Clock, qos=1000, keep=False,
+                            callback=lambda msg, heard=heard: heard.append((time.monotonic(), ns_from_time(msg.clock))))
+            moment = time.monotonic() + moments.uniform(0.5, 3.5)  # the random moment mid-flight
+            try:
+                probe.spin_until(lambda moment=moment: time.monotonic() > moment, 10.0, 'the moment to kill')
+                process.kill()  # SIGKILL: the suite cannot clean up; its nodes must follow it by themselves
+                killed_at = time.monotonic()
+            finally:
+                probe.close()
+            # Every state the world had published a second of wall time before the kill must be in the bag.
+            due = max([stamp for wall, stamp in heard if wall <= killed_at - 1.0], default=0)
             process.communicate(timeout=10)
             while node_processes(domain_id) and time.monotonic() < killed_at + 2.0:
                 time.sleep(0.02)  # polling /proc
@@ -175,8 +188,10 @@ def test_a_suite_killed_at_random_moments_under_load_leaves_nothing_running_and_
         for topic, found in stamps.items():
             # In lockstep the world never outruns the bench: every state from t = 0, once, no gap.
             assert found == [k * 4_000_000 for k in range(len(found))], f'seed {seed}, kill {attempt}: {topic}'
-        print(f'kill {attempt}: {len(stamps["/hexa1/odom"])} states of each vehicle in the bag, '
-              f'every node gone {all_gone_s:.2f} s after the SIGKILL')
+            assert found[-1] >= due, f'seed {seed}, kill {attempt}: {topic} ends at {found[-1]} ns, before {due} ns'
+        print(f'kill {attempt}: {len(stamps["/hexa1/odom"])} states of each vehicle in the bag, up to '
+              f'{stamps["/hexa1/odom"][-1] * 1e-9:.3f} s of sim time (the world was at {due * 1e-9:.3f} s a second '
+              f'before the kill); every node gone {all_gone_s:.2f} s after the SIGKILL')
 
 
 def _udp_addresses_and_shared_memory(pid):

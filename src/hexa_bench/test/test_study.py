@@ -52,6 +52,8 @@ def test_the_compiled_runs_fly_the_cpython_runs_step_for_step():
     python, compiled = (next(r for r in cost_study(pitch_over(), [400], repeats=1, implementation=i)
                              if r.model == 'euler' and r.integrator.startswith('rk4')) for i in ('cpython', 'compiled'))
     assert not compiled.completed and compiled.note == python.note  # the Python model's own flag, same step
+    # Exact on purpose: a step the kernel cannot end is replayed on the Python model (compiled_model), so the
+    # same check stops both at the same step index, and the time is that index times dt.
     assert compiled.stopped_at_s == python.stopped_at_s
 
 

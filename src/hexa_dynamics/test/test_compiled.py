@@ -140,6 +140,8 @@ def test_a_list_command_changed_in_place_is_read_again():
     command = [HOVER] * 6
     first = compiled.step(state, command, DT)
     command[0] = 0.0
+    # Exact on purpose, as the kernel promises on one machine: the reference's operations in its order, no
+    # contraction into FMAs (setup.py: -ffp-contract=off), the same libm in one process. Not across machines.
     assert compiled.step(first, command, DT) == reference.step(reference.step(state, [HOVER] * 6, DT), command, DT)
 
 
