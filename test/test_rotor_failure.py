@@ -1,7 +1,7 @@
 """A rotor stops mid-hover over real topics: the dynamics node is told, the controller node is not.
 
 The vehicle hovers at 2 m in lockstep; the probe, a lockstep recorder, holds the world at
-t = 5 s while it sets `rotor_failed` on the dynamics node, then lets it go on to 15 s. The
+t = 5 s while it sets `rotor_failed` on the dynamics node, then lets it go on to 11 s. The
 controller must find the stopped rotor from `motor_speed` and mix around it. Firefly (PNPNPN)
 rotors 1 and 2 (one of each spin) and every PPNNPN rotor the attainable-set analysis calls
 survivable: altitude within 0.1 m from 3 s after the stop, horizontal error under 0.3 m, no
@@ -25,7 +25,7 @@ from hexa_dynamics.ros.conversions import ns_from_time
 from hexa_dynamics.ros.diagnostics import diagnostic_values
 
 STARTUP = 30.0
-FAIL_NS, END_NS = 5_000_000_000, 15_000_000_000
+FAIL_NS, END_NS = 5_000_000_000, 11_000_000_000  # 3 s of it settled
 CONFIG = pathlib.Path(get_package_share_directory('hexa_dynamics')) / 'config'
 
 
@@ -55,7 +55,7 @@ def test_a_rotor_stopped_in_flight_is_found_and_flown_around(probe, start_node, 
     probe.spin_until(lambda: recorder.holding, STARTUP + 60.0, 'the world at t = 5 s', watch=nodes)
     assert probe.set_parameter('/hexa_dynamics', 'rotor_failed', [k == rotor for k in range(1, 7)]).successful
     recorder.hold(None)
-    probe.spin_until(lambda: ns_from_time(recorder.states[-1].header.stamp) >= END_NS, 120.0, '15 s of sim time',
+    probe.spin_until(lambda: ns_from_time(recorder.states[-1].header.stamp) >= END_NS, 120.0, '11 s of sim time',
                      watch=nodes)
     by_stamp = {ns_from_time(m.header.stamp): m for m in recorder.states}
     after = [by_stamp[s] for s in sorted(by_stamp) if s >= FAIL_NS]

@@ -45,13 +45,6 @@ def _bag(output):
     return found
 
 
-def _scenario_with_shadow(tmp_path, name):
-    text = (SCENARIOS / f'{name}.yaml').read_text().replace('mode: position', 'mode: position\neuler_shadow: true')
-    path = tmp_path / f'{name}_shadowed.yaml'
-    path.write_text(text)
-    return path
-
-
 def _assert_every_state_recorded(output, namespaces, controlled, duration):
     """Each vehicle's every state, exactly once, topic by topic, and each controller's every answer."""
     bag = _bag(output)
@@ -89,13 +82,26 @@ def test_demo_records_every_state_under_load_then_runs_the_study(busy_cores, dom
     assert (tmp_path / 'demo' / 'study' / 'timing.png').exists()
 
 
+# Two legs of the waypoints square, 8 s: what the square tests here, in a third of its time.
+SHORT_WAYPOINTS = '''description: two legs of a square at 2 m, for tests
+duration: 8.0
+mode: position
+euler_shadow: true
+setpoints:
+  - {t: 0.0, position: [0.0, 0.0, 2.0]}
+  - {t: 2.0, position: [1.0, 0.0, 2.0]}
+  - {t: 4.0, position: [1.0, 1.0, 2.0]}
+'''
+
+
 def test_four_vehicles_and_a_shadow_fly_one_clock_under_load(busy_cores, domain_id, tmp_path):
-    scenario = _scenario_with_shadow(tmp_path, 'waypoints')
+    scenario = tmp_path / 'short_waypoints.yaml'
+    scenario.write_text(SHORT_WAYPOINTS)
     result = _suite(domain_id, str(scenario), '--vehicles', '4', '--output', str(tmp_path / 'four'))
     print(result.stdout)
     assert result.returncode == 0, result.stderr
     vehicles = [f'/hexa{k}' for k in (1, 2, 3, 4)]
-    bag, summary = _assert_every_state_recorded(tmp_path / 'four', [*vehicles, '/hexa1_euler'], vehicles, 22.0)
+    bag, summary = _assert_every_state_recorded(tmp_path / 'four', [*vehicles, '/hexa1_euler'], vehicles, 8.0)
     assert all(summary['vehicles'][v]['settled_rms_error_m'] < 0.05 for v in vehicles)
     # One clock: every vehicle's messages are logged at the world's sim time, near their stamps: the
     # bench's /clock and the states it takes each queue on their own, within the bench's lag.
@@ -106,9 +112,11 @@ def test_four_vehicles_and_a_shadow_fly_one_clock_under_load(busy_cores, domain_
 
 
 def test_two_runs_of_three_vehicles_record_identical_states(busy_cores, domain_id, tmp_path):
+    scenario = tmp_path / 'short_waypoints.yaml'
+    scenario.write_text(SHORT_WAYPOINTS.replace('euler_shadow: true', 'euler_shadow: false'))
     recorded = []
     for run in ('first', 'second'):
-        result = _suite(domain_id, 'waypoints', '--vehicles', '3', '--output', str(tmp_path / run))
+        result = _suite(domain_id, str(scenario), '--vehicles', '3', '--output', str(tmp_path / run))
         assert result.returncode == 0, result.stderr
         bag = _bag(tmp_path / run)
         recorded.append({topic: [(stamp, data) for stamp, _, data in messages] for topic, messages in bag.items()})

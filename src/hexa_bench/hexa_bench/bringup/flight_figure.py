@@ -19,7 +19,7 @@ from hexa_bench.recording.topics import topic_in
 from hexa_dynamics.physics.rotations import heading
 from hexa_dynamics.ros.conversions import serialized_odometry
 
-MAX_POINTS = 3000  # per vehicle: more than the figure's 1200 pixels across show
+MAX_POINTS = 1000  # per vehicle, so at most 2000 kept: each panel is 600 pixels across
 
 
 class Thinned:
