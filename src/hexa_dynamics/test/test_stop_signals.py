@@ -97,7 +97,9 @@ def test_a_signal_inside_the_import_machinery_is_raised_a_moment_later_not_lost(
     sent = []
     monkeypatch.setattr(stop_signals, 'STOP', stop_signals.StopRequest())
     monkeypatch.setattr(stop_signals, '_immediate', [True])
-    monkeypatch.setattr(stop_signals, '_retry_pending', [False])
+    monkeypatch.setattr(stop_signals, '_raised', [False])
+    monkeypatch.setattr(stop_signals, '_retry', [0])
+    monkeypatch.setattr(stop_signals, '_arrivals', [-1, -1])  # no wakeup pipe: each handler notes its own signal
     monkeypatch.setattr(stop_signals.os, 'kill', lambda pid, signum: sent.append((pid, signum)))
     stop_signals._request_stop(signal.SIGINT, importing['frame'])  # no exception there
     deadline = time.monotonic() + 5.0
@@ -124,7 +126,9 @@ def test_a_second_signal_before_the_retry_still_stops_with_the_first(monkeypatch
     exec(compile('import sys\nframe = sys._getframe()', '<frozen importlib._bootstrap>', 'exec'), importing)
     monkeypatch.setattr(stop_signals, 'STOP', stop_signals.StopRequest())
     monkeypatch.setattr(stop_signals, '_immediate', [True])
-    monkeypatch.setattr(stop_signals, '_retry_pending', [False])
+    monkeypatch.setattr(stop_signals, '_raised', [False])
+    monkeypatch.setattr(stop_signals, '_retry', [0])
+    monkeypatch.setattr(stop_signals, '_arrivals', [-1, -1])  # no wakeup pipe: each handler notes its own signal
     monkeypatch.setattr(stop_signals.os, 'kill', lambda pid, signum: None)  # the retry lands below, by hand
     stop_signals._request_stop(signal.SIGTERM, importing['frame'])
     try:
@@ -135,3 +139,22 @@ def test_a_second_signal_before_the_retry_still_stops_with_the_first(monkeypatch
         raise AssertionError('the stop was not raised')
     stop_signals._request_stop(signal.SIGTERM, sys._getframe())  # the retry, late: counted, not raised
     assert stop_signals.STOP.first == signal.SIGTERM and stop_signals.STOP.count == 2
+
+
+def test_two_signals_that_land_during_one_call_in_c_keep_their_order_of_arrival():
+    """SIGTERM, then SIGINT 50 ms later, both while the main thread is inside one C call: Python then runs
+    their handlers by signal number, SIGINT first; the wakeup fd tells the order they came in."""
+    child = subprocess.Popen([sys.executable, '-c', textwrap.dedent('''
+        from hexa_dynamics.ros.stop_signals import STOP, catch_stop_signals
+        catch_stop_signals()
+        print('ready', flush=True)
+        sum(range(6 * 10**7))  # a couple of seconds in C, with no look at the signals
+        print(f'first {STOP.first} of {STOP.count}', flush=True)
+    ''')], stdout=subprocess.PIPE, text=True)
+    _wait_ready(child)
+    time.sleep(0.2)  # into the C call: the moment, not a synchronisation
+    os.kill(child.pid, signal.SIGTERM)
+    time.sleep(0.05)
+    os.kill(child.pid, signal.SIGINT)
+    output, _ = child.communicate(timeout=60)
+    assert output.strip() == f'first {int(signal.SIGTERM)} of 2', output

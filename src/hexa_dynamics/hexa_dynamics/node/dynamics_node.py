@@ -22,13 +22,11 @@ start pose and attitude model (`vehicle_endpoint`). Either way:
 
 from __future__ import annotations
 
-import collections
-import statistics
 import sys
 import threading
 import time
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.node import Node
@@ -36,12 +34,12 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import Header
 
 from hexa_dynamics.node.vehicle_endpoint import VehicleEndpoint
+from hexa_dynamics.node.world_report import WorldReport
 from hexa_dynamics.physics.free_running import Pacer
 from hexa_dynamics.physics.simulation import Rejection
 from hexa_dynamics.physics.world import World
 from hexa_dynamics.physics.world_parameters import WorldParameters
 from hexa_dynamics.ros.conversions import ns_from_time, serialized_command, serialized_stamp_ns, time_from_ns
-from hexa_dynamics.ros.diagnostics import diagnostic_status
 from hexa_dynamics.ros.node_main import SpinParameters, run
 from hexa_dynamics.ros.ros_parameters import DataclassParameters
 from hexa_dynamics.ros.topics import RECORDED_QOS, STATE_QOS, recorded_topic
@@ -77,13 +75,8 @@ class DynamicsNode(Node):
                                      lambda msg, r=recorder: self._on_recorded(r, msg), RECORDED_QOS)
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._last_publish_wall = 0.0
-        self._wait_started_wall = time.monotonic()
-        self._longest_wait = 0.0
-        self._republishes = 0
-        self._republishes_withheld = 0
+        self._report = WorldReport()
         self._stopping = threading.Event()
-        # Lockstep periods, s: (waiting for the answers, physics, building and publishing the states)
-        self._period_costs: collections.deque[tuple[float, float, float]] = collections.deque(maxlen=2_000)
         self.create_timer(DIAGNOSTICS_PERIOD, self._publish_diagnostics, clock=self._steady)
         self._republish_timer = self.create_timer(settings.lockstep_republish_period, self._republish_if_waiting,
                                                   clock=self._steady)
@@ -139,12 +132,11 @@ class DynamicsNode(Node):
         world = self._world
         while world.ready_to_step:
             started = time.monotonic()
-            wait = started - self._wait_started_wall
-            self._longest_wait = max(self._longest_wait, wait)
+            wait = self._report.waited(started)
             world.advance(world.settings.steps_per_publish)
             stepped = time.monotonic()
             self._publish_states()
-            self._period_costs.append((wait, stepped - started, time.monotonic() - stepped))
+            self._report.period(wait, stepped - started, time.monotonic() - stepped)
 
     def stop_physics(self) -> None:
         """Stop the physics thread; done before the nodes and the rclpy context go."""
@@ -168,12 +160,11 @@ class DynamicsNode(Node):
             if not (awaiting or settings.paused):
                 return  # free-running, or a finished world that everyone has answered
             if self._world.may_publish:
-                self._republishes += 1
+                self._report.republishes += 1
                 self._send()
             else:  # a recorder still lacks the oldest state the writers hold: a republish would drop it
-                self._republishes_withheld += 1
-            wait = now - self._wait_started_wall
-            self._longest_wait = max(self._longest_wait, wait)
+                self._report.republishes_withheld += 1
+            wait = self._report.waited(now)
         if wait > settings.lockstep_warn_after and awaiting and not settings.paused:
             self.get_logger().warning(
                 f'lockstep: waiting {wait:.1f} s at t = {self._world.time_ns / 1e9:.3f} s for: {", ".join(awaiting)}',
@@ -187,7 +178,7 @@ class DynamicsNode(Node):
             endpoint.fill()
         self._clock_msg.clock = time_from_ns(self._world.time_ns)
         self._send()
-        self._wait_started_wall = self._last_publish_wall
+        self._report.wait_started = self._last_publish_wall
 
     def _send(self) -> None:
         # Odometry of every vehicle first, for the controllers to start on; /clock last: at t, t's states are out.
@@ -210,68 +201,12 @@ class DynamicsNode(Node):
 
     def _publish_diagnostics(self) -> None:
         with self._lock:
-            statuses = self._statuses()
+            statuses = self._report.statuses(self._world, self._endpoints, self._pacer, self.get_namespace(),
+                                             bool(self.hosted_nodes))
         array = DiagnosticArray()
         array.header.stamp = self._clock_msg.clock
         array.status = statuses
         self._diagnostics_pub.publish(array)
-
-    def _world_status(self) -> tuple[bytes, str, dict[str, object]]:
-        world, settings = self._world, self._world.settings
-        waiting = time.monotonic() - self._wait_started_wall if settings.lockstep else 0.0
-        awaiting = world.awaiting() if settings.lockstep and not world.finished else []
-        level, message = DiagnosticStatus.OK, 'running'
-        if world.finished:
-            message = f'finished: holding at end_time {settings.end_time:g} s'
-        elif settings.paused:
-            message = 'paused: sim time held'
-        elif awaiting and waiting > settings.lockstep_warn_after:
-            level = DiagnosticStatus.WARN
-            message = f'lockstep stalled {waiting:.1f} s, waiting for {", ".join(awaiting)}'
-        values: dict[str, object] = {
-            'sim_time': f'{world.time_ns / 1e9:.9f}', 'vehicles': len(self._endpoints),
-            'lockstep': settings.lockstep, 'paused': settings.paused, 'finished': world.finished,
-            'lockstep_awaited_stamp_ns': world.time_ns if settings.lockstep else '',
-            'lockstep_waiting_for': ' '.join(awaiting), 'lockstep_current_wait': f'{waiting:.3f}',
-            'lockstep_longest_wait': f'{self._longest_wait:.3f}', 'lockstep_republishes': self._republishes,
-            'lockstep_republishes_withheld': self._republishes_withheld,
-            **{f'recorded {r}': stamp for r, stamp in world.recorded_ns.items()},
-        }
-        if self._period_costs:
-            for index, name in enumerate(('wait', 'physics', 'publish')):
-                median = statistics.median(cost[index] for cost in self._period_costs)
-                values[f'lockstep_{name}_median_us'] = f'{1e6 * median:.0f}'
-        if self._pacer is not None:
-            values.update(self._pacer.status_values())
-        return level, message, values
-
-    def _statuses(self) -> list[DiagnosticStatus]:
-        """One status for the world and one per vehicle; merged into one for the single vehicle."""
-        world_level, world_message, world_values = self._world_status()
-        dropped = self._pacer.dropped_steps if self._pacer is not None else 0
-        statuses = [] if not self.hosted_nodes else [diagnostic_status(
-            'hexa_dynamics: world', self.get_namespace(), world_level, world_message, world_values)]
-        for endpoint in self._endpoints:
-            sim = endpoint.sim
-            if sim.halted_reason:
-                level, message = DiagnosticStatus.ERROR, f'model halted: {sim.halted_reason}'
-            elif sim.failsafe_active and sim.counters['commands_accepted'] and not self._world.settings.lockstep:
-                level, message = DiagnosticStatus.WARN, 'failsafe: command timeout, motors spun down'
-            elif sim.failsafe_active:  # nothing flies this vehicle yet: not OK, though nothing is broken
-                level, message = DiagnosticStatus.WARN, 'failsafe: waiting for the first command; motors off'
-            else:
-                level, message = world_level, world_message
-            faults = sim.vehicle.fault_text()
-            if faults and level < DiagnosticStatus.ERROR:  # injected faults are what the user is testing: say so
-                level, message = max(level, DiagnosticStatus.WARN), f'{message}; faults: {faults}'
-            values = {**endpoint.status_values(), 'dropped_steps': dropped}
-            if not self.hosted_nodes:  # the single vehicle carries the world's figures, and its worse state
-                values = {**world_values, **values}
-                if world_level > level:
-                    level, message = world_level, world_message
-            statuses.append(diagnostic_status('hexa_dynamics: simulation', endpoint.namespace, level, message,
-                                              values))
-        return statuses
 
     # -- parameters -----------------------------------------------------------------------
 

@@ -11,7 +11,9 @@ itself while `immediate` (pure computation: imports, the study) or, inside `defe
 `raise_if_stopped()` at a safe point: an exception raised from a handler in the middle of
 subprocess or rclpy code can leave a lock held and hang the stop that follows. Only the
 first signal is raised; later ones are noted, so a second Ctrl-C never breaks a stop. One
-that lands inside the import machinery is sent again 20 ms later and raised then.
+that lands inside the import machinery is sent again 20 ms later and raised then. Which came
+first is the order of arrival, read from the interpreter's wakeup fd, not the order in which
+Python runs the handlers (by signal number).
 
 Nodes also stop on SIGHUP, `PARENT_GONE`: the signal Linux sends them when the process that
 started them dies (`node_main.follow_parent`), so that a node can tell that stop from one a
@@ -32,7 +34,10 @@ STOP_SIGNALS = frozenset({signal.SIGINT, signal.SIGTERM})
 PARENT_GONE = signal.SIGHUP  # a node's stop signal when the process that started it has died
 _STARTING_BLOCKED = STOP_SIGNALS | {PARENT_GONE}
 _immediate = [False]  # raise from the handler itself
-_retry_pending = [False]  # the handler has sent the signal again, to raise it outside the import machinery
+_raised = [False]  # immediate: the first signal's Interrupted has been raised
+_retry = [0]  # the signal the handler sent again, to raise outside the import machinery; 0 = none pending
+_arrivals = [-1, -1]  # the wakeup pipe (read, write): signal numbers in the order they arrived; -1 = none
+_noting = [False]  # a handler is reading the arrivals: one nested in it returns at once (a flood nests deep)
 IMPORT_RETRY = 0.02  # s of wall time
 
 
@@ -68,24 +73,57 @@ class Interrupted(KeyboardInterrupt):
         self.signum = signum
 
 
+def _arrived(signum: int) -> list[int]:
+    """The signals that arrived since the last look, in the order they arrived.
+
+    Python runs its handlers in signal-number order, not arrival order: a SIGTERM then a SIGINT
+    that both land while the main thread is in C (a compiled sweep of the study, a fork) had
+    their handlers run SIGINT first, and the command ended as if SIGINT came first. The
+    interpreter writes each signal's number to the wakeup fd at arrival, so reading it gives
+    the order; a handler that finds it empty was noted by an earlier one's read.
+    """
+    read, write = _arrivals
+    if read < 0:
+        return [signum]
+    installed = signal.set_wakeup_fd(write, warn_on_full_buffer=False)  # handlers run in the main thread
+    if installed != write:  # another library's wakeup fd since: no order to read here, and theirs goes back
+        signal.set_wakeup_fd(installed)
+        return [signum]
+    try:
+        return list(os.read(read, 4096))
+    except BlockingIOError:
+        return []
+
+
 def _request_stop(signum: int, frame: FrameType | None) -> None:
-    if _retry_pending[0]:
-        # The handler's own second try (below), or another signal that came first: one of the two is
-        # left uncounted, and the other is counted when it lands, so the count stays right.
-        _retry_pending[0] = False
-    else:
-        STOP.note(signum)
-    if not _immediate[0] or STOP.count != 1:
+    if _noting[0]:
+        return  # nested in a handler that is reading the arrivals: it reads this one's too
+    _noting[0] = True
+    try:
+        while True:
+            arrived = _arrived(signum)
+            for number in arrived:
+                if number == _retry[0]:
+                    _retry[0] = 0  # the handler's own second try (below), not a new signal
+                elif number in _STARTING_BLOCKED:
+                    STOP.note(number)
+            if _arrivals[0] < 0 or not arrived:
+                break
+    finally:
+        _noting[0] = False
+    if not _immediate[0] or _raised[0] or not STOP.first:
         return
     if _in_import_machinery(frame):
         # There an exception may land in a callback Python can only report ('Exception ignored in
         # ... _get_module_lock'), and the stop would be lost: try again 20 ms later, elsewhere.
-        _retry_pending[0] = True
-        retry = threading.Timer(IMPORT_RETRY, os.kill, (os.getpid(), signum))
-        retry.daemon = True
-        retry.start()
+        if not _retry[0]:
+            _retry[0] = STOP.first
+            retry = threading.Timer(IMPORT_RETRY, os.kill, (os.getpid(), STOP.first))
+            retry.daemon = True
+            retry.start()
         return
-    raise Interrupted(STOP.first)  # the first signal, even when a later one lands before the retry
+    _raised[0] = True
+    raise Interrupted(STOP.first)  # the first signal, whichever handler runs first
 
 
 def _in_import_machinery(frame: FrameType | None) -> bool:
@@ -100,6 +138,12 @@ def catch_stop_signals(*, immediate: bool = False, hangup: bool = False) -> None
     nodes) gets, now, any that arrived while the interpreter was still starting.
     """
     _immediate[0] = immediate
+    if _arrivals[0] < 0 and threading.current_thread() is threading.main_thread():
+        read, write = os.pipe()
+        os.set_blocking(read, False)
+        os.set_blocking(write, False)
+        signal.set_wakeup_fd(write, warn_on_full_buffer=False)  # the order of arrival (_arrived)
+        _arrivals[:] = [read, write]
     for signum in (*STOP_SIGNALS, *((PARENT_GONE,) if hangup else ())):
         signal.signal(signum, _request_stop)
     signal.pthread_sigmask(signal.SIG_UNBLOCK, _STARTING_BLOCKED)
