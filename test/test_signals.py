@@ -176,8 +176,10 @@ def test_an_explicit_domain_is_honoured_locked_and_checked(tmp_path, test_domain
         result = subprocess.run([SUITE, 'hover', '--domain-id', invalid], env=ros_environment(7),
                                 capture_output=True, text=True, timeout=60, check=False)
         assert result.returncode == 2 and '0-101 or 215-232' in result.stderr, (invalid, result.stderr)
+    brief = tmp_path / 'brief_hover.yaml'
+    brief.write_text('duration: 1.0\nmode: position\nsetpoints:\n  - {t: 0.0, position: [0.0, 0.0, 1.0]}\n')
     with test_domain() as domain_id:
-        result = subprocess.run([SUITE, 'hover', '--quiet', '--output', str(tmp_path / 'hover')],
+        result = subprocess.run([SUITE, str(brief), '--quiet', '--no-figures', '--output', str(tmp_path / 'hover')],
                                 env=ros_environment(domain_id), capture_output=True, text=True, timeout=300,
                                 check=False)
         assert result.returncode == 0, result.stderr

@@ -23,8 +23,10 @@ from hexa_dynamics.ros.process_table import node_processes, program_of
 SUITE = executable_path('hexa_bench', 'hexa_suite')
 
 
-def _suite(domain_id, *args, timeout=600):
-    return subprocess.run([SUITE, *args, '--domain-id', str(domain_id), '--quiet'], env=ros_environment(domain_id),
+def _suite(domain_id, *args, timeout=600, figures=False):
+    """hexa_suite as a script runs it; figures=False skips its figures (--no-figures) where a test reads none."""
+    skip = [] if figures else ['--no-figures']
+    return subprocess.run([SUITE, *args, '--domain-id', str(domain_id), '--quiet', *skip], env=ros_environment(domain_id),
                           capture_output=True, text=True, timeout=timeout, check=False)
 
 
@@ -43,7 +45,7 @@ def test_hover_scenario(domain_id, tmp_path):
 
 
 def test_waypoints_scenario(domain_id, tmp_path):
-    result = _suite(domain_id, 'waypoints', '--output', str(tmp_path / 'square'))
+    result = _suite(domain_id, 'waypoints', '--output', str(tmp_path / 'square'), figures=True)
     print(result.stdout)
     assert result.returncode == 0, result.stderr
     hexa1 = _summary(tmp_path / 'square')['/hexa1']
@@ -80,7 +82,7 @@ def test_flip_scenario_recovers_and_records_the_euler_shadow(domain_id, tmp_path
 def test_a_scenario_stops_a_rotor_on_time_and_the_summary_reports_the_flight_around_it(domain_id, tmp_path):
     """rotor-failure flies both layouts in one world: /hexa1 the Firefly, /hexa2 PPNNPN."""
     scenario = 'rotor-failure'
-    result = _suite(domain_id, scenario, '--output', str(tmp_path / scenario))
+    result = _suite(domain_id, scenario, '--output', str(tmp_path / scenario), figures=True)
     print(result.stdout)
     assert result.returncode == 0, result.stderr
     summary = _summary(tmp_path / scenario)

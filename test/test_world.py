@@ -30,8 +30,10 @@ PERIOD_NS = 4_000_000  # 250 Hz publish rate
 STATE_TOPICS = ('odom', 'pose', 'imu', 'motor_speed')
 
 
-def _suite(domain_id, *args, timeout=900):
-    return subprocess.run([SUITE, *args, '--domain-id', str(domain_id), '--quiet'], env=ros_environment(domain_id),
+def _suite(domain_id, *args, timeout=900, figures=False):
+    """hexa_suite as a script runs it; figures=False skips its figures (--no-figures) where a test reads none."""
+    skip = [] if figures else ['--no-figures']
+    return subprocess.run([SUITE, *args, '--domain-id', str(domain_id), '--quiet', *skip], env=ros_environment(domain_id),
                           capture_output=True, text=True, timeout=timeout, check=False)
 
 
@@ -67,7 +69,7 @@ def _assert_every_state_recorded(output, namespaces, controlled, duration):
 
 
 def test_demo_records_every_state_under_load_then_runs_the_study(busy_cores, domain_id, tmp_path, quick_demo):
-    result = _suite(domain_id, str(quick_demo), '--output', str(tmp_path / 'demo'))
+    result = _suite(domain_id, str(quick_demo), '--output', str(tmp_path / 'demo'), figures=True)
     print(result.stdout[-3000:])
     assert result.returncode == 0, result.stderr
     _, summary = _assert_every_state_recorded(tmp_path / 'demo', ['/hexa1', '/hexa1_euler'], ['/hexa1'], 12.0)

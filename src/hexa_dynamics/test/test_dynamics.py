@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from hexa_dynamics.physics.exact_linear_algebra import BoxLeastSquares, pseudo_inverse
+from hexa_dynamics.physics.exact_linear_algebra import BoxLeastSquares, box_linear_program_range, pseudo_inverse
 from hexa_dynamics.physics.integrators import integrate_adaptive, solve_ivp_step
 from hexa_dynamics.physics.model import EULER_SINGULARITY_COS, EulerModel, QuaternionModel, make_model
 from hexa_dynamics.physics.parameter_spec import parameter_fields
@@ -297,6 +297,26 @@ def test_the_plain_float_box_least_squares_finds_scipys_minimum():
             np.testing.assert_allclose(ours, reference, rtol=0.0, atol=1e-9)  # one strictly convex minimum
     with pytest.raises(ValueError, match='positive definite'):
         BoxLeastSquares([[1.0, 1.0], [2.0, 2.0]], 1.0)  # dependent columns: no unique minimum
+
+
+def test_the_vertex_linear_program_finds_scipys_range():
+    from scipy.optimize import linprog
+
+    rng = np.random.default_rng(20261219)
+    found = 0
+    for _ in range(200):
+        n = int(rng.integers(3, 7))
+        equalities, objective = rng.normal(size=(3, n)), rng.normal(size=n)
+        targets = equalities @ rng.uniform(0.0, 1.0, size=n) if rng.random() < 0.8 else rng.normal(size=3) * 5.0
+        ours = box_linear_program_range(objective.tolist(), equalities.tolist(), targets.tolist(), 1.0)
+        ends = [linprog(sign * objective, A_eq=equalities, b_eq=targets, bounds=[(0.0, 1.0)] * n, method='highs')
+                for sign in (1.0, -1.0)]
+        if not ends[0].success:
+            assert ours is None
+            continue
+        found += 1
+        assert ours == pytest.approx((objective @ ends[0].x, objective @ ends[1].x), abs=1e-9)
+    assert found > 150
 
 
 def test_motor_lag_is_first_order_and_clamped():

@@ -132,8 +132,11 @@ def flown_vehicles(scenario: Scenario, vehicles: int) -> list[FlownVehicle]:
 
 
 def bench_launch(recording: Path, flown: Sequence[FlownVehicle], lockstep: bool) -> NodeLaunch:
+    # The suite draws divergence.png itself, with its report: matplotlib is loaded there anyway, and the
+    # bench's own drawing was most of every run's teardown.
     return NodeLaunch('hexa_bench', 'bench_node', 'bench', (), {'/**': {
-        'output_dir': str(recording), 'vehicles': [v.namespace for v in flown], 'use_sim_time': lockstep}})
+        'output_dir': str(recording), 'vehicles': [v.namespace for v in flown], 'use_sim_time': lockstep,
+        'draw_divergence': False}})
 
 
 def controller_launch(vehicle: FlownVehicle, mode: str, lockstep: bool, busy_wait: float) -> NodeLaunch:

@@ -27,7 +27,7 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
-from hexa_bench.bringup.flight_summary import FlownVehicle, summarise, summary_table, write_results
+from hexa_bench.bringup.flight_summary import FlownVehicle, RunSummary, summarise, summary_table, write_results
 from hexa_bench.bringup.graph import check_flight, share
 from hexa_bench.bringup.layouts import FOXGLOVE_FILE, RVIZ_FILE, shown, write_layouts
 from hexa_bench.bringup.scenario import Scenario, ScenarioError, load
@@ -74,13 +74,20 @@ def _requested_domain(option: int | None) -> int | None:
     return int(text)
 
 
-def _add_figures(output: Path, scenario: Scenario, vehicles: Sequence[FlownVehicle]) -> None:
-    """flight.png, and fault.png when the scenario has faults, shown in report.md; none without a bag."""
+def _add_figures(output: Path, scenario: Scenario, flown: Sequence[FlownVehicle], summary: RunSummary) -> None:
+    """flight.png, fault.png when the scenario has faults, shown in report.md, and the bench's divergence.png;
+    none without a bag."""
+    vehicles = [v for v in flown if not v.shadow]
+    first = summary.vehicles.get(flown[0].namespace) if flown else None
+    reference_end = first.sim_time_s if first is not None else 0.0
     from hexa_bench.bringup.fault_figure import plot_fault  # only now: they import matplotlib
     from hexa_bench.bringup.flight_figure import plot_flight
+    from hexa_bench.recording.divergence import draw_divergence
 
     bag, captions = output / 'recording' / 'bag', []
     try:
+        if vehicles and (output / 'recording' / 'divergence.csv').exists():  # the bench leaves the drawing to us
+            draw_divergence(output / 'recording', [v.namespace for v in flown], reference_end)
         if vehicles and plot_flight(output / 'flight.png', scenario, vehicles, bag):
             captions.append('The flight: track from above, altitude, heading and position error against time.\n\n'
                             '![the flight](flight.png)\n')
@@ -112,6 +119,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument('--quiet', action='store_true', help='no live status line')
     parser.add_argument('--strict', action='store_true',
                         help='free-running: fail on lost states, dropped steps and failsafes (lockstep always does)')
+    parser.add_argument('--no-figures', action='store_true',
+                        help='skip flight.png, fault.png and divergence.png (about 2 s of matplotlib): for scripts and '
+                        'tests that read summary.json and the bag')
     parser.add_argument('--list', action='store_true', help='list the installed scenarios')
     args = parser.parse_args(argv)
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
@@ -175,7 +185,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(detail[-2000:], file=sys.stderr)
     timing = dict(zip(('startup', 'flight', 'teardown'), (b - a for a, b in zip(marks, marks[1:]))))
     write_results(output, scenario, summary, time.monotonic() - started, mode=mode, timing=timing)
-    _add_figures(output, scenario, [v for v in flown if not v.shadow])
+    if not args.no_figures:
+        _add_figures(output, scenario, flown, summary)
     write_layouts(output, shown(flown))
     print(summary_table(summary))
     for problem in summary.problems:

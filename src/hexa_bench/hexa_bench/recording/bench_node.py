@@ -178,7 +178,7 @@ class BenchNode(Node):
             self.get_logger().warning(f'heard no odometry of {", ".join(self._settings.vehicles)}: the bag holds '
                                       f'{sum(self._recorder.counts.values())} messages and poses.csv no pose')
         write_poses(self._output / 'poses.csv', self._poses)
-        write_divergence(self._output, self._poses, self._settings.vehicles)
+        write_divergence(self._output, self._poses, self._settings.vehicles, draw=self._settings.draw_divergence)
 
     def destroy_node(self) -> None:
         self.finish()

@@ -45,16 +45,32 @@ def divergence_rows(poses: Mapping[str, Sequence[PoseSample]], vehicles: Sequenc
     return rows
 
 
-def write_divergence(folder: Path, poses: Mapping[str, Sequence[PoseSample]], vehicles: Sequence[str]) -> None:
-    """divergence.csv and divergence.png in folder."""
+def write_divergence(folder: Path, poses: Mapping[str, Sequence[PoseSample]], vehicles: Sequence[str],
+                     draw: bool = True) -> None:
+    """divergence.csv in folder, and divergence.png if `draw` (else `draw_divergence` can make it later)."""
     rows = divergence_rows(poses, vehicles)
     with (folder / 'divergence.csv').open('w', newline='') as stream:
         writer = csv.writer(stream)
         writer.writerow(['vehicle', 'stamp_s', 'position_m', 'attitude_rad'])
         writer.writerows(rows)
-    reference = poses[vehicles[0]]
-    figure = divergence_figure(rows, vehicles, reference[-1][0] * 1e-9 if reference else 0.0)
-    figure.savefig(folder / 'divergence.png', dpi=100)
+    if draw:
+        reference = poses[vehicles[0]]
+        _save(divergence_figure(rows, vehicles, reference[-1][0] * 1e-9 if reference else 0.0),
+              folder / 'divergence.png')
+
+
+def draw_divergence(folder: Path, vehicles: Sequence[str], reference_end_s: float) -> Path:
+    """divergence.png from the divergence.csv in folder: what the bench draws when it stops, drawn later
+    by a process that has matplotlib loaded anyway (hexa_suite, for its report)."""
+    with (folder / 'divergence.csv').open(newline='') as stream:
+        rows = [(row['vehicle'], float(row['stamp_s']), float(row['position_m']), float(row['attitude_rad']))
+                for row in csv.DictReader(stream)]
+    _save(divergence_figure(rows, vehicles, reference_end_s), folder / 'divergence.png')
+    return folder / 'divergence.png'
+
+
+def _save(figure: Any, path: Path) -> None:
+    figure.savefig(path, dpi=100)
     import matplotlib.pyplot as plt
 
     plt.close(figure)

@@ -22,6 +22,8 @@ class BenchParameters:
                                 read_only=True)
     bag_split_seconds: float = described(0.0, 'Start a new bag part after this many wall-clock seconds; 0 = one '
                                          'bag.', minimum=0.0, maximum=3600.0, read_only=True)
+    draw_divergence: bool = described(True, 'Draw divergence.png when stopping (matplotlib, about 2 s); hexa_suite '
+                                      'turns it off and draws it itself, with its report.', read_only=True)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, 'vehicles', tuple(self.vehicles))

@@ -16,7 +16,7 @@ peak to peak at 60 rad/s a period, seen on the Firefly after a stop).
 
 `holds_yaw` says whether the healthy rotors can still turn the vehicle both ways at hover:
 whether hover thrust with zero roll and pitch torque leaves room for yaw torque of either
-sign (two linear programs, once per fault set). An alternating hexacopter after any stop
+sign (a linear program, exact over its vertices, once per fault set). An alternating hexacopter after any stop
 cannot: its hover lies on the boundary of what the rest can do (ACAI = 0, arXiv 1403.5986).
 The controller then gives up yaw, as Du et al.'s degraded controller does (arXiv 1307.0276):
 it asks for none, and the mix finds the yaw torque nearest zero that keeps thrust, roll and
@@ -31,7 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hexa_dynamics.physics.exact_linear_algebra import BoxLeastSquares, pseudo_inverse
+from hexa_dynamics.physics.exact_linear_algebra import BoxLeastSquares, box_linear_program_range, pseudo_inverse
 from hexa_dynamics.physics.params import VehicleParameters, allocation_matrix
 
 YAW_PRIORITY = 1e-3  # weight of a yaw torque error against thrust, roll and pitch ones when rotors fail
@@ -75,8 +75,8 @@ class ControlAllocator:
         elif self.failed or min(params.efficiencies) < 1.0:
             # Bounded least squares over the healthy rotors, rows weighted so that thrust, roll and
             # pitch come first (torques at the arm count as forces there), yaw next, an even share last.
-            # Solved in plain floats (BoxLeastSquares): the same bits on any CPU, and a tenth of
-            # scipy's lsq_linear per period.
+            # Solved in plain floats (BoxLeastSquares): the same bits on any CPU, a tenth of scipy's
+            # lsq_linear per period, and no scipy for the controller to load.
             weights = np.array([1.0, 1.0 / params.arm_length, 1.0 / params.arm_length,
                                 YAW_PRIORITY / max(params.moment_constant, 1e-9)])
             even_share = EVEN_SHARE_WEIGHT * (np.eye(len(healthy)) - 1.0 / len(healthy))
@@ -94,20 +94,12 @@ class ControlAllocator:
 
     def yaw_torque_range(self) -> tuple[float, float]:
         """The least and the most yaw torque (N m) the healthy rotors give at hover thrust with
-        zero roll and pitch torque; (0, 0) if they cannot hover level at all."""
-        from scipy.optimize import linprog
-
-        healthy_space = self._healthy_space
-        bounds = [(0.0, self.max_rotor_thrust)] * healthy_space.shape[1]
-        level_hover = np.array([self.params.weight, 0.0, 0.0])
-        extremes = []
-        for sign in (1.0, -1.0):
-            result = linprog(sign * healthy_space[3], A_eq=healthy_space[:3], b_eq=level_hover, bounds=bounds,
-                             method='highs')
-            if not result.success:
-                return 0.0, 0.0
-            extremes.append(float(healthy_space[3] @ result.x))
-        return extremes[0], extremes[1]
+        zero roll and pitch torque; (0, 0) if they cannot hover level at all. Exact, over the
+        vertices of the feasible set, in plain floats (exact_linear_algebra): no LP solver to load."""
+        healthy_space = self._healthy_space.tolist()
+        extremes = box_linear_program_range(healthy_space[3], healthy_space[:3], [self.params.weight, 0.0, 0.0],
+                                            self.max_rotor_thrust)
+        return extremes if extremes is not None else (0.0, 0.0)
 
     def allocate(self, thrust: float, roll: float, pitch: float, yaw: float) -> Allocation:
         top = self.max_rotor_thrust

@@ -30,7 +30,6 @@ from __future__ import annotations
 import sys
 from typing import Any
 
-import scipy.optimize  # noqa: F401 - the mix around a stopped rotor needs it: loaded at start, not mid-flight
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry

@@ -144,3 +144,59 @@ class BoxLeastSquares:
             status[released] = 0
         self._last = x
         return tuple(x)
+
+
+def _solve_square(matrix: Sequence[Sequence[float]], rhs: Sequence[float]) -> list[float] | None:
+    """x of matrix x = rhs by Gaussian elimination with partial pivoting; None when it is singular."""
+    size = len(matrix)
+    rows = [[*map(float, row), float(b)] for row, b in zip(matrix, rhs)]
+    scale = max((abs(v) for row in rows for v in row[:size]), default=0.0)
+    for column in range(size):
+        pivot = max(range(column, size), key=lambda r: abs(rows[r][column]))
+        if not abs(rows[pivot][column]) > 1e-12 * scale:
+            return None
+        rows[column], rows[pivot] = rows[pivot], rows[column]
+        for r in range(column + 1, size):
+            factor = rows[r][column] / rows[column][column]
+            rows[r] = [a - factor * b for a, b in zip(rows[r], rows[column])]
+    x = [0.0] * size
+    for i in reversed(range(size)):
+        x[i] = (rows[i][size] - sum(rows[i][k] * x[k] for k in range(i + 1, size))) / rows[i][i]
+    return x
+
+
+def box_linear_program_range(objective: Sequence[float], equalities: Sequence[Sequence[float]],
+                             targets: Sequence[float], upper: float) -> tuple[float, float] | None:
+    """The least and the most of objective · x over 0 <= x <= upper with equalities x = targets, or None
+    when no such x exists.
+
+    A linear objective over this bounded polytope is extreme at a vertex, where all but as many
+    variables as there are equalities sit at a bound: every such choice is tried (for six rotors and
+    three equalities, 160 small solves), which for the allocation's few rotors is exact and cheap.
+    """
+    from itertools import combinations, product
+
+    n, m = len(objective), len(equalities)
+    if n < m:
+        return None  # fewer variables than equalities: taken as no solution (two rotors cannot hover level)
+    tolerance = 1e-9 * max(1.0, upper)
+    best: tuple[float, float] | None = None
+    for basic in combinations(range(n), m):
+        others = [j for j in range(n) if j not in basic]
+        square = [[row[j] for j in basic] for row in equalities]
+        for bounds in product((0.0, upper), repeat=len(others)):
+            rhs = [t - sum(row[j] * b for j, b in zip(others, bounds)) for row, t in zip(equalities, targets)]
+            solved = _solve_square(square, rhs)
+            if solved is None or not all(-tolerance <= v <= upper + tolerance for v in solved):
+                continue
+            x = [0.0] * n
+            for j, v in zip(basic, solved):
+                x[j] = min(upper, max(0.0, v))
+            for j, b in zip(others, bounds):
+                x[j] = b
+            if any(abs(sum(row[j] * x[j] for j in range(n)) - t) > tolerance * max(1.0, abs(t))
+                   for row, t in zip(equalities, targets)):
+                continue
+            value = sum(c * v for c, v in zip(objective, x))
+            best = (value, value) if best is None else (min(best[0], value), max(best[1], value))
+    return best
