@@ -33,8 +33,8 @@ STATE_TOPICS = ('odom', 'pose', 'imu', 'motor_speed')
 def _suite(domain_id, *args, timeout=900, figures=False):
     """hexa_suite as a script runs it; figures=False skips its figures (--no-figures) where a test reads none."""
     skip = [] if figures else ['--no-figures']
-    return subprocess.run([SUITE, *args, '--domain-id', str(domain_id), '--quiet', *skip], env=ros_environment(domain_id),
-                          capture_output=True, text=True, timeout=timeout, check=False)
+    return subprocess.run([SUITE, *args, '--domain-id', str(domain_id), '--quiet', *skip],
+                          env=ros_environment(domain_id), capture_output=True, text=True, timeout=timeout, check=False)
 
 
 def _bag(output):
