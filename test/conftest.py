@@ -72,14 +72,30 @@ def start_node(domain_id, tmp_path):
         process.stop()
 
 
+@contextlib.contextmanager
+def _busy_loops():
+    """Two busy loops, one per core: CI shares its cores like this."""
+    loops = [subprocess.Popen([sys.executable, '-c', 'while True: pass']) for _ in range(2)]
+    try:
+        yield
+    finally:
+        for loop in loops:
+            loop.kill()
+            loop.wait()
+
+
 @pytest.fixture
 def busy_cores():
-    """Two busy loops, one per core, for the length of a test: CI shares its cores like this."""
-    loops = [subprocess.Popen([sys.executable, '-c', 'while True: pass']) for _ in range(2)]
-    yield
-    for loop in loops:
-        loop.kill()
-        loop.wait()
+    """Two busy loops, one per core, for the length of a test."""
+    with _busy_loops():
+        yield
+
+
+@pytest.fixture(scope='module')
+def shared_run_tools():
+    """For a module-scoped fixture that flies runs several tests only read: (private domain, busy loops),
+    each a context manager, as the function-scoped test_domain and busy_cores give them."""
+    return _test_domain, _busy_loops
 
 
 @pytest.fixture

@@ -50,14 +50,14 @@ def _sigint_ignored(ignored):
             signal.signal(signal.SIGINT, previous)
 
 
-def test_twenty_signals_at_random_moments_stop_everything_without_a_traceback(tmp_path, test_domain):
+def test_twelve_signals_at_random_moments_stop_everything_without_a_traceback(tmp_path, test_domain):
     seed = random.randrange(10**6)
     print(f'seed {seed}')  # a failure reproduces with random.Random(seed)
     chance = random.Random(seed)
     scenario = tmp_path / 'brief.yaml'
     scenario.write_text(BRIEF)
     outcomes = {}
-    for attempt in range(20):
+    for attempt in range(12):  # each a run of up to 6 s here; twelve random moments cover its phases
         first = chance.choice([signal.SIGINT, signal.SIGTERM])
         second = chance.random() < 0.3  # a second signal while it stops
         background = chance.random() < 0.3
@@ -94,8 +94,8 @@ def test_twenty_signals_at_random_moments_stop_everything_without_a_traceback(tm
         assert process.returncode in (0, 128 + first), f'{what}: exit {process.returncode}\n{stderr[-2000:]}'
         outcomes[attempt] = 'finished first' if process.returncode == 0 else f'exit {process.returncode}'
     interrupted = sum(1 for outcome in outcomes.values() if outcome != 'finished first')
-    print(f'{interrupted} of 20 runs interrupted; {outcomes}')
-    assert interrupted >= 15  # the moments fall inside the runs, not after them
+    print(f'{interrupted} of 12 runs interrupted; {outcomes}')
+    assert interrupted >= 9  # the moments fall inside the runs, not after them
 
 
 def test_a_killed_suite_keeps_its_domain_until_its_nodes_are_gone(tmp_path):

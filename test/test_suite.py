@@ -34,14 +34,24 @@ def _summary(output):
     return json.loads((output / 'summary.json').read_text())['vehicles']
 
 
-def test_hover_scenario(domain_id, tmp_path):
-    result = _suite(domain_id, 'hover', '--output', str(tmp_path / 'hover'))
+@pytest.fixture(scope='module')
+def hover_of_three(tmp_path_factory, shared_run_tools):
+    """The installed hover, flown by three vehicles once for the tests that only read it: (its output, stdout)."""
+    private_domain, _busy_loops = shared_run_tools
+    output = tmp_path_factory.mktemp('hover') / 'three'
+    with private_domain() as domain_id:
+        result = _suite(domain_id, 'hover', '--vehicles', '3', '--output', str(output))
     print(result.stdout)
     assert result.returncode == 0, result.stderr
-    hexa1 = _summary(tmp_path / 'hover')['/hexa1']
+    return output, result.stdout
+
+
+def test_hover_scenario(hover_of_three):
+    output, stdout = hover_of_three
+    hexa1 = _summary(output)['/hexa1']
     assert hexa1['first_state_s'] == 0.0
     assert hexa1['settled_rms_error_m'] < 0.01 and hexa1['sim_time_s'] >= 10.0
-    assert 'settled RMS' in result.stdout  # the summary table is printed
+    assert 'settled RMS' in stdout  # the summary table is printed
 
 
 def test_waypoints_scenario(domain_id, tmp_path):
@@ -105,14 +115,12 @@ def test_a_scenario_stops_a_rotor_on_time_and_the_summary_reports_the_flight_aro
     assert '![around the fault](fault.png)' in report and 'Around the first fault, /hexa1, /hexa2' in report
 
 
-def test_three_vehicles_fly_and_are_recorded(domain_id, tmp_path):
-    result = _suite(domain_id, 'hover', '--vehicles', '3', '--output', str(tmp_path / 'three'))
-    print(result.stdout)
-    assert result.returncode == 0, result.stderr
-    summary = _summary(tmp_path / 'three')
+def test_three_vehicles_fly_and_are_recorded(hover_of_three):
+    output, _stdout = hover_of_three
+    summary = _summary(output)
     assert sorted(summary) == ['/hexa1', '/hexa2', '/hexa3']
     assert all(v['settled_rms_error_m'] < 0.01 and v['first_state_s'] == 0.0 for v in summary.values())
-    topics = {topic for topic, _t, _m in read_recording(tmp_path / 'three' / 'recording' / 'bag')}
+    topics = {topic for topic, _t, _m in read_recording(output / 'recording' / 'bag')}
     assert {f'/hexa{k}/odom' for k in (1, 2, 3)} <= topics
 
 

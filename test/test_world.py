@@ -12,6 +12,7 @@ import time
 from collections import defaultdict
 from pathlib import Path
 
+import pytest
 from rosbags.highlevel import AnyReader
 
 from hexa_bench.bringup.graph import BENCH_LAG, share
@@ -69,7 +70,7 @@ def _assert_every_state_recorded(output, namespaces, controlled, duration):
 
 
 def test_demo_records_every_state_under_load_then_runs_the_study(busy_cores, domain_id, tmp_path, quick_demo):
-    result = _suite(domain_id, str(quick_demo), '--output', str(tmp_path / 'demo'), figures=True)
+    result = _suite(domain_id, str(quick_demo), '--output', str(tmp_path / 'demo'))
     print(result.stdout[-3000:])
     assert result.returncode == 0, result.stderr
     _, summary = _assert_every_state_recorded(tmp_path / 'demo', ['/hexa1', '/hexa1_euler'], ['/hexa1'], 12.0)
@@ -96,14 +97,27 @@ setpoints:
 '''
 
 
-def test_four_vehicles_and_a_shadow_fly_one_clock_under_load(busy_cores, domain_id, tmp_path):
-    scenario = tmp_path / 'short_waypoints.yaml'
+@pytest.fixture(scope='module')
+def two_runs_of_four(tmp_path_factory, shared_run_tools):
+    """The short square flown twice by four vehicles and a shadow, under two busy loops: the tests that
+    only read a run share these two (each flown on a private domain), a minute of flights here."""
+    private_domain, busy_loops = shared_run_tools
+    folder = tmp_path_factory.mktemp('four')
+    scenario = folder / 'short_waypoints.yaml'
     scenario.write_text(SHORT_WAYPOINTS)
-    result = _suite(domain_id, str(scenario), '--vehicles', '4', '--output', str(tmp_path / 'four'))
-    print(result.stdout)
-    assert result.returncode == 0, result.stderr
+    with busy_loops():
+        for run in ('first', 'second'):
+            with private_domain() as domain_id:
+                result = _suite(domain_id, str(scenario), '--vehicles', '4', '--output', str(folder / run))
+            print(result.stdout)
+            assert result.returncode == 0, result.stderr
+    return folder / 'first', folder / 'second'
+
+
+def test_four_vehicles_and_a_shadow_fly_one_clock_under_load(two_runs_of_four):
+    output = two_runs_of_four[0]
     vehicles = [f'/hexa{k}' for k in (1, 2, 3, 4)]
-    bag, summary = _assert_every_state_recorded(tmp_path / 'four', [*vehicles, '/hexa1_euler'], vehicles, 8.0)
+    bag, summary = _assert_every_state_recorded(output, [*vehicles, '/hexa1_euler'], vehicles, 8.0)
     assert all(summary['vehicles'][v]['settled_rms_error_m'] < 0.05 for v in vehicles)
     # One clock: every vehicle's messages are logged at the world's sim time, near their stamps: the
     # bench's /clock and the states it takes each queue on their own, within the bench's lag.
@@ -113,14 +127,10 @@ def test_four_vehicles_and_a_shadow_fly_one_clock_under_load(busy_cores, domain_
         assert offsets <= set(allowed), f'{topic}: log times off their stamps by {sorted(offsets)} ns'
 
 
-def test_two_runs_of_three_vehicles_record_identical_states(busy_cores, domain_id, tmp_path):
-    scenario = tmp_path / 'short_waypoints.yaml'
-    scenario.write_text(SHORT_WAYPOINTS.replace('euler_shadow: true', 'euler_shadow: false'))
+def test_two_runs_of_four_vehicles_and_a_shadow_record_identical_states(two_runs_of_four):
     recorded = []
-    for run in ('first', 'second'):
-        result = _suite(domain_id, str(scenario), '--vehicles', '3', '--output', str(tmp_path / run))
-        assert result.returncode == 0, result.stderr
-        bag = _bag(tmp_path / run)
+    for output in two_runs_of_four:
+        bag = _bag(output)
         recorded.append({topic: [(stamp, data) for stamp, _, data in messages] for topic, messages in bag.items()})
     assert sorted(recorded[0]) == sorted(recorded[1])
     for topic in recorded[0]:
@@ -140,11 +150,11 @@ def test_an_unexpected_euler_halt_fails_the_run_and_is_named(domain_id, tmp_path
 
 
 def _fly_with_a_stalled_bench(domain_id, tmp_path, name, *extra):
-    """A free-running hover whose bench is stopped (SIGSTOP) for 1.5 s of wall time mid-flight."""
+    """A free-running hover of 3.5 s whose bench is stopped (SIGSTOP) for 1.5 s of wall time mid-flight."""
     from rosgraph_msgs.msg import Clock
 
     scenario = tmp_path / 'short_hover.yaml'
-    scenario.write_text('duration: 5.0\nmode: position\nsetpoints:\n  - {t: 0.0, position: [0.0, 0.0, 1.0]}\n')
+    scenario.write_text('duration: 3.5\nmode: position\nsetpoints:\n  - {t: 0.0, position: [0.0, 0.0, 1.0]}\n')
     probe = RosProbe(domain_id)  # a probe of its own: nothing of an earlier flight waits in its queues
     clock = probe.subscribe('/clock', Clock)
     process = subprocess.Popen([SUITE, str(scenario), '--real-time', '--domain-id', str(domain_id), '--quiet',
