@@ -130,8 +130,23 @@ def test_forged_motor_speed_over_the_topic_cannot_make_a_healthy_vehicle_give_up
     probe.spin_until(lambda: recorder.holding and forger.get_subscription_count() >= 1, STARTUP + 30.0,
                      'the world held at t = 1 s, with the controller on motor_speed', watch=nodes)
     held = 1_000_000_000
-    for offset in (0, 60_000_000, 120_000_000, -120_000_000, -60_000_000):  # a burst ahead, then one behind
-        forger.publish(_forged(held + offset))
+
+    def refused(kind):  # the controller's newest count of one kind of refused reading
+        return next((int(v[kind]) for msg in reversed(diagnostics)
+                     if (v := diagnostic_values(msg, 'hexa_controller'))), 0)
+
+    # The forger's publisher matched the controller, but the controller may not have matched it yet (DDS
+    # discovery is two one-way handshakes) and drops what comes first: the burst goes again, a bounded
+    # number of times, until the controller has counted it, at its steady 2 Hz report.
+    for attempt in range(1, 11):
+        for offset in (0, 60_000_000, 120_000_000, -120_000_000, -60_000_000):  # a burst ahead, then one behind
+            forger.publish(_forged(held + offset))
+        try:
+            probe.spin_until(lambda: refused('rejected_motor_speed_future') >= 2
+                             and refused('rejected_motor_speed_stale') >= 2, 2.0, 'the burst counted', watch=nodes)
+            break
+        except TimeoutError:
+            assert attempt < 10, 'the controller never counted the forged burst'
     racing = {'left': 250}
 
     def race(clock):  # one forgery per state, for a second of sim time, every other one a period ahead
