@@ -41,9 +41,9 @@ from benchmark_scale import SECTION as SCALE_SECTION
 from benchmark_suite_memory import SECTION as MEMORY_SECTION
 from diagnostic_msgs.msg import DiagnosticArray
 
+from hexa_bench.bringup.probe import RosProbe
 from hexa_bench.bringup.processes import NodeProcess, executable_path
-from hexa_bench.testing.probe import RosProbe
-from hexa_dynamics.ros.domains import private_domain
+from hexa_common.ros.domains import private_domain
 
 ROOT = Path(__file__).resolve().parents[1]
 SCRIPTS = ROOT / 'scripts'
@@ -58,7 +58,7 @@ def run_script(name: str, *args: str) -> tuple[str, list[str]]:
 
 def _loop_nodes(domain: int, folder: str, bench: bool, variant: str = 'lean_busy_wait') -> list[NodeProcess]:
     """Controller, bench if asked, then dynamics; `variant` is a key of LOOP_VARIANTS."""
-    vehicle = str(ROOT / 'install/hexa_dynamics/share/hexa_dynamics/config/firefly.yaml')
+    vehicle = str(ROOT / 'install/hexa_common/share/hexa_common/config/firefly.yaml')
     gains = str(ROOT / 'install/hexa_control/share/hexa_control/config/controller.yaml')
     executor, busy_wait = LOOP_VARIANTS[variant]
     environment = {'HEXA_EXECUTOR': executor}
@@ -144,7 +144,7 @@ def growth(minutes: float) -> tuple[float, float]:
     """RSS of a free-running dynamics node with its controller, after 1 minute and at the end."""
     with private_domain() as domain:
         probe = RosProbe(domain)
-        vehicle = str(ROOT / 'install/hexa_dynamics/share/hexa_dynamics/config/firefly.yaml')
+        vehicle = str(ROOT / 'install/hexa_common/share/hexa_common/config/firefly.yaml')
         nodes = [NodeProcess('hexa_control', 'controller_node', domain, ros_args=['--params-file', vehicle]),
                  NodeProcess('hexa_dynamics', 'dynamics_node', domain, ros_args=['--params-file', vehicle],
                              parameters={'initial_position': [0.0, 0.0, 2.0]})]

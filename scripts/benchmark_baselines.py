@@ -13,7 +13,7 @@ from unittest import mock
 
 import numpy as np
 
-from hexa_dynamics.physics.params import VehicleParameters, allocation_matrix, rotor_hub_positions
+from hexa_common.core.vehicle import VehicleParameters, allocation_matrix, rotor_hub_positions
 
 ROTORPY_PACKAGES = Path(__file__).resolve().parents[1] / '.venv-benchmark'
 

@@ -29,14 +29,14 @@ import scipy
 from benchmark_baselines import ROTORPY_PACKAGES, inline_rk4, rotorpy_hexacopter
 from scipy.integrate import solve_ivp
 
-from hexa_control.control.closed_loop import flight_state
+from hexa_bench.study.closed_loop import flight_state
+from hexa_common.core.vehicle import VehicleParameters, allocation_matrix
 from hexa_control.control.controller import CascadedController
 from hexa_control.control.interfaces import Setpoint
 from hexa_dynamics.physics import compiled
 from hexa_dynamics.physics.compiled_model import CompiledQuaternionModel
 from hexa_dynamics.physics.integrators import solve_ivp_step
 from hexa_dynamics.physics.model import EulerModel, QuaternionModel
-from hexa_dynamics.physics.params import VehicleParameters, allocation_matrix
 
 DT = 1e-3
 

@@ -21,11 +21,11 @@ import time
 from benchmark_node import RESPONDER, latest_dynamics, python_process, stop_process
 from diagnostic_msgs.msg import DiagnosticArray
 
+from hexa_bench.bringup.probe import RosProbe
 from hexa_bench.bringup.processes import NodeProcess
 from hexa_bench.testing.flood import CommandFlood
-from hexa_bench.testing.probe import RosProbe
-from hexa_dynamics.physics.params import VehicleParameters
-from hexa_dynamics.ros.domains import private_domain
+from hexa_common.core.vehicle import VehicleParameters
+from hexa_common.ros.domains import private_domain
 
 
 def _counter(values: dict[str, str], name: str) -> int:

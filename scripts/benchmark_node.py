@@ -26,12 +26,12 @@ from nav_msgs.msg import Odometry
 from rclpy.executors import SingleThreadedExecutor
 from sensor_msgs.msg import JointState
 
+from hexa_bench.bringup.probe import RosProbe
 from hexa_bench.bringup.processes import NodeProcess
-from hexa_bench.testing.probe import RosProbe
-from hexa_dynamics.physics.params import VehicleParameters
-from hexa_dynamics.ros.conversions import command_to_msg, ns_from_time
-from hexa_dynamics.ros.diagnostics import diagnostic_values
-from hexa_dynamics.ros.domains import private_domain, ros_environment
+from hexa_common.core.vehicle import VehicleParameters
+from hexa_common.ros.conversions import command_to_msg, ns_from_time
+from hexa_common.ros.diagnostics import diagnostic_values
+from hexa_common.ros.domains import private_domain, ros_environment
 
 TICKS = os.sysconf('SC_CLK_TCK')
 # How the nodes wait, per variant: the executor (HEXA_EXECUTOR) and the busy wait, s.

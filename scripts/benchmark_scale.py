@@ -32,12 +32,13 @@ from pathlib import Path
 import numpy as np
 
 from hexa_bench.bringup.processes import executable_path
-from hexa_dynamics.physics.params import VehicleParameters
-from hexa_dynamics.physics.simulation import Simulator, VehicleSetup
+from hexa_common.core.vehicle import VehicleParameters
+from hexa_common.ros.domains import private_domain, ros_environment
+from hexa_common.ros.processes import descendants
+from hexa_dynamics.physics.simulation import Simulator
+from hexa_dynamics.physics.vehicle_setup import VehicleSetup
 from hexa_dynamics.physics.world import World
 from hexa_dynamics.physics.world_parameters import CORES, WorldParameters
-from hexa_dynamics.ros.domains import private_domain, ros_environment
-from hexa_dynamics.ros.process_table import descendants
 
 COUNTS = (1, 2, 4, 8, 16)
 TARGET_N = 8  # the vehicles of the real-time target, flown --repeats times: its verdict takes the median

@@ -27,7 +27,7 @@ from pathlib import Path
 
 from benchmark_scale import update
 
-from hexa_dynamics.ros.domains import private_domain, ros_environment
+from hexa_common.ros.domains import private_domain, ros_environment
 
 SECTION = "## The suite's own memory (`benchmark.sh memory`)"
 TARGET_RATIO = 1.1  # 16 vehicles x 60 s against 16 x 10 s: the flight's length costs no memory
@@ -53,7 +53,7 @@ if way == 'streamed':
 else:  # what the summary did at 39f2c2f: every odometry deserialised and held, a set of every stamp
     from rosbags.highlevel import AnyReader
     from hexa_bench.recording.recorder import TYPESTORE, recording_parts
-    from hexa_dynamics.ros.conversions import serialized_stamp_ns
+    from hexa_common.ros.conversions import serialized_stamp_ns
     counts, odometry = {}, {}
     with AnyReader(recording_parts(output / 'recording' / 'bag'), default_typestore=TYPESTORE) as reader:
         for connection, _time, data in reader.messages():

@@ -16,10 +16,10 @@ import pytest
 
 os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
 
+from hexa_bench.bringup.probe import RosProbe  # noqa: E402
+from hexa_bench.bringup.process_table import node_processes  # noqa: E402
 from hexa_bench.bringup.processes import NodeProcess  # noqa: E402
-from hexa_bench.testing.probe import RosProbe  # noqa: E402
-from hexa_dynamics.ros.domains import private_domain  # noqa: E402
-from hexa_dynamics.ros.process_table import node_processes  # noqa: E402
+from hexa_common.ros.domains import private_domain  # noqa: E402
 
 
 @contextlib.contextmanager

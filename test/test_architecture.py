@@ -1,5 +1,6 @@
-"""The layering holds: pure cores import no ROS, nothing imports in a loop, every
-package.xml declares what its modules import, and no source module outgrows 300 lines."""
+"""The layering holds: packages import only the packages below them, pure cores import no ROS,
+nothing imports in a loop, every package.xml declares what its modules import, and no source
+module outgrows 300 lines."""
 
 import ast
 import pathlib
@@ -10,15 +11,20 @@ from xml.etree import ElementTree
 import pytest
 
 SRC = pathlib.Path(__file__).resolve().parents[1] / 'src'
-PACKAGES = ('hexa_dynamics', 'hexa_control', 'hexa_bench')
+PACKAGES = ('hexa_common', 'hexa_dynamics', 'hexa_control', 'hexa_bench')
 # The physics and control cores and the study: pure Python + numpy/scipy (+ matplotlib for the figures).
-PURE = ('hexa_dynamics.physics', 'hexa_dynamics.description', 'hexa_control.control', 'hexa_bench.study')
+PURE = ('hexa_common.core', 'hexa_dynamics.physics', 'hexa_dynamics.description', 'hexa_control.control',
+        'hexa_bench.study')
 ROS_PACKAGES = {'rclpy', 'rcl_interfaces', 'ament_index_python', 'builtin_interfaces', 'std_srvs'}
 PYTHON_KEYS = {'numpy': 'python3-numpy', 'scipy': 'python3-scipy', 'yaml': 'python3-yaml',
                'matplotlib': 'python3-matplotlib'}
-ADAPTERS = ('hexa_dynamics.ros', 'hexa_dynamics.node', 'hexa_control.node', 'hexa_bench.recording',
+ADAPTERS = ('hexa_common.ros', 'hexa_dynamics.ros', 'hexa_dynamics.node', 'hexa_control.node', 'hexa_bench.recording',
             'hexa_bench.testing', 'hexa_bench.bringup')
 PIP_ONLY = {'rosbags'}  # no rosdep key: pinned in requirements.txt, and the package.xml says so
+# Which packages each may import: the simulator and the controller are siblings on the shared
+# package, and the bench (bring-up, recording, the study) sits on all three (README, "Layout").
+BELOW = {'hexa_common': set(), 'hexa_dynamics': {'hexa_common'}, 'hexa_control': {'hexa_common'},
+         'hexa_bench': {'hexa_common', 'hexa_dynamics', 'hexa_control'}}
 # Needed without an import: the bring-up starts these packages' executables and reads their share/.
 RUNS = {'hexa_bench': {'hexa_control', 'hexa_dynamics'}}
 
@@ -78,6 +84,43 @@ def test_importing_every_pure_module_loads_no_rclpy():
     assert result.stdout.strip() == '[]', f'{len(names)} pure modules pulled in: {result.stdout}'
 
 
+def _package_of(module: str) -> str | None:
+    top = module.split('.', maxsplit=1)[0]
+    return top if top in PACKAGES else None
+
+
+@pytest.mark.parametrize('tree', ['src', 'test'])
+def test_packages_import_only_the_packages_below_them(tree):
+    """Modules and each package's own tests: hexa_control installs, and is tested, without the simulator."""
+    tests = [(f'{package}.test.{path.stem}', path) for package in PACKAGES
+             for path in sorted((SRC / package / 'test').glob('*.py'))]
+    paths = MODULES.items() if tree == 'src' else tests
+    offenders = {}
+    for name, path in paths:
+        package = _package_of(name)
+        bad = sorted(m for m in _imports(path) if (other := _package_of(m)) not in (None, package)
+                     and other not in BELOW[package])
+        if bad:
+            offenders[name] = bad
+    assert not offenders, f'imports of a package that is not below: {offenders}'
+
+
+def test_bring_up_runs_on_no_test_tool():
+    """The test tools build on bring-up's client code, not the other way round."""
+    offenders = {name: sorted(m for m in _imports(path) if m.startswith('hexa_bench.testing'))
+                 for name, path in MODULES.items() if name.startswith('hexa_bench.bringup')}
+    assert not {k: v for k, v in offenders.items() if v}
+
+
+def test_no_module_loads_code_it_finds_in_the_ament_index():
+    """The ament index gives packages and data; which code runs is what a module imports, so that
+    the import graph above is the whole story (the parameter registry is names, not classes)."""
+    offenders = [name for name, path in MODULES.items()
+                 if {'importlib', 'ament_index_python.resources'} <= _imports(path)
+                 or ('import_module' in path.read_text() and 'ament_index' in path.read_text())]
+    assert offenders == []
+
+
 def test_no_module_imports_itself_through_a_loop():
     graph = {name: {m for m in _imports(path) if m in MODULES and m != name} for name, path in MODULES.items()}
     state: dict[str, int] = {}  # 1 on the current path, 2 done
@@ -120,14 +163,15 @@ def test_package_xml_declares_every_import(package):
     assert not unused, f'{package}/package.xml declares {unused}, which no module imports'
 
 
-@pytest.mark.parametrize('package', PACKAGES)
-def test_each_package_registers_exactly_the_parameter_classes_its_nodes_declare(package):
+@pytest.mark.parametrize('package', [p for p in PACKAGES if (SRC / p / 'resource' / 'parameter_names').is_dir()])
+def test_each_package_registers_exactly_the_parameter_names_its_nodes_declare(package):
     """The ament index entry that lets any node tell a typo from another node's key is complete."""
     import importlib
 
-    from hexa_dynamics.ros.params_files import registered_classes
+    from hexa_common.core.parameter_spec import parameter_fields
+    from hexa_common.ros.params_files import registered_names
 
-    registered = set(registered_classes((SRC / package / 'resource' / 'parameter_classes' / package).read_text()))
+    registered = registered_names((SRC / package / 'resource' / 'parameter_names' / package).read_text())
     declared = set()
     for module, path in MODULES.items():
         if not module.startswith(f'{package}.'):
@@ -136,9 +180,9 @@ def test_each_package_registers_exactly_the_parameter_classes_its_nodes_declare(
             if isinstance(call, ast.Call) and getattr(call.func, 'id', '') == 'DataclassParameters':
                 loaded = importlib.import_module(module)
                 for element in call.args[1].elts:
-                    found = getattr(loaded, element.id)
-                    declared.add(f'{found.__module__}:{found.__qualname__}')
-    assert declared and registered == declared
+                    declared.update(f.name for f in parameter_fields(getattr(loaded, element.id)))
+    expected = ''.join(f'{name}\n' for name in sorted(declared))
+    assert declared and registered == sorted(declared), f'resource/parameter_names/{package} should list:\n{expected}'
 
 
 def test_no_source_module_is_over_300_lines():
@@ -147,14 +191,15 @@ def test_no_source_module_is_over_300_lines():
     assert long == {}
 
 
-def test_reading_the_parameter_registry_loads_no_node_and_no_optimiser():
-    """Every node imports the registered classes' modules, to tell a typo from another node's key: they must
-    stay light (a registration in controller_host's module once cost every node of the suite 38 MB)."""
+def test_reading_the_parameter_registry_loads_nothing_of_the_other_packages():
+    """Every node reads the registry, to tell a typo from another node's key: names, so that no node loads
+    another package's code (a registration by class in controller_host's module once cost every node 38 MB)."""
     script = ('import sys\n'
-              'from hexa_dynamics.ros.params_files import suite_parameter_names\n'
+              'from hexa_common.ros.params_files import suite_parameter_names\n'
               'assert suite_parameter_names()\n'
               'print(sorted(m for m in sys.modules\n'
-              '             if m.endswith(("_node", "_host")) or m.startswith("scipy.optimize")))')
+              '             if m.split(".")[0] in ("hexa_dynamics", "hexa_control", "hexa_bench")\n'
+              '             or m.endswith(("_node", "_host")) or m.startswith("scipy.optimize")))')
     result = subprocess.run([sys.executable, '-c', script], capture_output=True, text=True, timeout=120, check=False)
     assert result.returncode == 0, result.stderr
     assert result.stdout.strip() == '[]', f'reading the parameter registry imported {result.stdout}'

@@ -9,11 +9,11 @@ from diagnostic_msgs.msg import DiagnosticArray
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import JointState
 
+from hexa_bench.recording.recorded_topics import bench_counts
 from hexa_bench.recording.recorder import read_recording, recording_parts
-from hexa_bench.recording.topics import bench_counts
-from hexa_dynamics.physics.params import VehicleParameters
-from hexa_dynamics.ros.conversions import command_to_msg, ns_from_time
-from hexa_dynamics.ros.diagnostics import diagnostic_values
+from hexa_common.core.vehicle import VehicleParameters
+from hexa_common.ros.conversions import command_to_msg, ns_from_time
+from hexa_common.ros.diagnostics import diagnostic_values
 
 STARTUP = 30.0
 PERIOD_NS = 4_000_000

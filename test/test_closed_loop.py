@@ -17,9 +17,9 @@ from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import JointState
 
 from hexa_bench.testing.lockstep import LockstepRecorder
-from hexa_dynamics.physics.params import VehicleParameters
-from hexa_dynamics.ros.conversions import ns_from_time, time_from_ns
-from hexa_dynamics.ros.diagnostics import diagnostic_values
+from hexa_common.core.vehicle import VehicleParameters
+from hexa_common.ros.conversions import ns_from_time, time_from_ns
+from hexa_common.ros.diagnostics import diagnostic_values
 
 STARTUP = 30.0
 PERIOD_NS = 4_000_000

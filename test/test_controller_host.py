@@ -14,9 +14,9 @@ from diagnostic_msgs.msg import DiagnosticArray
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import JointState
 
-from hexa_dynamics.physics.params import VehicleParameters
-from hexa_dynamics.ros.conversions import ns_from_time, time_from_ns
-from hexa_dynamics.ros.diagnostics import status_values
+from hexa_common.core.vehicle import VehicleParameters
+from hexa_common.ros.conversions import ns_from_time, time_from_ns
+from hexa_common.ros.diagnostics import status_values
 
 VEHICLES = ('/hexa1', '/hexa2')
 PARAMETERS = """\

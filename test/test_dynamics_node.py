@@ -21,10 +21,10 @@ from sensor_msgs.msg import Imu, JointState
 
 from hexa_bench.testing.flood import CommandFlood
 from hexa_bench.testing.lockstep import LockstepResponder
-from hexa_dynamics.physics.params import VehicleParameters
+from hexa_common.core.vehicle import VehicleParameters
+from hexa_common.ros.conversions import command_to_msg, ns_from_time
+from hexa_common.ros.diagnostics import diagnostic_values
 from hexa_dynamics.physics.simulation import Rejection
-from hexa_dynamics.ros.conversions import command_to_msg, ns_from_time
-from hexa_dynamics.ros.diagnostics import diagnostic_values
 
 VEHICLE = VehicleParameters()
 HOVER = VEHICLE.hover_rotor_speed
@@ -165,8 +165,8 @@ def _lockstep_record(probe, start_node, count):
 def test_lockstep_runs_are_bit_identical(domain_id, tmp_path):
     """Two runs on the compiled core (the default) give the same bytes; so does a third on the Python core,
     as the kernels do the reference's operations in the same order (built without contraction into FMAs)."""
+    from hexa_bench.bringup.probe import RosProbe
     from hexa_bench.bringup.processes import NodeProcess
-    from hexa_bench.testing.probe import RosProbe
     runs = []
     for run, core in enumerate(('compiled', 'compiled', 'python')):
         probe = RosProbe(domain_id)
@@ -489,7 +489,7 @@ def test_resting_imu_reads_plus_g_up_and_odometry_is_at_rest(probe, start_node):
 
 def test_params_file_sets_the_vehicle(probe, start_node, tmp_path):
     from ament_index_python.packages import get_package_share_directory
-    installed = pathlib.Path(get_package_share_directory('hexa_dynamics')) / 'config' / 'firefly.yaml'
+    installed = pathlib.Path(get_package_share_directory('hexa_common')) / 'config' / 'firefly.yaml'
     custom = tmp_path / 'heavy.yaml'
     custom.write_text(installed.read_text().replace('mass: 1.5 ', 'mass: 1.8 '))
     start_node('hexa_dynamics', 'dynamics_node', ros_args=['--params-file', str(custom)])

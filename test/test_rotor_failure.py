@@ -20,13 +20,13 @@ from scipy.spatial.transform import Rotation
 
 from hexa_bench.study.authority import authority
 from hexa_bench.testing.lockstep import LockstepRecorder
-from hexa_dynamics.physics.params import VehicleParameters
-from hexa_dynamics.ros.conversions import ns_from_time
-from hexa_dynamics.ros.diagnostics import diagnostic_values
+from hexa_common.core.vehicle import VehicleParameters
+from hexa_common.ros.conversions import ns_from_time
+from hexa_common.ros.diagnostics import diagnostic_values
 
 STARTUP = 30.0
 FAIL_NS, END_NS = 5_000_000_000, 11_000_000_000  # 3 s of it settled
-CONFIG = pathlib.Path(get_package_share_directory('hexa_dynamics')) / 'config'
+CONFIG = pathlib.Path(get_package_share_directory('hexa_common')) / 'config'
 
 
 def _vehicle(name):
@@ -101,7 +101,7 @@ def test_the_controller_gives_up_yaw_exactly_where_the_analysis_finds_control_lo
 def _forged(stamp_ns, speed_of_rotor_1=0.0):
     from sensor_msgs.msg import JointState
 
-    from hexa_dynamics.ros.conversions import time_from_ns
+    from hexa_common.ros.conversions import time_from_ns
 
     firefly = _vehicle('firefly.yaml')
     msg = JointState(name=list(firefly.rotor_names), velocity=[speed_of_rotor_1] + [firefly.hover_rotor_speed] * 5)

@@ -9,12 +9,13 @@ import subprocess
 import sys
 import time
 
+from hexa_bench.bringup.probe import RosProbe
+from hexa_bench.bringup.process_table import node_processes
 from hexa_bench.bringup.processes import executable_path
 from hexa_bench.recording.recorder import read_recording
-from hexa_bench.testing.probe import RosProbe
-from hexa_dynamics.ros.conversions import ns_from_time
-from hexa_dynamics.ros.domains import ros_environment
-from hexa_dynamics.ros.process_table import catches, node_processes
+from hexa_common.ros.conversions import ns_from_time
+from hexa_common.ros.domains import ros_environment
+from hexa_common.ros.processes import catches
 
 SUITE = executable_path('hexa_bench', 'hexa_suite')
 # Start-up, a short lockstep flight and a small study: a random moment of 0-6 s falls in any of them.
@@ -143,7 +144,7 @@ def test_a_killed_suite_keeps_its_domain_until_its_nodes_are_gone(tmp_path):
 
 HOLDER = """
 import contextlib, time
-from hexa_dynamics.ros.domains import DomainBusyError, private_domain
+from hexa_common.ros.domains import DomainBusyError, private_domain
 with contextlib.ExitStack() as stack:
     for candidate in range(215, 233):  # outside the 1-100 that runs pick for themselves
         try:

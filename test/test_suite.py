@@ -12,13 +12,13 @@ from pathlib import Path
 import pytest
 from rosgraph_msgs.msg import Clock
 
+from hexa_bench.bringup.probe import RosProbe
+from hexa_bench.bringup.process_table import node_processes, program_of
 from hexa_bench.bringup.processes import executable_path
 from hexa_bench.bringup.session import running_suite
 from hexa_bench.recording.recorder import read_recording
-from hexa_bench.testing.probe import RosProbe
-from hexa_dynamics.ros.conversions import ns_from_time
-from hexa_dynamics.ros.domains import ros_environment
-from hexa_dynamics.ros.process_table import node_processes, program_of
+from hexa_common.ros.conversions import ns_from_time
+from hexa_common.ros.domains import ros_environment
 
 SUITE = executable_path('hexa_bench', 'hexa_suite')
 

@@ -17,9 +17,9 @@ from std_msgs.msg import String
 from tf2_msgs.msg import TFMessage
 
 from hexa_bench.testing.lockstep import LockstepResponder
-from hexa_dynamics.physics.params import VehicleParameters
-from hexa_dynamics.ros.conversions import ns_from_time
-from hexa_dynamics.ros.transforms import LATCHED_QOS
+from hexa_common.core.vehicle import VehicleParameters
+from hexa_common.ros.conversions import ns_from_time
+from hexa_common.ros.interface import LATCHED_QOS
 
 VEHICLE = VehicleParameters()
 STATES = 60
@@ -134,3 +134,29 @@ def test_a_world_hangs_every_vehicle_from_one_frame(probe, start_node, tmp_path)
         robot = ElementTree.fromstring(descriptions[ns][-1].data)
         assert robot.get('name') == ns and robot.find('link').get('name') == body
     node.stop()
+
+
+def test_a_rotor_fault_keeps_the_robot_model_and_a_new_arm_rebuilds_it(probe, start_node):
+    """A motor fault changes no frame: the URDF and /tf_static stay as they were (they were rebuilt and sent
+    again on every fault); a new arm length moves the hubs, and both follow at once."""
+    from diagnostic_msgs.msg import DiagnosticArray
+
+    from hexa_common.ros.diagnostics import diagnostic_values
+
+    static = probe.subscribe('/tf_static', TFMessage, LATCHED_QOS)
+    description = probe.subscribe('robot_description', String, LATCHED_QOS)
+    diagnostics = probe.subscribe('/diagnostics', DiagnosticArray)
+    node = start_node('hexa_dynamics', 'dynamics_node', parameters={'lockstep': True})
+    probe.spin_until(lambda: description and static, STARTUP, 'the robot model', watch=[node])
+    assert probe.set_parameter('/hexa_dynamics', 'rotor_failed', [False, False, True, False, False, False]).successful
+
+    def reported(fault):
+        return any(diagnostic_values(m, 'hexa_dynamics').get('active_faults') == fault for m in diagnostics)
+
+    probe.spin_until(lambda: reported('rotor 3 stopped'), 10.0, 'the fault in /diagnostics', watch=[node])
+    assert (len(description), len(static)) == (1, 1)
+    assert probe.set_parameter('/hexa_dynamics', 'arm_length', 0.3).successful
+    probe.spin_until(lambda: len(description) == 2 and len(static) == 2, 10.0, 'the new robot model', watch=[node])
+    hub = next(t for t in static[-1].transforms if t.child_frame_id == 'rotor_1')
+    assert math.hypot(hub.transform.translation.x, hub.transform.translation.y) == pytest.approx(0.3)
+    assert description[0].data != description[1].data

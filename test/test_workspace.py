@@ -10,7 +10,7 @@ import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 INSTALL = ROOT / 'install'
-PACKAGES = ('hexa_dynamics', 'hexa_control', 'hexa_bench')
+PACKAGES = ('hexa_common', 'hexa_dynamics', 'hexa_control', 'hexa_bench')
 
 
 @pytest.mark.parametrize('package', PACKAGES)
@@ -33,15 +33,15 @@ def test_executables_are_where_ros2_run_looks():
 
 
 def test_default_vehicle_file_is_installed_and_loads():
-    from hexa_dynamics.physics.params import VehicleParameters, load_vehicle_file
+    from hexa_common.core.vehicle import VehicleParameters, load_vehicle_file
 
-    installed = INSTALL / 'hexa_dynamics' / 'share' / 'hexa_dynamics' / 'config' / 'firefly.yaml'
+    installed = INSTALL / 'hexa_common' / 'share' / 'hexa_common' / 'config' / 'firefly.yaml'
     assert load_vehicle_file(str(installed)) == VehicleParameters()
 
 
 def test_the_suites_loopback_profile_discovers_with_the_workspace_timing():
     """The suite's own participant (loopback UDP only) announces itself as often as the nodes do."""
-    from hexa_dynamics.ros.loopback_participant import loopback_profile
+    from hexa_common.ros.loopback_participant import loopback_profile
 
     namespace = {'dds': 'http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles'}
 
@@ -85,3 +85,34 @@ def test_ruff_finds_nothing_in_tests_and_scripts():
     result = subprocess.run([sys.executable, '-m', 'ruff', 'check', '--no-cache', str(ROOT / 'test'),
                              str(ROOT / 'scripts')], capture_output=True, text=True, check=False)
     assert result.returncode == 0, result.stdout + result.stderr
+
+
+def test_the_controller_installs_and_passes_its_tests_without_the_simulator(tmp_path):
+    """A user who flies hexa_control on a real vehicle builds it and hexa_common only: no hexa_dynamics
+    installed, and the controller's own tests pass from that install."""
+    colcon = pathlib.Path(sys.executable).parent / 'colcon'
+    isolated = {k: v for k, v in os.environ.items()
+                if k not in ('PYTHONPATH', 'AMENT_PREFIX_PATH', 'COLCON_PREFIX_PATH', 'CMAKE_PREFIX_PATH')}
+    built = subprocess.run(
+        [str(colcon), '--log-base', str(tmp_path / 'log'), 'build', '--base-paths', str(ROOT / 'src'),
+         '--packages-select', 'hexa_common', 'hexa_control', '--build-base', str(tmp_path / 'build'),
+         '--install-base', str(tmp_path / 'install')],
+        cwd=tmp_path, env=isolated, capture_output=True, text=True, timeout=300, check=False)
+    assert built.returncode == 0, built.stdout[-3000:] + built.stderr[-3000:]
+    assert sorted(p.name for p in (tmp_path / 'install').iterdir() if p.is_dir()) == ['hexa_common', 'hexa_control']
+    site = [str(tmp_path / 'install' / p / 'lib' / f'python{sys.version_info.major}.{sys.version_info.minor}'
+                / 'site-packages') for p in ('hexa_control', 'hexa_common')]
+    alone = {**isolated, 'PYTHONPATH': os.pathsep.join(site)}
+    where = subprocess.run(
+        [sys.executable, '-c', 'import importlib.util as u, hexa_control.node.controller_node as n; '
+         'print(n.__file__); print(u.find_spec("hexa_dynamics"))'],
+        cwd=tmp_path, env=alone, capture_output=True, text=True, timeout=120, check=False)
+    assert where.returncode == 0, where.stderr
+    node_file, simulator = where.stdout.split()
+    assert node_file.startswith(str(tmp_path / 'install')) and simulator == 'None'
+    tested = subprocess.run(
+        [sys.executable, '-m', 'pytest', str(ROOT / 'src' / 'hexa_control' / 'test'), '-q', '-p', 'no:cacheprovider'],
+        cwd=tmp_path, env=alone, capture_output=True, text=True, timeout=600, check=False)
+    print(tested.stdout[-400:])
+    assert tested.returncode == 0, tested.stdout[-3000:] + tested.stderr[-3000:]
+    assert ' passed' in tested.stdout and 'skipped' not in tested.stdout

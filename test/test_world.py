@@ -17,13 +17,13 @@ from rosbags.highlevel import AnyReader
 
 from hexa_bench.bringup.graph import BENCH_LAG, share
 from hexa_bench.bringup.layouts import FOXGLOVE_FILE, RVIZ_FILE
+from hexa_bench.bringup.probe import RosProbe
 from hexa_bench.bringup.processes import executable_path
 from hexa_bench.recording.recorder import TYPESTORE, recording_parts
 from hexa_bench.testing.layout_check import missing
-from hexa_bench.testing.probe import RosProbe
-from hexa_dynamics.ros.conversions import serialized_stamp_ns, serialized_tf_stamp_ns
-from hexa_dynamics.ros.domains import ros_environment
-from hexa_dynamics.ros.process_table import child_running
+from hexa_common.ros.conversions import serialized_stamp_ns, serialized_tf_stamp_ns
+from hexa_common.ros.domains import ros_environment
+from hexa_common.ros.processes import child_running
 
 SUITE = executable_path('hexa_bench', 'hexa_suite')
 SCENARIOS = Path(executable_path('hexa_bench', 'hexa_suite')).parents[2] / 'share' / 'hexa_bench' / 'scenarios'

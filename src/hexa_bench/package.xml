@@ -10,6 +10,7 @@
   <exec_depend>hexa_dynamics</exec_depend>
   <exec_depend>hexa_control</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
+  <exec_depend>hexa_common</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>

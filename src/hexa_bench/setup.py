@@ -10,8 +10,8 @@ setup(
     packages=find_packages(exclude=['test']),
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
-        # Which parameter dataclasses its nodes declare: see hexa_dynamics.ros.params_files.
-        ('share/ament_index/resource_index/hexa_parameter_classes', ['resource/parameter_classes/' + package_name]),
+        # Which parameters its nodes declare (names only): see hexa_common.ros.params_files.
+        ('share/ament_index/resource_index/hexa_parameter_names', ['resource/parameter_names/' + package_name]),
         ('share/' + package_name, ['package.xml']),
         ('share/' + package_name + '/scenarios', glob('scenarios/*.yaml')),
         # The demo's viewer layouts (hexa_bench.bringup.layouts writes them; a test keeps them current).

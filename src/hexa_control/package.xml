@@ -7,7 +7,7 @@
   <maintainer email="hexa-suite@example.com">Hexacopter suite developers</maintainer>
   <license>Apache-2.0</license>
 
-  <exec_depend>hexa_dynamics</exec_depend>
+  <exec_depend>hexa_common</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>

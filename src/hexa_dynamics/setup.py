@@ -1,5 +1,3 @@
-from glob import glob
-
 from setuptools import Extension, find_packages, setup
 
 # The compiled physics core (hexa_dynamics.physics.compiled). IEEE results, the reference's: no
@@ -20,10 +18,9 @@ setup(
     ext_modules=[RK4_KERNELS],
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
-        # Which parameter dataclasses its nodes declare: see hexa_dynamics.ros.params_files.
-        ('share/ament_index/resource_index/hexa_parameter_classes', ['resource/parameter_classes/' + package_name]),
+        # Which parameters its nodes declare (names only): see hexa_common.ros.params_files.
+        ('share/ament_index/resource_index/hexa_parameter_names', ['resource/parameter_names/' + package_name]),
         ('share/' + package_name, ['package.xml']),
-        ('share/' + package_name + '/config', glob('config/*.yaml') + glob('config/*.xml')),
     ],
     install_requires=['setuptools'],
     extras_require={'test': ['pytest']},

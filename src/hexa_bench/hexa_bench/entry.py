@@ -16,7 +16,7 @@ import os
 import signal
 import sys
 
-from hexa_dynamics.ros.stop_signals import STOP, Interrupted, catch_stop_signals, ignore_stop_signals, launch
+from hexa_common.ros.stop_signals import STOP, Interrupted, catch_stop_signals, ignore_stop_signals, launch
 
 
 def _command(label: str, module: str) -> int:

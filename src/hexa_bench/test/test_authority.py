@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from hexa_bench.study.authority import authority, control_authority_index, failure_table, thrust_allocation
-from hexa_dynamics.physics.params import VehicleParameters
+from hexa_common.core.vehicle import VehicleParameters
 
 FIREFLY = VehicleParameters()  # PNPNPN
 PPNNPN = dataclasses.replace(FIREFLY, rotor_directions=(1, 1, -1, -1, 1, -1))
@@ -75,7 +75,7 @@ def test_the_shipped_ppnnpn_vehicle_file_has_the_analysed_spins():
 
     from hexa_bench.study.authority import LAYOUTS
 
-    config = pathlib.Path(__file__).resolve().parents[2] / 'hexa_dynamics' / 'config'
+    config = pathlib.Path(__file__).resolve().parents[2] / 'hexa_common' / 'config'
     for name, layout in (('firefly.yaml', 'PNPNPN'), ('firefly_ppnnpn.yaml', 'PPNNPN')):
         spins = yaml.safe_load((config / name).read_text())['/**']['ros__parameters']['rotor_directions']
         assert tuple(spins) == LAYOUTS[layout], name

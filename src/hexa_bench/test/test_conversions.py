@@ -7,7 +7,7 @@ from nav_msgs.msg import Odometry
 from rclpy.serialization import serialize_message
 
 from hexa_bench.recording.conversions import pose_sample
-from hexa_dynamics.ros.conversions import time_from_ns
+from hexa_common.ros.conversions import time_from_ns
 
 
 @pytest.mark.parametrize('frame_length', range(9))  # every alignment of the fields after the two names

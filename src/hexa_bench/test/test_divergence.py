@@ -6,7 +6,7 @@ import math
 import pytest
 
 from hexa_bench.recording.divergence import divergence_rows, write_divergence, write_poses
-from hexa_dynamics.physics.rotations import quaternion_exp
+from hexa_common.core.rotations import quaternion_exp
 
 IDENTITY = (1.0, 0.0, 0.0, 0.0)
 

@@ -9,7 +9,7 @@ from sensor_msgs.msg import Imu, JointState
 from hexa_bench.bringup.flight_summary import FlownVehicle, conditions_line, summarise, summary_table
 from hexa_bench.bringup.scenario import Scenario, TimedSetpoint
 from hexa_bench.recording.recorder import BagRecorder
-from hexa_dynamics.ros.conversions import time_from_ns
+from hexa_common.ros.conversions import time_from_ns
 
 PERIOD_NS = 4_000_000
 SCENARIO = Scenario('test', '', 0.04, 'position', (TimedSetpoint(0.0, (0.0, 0.0, 1.0)),), euler_shadow=True)

@@ -4,8 +4,8 @@ from rclpy.serialization import serialize_message
 from sensor_msgs.msg import JointState
 
 from hexa_bench.recording.ledger import RecordLedger
-from hexa_dynamics.ros.conversions import serialized_stamp_ns as stamp_ns
-from hexa_dynamics.ros.conversions import time_from_ns
+from hexa_common.ros.conversions import serialized_stamp_ns as stamp_ns
+from hexa_common.ros.conversions import time_from_ns
 
 STATES = ('/a/odom', '/a/pose', '/b/odom', '/b/pose')
 

@@ -81,7 +81,7 @@ def test_a_list_of_vehicle_files_flies_one_vehicle_each(tmp_path):
 def _firefly_text():
     from hexa_bench.bringup.graph import share
 
-    return share('hexa_dynamics', 'config', 'firefly.yaml').read_text()
+    return share('hexa_common', 'config', 'firefly.yaml').read_text()
 
 
 @pytest.mark.parametrize('name, text, words', [

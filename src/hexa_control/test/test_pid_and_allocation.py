@@ -8,9 +8,9 @@ import sys
 import numpy as np
 import pytest
 
+from hexa_common.core.vehicle import VehicleParameters, allocation_matrix
 from hexa_control.control.allocation import ControlAllocator
 from hexa_control.control.pid import Pid, PidGains
-from hexa_dynamics.physics.params import VehicleParameters, allocation_matrix
 
 VEHICLE = VehicleParameters()
 
@@ -103,7 +103,7 @@ def test_allocation_clamps_speeds_to_the_motor_range():
 
 _MIX_BITS = """
 from hexa_control.control.allocation import ControlAllocator
-from hexa_dynamics.physics.params import VehicleParameters
+from hexa_common.core.vehicle import VehicleParameters
 vehicle = VehicleParameters()
 for allocator in (ControlAllocator(vehicle), ControlAllocator(vehicle, failed=[0])):
     for wrench in [(vehicle.weight, 0.2, -0.15, 0.05), (vehicle.weight, 1.5, 1.0, 0.5), (0.5, 3.0, 0.0, 0.0)]:

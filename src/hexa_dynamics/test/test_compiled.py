@@ -15,12 +15,12 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from hexa_common.core.rotations import euler_to_quaternion
+from hexa_common.core.vehicle import VehicleParameters
 from hexa_dynamics.physics import compiled
 from hexa_dynamics.physics.compiled_model import CompiledEulerModel, CompiledQuaternionModel
 from hexa_dynamics.physics.cores import advance, make_core_model
 from hexa_dynamics.physics.model import EulerModel, QuaternionModel
-from hexa_dynamics.physics.params import VehicleParameters
-from hexa_dynamics.physics.rotations import euler_to_quaternion
 from hexa_dynamics.physics.state import GimbalLockError, NonFiniteStateError
 
 DT = 1e-3

@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from hexa_common.core.frames import frame_convention
+from hexa_common.core.vehicle import VehicleParameters, allocation_matrix, rotor_hub_positions
 from hexa_dynamics.description.frame_tree import PROPELLER_LIFT, PropellerAngles, frame_tree, rotation_about_z
 from hexa_dynamics.description.urdf import blade_radius, robot_description
-from hexa_dynamics.physics.frames import frame_convention
-from hexa_dynamics.physics.params import VehicleParameters, allocation_matrix, rotor_hub_positions
 
 FIREFLY = VehicleParameters()
 QUAD = VehicleParameters(rotor_angles=[math.radians(a) for a in (45, 135, 225, 315)],

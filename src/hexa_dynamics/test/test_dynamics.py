@@ -6,14 +6,14 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from hexa_dynamics.physics.exact_linear_algebra import BoxLeastSquares, box_linear_program_range, pseudo_inverse
+from hexa_common.core.exact_linear_algebra import BoxLeastSquares, box_linear_program_range, pseudo_inverse
+from hexa_common.core.parameter_spec import parameter_fields
+from hexa_common.core.rotations import quaternion_exp, quaternion_multiply
+from hexa_common.core.vehicle import VehicleParameters, allocation_matrix, allocation_pseudo_inverse
 from hexa_dynamics.physics.integrators import integrate_adaptive, solve_ivp_step
 from hexa_dynamics.physics.model import EULER_SINGULARITY_COS, EulerModel, QuaternionModel, make_model
-from hexa_dynamics.physics.parameter_spec import parameter_fields
-from hexa_dynamics.physics.params import VehicleParameters, allocation_matrix, allocation_pseudo_inverse
-from hexa_dynamics.physics.rotations import quaternion_exp, quaternion_multiply
-from hexa_dynamics.physics.simulation import VehicleSetup
 from hexa_dynamics.physics.state import GimbalLockError, NonFiniteStateError
+from hexa_dynamics.physics.vehicle_setup import VehicleSetup
 from hexa_dynamics.physics.world_parameters import WorldParameters
 
 DT = 1e-3

@@ -8,8 +8,9 @@ import random
 from hypothesis import HealthCheck, given, seed, settings
 from hypothesis import strategies as st
 
-from hexa_dynamics.physics.params import VehicleParameters
-from hexa_dynamics.physics.simulation import Rejection, Simulator, VehicleSetup
+from hexa_common.core.vehicle import VehicleParameters
+from hexa_dynamics.physics.simulation import Rejection, Simulator
+from hexa_dynamics.physics.vehicle_setup import VehicleSetup
 from hexa_dynamics.physics.world_parameters import WorldParameters
 
 VEHICLE = VehicleParameters()

@@ -7,10 +7,11 @@ from dataclasses import replace
 
 import pytest
 
+from hexa_common.core.parameter_spec import parameter_fields
+from hexa_common.core.vehicle import VehicleParameters
 from hexa_dynamics.physics.free_running import Pacer
-from hexa_dynamics.physics.parameter_spec import parameter_fields
-from hexa_dynamics.physics.params import VehicleParameters
-from hexa_dynamics.physics.simulation import Rejection, Simulator, VehicleSetup
+from hexa_dynamics.physics.simulation import Rejection, Simulator
+from hexa_dynamics.physics.vehicle_setup import VehicleSetup
 from hexa_dynamics.physics.world import World
 from hexa_dynamics.physics.world_parameters import WorldParameters
 
@@ -225,8 +226,8 @@ def test_the_recorder_lag_is_a_whole_number_of_periods_within_the_topics_depth(l
 
 
 def test_the_recorder_lag_leaves_every_unrecorded_state_in_the_publishers_history():
+    from hexa_common.ros.interface import STATE_QOS
     from hexa_dynamics.physics.world_parameters import MAX_RECORDER_LAG
-    from hexa_dynamics.ros.topics import STATE_QOS
 
     assert MAX_RECORDER_LAG + 1 < STATE_QOS.depth  # the lag's states, the current one and a republish
 

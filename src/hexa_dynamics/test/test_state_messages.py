@@ -10,11 +10,12 @@ from rclpy.serialization import deserialize_message, serialize_message
 from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import Imu, JointState
 
-from hexa_dynamics.physics.frames import frame_convention
+from hexa_common.core.frames import frame_convention
+from hexa_common.core.vehicle import VehicleParameters
+from hexa_common.ros.conversions import ns_from_time
 from hexa_dynamics.physics.model import QuaternionModel
-from hexa_dynamics.physics.params import VehicleParameters
 from hexa_dynamics.physics.state import VehicleState
-from hexa_dynamics.ros.conversions import StateMessages, ns_from_time
+from hexa_dynamics.ros.state_messages import StateMessages
 
 
 def _random_state(rng, rotors):

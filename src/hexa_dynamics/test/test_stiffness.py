@@ -8,11 +8,12 @@ import math
 
 import pytest
 
+from hexa_common.core.vehicle import VehicleParameters
 from hexa_dynamics.physics.model import QuaternionModel
-from hexa_dynamics.physics.params import VehicleParameters
-from hexa_dynamics.physics.simulation import Simulator, VehicleSetup
+from hexa_dynamics.physics.simulation import Simulator
 from hexa_dynamics.physics.state import NonFiniteStateError, StateOutOfBoundsError
 from hexa_dynamics.physics.stiffness import check_integrable, rk4_gain, stiff_modes
+from hexa_dynamics.physics.vehicle_setup import VehicleSetup
 from hexa_dynamics.physics.world_parameters import WorldParameters
 
 DT = 1e-3

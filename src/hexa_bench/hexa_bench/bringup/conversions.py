@@ -12,8 +12,8 @@ from collections.abc import Sequence
 from geometry_msgs.msg import PoseStamped
 
 from hexa_bench.bringup.scenario import TimedSetpoint
-from hexa_dynamics.physics.rotations import euler_to_quaternion, yaw_quaternion
-from hexa_dynamics.ros.conversions import quaternion_to_msg, time_from_ns
+from hexa_common.core.rotations import euler_to_quaternion, yaw_quaternion
+from hexa_common.ros.conversions import quaternion_to_msg, time_from_ns
 
 
 def setpoint_pose(frame_id: str, start: Sequence[float], setpoint: TimedSetpoint) -> PoseStamped:

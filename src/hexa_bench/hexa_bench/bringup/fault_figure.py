@@ -14,9 +14,9 @@ from pathlib import Path
 from hexa_bench.bringup.flight_summary import FlownVehicle, target_at
 from hexa_bench.bringup.scenario import Scenario
 from hexa_bench.recording.recorder import read_recording
-from hexa_bench.recording.topics import topic_in
-from hexa_dynamics.physics.rotations import heading
-from hexa_dynamics.ros.conversions import ns_from_time, quaternion_from_msg
+from hexa_common.core.rotations import heading
+from hexa_common.ros.conversions import ns_from_time, quaternion_from_msg
+from hexa_common.ros.interface import MOTOR_SPEED, ODOM
 
 BEFORE, AFTER = 1.0, 5.0  # s of sim time shown around the fault
 
@@ -28,12 +28,12 @@ def plot_fault(path: Path, scenario: Scenario, vehicles: Sequence[FlownVehicle],
     at = scenario.faults[0].t
     odometry: dict[str, dict[float, object]] = {v.namespace: {} for v in vehicles}
     speeds: dict[str, dict[float, list[float]]] = {v.namespace: {} for v in vehicles}
-    wanted = {topic_in(v.namespace, 'odom'): odometry[v.namespace] for v in vehicles}
-    wanted |= {topic_in(v.namespace, 'motor_speed'): speeds[v.namespace] for v in vehicles}
+    wanted = {ODOM.under(v.namespace): odometry[v.namespace] for v in vehicles}
+    wanted |= {MOTOR_SPEED.under(v.namespace): speeds[v.namespace] for v in vehicles}
     for topic, _time, message in read_recording(bag, topics=wanted):
         t = ns_from_time(message.header.stamp) * 1e-9
         if at - BEFORE <= t <= at + AFTER:
-            wanted[topic].setdefault(t, message if topic.endswith('odom') else list(message.velocity))
+            wanted[topic].setdefault(t, message if topic.endswith(ODOM.name) else list(message.velocity))
     if not any(odometry.values()):
         return None
     import matplotlib  # here: the suite needs no plotting backend unless a fault is flown

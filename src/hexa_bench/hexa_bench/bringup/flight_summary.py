@@ -20,15 +20,16 @@ from pathlib import Path
 
 from hexa_bench.bringup.faults import FaultWindow
 from hexa_bench.bringup.scenario import Scenario
+from hexa_bench.recording.recorded_topics import COMMAND_TOPIC, STATE_TOPIC_NAMES
 from hexa_bench.recording.recorder import read_raw, recording_parts
-from hexa_bench.recording.topics import COMMAND_TOPIC, STATE_TOPICS, topic_in
-from hexa_dynamics.physics.rotations import tilt
-from hexa_dynamics.ros.conversions import (
+from hexa_common.core.rotations import tilt
+from hexa_common.ros.conversions import (
     OdometryFields,
     serialized_odometry,
     serialized_stamp_ns,
     serialized_tf_stamp_ns,
 )
+from hexa_common.ros.interface import CLOCK, ODOM, TF, topic_in
 
 
 @dataclass(frozen=True)
@@ -39,7 +40,7 @@ class FlownVehicle:
     start: tuple[float, float, float]  # m, ENU
     own_commands: bool = True  # False for a shadow flying another vehicle's commands
     shadow: bool = False
-    vehicle_file: str = 'firefly.yaml'  # in hexa_dynamics' share/config
+    vehicle_file: str = 'firefly.yaml'  # in hexa_common's share/config
 
 
 @dataclass
@@ -173,9 +174,9 @@ def _read_flight(bag: Path, vehicles: Sequence[FlownVehicle], tracks: Mapping[st
     tally = StampTally()
     if not recording_parts(bag):
         return tally
-    topics = {topic_in(v.namespace, name) for v in vehicles for name in (*STATE_TOPICS, COMMAND_TOPIC)}
-    for topic, _time, data in read_raw(bag, topics | {'/clock', '/tf'}):
-        stamp = serialized_tf_stamp_ns(data) if topic == '/tf' else serialized_stamp_ns(data)
+    topics = {topic_in(v.namespace, name) for v in vehicles for name in (*STATE_TOPIC_NAMES, COMMAND_TOPIC)}
+    for topic, _time, data in read_raw(bag, topics | {CLOCK.name, TF.name}):
+        stamp = serialized_tf_stamp_ns(data) if topic == TF.name else serialized_stamp_ns(data)
         if tally.add(topic, stamp) and topic in tracks:
             tracks[topic].add(serialized_odometry(data))
     return tally
@@ -185,7 +186,7 @@ def summarise(scenario: Scenario, vehicles: Sequence[FlownVehicle], bag: Path,
               world_counts: Mapping[str, Mapping[str, str]], *, lockstep: bool, strict: bool,
               stop_codes: Sequence[tuple[str, int]] = (), detections: Mapping[str, float] | None = None) -> RunSummary:
     """Results and verdicts of a run from its bag and the world's last per-vehicle counters."""
-    tracks = {topic_in(v.namespace, 'odom'): FlightTrack(
+    tracks = {ODOM.under(v.namespace): FlightTrack(
         scenario, v, float(world_counts.get(v.namespace, {}).get('sim_time', scenario.duration)),
         (detections or {}).get(v.namespace)) for v in vehicles}
     tally = _read_flight(bag, vehicles, tracks)
@@ -197,13 +198,13 @@ def summarise(scenario: Scenario, vehicles: Sequence[FlownVehicle], bag: Path,
     for vehicle in vehicles:
         result = VehicleResult()
         summary.vehicles[vehicle.namespace] = result
-        tracks[topic_in(vehicle.namespace, 'odom')].finish(result)
+        tracks[ODOM.under(vehicle.namespace)].finish(result)
         world = world_counts.get(vehicle.namespace)
         if world is None:
             summary.problems.append(f'{vehicle.namespace}: the dynamics world never reported its counts')
             world = {}
         states = int(world.get('states_published', 0))
-        for name in (*STATE_TOPICS, COMMAND_TOPIC):
+        for name in (*STATE_TOPIC_NAMES, COMMAND_TOPIC):
             topic = topic_in(vehicle.namespace, name)
             result.recorded[name] = counts.get(topic, 0)
             if name == COMMAND_TOPIC:

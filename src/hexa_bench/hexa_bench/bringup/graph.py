@@ -22,7 +22,7 @@ from ament_index_python.packages import get_package_share_directory
 from hexa_bench.bringup.faults import check_rotors
 from hexa_bench.bringup.flight_summary import FlownVehicle
 from hexa_bench.bringup.scenario import Scenario
-from hexa_dynamics.physics.params import VehicleParameters
+from hexa_common.core.vehicle import VehicleParameters
 from hexa_dynamics.physics.simulation import Simulator
 from hexa_dynamics.physics.world_parameters import WorldParameters
 
@@ -53,8 +53,8 @@ def share(package: str, *parts: str) -> Path:
 
 
 def vehicle_path(name: str) -> Path:
-    """A vehicle file of hexa_dynamics' share/config ('firefly.yaml')."""
-    return share('hexa_dynamics', 'config', name)
+    """A vehicle file of hexa_common's share/config ('firefly.yaml')."""
+    return share('hexa_common', 'config', name)
 
 
 class VehicleFileError(ValueError):

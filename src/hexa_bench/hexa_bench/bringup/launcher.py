@@ -33,9 +33,9 @@ from hexa_bench.bringup.layouts import FOXGLOVE_FILE, RVIZ_FILE, shown, write_la
 from hexa_bench.bringup.scenario import Scenario, ScenarioError, load
 from hexa_bench.bringup.suite import Suite
 from hexa_bench.folders import ensure_writable
-from hexa_dynamics.ros import stop_signals
-from hexa_dynamics.ros.domains import VALID_DOMAIN_IDS, VALID_DOMAIN_TEXT, DomainBusyError, private_domain
-from hexa_dynamics.ros.loopback_participant import receive_over_loopback_udp
+from hexa_common.ros import stop_signals
+from hexa_common.ros.domains import VALID_DOMAIN_IDS, VALID_DOMAIN_TEXT, DomainBusyError, private_domain
+from hexa_common.ros.loopback_participant import receive_over_loopback_udp
 
 
 def installed_scenarios() -> dict[str, Path]:

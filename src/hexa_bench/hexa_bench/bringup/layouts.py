@@ -21,6 +21,7 @@ import yaml
 from hexa_bench.bringup.flight_summary import FlownVehicle
 from hexa_bench.bringup.graph import flown_vehicles, share, vehicle_parameters
 from hexa_bench.bringup.scenario import load
+from hexa_common.ros.interface import ODOM, ROBOT_DESCRIPTION
 
 WORLD_FRAME = 'world'  # the dynamics world's default world_frame
 RVIZ_FILE = 'hexa.rviz'
@@ -54,10 +55,10 @@ def rviz_config(vehicles: Sequence[ShownVehicle]) -> str:
     for vehicle in vehicles:
         displays.append({'Class': 'rviz_default_plugins/RobotModel', 'Name': f'{vehicle.namespace} model',
                          'Enabled': True, 'Description Source': 'Topic', 'TF Prefix': '',
-                         'Description Topic': {'Value': vehicle.topic('robot_description'), **_LATCHED},
+                         'Description Topic': {'Value': vehicle.topic(ROBOT_DESCRIPTION.name), **_LATCHED},
                          'Visual Enabled': True, 'Collision Enabled': False, 'Alpha': 1})
         displays.append({'Class': 'rviz_default_plugins/Odometry', 'Name': f'{vehicle.namespace} odometry',
-                         'Enabled': True, 'Topic': {'Value': vehicle.topic('odom'), **_RELIABLE}, 'Keep': 400,
+                         'Enabled': True, 'Topic': {'Value': vehicle.topic(ODOM.name), **_RELIABLE}, 'Keep': 400,
                          'Position Tolerance': 0.05, 'Angle Tolerance': 0.2,
                          'Shape': {'Value': 'Axes', 'Axes Length': 0.15, 'Axes Radius': 0.01}})
     config = {
@@ -87,9 +88,9 @@ def _plot(title: str, paths: list[dict], unit: str) -> dict:
 
 def foxglove_layout(vehicles: Sequence[ShownVehicle]) -> str:
     """A Foxglove layout (JSON): the 3D view beside position, attitude and rotor-speed plots."""
-    topics = {v.topic('odom'): {'visible': True} for v in vehicles}
+    topics = {v.topic(ODOM.name): {'visible': True} for v in vehicles}
     layers = {f'urdf {v.namespace}': {'layerId': 'foxglove.Urdf', 'sourceType': 'topic', 'label': v.namespace,
-                                      'topic': v.topic('robot_description'), 'framePrefix': '', 'visible': True,
+                                      'topic': v.topic(ROBOT_DESCRIPTION.name), 'framePrefix': '', 'visible': True,
                                       'order': k + 1}
               for k, v in enumerate(vehicles)}
     layers['grid'] = {'layerId': 'foxglove.Grid', 'visible': True, 'frameId': WORLD_FRAME, 'size': 20,

@@ -16,8 +16,8 @@ from typing import Any
 
 from ament_index_python.packages import get_package_prefix
 
-from hexa_dynamics.ros.domains import held_lock_fds, ros_environment
-from hexa_dynamics.ros.stop_signals import blocked_while_starting
+from hexa_common.ros.domains import held_lock_fds, ros_environment
+from hexa_common.ros.stop_signals import blocked_while_starting
 
 ABORT_GRACE = 2.0  # s a hung node has to write its stacks after SIGABRT, before SIGKILL
 

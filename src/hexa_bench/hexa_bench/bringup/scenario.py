@@ -8,7 +8,7 @@ A scenario is YAML a user can copy and edit::
     euler_shadow: false       # also fly an Euler-model copy of vehicle 1, recorded by the bench
     expect_euler_halt: false  # the shadow's gimbal-lock halt is expected (a flip), not a failure
     study: false              # afterwards run the Euler-vs-quaternion study (true, or {max_n: ..})
-    vehicle: firefly.yaml     # the vehicle file, from hexa_dynamics' share/config; a list
+    vehicle: firefly.yaml     # the vehicle file, from hexa_common's share/config; a list
                               # gives one per vehicle and flies that many
     faults: []                # timed rotor faults, {t, rotor, kind: stop | efficiency, value} (`faults`)
     setpoints:                # each holds until the next; positions relative to the start, ENU
@@ -36,7 +36,7 @@ MAX_OFFSET = 1e4  # m: setpoint positions and altitudes, relative to the start
 STUDY_RANGES = {'max_n': (100.0, 1e7, float), 'repeats': (1, 50, int), 'count': (2, 50, int)}
 KEYS = {'description', 'duration', 'mode', 'euler_shadow', 'expect_euler_halt', 'study', 'setpoints', 'vehicle',
         'faults'}
-VEHICLE_FILE = re.compile(r'[A-Za-z0-9_-]+\.yaml')  # a file name in hexa_dynamics' share/config
+VEHICLE_FILE = re.compile(r'[A-Za-z0-9_-]+\.yaml')  # a file name in hexa_common's share/config
 SETPOINT_KEYS = {'t', 'position', 'yaw_deg', 'attitude_deg', 'altitude', 'flip_duration'}
 
 
@@ -64,7 +64,7 @@ class Scenario:
     euler_shadow: bool = False
     study: dict[str, Any] = field(default_factory=dict)  # empty: no study
     expect_euler_halt: bool = False  # the Euler shadow's gimbal-lock halt does not fail the run
-    vehicles: tuple[str, ...] = ('firefly.yaml',)  # vehicle files in hexa_dynamics' share/config: one, or one each
+    vehicles: tuple[str, ...] = ('firefly.yaml',)  # vehicle files in hexa_common's share/config: one, or one each
     faults: tuple[FaultEvent, ...] = ()
     source: Path | None = None  # the file it was loaded from; None for one built in code
     key_lines: dict[str, int] = field(default_factory=dict, compare=False)  # 1-based line of each key ('faults.0')
@@ -146,7 +146,7 @@ def load(path: Path) -> Scenario:
     vehicle = data.get('vehicle', 'firefly.yaml')
     vehicles = vehicle if isinstance(vehicle, list) and vehicle else [vehicle]
     if not all(isinstance(name, str) and VEHICLE_FILE.fullmatch(name) for name in vehicles):
-        raise fail('vehicle', f"vehicle must be a file name of hexa_dynamics' config, such as 'firefly.yaml', "
+        raise fail('vehicle', f"vehicle must be a file name of hexa_common's config, such as 'firefly.yaml', "
                               f'or a list of them, one per vehicle; got {vehicle!r}')
 
     def fault_error(index: int, message: str) -> ScenarioError:

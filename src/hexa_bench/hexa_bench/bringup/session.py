@@ -10,7 +10,7 @@ from pathlib import Path
 
 from hexa_bench.bringup.scenario import Scenario
 from hexa_bench.bringup.suite import Suite
-from hexa_dynamics.ros.domains import private_domain
+from hexa_common.ros.domains import private_domain
 
 
 @contextlib.contextmanager

@@ -42,11 +42,12 @@ from hexa_bench.bringup.graph import (
     lockstep_busy_wait,
     world_launch,
 )
+from hexa_bench.bringup.probe import RosProbe
 from hexa_bench.bringup.processes import NodeProcess
 from hexa_bench.bringup.scenario import Scenario, TimedSetpoint
 from hexa_bench.bringup.watch import RunWatch, status_line
-from hexa_bench.recording.topics import STATE_TOPICS, topic_in
-from hexa_bench.testing.probe import RosProbe
+from hexa_bench.recording.recorded_topics import STATE_TOPIC_NAMES
+from hexa_common.ros.interface import CLOCK, DIAGNOSTICS, ODOM, topic_in
 
 SETPOINT_QOS_DEPTH = 10_000
 FOLLOW_PERIOD = 0.02  # s of wall time between two looks at a flight in progress
@@ -109,10 +110,10 @@ class Suite:
         self.busy_wait = lockstep_busy_wait(self.lockstep, 2 + bool(self.controlled))  # bench, controllers, world
         # Deep: every node says its counts on the one topic. The others newest-only (depth 1), so
         # that the suite's looks every FOLLOW_PERIOD take one message each, not every period's.
-        probe.subscribe('/diagnostics', DiagnosticArray, qos=1000, callback=self.watch.on_diagnostics, keep=False)
-        probe.subscribe('/clock', Clock, qos=1, callback=self.watch.on_clock, keep=False)
+        probe.subscribe(DIAGNOSTICS.name, DiagnosticArray, qos=1000, callback=self.watch.on_diagnostics, keep=False)
+        probe.subscribe(CLOCK.name, Clock, qos=1, callback=self.watch.on_clock, keep=False)
         for namespace in self.latest:
-            probe.subscribe(topic_in(namespace, 'odom'), Odometry, qos=1, keep=False,
+            probe.subscribe(ODOM.under(namespace), Odometry, qos=1, keep=False,
                             callback=lambda msg, ns=namespace: self.latest.__setitem__(ns, msg))
         self._start(bench_launch(self.output / 'recording', self.flown, self.lockstep))
         if self.controlled:
@@ -135,7 +136,7 @@ class Suite:
         self._start(world_launch(self.flown, self.lockstep, self.busy_wait, self._hold_times()[0]))
         if not self.lockstep:
             # Free-running time does not wait for anyone: let the bench hear every vehicle first.
-            topics = [topic_in(v.namespace, name) for v in self.flown for name in STATE_TOPICS]
+            topics = [topic_in(v.namespace, name) for v in self.flown for name in STATE_TOPIC_NAMES]
             self._wait_naming(lambda: [f'bench, for {t}' for t in topics if not self.watch.bench_counts.get(t, 0)],
                               'to hear the state at t = 0')
             result = probe.set_parameter(WORLD, 'paused', False, timeout=self.timeout)

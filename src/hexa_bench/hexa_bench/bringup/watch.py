@@ -12,9 +12,10 @@ from typing import Any
 
 from hexa_bench.bringup.flight_summary import FlownVehicle, setpoint_error, target_at
 from hexa_bench.bringup.scenario import Scenario
-from hexa_bench.recording.topics import COMMAND_TOPIC, STATE_TOPICS, recorded_counts, topic_in
-from hexa_dynamics.ros.conversions import ns_from_time
-from hexa_dynamics.ros.diagnostics import status_values
+from hexa_bench.recording.recorded_topics import COMMAND_TOPIC, STATE_TOPIC_NAMES, recorded_counts
+from hexa_common.ros.conversions import ns_from_time
+from hexa_common.ros.diagnostics import status_values
+from hexa_common.ros.interface import topic_in
 
 WORLD_STATUS = 'hexa_dynamics: world'
 VEHICLE_STATUS = 'hexa_dynamics: simulation'
@@ -66,7 +67,7 @@ class RunWatch:
         expected = {}
         for vehicle in self.flown:
             counts = self.world_counts[vehicle.namespace]
-            for name in STATE_TOPICS:
+            for name in STATE_TOPIC_NAMES:
                 expected[topic_in(vehicle.namespace, name)] = int(counts.get('states_published', 0))
             if vehicle.own_commands:
                 expected[topic_in(vehicle.namespace, COMMAND_TOPIC)] = int(counts.get('command_stamps_accepted', 0))

@@ -27,7 +27,6 @@ from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Header, String
@@ -39,21 +38,31 @@ from hexa_bench.recording.conversions import pose_sample
 from hexa_bench.recording.divergence import PoseSample, write_divergence, write_poses
 from hexa_bench.recording.ledger import RecordLedger
 from hexa_bench.recording.parameters import BenchParameters
+from hexa_bench.recording.recorded_topics import COMMAND_TOPIC, COUNT_PREFIX, STATE_TOPIC_NAMES, VEHICLE_TOPICS
 from hexa_bench.recording.recorder import CHECKPOINT_PERIOD, BagRecorder
-from hexa_bench.recording.topics import COMMAND_TOPIC, COUNT_PREFIX, STATE_TOPICS, VEHICLE_TOPICS, topic_in
-from hexa_dynamics.ros.conversions import serialized_stamp_ns, serialized_tf_stamp_ns, time_from_ns
-from hexa_dynamics.ros.diagnostics import diagnostics_msg
-from hexa_dynamics.ros.node_main import SpinParameters, run
-from hexa_dynamics.ros.ros_parameters import DataclassParameters
-from hexa_dynamics.ros.stop_signals import PARENT_GONE, STOP
-from hexa_dynamics.ros.topics import RECORDED_QOS, recorded_topic
-from hexa_dynamics.ros.transforms import LATCHED_QOS
+from hexa_common.ros.conversions import serialized_stamp_ns, serialized_tf_stamp_ns, time_from_ns
+from hexa_common.ros.diagnostics import diagnostics_msg
+from hexa_common.ros.interface import (
+    CLOCK,
+    DIAGNOSTICS,
+    LATCHED_QOS,
+    ODOM,
+    RECORD_QOS,
+    RECORDED_QOS,
+    ROBOT_DESCRIPTION,
+    TF,
+    TF_STATIC,
+    recorded_topic,
+    topic_in,
+)
+from hexa_common.ros.node_main import SpinParameters, run
+from hexa_common.ros.ros_parameters import DataclassParameters
+from hexa_common.ros.stop_signals import PARENT_GONE, STOP
 
 MESSAGE_CLASSES = {'nav_msgs/msg/Odometry': Odometry, 'geometry_msgs/msg/PoseStamped': PoseStamped,
                    'sensor_msgs/msg/Imu': Imu, 'sensor_msgs/msg/JointState': JointState}
 OUTPUTS = ('bag', 'poses.csv', 'divergence.csv', 'divergence.png')  # what a bench writes into its output_dir
 # Deep reliable queues: what the world does not wait for (commands) still has room.
-RECORD_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
 
 
 class BenchNode(Node):
@@ -77,8 +86,8 @@ class BenchNode(Node):
         self._poses: dict[str, list[PoseSample]] = {v: [] for v in parameters.vehicles}
         self._finished = False
         self._ledger = RecordLedger(
-            [topic_in(v, name) for v in parameters.vehicles for name in STATE_TOPICS],
-            ['/clock'] * parameters.record_clock + ['/tf'] * parameters.record_tf,
+            [topic_in(v, name) for v in parameters.vehicles for name in STATE_TOPIC_NAMES],
+            [CLOCK.name] * parameters.record_clock + [TF.name] * parameters.record_tf,
             [topic_in(v, COMMAND_TOPIC) for v in parameters.vehicles])
         self._recorded_pub = self.create_publisher(Header, recorded_topic(self.get_fully_qualified_name()),
                                                    RECORDED_QOS)
@@ -87,19 +96,19 @@ class BenchNode(Node):
         for vehicle in parameters.vehicles:
             for name, type_name in VEHICLE_TOPICS:
                 topic = topic_in(vehicle, name)
-                pose_of = vehicle if name == 'odom' else None
+                pose_of = vehicle if name == ODOM.name else None
                 self.create_subscription(MESSAGE_CLASSES[type_name], topic,
                                          self._recorder_callback(topic, type_name, pose_of), RECORD_QOS, raw=True)
         if parameters.record_clock:
-            self.create_subscription(ClockMsg, '/clock', self._recorder_callback('/clock', 'rosgraph_msgs/msg/Clock'),
+            self.create_subscription(ClockMsg, CLOCK.name, self._recorder_callback(CLOCK.name, CLOCK.type_name),
                                      RECORD_QOS, raw=True)
         if parameters.record_tf:
-            self.create_subscription(TFMessage, '/tf', self._recorder_callback(
-                '/tf', 'tf2_msgs/msg/TFMessage', stamp_of=serialized_tf_stamp_ns), RECORD_QOS, raw=True)
-            for topic, type_name, kind in [('/tf_static', 'tf2_msgs/msg/TFMessage', TFMessage)] + [
-                    (topic_in(v, 'robot_description'), 'std_msgs/msg/String', String) for v in parameters.vehicles]:
+            self.create_subscription(TFMessage, TF.name, self._recorder_callback(
+                TF.name, TF.type_name, stamp_of=serialized_tf_stamp_ns), RECORD_QOS, raw=True)
+            for topic, type_name, kind in [(TF_STATIC.name, TF_STATIC.type_name, TFMessage)] + [
+                    (ROBOT_DESCRIPTION.under(v), ROBOT_DESCRIPTION.type_name, String) for v in parameters.vehicles]:
                 self.create_subscription(kind, topic, self._latched_callback(topic, type_name), LATCHED_QOS, raw=True)
-        self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self._diagnostics_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS.name, DIAGNOSTICS.qos)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(0.5, self._publish_diagnostics, clock=steady)
         # Also while no message comes: the bag on disk never lags what was received by much more.
@@ -174,7 +183,7 @@ class BenchNode(Node):
             self.get_logger().warning('stopped by SIGHUP, the process that started this bench is gone: the bag '
                                       'is closed; poses.csv and divergence.csv/png are not written')
             return
-        if not any(self._recorder.counts.get(topic_in(v, 'odom'), 0) for v in self._settings.vehicles):
+        if not any(self._recorder.counts.get(ODOM.under(v), 0) for v in self._settings.vehicles):
             self.get_logger().warning(f'heard no odometry of {", ".join(self._settings.vehicles)}: the bag holds '
                                       f'{sum(self._recorder.counts.values())} messages and poses.csv no pose')
         write_poses(self._output / 'poses.csv', self._poses)

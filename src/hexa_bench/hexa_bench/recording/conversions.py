@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from hexa_bench.recording.divergence import PoseSample
-from hexa_dynamics.ros.conversions import serialized_odometry
+from hexa_common.ros.conversions import serialized_odometry
 
 
 def pose_sample(serialized_odometry_data: bytes) -> PoseSample:

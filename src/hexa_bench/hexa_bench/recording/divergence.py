@@ -12,7 +12,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from hexa_dynamics.physics.rotations import Quaternion, Vector3, quaternion_angle_between
+from hexa_common.core.rotations import Quaternion, Vector3, quaternion_angle_between
 
 PoseSample = tuple[int, Vector3, Quaternion]
 # (vehicle, sim time s, position distance m, attitude angle rad)

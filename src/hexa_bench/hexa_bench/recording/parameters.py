@@ -1,10 +1,10 @@
-"""The bench node's parameters, in a module of their own: other nodes read their names (params_files)."""
+"""The bench node's parameters, in a module of their own: the docs' tables and the tests read them without the node."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-from hexa_dynamics.physics.parameter_spec import check_described, described
+from hexa_common.core.parameter_spec import check_described, described
 
 
 @dataclass(frozen=True)

@@ -10,7 +10,7 @@ is controllable exactly when it is positive (their Theorem; the rank condition a
 for these vehicles). The facets of a zonotope in R^4 are spanned by three generators, so the
 index is a minimum over every such triple (their Algorithm 1).
 
-Pure numpy/scipy; the vehicle comes from `hexa_dynamics.physics.params`.
+Pure numpy/scipy; the vehicle comes from `hexa_common.core.vehicle`.
 """
 
 from __future__ import annotations
@@ -22,13 +22,13 @@ from dataclasses import dataclass, replace
 import numpy as np
 from scipy.optimize import linprog
 
+from hexa_common.core.vehicle import VehicleParameters, allocation_matrix
 from hexa_control.control.allocation import ControlAllocator
-from hexa_dynamics.physics.params import VehicleParameters, allocation_matrix
 
 RELATIVE_TOLERANCE = 1e-9  # of m g: an index this close to 0 is 0 (G on the boundary)
 # Spin of rotors 1-6 (+1 counter-clockwise seen from above, as VehicleParameters), the layouts
 # the papers compare: the Firefly's alternating one, and the one with two neighbours alike
-# (hexa_dynamics' config/firefly_ppnnpn.yaml ships it).
+# (hexa_common's config/firefly_ppnnpn.yaml ships it).
 LAYOUTS = {'PNPNPN': (1, -1, 1, -1, 1, -1), 'PPNNPN': (1, 1, -1, -1, 1, -1)}
 
 

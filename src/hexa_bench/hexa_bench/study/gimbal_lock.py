@@ -23,16 +23,16 @@ from hexa_bench.study.manoeuvres import (
 )
 from hexa_bench.study.results import AdaptiveOutcome, NearMiss, PitchOver, PrescribedLoop
 from hexa_bench.study.runs import Run, run_adaptive, run_rk4
-from hexa_dynamics.physics.model import EulerModel, QuaternionModel
-from hexa_dynamics.physics.params import VehicleParameters
-from hexa_dynamics.physics.rigid_body import MultirotorModel
-from hexa_dynamics.physics.rotations import (
+from hexa_common.core.rotations import (
     euler_to_quaternion,
     quaternion_angle_between,
     quaternion_exp,
     quaternion_multiply,
     quaternion_to_euler,
 )
+from hexa_common.core.vehicle import VehicleParameters
+from hexa_dynamics.physics.model import EulerModel, QuaternionModel
+from hexa_dynamics.physics.rigid_body import MultirotorModel
 from hexa_dynamics.physics.state import VehicleState
 
 

@@ -10,9 +10,9 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
-from hexa_dynamics.physics.params import VehicleParameters
+from hexa_common.core.rotations import euler_to_quaternion, quaternion_exp, quaternion_multiply
+from hexa_common.core.vehicle import VehicleParameters
 from hexa_dynamics.physics.rigid_body import MultirotorModel
-from hexa_dynamics.physics.rotations import euler_to_quaternion, quaternion_exp, quaternion_multiply
 from hexa_dynamics.physics.state import VehicleState
 
 

@@ -18,7 +18,7 @@ from hexa_bench.study.gimbal_lock import gimbal_lock_dynamics, gimbal_lock_presc
 from hexa_bench.study.manoeuvres import ordinary_flight, pitch_over
 from hexa_bench.study.markdown import markdown_report
 from hexa_bench.study.results import CostRow, StudySummary, find_row, series_rows, write_csv
-from hexa_dynamics.physics.params import VehicleParameters
+from hexa_common.core.vehicle import VehicleParameters
 
 MODELS = ('quaternion', 'euler')
 

@@ -15,11 +15,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from hexa_bench.study.manoeuvres import LOOP_RATE, Manoeuvre, loop_reference
+from hexa_common.core.rotations import quaternion_angle_between
 from hexa_dynamics.physics.compiled_model import CompiledStep
 from hexa_dynamics.physics.integrators import AdaptiveResult, integrate_adaptive
 from hexa_dynamics.physics.model import QuaternionModel
 from hexa_dynamics.physics.rigid_body import MultirotorModel
-from hexa_dynamics.physics.rotations import quaternion_angle_between
 from hexa_dynamics.physics.state import GimbalLockError, VehicleState
 
 

@@ -14,14 +14,14 @@ import subprocess
 import sys
 from collections.abc import Sequence
 
-from hexa_dynamics.ros.domains import ros_environment
-from hexa_dynamics.ros.node_main import PARENT_PID_ENV
+from hexa_common.ros.domains import ros_environment
+from hexa_common.ros.node_main import PARENT_PID_ENV
 
 _FLOODER = '''
 import sys, time, rclpy
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
-from hexa_dynamics.ros.node_main import follow_parent
+from hexa_common.ros.node_main import follow_parent
 follow_parent()  # gone with the process that started it, even after its SIGKILL
 topic, rate, seconds, stamp_ns = sys.argv[1], float(sys.argv[2]), float(sys.argv[3]), int(sys.argv[4])
 names = sys.argv[6].split(',') if sys.argv[6] else []

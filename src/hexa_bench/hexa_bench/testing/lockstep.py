@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from typing import Any
 
-from hexa_bench.testing.probe import RosProbe
+from hexa_bench.bringup.probe import RosProbe
 
 
 class LockstepResponder:
@@ -19,13 +19,14 @@ class LockstepResponder:
         from nav_msgs.msg import Odometry
         from sensor_msgs.msg import JointState
 
-        from hexa_dynamics.ros.conversions import command_to_msg, ns_from_time
+        from hexa_common.ros.conversions import command_to_msg, ns_from_time
+        from hexa_common.ros.interface import COMMAND, ODOM
 
-        prefix = f'{namespace.rstrip("/")}/' if namespace else ''
-        self._publisher = probe.publisher(f'{prefix}command/motor_speed', JointState)
+        commands, states = (COMMAND.under(namespace), ODOM.under(namespace)) if namespace else (COMMAND.name, ODOM.name)
+        self._publisher = probe.publisher(commands, JointState)
         self._to_msg, self._ns = command_to_msg, ns_from_time
         self._command = command
-        self.states = probe.subscribe(f'{prefix}odom', Odometry, callback=self._answer)
+        self.states = probe.subscribe(states, Odometry, callback=self._answer)
 
     def _answer(self, odometry: Any) -> None:
         self._publisher.publish(self._to_msg(self._command(odometry), self._ns(odometry.header.stamp)))
@@ -48,11 +49,10 @@ class LockstepRecorder:
         from std_msgs.msg import Header
 
         from hexa_bench.recording.ledger import RecordLedger
-        from hexa_dynamics.ros.conversions import ns_from_time, time_from_ns
-        from hexa_dynamics.ros.topics import RECORDED_QOS, recorded_topic
+        from hexa_common.ros.conversions import ns_from_time, time_from_ns
+        from hexa_common.ros.interface import COMMAND, ODOM, RECORDED_QOS, recorded_topic
 
-        prefix = f'{namespace.rstrip("/")}/' if namespace else ''
-        state, command = f'{prefix}odom', f'{prefix}command/motor_speed'
+        state, command = (ODOM.under(namespace), COMMAND.under(namespace)) if namespace else (ODOM.name, COMMAND.name)
         self._ledger = RecordLedger([state], command_topics=[command])
         self._ns, self._time, self._node = ns_from_time, time_from_ns, probe.node
         self.hold_ns: int | None = None

@@ -11,7 +11,7 @@ from typing import Any
 
 import yaml
 
-from hexa_bench.testing.probe import RosProbe
+from hexa_bench.bringup.probe import RosProbe
 
 TYPE_NAMES = {1: 'boolean', 2: 'integer', 3: 'double', 4: 'string', 5: 'byte array', 6: 'boolean array',
               7: 'integer array', 8: 'double array', 9: 'string array'}  # as `ros2 param describe` prints them

@@ -1,7 +1,7 @@
 """Control allocation: collective thrust and three torques to rotor speeds.
 
 Uses the pseudo-inverse of the allocation matrix built from the same vehicle figures as the
-dynamics (`hexa_dynamics.physics.params`), in thrust space (N per rotor). Under saturation roll and
+dynamics (`hexa_common.core.vehicle`), in thrust space (N per rotor). Under saturation roll and
 pitch keep priority: they are scaled down only if they alone do not fit, then the collective
 is shifted to fit them, and yaw gets whatever headroom is left. No rotor thrust is negative.
 Frames are the core's: torques about the FRD body axes.
@@ -31,8 +31,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hexa_dynamics.physics.exact_linear_algebra import BoxLeastSquares, box_linear_program_range, pseudo_inverse
-from hexa_dynamics.physics.params import VehicleParameters, allocation_matrix
+from hexa_common.core.exact_linear_algebra import BoxLeastSquares, box_linear_program_range, pseudo_inverse
+from hexa_common.core.vehicle import VehicleParameters, allocation_matrix
 
 YAW_PRIORITY = 1e-3  # weight of a yaw torque error against thrust, roll and pitch ones when rotors fail
 EVEN_SHARE_WEIGHT = 1e-4  # weight of a rotor's departure from an equal share of the thrust, same units

@@ -23,12 +23,8 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from hexa_control.control.allocation import Allocation, ControlAllocator
-from hexa_control.control.interfaces import ControlOutput, FlightState, Setpoint
-from hexa_control.control.pid import Pid, PidGains
-from hexa_dynamics.physics.parameter_spec import check_described, described
-from hexa_dynamics.physics.params import VehicleParameters
-from hexa_dynamics.physics.rotations import (
+from hexa_common.core.parameter_spec import check_described, described
+from hexa_common.core.rotations import (
     Quaternion,
     Vector3,
     heading,
@@ -39,6 +35,10 @@ from hexa_dynamics.physics.rotations import (
     rotate,
     rotation_matrix_to_quaternion,
 )
+from hexa_common.core.vehicle import VehicleParameters
+from hexa_control.control.allocation import Allocation, ControlAllocator
+from hexa_control.control.interfaces import ControlOutput, FlightState, Setpoint
+from hexa_control.control.pid import Pid, PidGains
 
 MODES = ('position', 'attitude')
 

@@ -31,7 +31,7 @@ import enum
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from hexa_dynamics.physics.parameter_spec import check_described, described
+from hexa_common.core.parameter_spec import check_described, described
 
 
 @dataclass(frozen=True)

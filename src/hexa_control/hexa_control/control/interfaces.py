@@ -10,8 +10,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
+from hexa_common.core.rotations import Quaternion, Vector3
 from hexa_control.control.allocation import Allocation
-from hexa_dynamics.physics.rotations import Quaternion, Vector3
 
 
 @dataclass(frozen=True)

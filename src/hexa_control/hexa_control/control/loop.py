@@ -11,12 +11,12 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import replace
 
+from hexa_common.core.rotations import heading
+from hexa_common.core.vehicle import VehicleParameters
 from hexa_control.control.controller import CascadedController, ControllerGains
 from hexa_control.control.fault_detection import FailureDetection, Judgement, RotorFailureDetector
 from hexa_control.control.interfaces import ControlOutput, FlightState, Setpoint
 from hexa_control.control.setpoints import SetpointSchedule
-from hexa_dynamics.physics.params import VehicleParameters
-from hexa_dynamics.physics.rotations import heading
 
 
 class ControlLoop:

@@ -14,8 +14,8 @@ from __future__ import annotations
 import heapq
 import itertools
 
+from hexa_common.core.rotations import quaternion_conjugate, quaternion_log, quaternion_multiply
 from hexa_control.control.interfaces import Setpoint
-from hexa_dynamics.physics.rotations import quaternion_conjugate, quaternion_log, quaternion_multiply
 
 DEFAULT_CAPACITY = 100_000  # queued future setpoints; bounds memory against a flood
 TRAJECTORY_INTERVAL = 100_000_000  # ns: setpoints this close or closer are one stream (10 Hz and faster)

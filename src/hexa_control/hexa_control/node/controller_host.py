@@ -20,10 +20,10 @@ from typing import Any
 
 from rclpy.node import Node
 
+from hexa_common.ros.node_main import SpinParameters, run
+from hexa_common.ros.ros_parameters import DataclassParameters
 from hexa_control.node.controller_node import ControllerNode
 from hexa_control.node.parameters import ControllerHostParameters
-from hexa_dynamics.ros.node_main import SpinParameters, run
-from hexa_dynamics.ros.ros_parameters import DataclassParameters
 
 
 class ControllerHost(Node):

@@ -36,9 +36,16 @@ from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 
+from hexa_common.core.vehicle import VehicleParameters
+from hexa_common.ros.conversions import serialized_odometry
+from hexa_common.ros.diagnostics import diagnostics_msg
+from hexa_common.ros.interface import COMMAND, DIAGNOSTICS, MOTOR_SPEED, ODOM, SETPOINT
+from hexa_common.ros.node_main import SpinParameters, run
+from hexa_common.ros.ros_parameters import DataclassParameters
+from hexa_common.ros.serialized_messages import SerializedJointState
+from hexa_common.ros.throttled_log import ThrottledWarnings
 from hexa_control.control.controller import ControllerGains
 from hexa_control.control.fault_detection import FailureDetection, ReadingRefusal
 from hexa_control.control.loop import ControlLoop
@@ -52,19 +59,7 @@ from hexa_control.node.conversions import (
     setpoint_from_pose,
 )
 from hexa_control.node.parameters import ControlNodeParameters
-from hexa_dynamics.physics.params import VehicleParameters
-from hexa_dynamics.ros.conversions import serialized_odometry
-from hexa_dynamics.ros.diagnostics import diagnostics_msg
-from hexa_dynamics.ros.node_main import SpinParameters, run
-from hexa_dynamics.ros.ros_parameters import DataclassParameters
-from hexa_dynamics.ros.serialized_messages import SerializedJointState
-from hexa_dynamics.ros.throttled_log import ThrottledWarnings
-from hexa_dynamics.ros.topics import STATE_QOS
 
-# Reliable and deep: every subscriber (the world, its Euler shadow, the bench) gets every command.
-COMMAND_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
-# Deep enough for a trajectory sent ahead in one burst.
-SETPOINT_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
 DIAGNOSTICS_PERIOD = 0.5  # s of wall time
 COUNTERS = (*(refusal.value for refusal in Refusal), *(refusal.value for refusal in ReadingRefusal),
             'repeated_odometry', 'saturated_commands', 'integrator_clamped_commands')
@@ -92,15 +87,15 @@ class ControllerNode(Node):
         self._commands = 0
         # RELIABLE, VOLATILE endpoints match any volatile peer: QoS events could never fire, and
         # their waitables would cost every executor iteration of the control loop.
-        self._command_pub = self.create_publisher(JointState, 'command/motor_speed', COMMAND_QOS,
+        self._command_pub = self.create_publisher(JointState, COMMAND.name, COMMAND.qos,
                                                   event_callbacks=PublisherEventCallbacks(use_default_callbacks=False))
-        self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self._diagnostics_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS.name, DIAGNOSTICS.qos)
         # Serialised (raw): the pose and twist are read from the bytes (serialized_odometry).
-        self.create_subscription(Odometry, 'odom', self._on_odometry, STATE_QOS, raw=True,
+        self.create_subscription(Odometry, ODOM.name, self._on_odometry, ODOM.qos, raw=True,
                                  event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False))
-        self.create_subscription(PoseStamped, 'setpoint', self._on_setpoint, SETPOINT_QOS)
+        self.create_subscription(PoseStamped, SETPOINT.name, self._on_setpoint, SETPOINT.qos)
         # The measured rotor speeds, against the commands, tell of a stopped motor; read from the bytes.
-        self.create_subscription(JointState, 'motor_speed', self._on_motor_speed, STATE_QOS, raw=True,
+        self.create_subscription(JointState, MOTOR_SPEED.name, self._on_motor_speed, MOTOR_SPEED.qos, raw=True,
                                  event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False))
         self.create_timer(DIAGNOSTICS_PERIOD, self._publish_diagnostics,
                           clock=Clock(clock_type=ClockType.STEADY_TIME))

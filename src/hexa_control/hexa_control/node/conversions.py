@@ -15,17 +15,17 @@ from typing import Any
 
 from geometry_msgs.msg import PoseStamped
 
-from hexa_control.control.interfaces import FlightState, Setpoint
-from hexa_dynamics.physics.frames import FrameConvention, frame_convention
-from hexa_dynamics.physics.rotations import Quaternion, heading, quaternion_to_rotation_matrix, rotate
-from hexa_dynamics.ros.conversions import (
+from hexa_common.core.frames import FrameConvention, frame_convention
+from hexa_common.core.rotations import Quaternion, heading, quaternion_to_rotation_matrix, rotate
+from hexa_common.ros.conversions import (
     OdometryFields,
     ns_from_time,
     quaternion_from_msg,
     serialized_command,
     serialized_stamp_ns,
 )
-from hexa_dynamics.ros.serialized_messages import SerializedJointState
+from hexa_common.ros.serialized_messages import SerializedJointState
+from hexa_control.control.interfaces import FlightState, Setpoint
 
 UNIT_TOLERANCE = 1e-3  # how far from 1 the norm of a message's orientation may be (RViz warns at about 5e-3)
 

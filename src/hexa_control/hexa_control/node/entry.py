@@ -1,6 +1,6 @@
 """Console-script entries of hexa_control: stop signals are caught before the heavy imports."""
 
-from hexa_dynamics.ros.stop_signals import launch
+from hexa_common.ros.stop_signals import launch
 
 
 def controller_node() -> int:

@@ -1,12 +1,12 @@
-"""The controller node's and the controller host's own parameters, in a module of their own: every node of the
-suite imports it to read their names (params_files), and must not pay for the nodes' imports."""
+"""The controller node's and the controller host's own parameters, in a module of their own: the docs'
+tables and the tests read them without paying for the nodes' imports."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
+from hexa_common.core.parameter_spec import check_described, described
 from hexa_control.control.controller import MODES
-from hexa_dynamics.physics.parameter_spec import check_described, described
 
 
 @dataclass(frozen=True)

@@ -16,9 +16,9 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from hexa_dynamics.physics.frames import FrameConvention
-from hexa_dynamics.physics.params import VehicleParameters, rotor_hub_positions
-from hexa_dynamics.physics.rotations import Quaternion, Vector3
+from hexa_common.core.frames import FrameConvention
+from hexa_common.core.rotations import Quaternion, Vector3
+from hexa_common.core.vehicle import VehicleParameters, rotor_hub_positions
 
 IDENTITY: Quaternion = (1.0, 0.0, 0.0, 0.0)
 TWO_PI = 2.0 * math.pi

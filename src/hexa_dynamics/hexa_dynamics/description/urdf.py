@@ -15,8 +15,8 @@ from __future__ import annotations
 import math
 from xml.etree import ElementTree
 
+from hexa_common.core.vehicle import VehicleParameters
 from hexa_dynamics.description.frame_tree import FixedFrame, FrameTree
-from hexa_dynamics.physics.params import VehicleParameters
 
 # (rgba) of what the model draws
 COLOURS = {'frame': '0.25 0.25 0.28 1', 'motor': '0.6 0.6 0.62 1',

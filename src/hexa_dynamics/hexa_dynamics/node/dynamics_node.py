@@ -33,17 +33,17 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import Header
 
+from hexa_common.ros.conversions import ns_from_time, time_from_ns
+from hexa_common.ros.interface import CLOCK, DIAGNOSTICS, RECORDED_QOS, STATE_TOPICS, TF, recorded_topic
+from hexa_common.ros.node_main import SpinParameters, run
+from hexa_common.ros.ros_parameters import DataclassParameters
 from hexa_dynamics.node.vehicle_endpoint import VehicleEndpoint
 from hexa_dynamics.node.world_report import WorldReport
 from hexa_dynamics.physics.free_running import Pacer
-from hexa_dynamics.physics.simulation import Rejection
+from hexa_dynamics.physics.lockstep import Republish, republish
 from hexa_dynamics.physics.world import World
 from hexa_dynamics.physics.world_parameters import WorldParameters
-from hexa_dynamics.ros.conversions import ns_from_time, serialized_command, serialized_stamp_ns, time_from_ns
-from hexa_dynamics.ros.node_main import SpinParameters, run
-from hexa_dynamics.ros.ros_parameters import DataclassParameters
-from hexa_dynamics.ros.topics import RECORDED_QOS, STATE_QOS, recorded_topic
-from hexa_dynamics.ros.transforms import TF_QOS, TransformBroadcaster
+from hexa_dynamics.ros.transforms import TransformBroadcaster
 
 DIAGNOSTICS_PERIOD = 0.5  # s of wall time between /diagnostics messages
 
@@ -56,18 +56,17 @@ class DynamicsNode(Node):
         self._parameter_set = DataclassParameters(self, (WorldParameters, SpinParameters), self._reconfigure_world)
         settings, _ = self._parameter_set.values
         self._lock = threading.Lock()
+        # The state writers' history, the shallowest of them: what a lagging recorder can still be sent.
+        self._world = World(settings, history_depth=min(t.qos.depth for t in (*STATE_TOPICS, CLOCK, TF)))
         nodes = [Node('hexa_dynamics', namespace=ns) for ns in settings.vehicles] if settings.vehicles else [self]
         self.hosted_nodes = [node for node in nodes if node is not self]
-        self._endpoints = [VehicleEndpoint(node, settings, self._on_command, self._reconfigure_vehicle)
-                           for node in nodes]
-        # The state writers' history, the shallowest of them: what a lagging recorder can still be sent.
-        self._world = World(settings, {e.namespace: e.sim for e in self._endpoints},
-                            history_depth=min(STATE_QOS.depth, TF_QOS.depth))
+        self._endpoints = [VehicleEndpoint(node, self._world, self._lock, self._on_accepted,
+                                           self._publish_static_transforms) for node in nodes]
         quiet = PublisherEventCallbacks(use_default_callbacks=False)
-        self._clock_pub = self.create_publisher(ClockMsg, '/clock', STATE_QOS, event_callbacks=quiet) \
+        self._clock_pub = self.create_publisher(ClockMsg, CLOCK.name, CLOCK.qos, event_callbacks=quiet) \
             if settings.publish_clock else None
         self._clock_msg = ClockMsg()
-        self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self._diagnostics_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS.name, DIAGNOSTICS.qos)
         self._transforms = TransformBroadcaster(self) if settings.publish_tf else None
         self._publish_static_transforms()
         for recorder in settings.lockstep_recorders:
@@ -99,25 +98,10 @@ class DynamicsNode(Node):
 
     # -- input ----------------------------------------------------------------------------
 
-    def _on_command(self, endpoint: VehicleEndpoint, data: bytes) -> None:
-        decoded: list[list[float]] = []
-
-        def decode() -> tuple[list[str], list[float]]:
-            names, speeds = serialized_command(data, endpoint.command_layout)
-            decoded.append(speeds)
-            return names, speeds
-
-        with self._lock:
-            verdict = endpoint.sim.submit_decoded(serialized_stamp_ns(data), decode)
-            if verdict.accepted and self._world.settings.lockstep:
-                self._step_lockstep()
-        if not verdict.accepted and verdict.rejection is not Rejection.DUPLICATE_STAMP:
-            # Duplicates are routine: a client answering republished states sends them.
-            endpoint.warnings.warning(verdict.rejection.value,
-                                      f'command rejected ({verdict.rejection.value}): {verdict.detail}')
-        elif verdict.clamped:
-            endpoint.warnings.warning('clamped', f'command speeds clamped to '
-                                      f'[0, {endpoint.sim.vehicle.max_rotor_speed:g}] rad/s: {decoded[0]}')
+    def _on_accepted(self) -> None:
+        """A vehicle took its command (its endpoint holds the lock): in lockstep, perhaps the last awaited."""
+        if self._world.settings.lockstep:
+            self._step_lockstep()
 
     def _on_recorded(self, recorder: str, msg: Header) -> None:
         with self._lock:
@@ -152,14 +136,13 @@ class DynamicsNode(Node):
         """Send the current state again while the world waits for someone (lockstep) or is paused."""
         now = time.monotonic()
         settings = self._world.settings
-        # Half a period of slack: the timer and the last publish are never exactly one period apart.
-        if now - self._last_publish_wall < 0.5 * settings.lockstep_republish_period:
-            return
         with self._lock:
             awaiting = self._world.awaiting()
-            if not (awaiting or settings.paused):
-                return  # free-running, or a finished world that everyone has answered
-            if self._world.may_publish:
+            action = republish(bool(awaiting) or settings.paused, self._world.may_publish,
+                               now - self._last_publish_wall, settings.lockstep_republish_period)
+            if action is Republish.NONE:
+                return  # not due, free-running, or a finished world that everyone has answered
+            if action is Republish.SEND:
                 self._report.republishes += 1
                 self._send()
             else:  # a recorder still lacks the oldest state the writers hold: a republish would drop it
@@ -223,14 +206,6 @@ class DynamicsNode(Node):
             self._republish_timer = self.create_timer(settings.lockstep_republish_period, self._republish_if_waiting,
                                                       clock=self._steady)
         self.get_logger().info('parameters updated')
-
-    def _reconfigure_vehicle(self, endpoint: VehicleEndpoint, values: tuple) -> None:
-        vehicle, setup = values
-        with self._lock:
-            endpoint.sim.reconfigure(vehicle, setup, self._world.settings)
-            endpoint.describe()  # the arms may have changed: the robot model and the hubs follow
-            self._publish_static_transforms()
-        endpoint.node.get_logger().info('parameters updated')
 
 
 def main(args: list[str] | None = None) -> int:

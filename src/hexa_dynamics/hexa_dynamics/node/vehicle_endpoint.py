@@ -1,13 +1,16 @@
-"""One vehicle's ROS side in the dynamics process: its parameters, command input and state output.
+"""One vehicle's ROS side in the dynamics process: its parameters, commands and state output.
 
 The world node (`dynamics_node`) owns time; an endpoint lives on the node of its vehicle
 (`/<ns>/hexa_dynamics`, or the world node itself for the single, un-namespaced vehicle),
-declares that vehicle's parameters, hands every command to the world and publishes the
-vehicle's state when asked, with the QoS of `topics`.
+declares that vehicle's parameters, adds the vehicle to the world, takes and judges its
+commands (and tells the world of one it took), and publishes the vehicle's state when asked,
+with the QoS of `hexa_common.ros.interface`. Its robot model and fixed frames are rebuilt
+when its geometry changes, not when a rotor fails.
 """
 
 from __future__ import annotations
 
+import threading
 from collections.abc import Callable
 
 from geometry_msgs.msg import PoseStamped
@@ -17,61 +20,80 @@ from rclpy.node import Node
 from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import String
 
+from hexa_common.core.vehicle import VehicleParameters
+from hexa_common.ros.conversions import serialized_command, serialized_stamp_ns
+from hexa_common.ros.interface import COMMAND, ROBOT_DESCRIPTION, STATE_TOPICS
+from hexa_common.ros.ros_parameters import DataclassParameters
+from hexa_common.ros.serialized_messages import SerializedJointState
+from hexa_common.ros.throttled_log import ThrottledWarnings
 from hexa_dynamics.description.frame_tree import PropellerAngles, frame_tree
 from hexa_dynamics.description.urdf import robot_description
-from hexa_dynamics.physics.params import VehicleParameters
-from hexa_dynamics.physics.simulation import COUNTER_NAMES, Simulator, VehicleSetup
-from hexa_dynamics.physics.world_parameters import WorldParameters
-from hexa_dynamics.ros.conversions import StateMessages
-from hexa_dynamics.ros.ros_parameters import DataclassParameters
-from hexa_dynamics.ros.serialized_messages import SerializedJointState
-from hexa_dynamics.ros.throttled_log import ThrottledWarnings
-from hexa_dynamics.ros.topics import COMMAND_QOS, STATE_QOS
-from hexa_dynamics.ros.transforms import LATCHED_QOS, VehicleTransforms
+from hexa_dynamics.physics.simulation import COUNTER_NAMES, Rejection, Simulator
+from hexa_dynamics.physics.vehicle_setup import VehicleSetup
+from hexa_dynamics.physics.world import World
+from hexa_dynamics.ros.state_messages import StateMessages
+from hexa_dynamics.ros.transforms import VehicleTransforms
 
 
 class VehicleEndpoint:
     """The parameters, subscription and publishers of one simulated vehicle."""
 
-    def __init__(self, node: Node, world: WorldParameters, on_command: Callable[[VehicleEndpoint, bytes], None],
-                 on_change: Callable[[VehicleEndpoint, tuple], None]) -> None:
+    def __init__(self, node: Node, world: World, lock: threading.Lock, on_accepted: Callable[[], None],
+                 on_geometry: Callable[[], None]) -> None:
+        """on_accepted: the world's, called under `lock` when a command was taken; on_geometry: called
+        (under `lock`) when the vehicle's fixed frames changed."""
         self.node = node
         self.namespace = node.get_namespace()
-        self._on_change = on_change
+        self._lock, self._on_accepted, self._on_geometry = lock, on_accepted, on_geometry
         self.warnings = ThrottledWarnings(node.get_logger())
-        self.sim: Simulator | None = None
         self._parameters = DataclassParameters(node, (VehicleParameters, VehicleSetup), self._reconfigure,
                                                check=self._check_change)
         vehicle, setup = self._parameters.values
-        self.sim = Simulator(vehicle, setup, world)
+        self.sim: Simulator = world.add(self.namespace, vehicle, setup)
         self.transforms = self._transforms()
         self.messages = StateMessages(self.sim.frames, vehicle.rotor_names, self.transforms.tree.imu.child)
         self.command_layout = SerializedJointState(vehicle.rotor_names, vehicle.rotor_count)  # the controller's
-        self._description_pub = node.create_publisher(String, 'robot_description', LATCHED_QOS)
+        self._description_pub = node.create_publisher(String, ROBOT_DESCRIPTION.name, ROBOT_DESCRIPTION.qos)
         self._publish_description()
         # A RELIABLE, VOLATILE publisher matches any volatile subscriber, so the default QoS-event
         # handlers would only add waitables that every executor iteration has to scan.
-        quiet = {'qos_profile': STATE_QOS, 'event_callbacks': PublisherEventCallbacks(use_default_callbacks=False)}
+        quiet = PublisherEventCallbacks(use_default_callbacks=False)
         # In the order of StateMessages.data; odometry first: send_odometry and send_others split the list there.
-        self._publishers = [node.create_publisher(kind, topic, **quiet) for kind, topic in (
-            (Odometry, 'odom'), (PoseStamped, 'pose'), (Imu, 'imu'), (JointState, 'motor_speed'))]
+        self._publishers = [node.create_publisher(kind, topic.name, topic.qos, event_callbacks=quiet)
+                            for kind, topic in zip((Odometry, PoseStamped, Imu, JointState), STATE_TOPICS, strict=True)]
+        # Relative, unless it follows another vehicle's (an Euler shadow).
+        command = COMMAND.under(setup.command_source) if setup.command_source else COMMAND.name
+        self.command_topic = node.resolve_topic_name(command)
         # Any publisher matches a BEST_EFFORT, VOLATILE subscription: QoS events cannot fire.
-        self.command_topic = node.resolve_topic_name(setup.command_topic)
         # Serialised (raw): the world reads the stamp first and deserialises only a command it may take.
-        node.create_subscription(JointState, setup.command_topic, lambda data: on_command(self, data), COMMAND_QOS,
+        node.create_subscription(JointState, command, self._on_command, COMMAND.reader_qos,
                                  event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False), raw=True)
+
+    def _on_command(self, data: bytes) -> None:
+        decoded: list[list[float]] = []
+
+        def decode() -> tuple[list[str], list[float]]:
+            names, speeds = serialized_command(data, self.command_layout)
+            decoded.append(speeds)
+            return names, speeds
+
+        with self._lock:
+            verdict = self.sim.submit_decoded(serialized_stamp_ns(data), decode)
+            if verdict.accepted:
+                self._on_accepted()
+        if not verdict.accepted and verdict.rejection is not Rejection.DUPLICATE_STAMP:
+            # Duplicates are routine: a client answering republished states sends them.
+            self.warnings.warning(verdict.rejection.value, f'command rejected ({verdict.rejection.value}): '
+                                  f'{verdict.detail}')
+        elif verdict.clamped:
+            self.warnings.warning('clamped', f'command speeds clamped to '
+                                  f'[0, {self.sim.vehicle.max_rotor_speed:g}] rad/s: {decoded[0]}')
 
     def fill(self) -> None:
         """Write the current state into the messages; counts it as one more state published."""
         self.messages.fill(self.sim.model, self.sim.state, self.sim.time_ns)
         self.transforms.advance(self.sim.state.rotor_speeds, self.sim.time_ns)
         self.sim.counters['states_published'] += 1
-
-    def describe(self) -> None:
-        """After a change of the vehicle figures: rebuild the frames and publish the new robot model."""
-        self.transforms = self._transforms(self.transforms.spin)
-        self.command_layout = SerializedJointState(self.sim.vehicle.rotor_names, self.sim.vehicle.rotor_count)
-        self._publish_description()
 
     def _transforms(self, spin: PropellerAngles | None = None) -> VehicleTransforms:
         sim = self.sim
@@ -113,8 +135,21 @@ class VehicleEndpoint:
 
     def _check_change(self, values: tuple) -> None:
         """Refuse a run-time change the simulator cannot take; at start-up `Simulator` checks for itself."""
-        if self.sim is not None:
-            Simulator.check(values[0], self.sim.world, self.sim.vehicle.rotor_count)
+        sim = getattr(self, 'sim', None)
+        if sim is not None:
+            Simulator.check(values[0], sim.world, sim.vehicle.rotor_count)
 
     def _reconfigure(self, values: tuple) -> None:
-        self._on_change(self, values)
+        vehicle, setup = values
+        with self._lock:
+            sim = self.sim
+            before = (sim.vehicle.healthy(), sim.setup.frame_prefix, sim.setup.frame_convention)
+            sim.reconfigure(vehicle, setup)
+            if (vehicle.healthy(), setup.frame_prefix, setup.frame_convention) != before:
+                # The arms, the rotors or the frames changed (a fault changes none): the robot model,
+                # the hubs and the command layout follow.
+                self.transforms = self._transforms(self.transforms.spin)
+                self.command_layout = SerializedJointState(vehicle.rotor_names, vehicle.rotor_count)
+                self._publish_description()
+                self._on_geometry()
+        self.node.get_logger().info('parameters updated')

@@ -13,10 +13,10 @@ from collections.abc import Sequence
 
 from diagnostic_msgs.msg import DiagnosticStatus
 
+from hexa_common.ros.diagnostics import diagnostic_status
 from hexa_dynamics.node.vehicle_endpoint import VehicleEndpoint
 from hexa_dynamics.physics.free_running import Pacer
 from hexa_dynamics.physics.world import World
-from hexa_dynamics.ros.diagnostics import diagnostic_status
 
 
 class WorldReport:

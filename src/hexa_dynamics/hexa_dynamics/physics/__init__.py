@@ -1,1 +1,1 @@
-"""The physics core: vehicle figures, attitude maths, the models, the world. Pure Python + numpy/scipy, no rclpy."""
+"""The physics core: the models, their integrators and compiled kernels, the world. Pure Python + numpy/scipy."""

@@ -16,9 +16,9 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from hexa_common.core.vehicle import VehicleParameters
 from hexa_dynamics.physics import compiled
 from hexa_dynamics.physics.model import EULER_SINGULARITY_COS, EulerModel, QuaternionModel, make_model
-from hexa_dynamics.physics.params import VehicleParameters
 from hexa_dynamics.physics.rigid_body import MultirotorModel
 from hexa_dynamics.physics.state import (
     MAX_BODY_RATE,

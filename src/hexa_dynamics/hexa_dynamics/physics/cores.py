@@ -8,8 +8,8 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+from hexa_common.core.vehicle import VehicleParameters
 from hexa_dynamics.physics.model import make_model
-from hexa_dynamics.physics.params import VehicleParameters
 from hexa_dynamics.physics.rigid_body import MultirotorModel
 from hexa_dynamics.physics.state import GimbalLockError, NonFiniteStateError, VehicleState
 from hexa_dynamics.physics.world_parameters import CORES

@@ -11,7 +11,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Protocol, runtime_checkable
 
-from hexa_dynamics.physics.rotations import Quaternion
+from hexa_common.core.rotations import Quaternion
 from hexa_dynamics.physics.state import VehicleState
 
 

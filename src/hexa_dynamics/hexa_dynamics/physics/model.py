@@ -11,9 +11,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-from hexa_dynamics.physics.params import VehicleParameters
-from hexa_dynamics.physics.rigid_body import MultirotorModel
-from hexa_dynamics.physics.rotations import (
+from hexa_common.core.rotations import (
     Matrix3,
     Quaternion,
     Vector3,
@@ -24,6 +22,8 @@ from hexa_dynamics.physics.rotations import (
     quaternion_to_euler,
     quaternion_to_rotation_matrix,
 )
+from hexa_common.core.vehicle import VehicleParameters
+from hexa_dynamics.physics.rigid_body import MultirotorModel
 from hexa_dynamics.physics.state import GimbalLockError, VehicleState
 
 # |cos θ| below this is treated as gimbal lock by the Euler model: the Euler rates are then

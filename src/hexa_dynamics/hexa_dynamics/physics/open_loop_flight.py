@@ -12,8 +12,8 @@ import math
 import sys
 from collections.abc import Sequence
 
+from hexa_common.core.vehicle import VehicleParameters, load_vehicle_file
 from hexa_dynamics.physics.model import EulerModel, QuaternionModel
-from hexa_dynamics.physics.params import VehicleParameters, load_vehicle_file
 from hexa_dynamics.physics.rigid_body import MultirotorModel
 from hexa_dynamics.physics.state import VehicleState
 

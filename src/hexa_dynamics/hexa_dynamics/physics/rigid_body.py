@@ -34,8 +34,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import replace
 
-from hexa_dynamics.physics.params import VehicleParameters, allocation_matrix
-from hexa_dynamics.physics.rotations import (
+from hexa_common.core.rotations import (
     IDENTITY_QUATERNION,
     Matrix3,
     Quaternion,
@@ -43,6 +42,7 @@ from hexa_dynamics.physics.rotations import (
     quaternion_normalize,
     yaw_quaternion,
 )
+from hexa_common.core.vehicle import VehicleParameters, allocation_matrix
 from hexa_dynamics.physics.state import (
     MAX_BODY_RATE,
     MAX_POSITION,

@@ -1,10 +1,10 @@
-"""One simulated vehicle, free of ROS: its model, state, sim clock, commands, failsafe, counters.
+"""One simulated vehicle, free of ROS: its model, state, commands, failsafe, counters.
 
 The dynamics node feeds it rotor-speed commands and the world (`world.World`) advances it
-with every other vehicle on one clock; `VehicleSetup` says how it is simulated and shown,
-`WorldParameters` what all vehicles share. Sim time is an exact count of physics steps:
-step k happens at k / physics_rate seconds, kept in integer nanoseconds, and every step
-integrates the configured dt, never a measured interval. The core's frames (NED/FRD, scalar-first
+with every other vehicle on the world's clock (`sim_clock.SimClock`, which holds the step
+index and `WorldParameters`, what all vehicles share); a simulator on its own keeps a clock
+of its own. `VehicleSetup` says how it is simulated and shown. Every step integrates the
+configured dt, never a measured interval. The core's frames (NED/FRD, scalar-first
 quaternions) apply throughout; `frames` converts for output.
 """
 
@@ -15,61 +15,17 @@ import math
 from collections import Counter
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from fractions import Fraction
 
+from hexa_common.core.frames import FrameConvention, frame_convention
+from hexa_common.core.rotations import yaw_quaternion
+from hexa_common.core.vehicle import VehicleParameters
 from hexa_dynamics.physics.cores import advance, make_core_model
-from hexa_dynamics.physics.frames import FrameConvention, frame_convention
-from hexa_dynamics.physics.model import MODELS
-from hexa_dynamics.physics.parameter_spec import check_described, described
-from hexa_dynamics.physics.params import VehicleParameters
 from hexa_dynamics.physics.rigid_body import MultirotorModel
-from hexa_dynamics.physics.rotations import yaw_quaternion
+from hexa_dynamics.physics.sim_clock import SimClock
 from hexa_dynamics.physics.state import VehicleState
 from hexa_dynamics.physics.stiffness import check_integrable
+from hexa_dynamics.physics.vehicle_setup import VehicleSetup
 from hexa_dynamics.physics.world_parameters import WorldParameters
-
-
-@dataclass(frozen=True)
-class VehicleSetup:
-    """How one vehicle of the world is simulated and shown: its model, frames and start pose."""
-
-    attitude_representation: str = described(
-        'quaternion', 'Attitude model integrated: quaternion or euler (ZYX angles, singular at pitch +-90 deg).',
-        choices=tuple(MODELS),
-    )
-    frame_convention: str = described(
-        'enu', 'Output frames: enu (odom, base_link; REP-103) or ned (odom_ned, base_link_frd; REP-147).',
-        choices=('enu', 'ned'), read_only=True,
-    )
-    frame_prefix: str = described(
-        '', "Prefix of the frame ids, e.g. 'hexa2/' when several vehicles share one graph.", read_only=True
-    )
-    initial_position: tuple[float, float, float] = described(
-        (0.0, 0.0, 0.0), 'Start position [x, y, z] in the output world frame, m.', read_only=True
-    )  # m
-    initial_yaw: float = described(
-        0.0, 'Start heading in the output world frame, rad.', minimum=-2.0 * math.pi, maximum=2.0 * math.pi,
-        read_only=True,
-    )  # rad
-    command_source: str = described(
-        '', "Namespace whose command/motor_speed this vehicle flies, e.g. '/hexa1' for an Euler shadow of "
-        "/hexa1; '' = its own command/motor_speed.", read_only=True,
-    )
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, 'initial_position', tuple(float(v) for v in self.initial_position))
-        check_described(self)  # the choices of the model and frames, the range of initial_yaw
-        if len(self.initial_position) != 3 or not all(math.isfinite(v) for v in self.initial_position):
-            raise ValueError(f'initial_position must be three finite numbers, got {self.initial_position!r}')
-        if self.command_source and not self.command_source.startswith('/'):
-            raise ValueError(f"command_source must be an absolute namespace such as '/hexa1', "
-                             f'got {self.command_source!r}')
-
-    @property
-    def command_topic(self) -> str:
-        """The topic this vehicle takes its rotor commands from, relative unless it follows another."""
-        return f'{self.command_source.rstrip("/")}/command/motor_speed' if self.command_source \
-            else 'command/motor_speed'
 
 
 class Rejection(enum.Enum):
@@ -105,13 +61,17 @@ class CommandVerdict:
 
 
 class Simulator:
-    """One vehicle's model, state, sim clock and command handling, under the world's settings."""
+    """One vehicle's model, state and command handling, on the world's clock and under its settings."""
 
     def __init__(self, vehicle: VehicleParameters, setup: VehicleSetup | None = None,
-                 world: WorldParameters | None = None) -> None:
+                 world: WorldParameters | None = None, clock: SimClock | None = None) -> None:
+        """On a world's `clock`, or alone, on a clock of its own with the settings `world`."""
+        if clock is not None and world is not None:
+            raise ValueError('a vehicle on a world\'s clock takes the world\'s settings from it')
         self.vehicle = vehicle
         self.setup = setup if setup is not None else VehicleSetup()
-        self.world = world if world is not None else WorldParameters()
+        self._owns_clock = clock is None
+        self.clock = SimClock(world if world is not None else WorldParameters()) if clock is None else clock
         self.check(vehicle, self.world)
         self.frames: FrameConvention = frame_convention(self.setup.frame_convention, self.setup.frame_prefix)
         self.model: MultirotorModel = make_core_model(self.world.physics_core, self.setup.attitude_representation,
@@ -123,32 +83,43 @@ class Simulator:
             position=start, quaternion=yaw_quaternion(self.frames.yaw_to_core(self.setup.initial_yaw)),
             rotor_speeds=[vehicle.hover_rotor_speed if airborne else 0.0] * vehicle.rotor_count,
         )
-        self.step_index = 0
         self.command: tuple[float, ...] = (0.0,) * vehicle.rotor_count
         self.counters: Counter[str] = Counter()
         self.failsafe_active = True  # motors stay at zero until the first valid command
         self._last_command_step: int | None = None
         self._last_command_stamp: int | None = None
         self.halted_reason = ''  # set when the model cannot go on (Euler gimbal lock)
-        ns_per_step = Fraction(10**9) / Fraction(self.world.physics_rate)  # exact, whatever the rate
-        self._ns_per_step = (ns_per_step.numerator, ns_per_step.denominator)  # integer maths on each read
         self.answered = False  # lockstep: the current state's command has been taken
 
-    # -- time -----------------------------------------------------------------------------
+    # -- time: the clock's -----------------------------------------------------------------
+
+    @property
+    def world(self) -> WorldParameters:
+        """The settings every vehicle of the world shares (its clock holds them)."""
+        return self.clock.settings
+
+    @property
+    def step_index(self) -> int:
+        return self.clock.step_index
 
     @property
     def time_ns(self) -> int:
         """Sim time of the current state, exact integer nanoseconds."""
-        return self.ns_at(self.step_index)
+        return self.clock.time_ns
 
     def ns_at(self, step_index: int) -> int:
-        numerator, denominator = self._ns_per_step
-        return step_index * numerator // denominator  # = int(step_index * Fraction), steps >= 0
+        return self.clock.ns_at(step_index)
 
     @property
     def period_ns(self) -> int:
         """Sim time between two published states, ns."""
-        return self.ns_at(self.world.steps_per_publish)
+        return self.clock.period_ns
+
+    def join(self, clock: SimClock) -> None:
+        """Go over to a world's clock (`World` does it for the vehicles it is given); both at one step."""
+        if clock.step_index != self.clock.step_index or clock.settings != self.world:
+            raise ValueError('a vehicle joins a world at the world\'s step and with its settings')
+        self.clock, self._owns_clock = clock, False
 
     # -- commands -------------------------------------------------------------------------
 
@@ -235,11 +206,21 @@ class Simulator:
     # -- stepping -------------------------------------------------------------------------
 
     def advance(self, steps: int) -> None:
-        """Integrate `steps` physics steps with the current command (and the failsafe).
+        """Integrate `steps` physics steps and move this simulator's own clock on (a world's vehicles
+        are advanced by the world, which moves its clock once for all of them)."""
+        if not self._owns_clock:
+            raise RuntimeError('a vehicle of a world advances with the world (World.advance)')
+        self.integrate(steps)
+        self.clock.step_index += steps
+
+    def integrate(self, steps: int) -> None:
+        """Integrate `steps` physics steps from the clock's current step, with the current command (and the
+        failsafe); the clock is the caller's to move on.
 
         The steps go to the model in runs under one command (a whole publish period, unless
         the failsafe's timeout falls inside it), so a compiled model takes them in one call.
         """
+        step_index = self.clock.step_index
         dt = self.world.dt
         timeout_steps = self.world.command_timeout * self.world.physics_rate
         free_running = not self.world.lockstep
@@ -249,7 +230,7 @@ class Simulator:
                         and self._last_command_step is not None)
             run = steps
             if watching:  # stop the run at the step after which the timeout has passed
-                run = min(steps, max(1, math.ceil(timeout_steps - (self.step_index - self._last_command_step))))
+                run = min(steps, max(1, math.ceil(timeout_steps - (step_index - self._last_command_step))))
             command = (0.0,) * self.vehicle.rotor_count if self.failsafe_active else self.command
             if not self.halted_reason:
                 self.state, _, error = advance(self.model, self.state, command, dt, run)
@@ -257,9 +238,9 @@ class Simulator:
                     # The state stays at the last good values; time goes on so clients never stall.
                     self.halted_reason = str(error)
                     self.counters['model_halted'] += 1
-            self.step_index += run
+            step_index += run
             steps -= run
-            if watching and self.step_index - self._last_command_step >= timeout_steps:
+            if watching and step_index - self._last_command_step >= timeout_steps:
                 self.failsafe_active = True
                 self.counters['failsafe_events'] += 1
 
@@ -275,8 +256,13 @@ class Simulator:
         if rotor_count is not None and vehicle.rotor_count != rotor_count:
             raise ValueError(f'rotor_angles: the number of rotors ({rotor_count}) cannot change while the node runs')
 
-    def reconfigure(self, vehicle: VehicleParameters, setup: VehicleSetup, world: WorldParameters) -> None:
-        """Apply run-time parameter changes, carrying the state across a model change."""
+    def reconfigure(self, vehicle: VehicleParameters, setup: VehicleSetup,
+                    world: WorldParameters | None = None) -> None:
+        """Apply run-time parameter changes, carrying the state across a model change; `world`, new settings
+        for a simulator on its own clock (a world's vehicles get the world's from its clock)."""
+        if world is not None and world != self.world and not self._owns_clock:
+            raise ValueError('a vehicle of a world takes new world settings from the world (World.reconfigure)')
+        world = self.world if world is None else world
         self.check(vehicle, world, self.vehicle.rotor_count)
         model = make_core_model(world.physics_core, setup.attitude_representation, vehicle)
         old = self.model
@@ -284,6 +270,7 @@ class Simulator:
             position=self.state.position, quaternion=old.quaternion(self.state), velocity=self.state.velocity,
             angular_velocity=self.state.angular_velocity, rotor_speeds=self.state.rotor_speeds,
         )
-        self.vehicle, self.setup, self.world, self.model, self.state = vehicle, setup, world, model, state
+        self.vehicle, self.setup, self.model, self.state = vehicle, setup, model, state
+        self.clock.settings = world
         self.command = model.clamp_command(self.command)
         self.halted_reason = ''

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from hexa_dynamics.physics.rotations import Vector3
+from hexa_common.core.rotations import Vector3
 
 
 class GimbalLockError(ArithmeticError):

@@ -19,8 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hexa_common.core.vehicle import VehicleParameters
 from hexa_dynamics.physics.model import QuaternionModel
-from hexa_dynamics.physics.params import VehicleParameters
 
 RESOLVED = 0.5  # |λ dt| below which a mode is resolved by the step, not a question of stability
 _RELATIVE_STEP = 1e-6  # of each state value (or of 1), for the central differences

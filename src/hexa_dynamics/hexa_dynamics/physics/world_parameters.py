@@ -8,10 +8,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from hexa_dynamics.physics.parameter_spec import check_described, described
+from hexa_common.core.parameter_spec import check_described, described
 
 _RATE_TOLERANCE = 1e-9
-MAX_RECORDER_LAG = 8  # publish periods; below the state topics' KEEP_LAST depth (hexa_dynamics.ros.topics)
+MAX_RECORDER_LAG = 8  # publish periods; below the state topics' KEEP_LAST depth (hexa_common.ros.interface)
 CORES = ('compiled', 'python')  # how vehicles are stepped: the C kernels, or the readable reference models
 
 

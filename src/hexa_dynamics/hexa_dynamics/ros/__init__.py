@@ -1,1 +1,1 @@
-"""The ROS toolkit every node of the suite shares: main(), executor, parameters, QoS, message conversions."""
+"""The dynamics node's own ROS side: its state messages, CDR transforms and the robot's frame tree on TF."""

@@ -16,7 +16,7 @@ from __future__ import annotations
 import struct
 from collections.abc import Sequence
 
-from hexa_dynamics.ros.serialized_messages import NS_PER_S, STAMP, CdrTemplate
+from hexa_common.ros.serialized_messages import NS_PER_S, STAMP, CdrTemplate
 
 _VALUES = struct.Struct('<7d')
 

@@ -18,17 +18,14 @@ from builtin_interfaces.msg import Time
 from geometry_msgs.msg import TransformStamped
 from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from tf2_msgs.msg import TFMessage
 
+from hexa_common.core.frames import FrameConvention
+from hexa_common.ros.conversions import quaternion_to_msg, quaternion_xyzw
+from hexa_common.ros.interface import TF, TF_STATIC
 from hexa_dynamics.description.frame_tree import FixedFrame, FrameTree, PropellerAngles, rotation_about_z
-from hexa_dynamics.physics.frames import FrameConvention
-from hexa_dynamics.ros.conversions import StateMessages, quaternion_to_msg, quaternion_xyzw
 from hexa_dynamics.ros.serialized_tf import SerializedTFMessage
-
-# As tf2_ros' broadcasters: /tf keeps 100, /tf_static (and robot_description) latch the newest for late joiners.
-TF_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
-LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+from hexa_dynamics.ros.state_messages import StateMessages
 
 
 def fixed_transform(frame: FixedFrame, stamp: Time | None = None) -> TransformStamped:
@@ -91,8 +88,8 @@ class TransformBroadcaster:
 
     def __init__(self, node: Node) -> None:
         quiet = PublisherEventCallbacks(use_default_callbacks=False)  # as the state publishers: no events can fire
-        self._tf = node.create_publisher(TFMessage, '/tf', TF_QOS, event_callbacks=quiet)
-        self._static = node.create_publisher(TFMessage, '/tf_static', LATCHED_QOS)
+        self._tf = node.create_publisher(TFMessage, TF.name, TF.qos, event_callbacks=quiet)
+        self._static = node.create_publisher(TFMessage, TF_STATIC.name, TF_STATIC.qos)
         self._message: SerializedTFMessage | None = None  # laid out again when the frames change
 
     def send(self, vehicles: Iterable[tuple[VehicleTransforms, StateMessages]]) -> None:

@@ -1,0 +1,33 @@
+"""The suite's node processes among this machine's: which run on a domain, which program a PID runs.
+
+Bring-up knows the programs it starts; the generic /proc reading is `hexa_common.ros.processes`.
+"""
+
+from __future__ import annotations
+
+from hexa_common.ros.processes import PROC, pids
+
+NODE_PROGRAMS = (b'dynamics_node', b'controller_node', b'controller_host', b'bench_node')
+
+
+def node_processes(domain_id: int) -> list[int]:
+    """PIDs of the suite's node processes running on a ROS domain (found by their environment)."""
+    found = []
+    for pid in pids():
+        try:
+            environ = (PROC / str(pid) / 'environ').read_bytes().split(b'\0')
+            cmdline = (PROC / str(pid) / 'cmdline').read_bytes()
+        except OSError:
+            continue
+        if f'ROS_DOMAIN_ID={domain_id}'.encode() in environ and any(name in cmdline for name in NODE_PROGRAMS):
+            found.append(pid)
+    return found
+
+
+def program_of(pid: int) -> str:
+    """The name of the suite's node program pid runs ('bench_node'), or '' when it runs none or is gone."""
+    try:
+        cmdline = (PROC / str(pid) / 'cmdline').read_bytes()
+    except OSError:
+        return ''
+    return next((name.decode() for name in NODE_PROGRAMS if name in cmdline), '')

@@ -1,0 +1,33 @@
+"""What the bench records of each vehicle, and how its /diagnostics say how much it holds.
+
+The names, types and QoS are the interface's (`hexa_common.ros.interface`); no message
+classes here: the bring-up and the flight summary read these without starting a node.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+from hexa_common.ros.diagnostics import diagnostic_values
+from hexa_common.ros.interface import COMMAND, STATE_TOPICS
+
+COMMAND_TOPIC = COMMAND.name
+# (topic relative to the vehicle's namespace, message type) of everything recorded per vehicle
+VEHICLE_TOPICS = tuple((topic.name, topic.type_name) for topic in (*STATE_TOPICS, COMMAND))
+STATE_TOPIC_NAMES = tuple(topic.name for topic in STATE_TOPICS)
+COUNT_PREFIX = 'messages '  # the bench's status value 'messages <topic>': messages it holds of that topic
+
+
+def recorded_counts(values: dict[str, str]) -> dict[str, int]:
+    """Messages recorded by topic, from the values of one bench status."""
+    return {k[len(COUNT_PREFIX):]: int(v) for k, v in values.items() if k.startswith(COUNT_PREFIX)}
+
+
+def bench_counts(diagnostics: Sequence[Any]) -> dict[str, int]:
+    """Messages the bench has recorded, by topic, from its newest status in a /diagnostics list."""
+    for msg in reversed(diagnostics):
+        values = diagnostic_values(msg, 'hexa_bench')
+        if values:
+            return recorded_counts(values)
+    return {}

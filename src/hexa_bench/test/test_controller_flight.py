@@ -1,0 +1,99 @@
+"""The cascaded controller in the core, flying the quaternion model without ROS (the study's closed loop)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from hexa_bench.study.closed_loop import flight_state, fly
+from hexa_common.core.rotations import quaternion_exp, yaw_quaternion
+from hexa_common.core.vehicle import VehicleParameters
+from hexa_control.control.controller import CascadedController
+from hexa_control.control.interfaces import Controller, Setpoint
+from hexa_dynamics.physics.interfaces import DynamicsModel
+from hexa_dynamics.physics.model import EulerModel, QuaternionModel
+
+VEHICLE = VehicleParameters()
+HOVER = VEHICLE.hover_rotor_speed
+MAX_ROTOR_THRUST = VEHICLE.thrust_coefficient * VEHICLE.max_rotor_speed**2  # N
+
+
+def _hovering(model, altitude=5.0, yaw=0.0):
+    return model.initial_state(position=(0.0, 0.0, -altitude), quaternion=yaw_quaternion(yaw),
+                               rotor_speeds=[HOVER] * 6)
+
+
+def test_idle_on_the_ground_without_a_setpoint_above_it():
+    model = QuaternionModel()
+    controller = CascadedController(VEHICLE)
+    output = controller.update(flight_state(model, model.initial_state()), Setpoint((0.0, 0.0, 0.0)), 0.004)
+    assert output.idle and output.rotor_speeds == (0.0,) * 6
+
+
+def _settling(times, values, start, target, band=0.02):
+    fraction = (np.asarray(values) - start) / (target - start)
+    outside = np.nonzero(np.abs(fraction - 1.0) > band)[0]
+    return times[outside[-1] + 1] if len(outside) else times[0], max(0.0, fraction.max() - 1.0)
+
+
+def test_take_off_and_hold():
+    model = QuaternionModel()
+    samples = fly(model, CascadedController(VEHICLE), model.initial_state(), lambda t: Setpoint((0.0, 0.0, -1.0)),
+                  8.0)
+    late = [np.linalg.norm(np.subtract(s.state.position, (0.0, 0.0, -1.0))) for s in samples if s.time > 4.0]
+    rms = math.sqrt(np.mean(np.square(late)))
+    print(f'take-off: RMS position error after 4 s {rms:.2e} m')
+    assert rms < 0.01
+
+
+def test_position_step_settles_without_overshoot():
+    model = QuaternionModel()
+    samples = fly(model, CascadedController(VEHICLE), _hovering(model), lambda t: Setpoint((1.0, 0.0, -5.0)), 5.0)
+    settle, overshoot = _settling(np.array([s.time for s in samples]), [s.state.position[0] for s in samples],
+                                  0.0, 1.0)
+    print(f'1 m step: settles (2 %) in {settle:.2f} s, overshoot {overshoot:.1%}')
+    assert settle < 3.0 and overshoot < 0.10
+
+
+def test_saturating_setpoint_keeps_integrators_bounded_and_recovers():
+    model = QuaternionModel()
+    controller = CascadedController(VEHICLE)
+    samples = fly(model, controller, _hovering(model, 10.0),
+                  lambda t: Setpoint((40.0, -30.0, -80.0)) if t < 4.0 else Setpoint((0.0, 0.0, -10.0)), 24.0)
+    assert any(s.output.allocation.saturated for s in samples)
+    integrators = np.abs([s.output.integrators for s in samples]).max(axis=0)
+    gains = controller.gains
+    assert integrators[0] <= 0.5 * gains.max_speed and integrators[2] <= 0.5 * gains.max_climb_rate
+    end = samples[-1].state
+    assert np.linalg.norm(np.subtract(end.position, (0.0, 0.0, -10.0))) < 0.05
+    assert np.linalg.norm(end.velocity) < 0.05
+
+
+def test_flip_through_ninety_degrees_is_tracked_smoothly():
+    model = QuaternionModel()
+    start, duration = 0.5, 1.5
+
+    def pitch(t):
+        x = min(max((t - start) / duration, 0.0), 1.0)
+        return (2 * math.pi * (10 * x**3 - 15 * x**4 + 6 * x**5),
+                2 * math.pi * (30 * x**2 - 60 * x**3 + 30 * x**4) / duration)
+
+    def setpoint(t):
+        angle, rate = pitch(t)
+        return Setpoint((0.0, 0.0, -10.0), attitude=quaternion_exp((0.0, angle, 0.0)),
+                        angular_velocity=(0.0, rate, 0.0))
+
+    samples = fly(model, CascadedController(VEHICLE), _hovering(model, 10.0), setpoint, 6.0)
+    pitches = [model.euler(s.state)[1] for s in samples]
+    thrusts = np.array([s.output.allocation.rotor_thrusts for s in samples])
+    jump = np.abs(np.diff(thrusts, axis=0)).max()
+    print(f'flip: peak pitch {math.degrees(max(pitches)):.1f}°, largest rotor-thrust change per period {jump:.2f} N')
+    assert max(pitches) > math.radians(85) and min(pitches) < math.radians(-85)
+    assert jump < 0.15 * MAX_ROTOR_THRUST
+    end = samples[-1].state
+    assert model.euler(end)[1] == pytest.approx(0.0, abs=0.01) and np.linalg.norm(end.angular_velocity) < 0.01
+
+
+def test_models_and_controller_offer_the_two_interfaces():
+    assert isinstance(QuaternionModel(), DynamicsModel) and isinstance(EulerModel(), DynamicsModel)
+    assert isinstance(CascadedController(VehicleParameters()), Controller)

@@ -1,0 +1,175 @@
+"""A rotor stops mid-hover and the controller, not told, finds it and flies on (pure closed loop).
+
+Hover at 2 m; rotor k stops at t = 5 s in the dynamics only; the controller sees the measured
+rotor speeds, as the node does from motor_speed. Firefly (PNPNPN) for every rotor: it gives up
+yaw and keeps altitude and position; PPNNPN for every rotor the analysis calls survivable:
+the same, and it keeps its heading too.
+"""
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from hexa_common.core.rotations import heading
+from hexa_common.core.vehicle import VehicleParameters
+from hexa_control.control.allocation import ControlAllocator
+from hexa_control.control.controller import ControllerGains
+from hexa_control.control.fault_detection import FailureDetection, RotorFailureDetector
+from hexa_control.control.interfaces import FlightState, Setpoint
+from hexa_control.control.loop import ControlLoop
+from hexa_dynamics.physics.compiled_model import CompiledQuaternionModel
+from hexa_dynamics.physics.model import QuaternionModel
+
+FIREFLY = VehicleParameters()
+PPNNPN = dataclasses.replace(FIREFLY, rotor_directions=(1, 1, -1, -1, 1, -1))
+FAIL_AT, END, PERIOD_NS = 5.0, 15.0, 4_000_000
+
+
+def _hover_through_a_fault(vehicle, faulty, tell=False):
+    """Hover at 2 m; from t = 5 s the dynamics fly `faulty` (the vehicle with a fault); the
+    controller, which flies `vehicle`, is told then (given `faulty`, as the node's parameters
+    would) if `tell`, else left to find out. The run as (t, state, commanded speeds), and the loop."""
+    # The compiled models: the Python models' steps (test_compiled), a dozen flights in seconds.
+    healthy, broken = CompiledQuaternionModel(vehicle), CompiledQuaternionModel(faulty)
+    loop = ControlLoop(vehicle, ControllerGains(), 'position')
+    loop.on_setpoint(Setpoint((0.0, 0.0, -2.0)), 0)
+    state = healthy.initial_state(position=(0.0, 0.0, -2.0), rotor_speeds=[vehicle.hover_rotor_speed] * 6)
+    log = []
+    for period in range(round(END / 0.004) + 1):
+        stamp = period * PERIOD_NS
+        t = stamp * 1e-9
+        if tell and stamp == FAIL_AT * 1e9:
+            loop.configure(faulty, ControllerGains(), 'position')
+        model = broken if t >= FAIL_AT else healthy
+        loop.on_rotor_speeds(state.rotor_speeds, stamp)
+        output = loop.on_state(FlightState(state.position, state.velocity, model.quaternion(state),
+                                           state.angular_velocity), stamp)
+        log.append((t, state, output.rotor_speeds))
+        state, taken, error = model.advance(state, output.rotor_speeds, 1e-3, 4)
+        assert (taken, error) == (4, None), error
+    return log, loop
+
+
+def _fly_with_a_stop(vehicle, rotor):
+    stopped = dataclasses.replace(vehicle, rotor_failed=[i == rotor for i in range(6)])
+    log, loop = _hover_through_a_fault(vehicle, stopped)
+    return [(t, s) for t, s, _c in log], loop.detector.detected
+
+
+def _judge(log, detected, rotor):
+    after = [(t, s) for t, s in log if t >= FAIL_AT]
+    altitude_error = max(abs(-s.position[2] - 2.0) for t, s in after if t >= FAIL_AT + 3.0)
+    horizontal = max(math.hypot(s.position[0], s.position[1]) for _t, s in after)
+    yaw_rates = [s.angular_velocity[2] for _t, s in after]
+    headings = [math.degrees(heading(QuaternionModel().quaternion(s))) for _t, s in after]
+    latency = detected[rotor].detected_ns * 1e-9 - FAIL_AT
+    drop = max(2.0 + s.position[2] for _t, s in after)
+    print(f'rotor {rotor + 1}: detected after {latency:.3f} s, altitude loss {drop:.3f} m, altitude error '
+          f'{altitude_error:.3f} m from 3 s on, horizontal {horizontal:.3f} m, mean yaw rate '
+          f'{np.mean(yaw_rates):+.3f} rad/s, largest heading {max(map(abs, headings)):.1f} deg')
+    assert list(detected) == [rotor] and 0.0 < latency < 0.5
+    assert not any(s.on_ground for _t, s in after)
+    assert altitude_error < 0.1 and horizontal < 0.3
+    # A steady mix once the vehicle has settled: before the even-share pull the Firefly's rotors
+    # swung 60 rad/s from one period to the next, 230 rad/s peak to peak.
+    speeds = np.array([s.rotor_speeds for t, s in after if t >= FAIL_AT + 3.0])
+    assert np.abs(np.diff(speeds, axis=0)).max() < 5.0
+    return headings
+
+
+@pytest.mark.parametrize('rotor', range(6))
+def test_the_firefly_finds_any_stopped_rotor_and_holds_altitude_and_position(rotor):
+    log, detected = _fly_with_a_stop(FIREFLY, rotor)
+    _judge(log, detected, rotor)
+
+
+@pytest.mark.parametrize('rotor', [0, 1, 2, 3])  # the stops the attainable-set analysis calls survivable
+def test_ppnnpn_survives_the_stops_the_analysis_allows_and_keeps_its_heading(rotor):
+    log, detected = _fly_with_a_stop(PPNNPN, rotor)
+    headings = _judge(log, detected, rotor)
+    assert max(map(abs, headings)) < 10.0
+
+
+@pytest.mark.parametrize('rotor', [4, 5])  # the analysis: ACAI < 0, no zero torque at hover
+def test_ppnnpn_cannot_stop_turning_after_the_stops_the_analysis_rules_out(rotor):
+    """No mix of the five rotors left gives zero yaw torque at level hover. With yaw given up the
+    vehicle keeps its altitude and turns ever faster, at the yaw acceleration that the least
+    attainable yaw torque sets (the model has no aerodynamic yaw damping to end that)."""
+    allocator = ControlAllocator(PPNNPN, [rotor])
+    least, most = allocator.yaw_torque_range()
+    assert least * most > 0.0 and not allocator.holds_yaw  # zero yaw torque is out of reach
+    predicted = min(least, most, key=abs) / PPNNPN.inertia[2]  # rad/s^2
+    log, detected = _fly_with_a_stop(PPNNPN, rotor)
+    late = [(t, s) for t, s in log if t >= FAIL_AT + 2.0]
+    measured = np.polyfit([t for t, _s in late], [s.angular_velocity[2] for _t, s in late], 1)[0]
+    altitude_error = max(abs(-s.position[2] - 2.0) for _t, s in late)
+    print(f'rotor {rotor + 1}: yaw acceleration {measured:+.3f} rad/s^2 (the analysis: {predicted:+.3f}), '
+          f'yaw rate at the end {log[-1][1].angular_velocity[2]:+.2f} rad/s, altitude error {altitude_error:.3f} m')
+    assert list(detected) == [rotor]
+    assert measured == pytest.approx(predicted, rel=0.02) and abs(predicted) > 0.1
+    assert altitude_error < 0.1
+
+
+def _hover_through_a_weak_rotor(efficiency, told):
+    """Rotor 1 delivers `efficiency` of its thrust and torque from t = 5 s; the controller is
+    told then or not at all. The run after the fault, as (state, commanded speeds)."""
+    weak = dataclasses.replace(FIREFLY, rotor_efficiency=[efficiency] + [1.0] * 5)
+    log, loop = _hover_through_a_fault(FIREFLY, weak, tell=told)
+    assert loop.detector.detected == {}  # a weak rotor still turns: it is not taken for a stopped one
+    return [(s, c) for t, s, c in log if t >= FAIL_AT]
+
+
+def test_a_controller_told_of_a_weak_rotor_mixes_around_it():
+    told = _hover_through_a_weak_rotor(0.2, told=True)
+    drop = max(2.0 + s.position[2] for s, _c in told)
+    horizontal = max(math.hypot(s.position[0], s.position[1]) for s, _c in told)
+    turned = max(abs(math.degrees(heading(QuaternionModel().quaternion(s)))) for s, _c in told)
+    commands = np.mean([c for _s, c in told[-1000:]], axis=0)
+    untold_drop = max(2.0 + s.position[2] for s, _c in _hover_through_a_weak_rotor(0.2, told=False))
+    print(f'rotor 1 at 20 %: told, altitude loss {drop:.3f} m, horizontal {horizontal:.3f} m, heading {turned:.2f} '
+          f'deg, commands {np.round(commands).tolist()} rad/s; not told, altitude loss {untold_drop:.3f} m')
+    assert drop < 0.02 and horizontal < 0.02 and turned < 1.0
+    assert commands[0] == max(commands)  # the weak rotor is driven hardest, to make up for it
+    assert untold_drop > 5.0 * drop  # being told is what holds it
+
+
+def test_a_healthy_motor_stepping_up_is_not_taken_for_a_stopped_one():
+    detector = RotorFailureDetector(FailureDetection(), 6)
+    tau = FIREFLY.motor_time_constant
+    for k in range(100):  # a 0 -> 800 rad/s step, followed through the lag, 4 ms at a time
+        speed = 800.0 * (1.0 - math.exp(-k * 0.004 / tau))
+        assert detector.update([800.0] * 6, [speed] * 6, k * PERIOD_NS).found == ()
+    stuck = [found.rotor for k in range(100, 140) for found in detector.update([800.0] * 6, [800.0] * 5 + [0.0],
+                                                                                 k * PERIOD_NS).found]
+    assert stuck == [5] and detector.detected[5].detected_ns - detector.detected[5].suspect_since_ns == 100_000_000
+
+
+LOW_ROTOR_1, TURNING = [0.0] + [500.0] * 5, [500.0] * 6
+
+
+def test_a_declared_rotor_is_probed_and_taken_back_when_it_turns_again():
+    """A motor that restarts: the probe command shows it, and after the recovery time it is mixed in again."""
+    loop = ControlLoop(FIREFLY, ControllerGains(), 'position')
+    loop.on_setpoint(Setpoint((0.0, 0.0, -2.0)), 0)
+    model = QuaternionModel(FIREFLY)
+    state = model.initial_state(position=(0.0, 0.0, -2.0), rotor_speeds=[FIREFLY.hover_rotor_speed] * 6)
+    hover = FlightState(state.position, state.velocity, model.quaternion(state), state.angular_velocity)
+    probe = FailureDetection().failure_min_command
+    events = []
+    for period in range(300):
+        stamp = period * PERIOD_NS
+        command = loop.on_state(hover, stamp).rotor_speeds
+        stopped = 50 <= period < 100  # rotor 1 reads 0 for 0.2 s, then follows its command again
+        measured = [0.0 if stopped and i == 0 else c for i, c in enumerate(command)]
+        judgement = loop.on_rotor_speeds(measured, stamp)
+        events += [('found', stamp, f.rotor) for f in judgement.found]
+        events += [('back', stamp, rotor) for rotor in judgement.restored]
+        if 0 in loop.detector.detected:
+            assert command[0] >= probe and loop.controller.allocator.failed == (0,)
+    found_at, back_at = events[0][1], events[1][1]
+    assert [e[0] for e in events] == ['found', 'back'] and {e[2] for e in events} == {0}
+    assert found_at == 75 * PERIOD_NS  # 0.1 s of readings after the first low one at period 50
+    assert back_at == 100 * PERIOD_NS + 500_000_000  # turning with the probe from period 100, for 0.5 s
+    assert loop.controller.allocator.failed == () and loop.detector.detected == {}

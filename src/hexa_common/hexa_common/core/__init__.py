@@ -1,0 +1,1 @@
+"""Pure Python + numpy: what every package computes with; no ROS."""

@@ -1,0 +1,1 @@
+"""The ROS node toolkit every node of the suite runs on."""

@@ -1,0 +1,159 @@
+"""The `main()` every node of the suite shares, in the rclpy Jazzy shape.
+
+rclpy.init, build the node and spin inside try; Ctrl-C, SIGTERM and an external shutdown
+end it cleanly with status 0, between two callbacks; a parameter the node refuses ends it
+with status 1 and the message; finally the node is destroyed and rclpy shut down. A node may host others in the same
+process (`hosted_nodes`, as the dynamics world hosts one node per vehicle): they spin on
+the same executor, and are destroyed with it. A node's `after_spin_once()`, if it has one, runs
+after every pass of the executor (the controller host publishes there what the pass computed).
+
+Every node declares `SpinParameters` (one `busy_wait` parameter, the same name and range on
+every node), and `run` hands its value to the executor, at start and on every change.
+The node spins on `lean_executor.LeanExecutor`, which makes the lockstep loop faster;
+`HEXA_EXECUTOR=single_threaded` in the environment selects rclpy's SingleThreadedExecutor
+instead (the benchmark compares the two; it is also the way back if the lean one misbehaves).
+"""
+
+from __future__ import annotations
+
+import ctypes
+import faulthandler
+import os
+import re
+import sys
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import rclpy
+from rclpy._rclpy_pybind11 import RCLError
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.signals import SignalHandlerOptions
+
+from hexa_common.core.parameter_spec import check_described, described
+from hexa_common.ros.lean_executor import LeanExecutor
+from hexa_common.ros.params_files import params_file_paths, where_set
+from hexa_common.ros.ros_parameters import ParameterError, UnknownParametersError
+from hexa_common.ros.stop_signals import PARENT_GONE, STOP, catch_stop_signals
+
+EXECUTORS = {'lean': LeanExecutor, 'single_threaded': SingleThreadedExecutor}
+PARENT_PID_ENV = 'HEXA_PARENT_PID'  # set by whoever starts the node and wants it to die with it
+_PR_SET_PDEATHSIG = 1  # linux/prctl.h
+STOP_POLL = 0.1  # s: the longest a wait may last before the loop looks at a stop request
+
+
+@dataclass(frozen=True)
+class SpinParameters:
+    """How a node's executor waits for work; every node of the suite declares these."""
+
+    busy_wait: float = described(
+        0.0, 'Wall time the executor polls for the next message before it sleeps, s; in lockstep 0.002 saves '
+        'the wake-up of every round trip for the CPU it burns (0 = sleep at once).', minimum=0.0, maximum=0.1,
+    )  # s
+
+    def __post_init__(self) -> None:
+        check_described(self)
+
+
+def rcl_reason(error: Exception) -> str:
+    """rcl's message without its C source locations: 'Couldn't parse params file: ... near line 3'."""
+    text = str(error).removeprefix('failed to initialize rcl: ')
+    return re.sub(r',? at /\S+:\d+', '', text).strip()
+
+
+def _follow_busy_wait(node: Node, executor: LeanExecutor) -> None:
+    """Give the executor the node's busy_wait now and after every change of it."""
+    name = 'busy_wait'
+    if node.has_parameter(name):
+        executor.busy_wait = node.get_parameter(name).value
+
+    def changed(parameters: list[Parameter]) -> None:
+        for parameter in parameters:
+            if parameter.name == name:
+                executor.busy_wait = parameter.value
+
+    node.add_post_set_parameters_callback(changed)
+
+
+def follow_parent() -> None:
+    """Have Linux send this process SIGHUP (PARENT_GONE) when its parent dies, if the parent asked for it.
+
+    hexa_suite and the test harness set HEXA_PARENT_PID to their own PID, so that a suite
+    killed with SIGKILL takes its nodes with it; `ros2 run` sets nothing and changes nothing.
+    """
+    expected = os.environ.get(PARENT_PID_ENV)
+    if not expected or not sys.platform.startswith('linux'):
+        return
+    ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, PARENT_GONE)
+    if os.getppid() != int(expected):  # the parent died before the request took effect
+        os.kill(os.getpid(), PARENT_GONE)
+
+
+def run(make_node: Callable[[], Node], label: str, args: list[str] | None = None) -> int:
+    """Spin the node make_node() builds until shutdown; the process exit status."""
+    faulthandler.enable()  # a crash in rclpy's C++ prints where Python was, into the node's log
+    follow_parent()
+    executor_name = os.environ.get('HEXA_EXECUTOR', 'lean')
+    if executor_name not in EXECUTORS:
+        print(f'{label}: HEXA_EXECUTOR must be one of {sorted(EXECUTORS)}, got {executor_name!r}', file=sys.stderr)
+        return 1
+    # rclpy's own handlers shut the context down from a thread of theirs, whenever the signal
+    # lands: inside a take or a publish (pybind11 'Unable to convert call argument'), or while
+    # the executor destroys the guard condition that thread is about to trigger (a SIGSEGV in
+    # librcl). So the node handles SIGINT and SIGTERM itself and stops at a callback boundary.
+    catch_stop_signals(hangup=True)  # already done by the console script's entry, before the imports
+    stop = STOP
+    if stop.is_set():
+        return 0  # stopped while it was starting: nothing to undo
+    try:
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    except RCLError as error:  # a --params-file that is missing or not YAML, a malformed --ros-args
+        print(f'{label}: cannot start: {rcl_reason(error)}', file=sys.stderr)
+        return 1
+    node = None
+    executor = EXECUTORS[executor_name]()
+    arguments = sys.argv if args is None else args
+    try:
+        node = make_node()
+        if isinstance(executor, LeanExecutor):
+            _follow_busy_wait(node, executor)
+        for spun in (node, *getattr(node, 'hosted_nodes', ())):
+            executor.add_node(spun)
+        after_spin_once = getattr(node, 'after_spin_once', lambda: None)
+        while not stop.is_set():
+            executor.spin_once(timeout_sec=STOP_POLL)
+            after_spin_once()
+    except UnknownParametersError as error:
+        print('\n'.join(f'{label}: cannot start: {problem}' for problem in error.problems), file=sys.stderr)
+        return 1
+    except ParameterError as error:
+        where = where_set(error.name, params_file_paths(arguments)) if error.name else None
+        print(f'{label}: invalid parameter: {f"{where}: " if where else ""}{error}', file=sys.stderr)
+        return 1
+    except ValueError as error:  # a configuration the node cannot start with
+        print(f'{label}: cannot start: {error}', file=sys.stderr)
+        return 1
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None and hasattr(node, 'stop_physics'):
+            node.stop_physics()  # no thread may publish once the context is going
+        executor.shutdown()
+        if node is not None:
+            for hosted in getattr(node, 'hosted_nodes', ()):  # after the host's stop_physics, before the host
+                hosted.destroy_node()
+            node.destroy_node()
+        rclpy.try_shutdown()
+        if stop.first == PARENT_GONE:
+            _leave_now()
+    return 0
+
+
+def _leave_now() -> None:
+    """End an orphaned node here, its own cleanup done: nobody waits for its exit status, and the
+    interpreter's finalization can take a second more (Fast DDS's static destructors join threads
+    that sleep; a SIGKILLed suite's run measured 0.4 s between atexit and the end of the process)."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(0)

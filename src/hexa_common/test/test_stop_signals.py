@@ -1,0 +1,160 @@
+"""A stop signal is a request that always lands: a flood of them, or many at once from a dying
+parent, never hangs the process that catches them."""
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+
+# The child spins in Python (so handlers run between its bytecodes, nested in one another),
+# notes that a stop came, and keeps spinning for a while under whatever still arrives.
+_CATCHER = textwrap.dedent('''
+    import sys, time
+    from hexa_common.ros.node_main import follow_parent
+    from hexa_common.ros.stop_signals import STOP, catch_stop_signals, ignore_stop_signals
+    catch_stop_signals(hangup=True)
+    follow_parent()
+    print('ready', flush=True)
+    while not STOP.is_set():
+        pass
+    end = time.monotonic() + float(sys.argv[1])
+    while time.monotonic() < end:
+        pass
+    print(f'stopped by {STOP.first} after {STOP.count} signals', flush=True)
+    ignore_stop_signals()  # as a node's entry does: the interpreter's exit is not interrupted
+''')
+
+
+def _wait_ready(process: subprocess.Popen) -> None:
+    assert process.stdout.readline() == 'ready\n', process.communicate(timeout=10)
+
+
+def test_a_flood_of_sigterm_is_noted_and_never_hangs_the_handler():
+    # Before StopRequest the handler took threading.Event's lock, and one nested in another
+    # waited for it forever: this flood hung the child every time.
+    child = subprocess.Popen([sys.executable, '-c', _CATCHER, '1.0'], stdout=subprocess.PIPE, text=True)
+    _wait_ready(child)
+    sent, until = 0, time.monotonic() + 1.5
+    while time.monotonic() < until and child.poll() is None:
+        os.kill(child.pid, signal.SIGTERM)
+        sent += 1
+    try:
+        output, _ = child.communicate(timeout=10)
+    except subprocess.TimeoutExpired:
+        child.kill()
+        raise AssertionError(f'the child hung under {sent} SIGTERMs') from None
+    assert child.returncode == 0 and output.startswith(f'stopped by {int(signal.SIGTERM)} after '), output
+
+
+def test_a_many_threaded_parent_killed_with_sigkill_stops_its_child_within_2_s():
+    # Linux hands the orphan from one dying thread of the parent to the next, with the
+    # PR_SET_PDEATHSIG signal each time: here 1 to 5 land almost at once (a SIGKILLed
+    # hexa_suite sent a controller 3, and the old handler hung on them).
+    counts = []
+    for _ in range(5):
+        parent = subprocess.Popen([sys.executable, '-c', textwrap.dedent(f'''
+            import os, subprocess, sys, threading, time
+            def tick():
+                while True:
+                    time.sleep(0.0001)
+            for _ in range(16):
+                threading.Thread(target=tick, daemon=True).start()
+            child = subprocess.Popen([sys.executable, '-c', {_CATCHER!r}, '0.5'],
+                                     env=os.environ | {{'HEXA_PARENT_PID': str(os.getpid())}})
+            print(child.pid, flush=True)
+            child.wait()
+        ''')], stdout=subprocess.PIPE, text=True)
+        child_pid = int(parent.stdout.readline())
+        assert parent.stdout.readline() == 'ready\n'  # the child shares the parent's stdout
+        parent.kill()
+        parent.wait(timeout=10)
+        deadline = time.monotonic() + 2.0
+        while _alive(child_pid) and time.monotonic() < deadline:
+            time.sleep(0.02)  # polling /proc
+        assert not _alive(child_pid), f'child {child_pid} outlived its SIGKILLed parent by 2 s'
+        last_words = parent.stdout.read()
+        assert last_words.startswith(f'stopped by {int(signal.SIGHUP)} after '), last_words  # PARENT_GONE
+        counts.append(int(last_words.split()[-2]))
+    print(f'SIGHUPs per orphan: {counts}')
+
+
+def _alive(pid: int) -> bool:
+    try:
+        return b'State:\tZ' not in open(f'/proc/{pid}/status', 'rb').read()
+    except FileNotFoundError:
+        return False
+
+
+def test_a_signal_inside_the_import_machinery_is_raised_a_moment_later_not_lost(monkeypatch):
+    """A handler that raises inside importlib's callbacks has its exception reported and dropped
+    ('Exception ignored in ... _get_module_lock'); the handler sends it again instead."""
+    from hexa_common.ros import stop_signals
+
+    importing = {}
+    exec(compile('import sys\nframe = sys._getframe()', '<frozen importlib._bootstrap>', 'exec'), importing)
+    sent = []
+    monkeypatch.setattr(stop_signals, 'STOP', stop_signals.StopRequest())
+    monkeypatch.setattr(stop_signals, '_immediate', [True])
+    monkeypatch.setattr(stop_signals, '_raised', [False])
+    monkeypatch.setattr(stop_signals, '_retry', [0])
+    monkeypatch.setattr(stop_signals, '_arrivals', [-1, -1])  # no wakeup pipe: each handler notes its own signal
+    monkeypatch.setattr(stop_signals.os, 'kill', lambda pid, signum: sent.append((pid, signum)))
+    stop_signals._request_stop(signal.SIGINT, importing['frame'])  # no exception there
+    deadline = time.monotonic() + 5.0
+    while not sent and time.monotonic() < deadline:
+        time.sleep(0.005)  # polling for the retry's thread
+    assert sent == [(os.getpid(), signal.SIGINT)] and stop_signals.STOP.count == 1
+    try:
+        stop_signals._request_stop(signal.SIGINT, sys._getframe())  # the retry, outside it
+    except stop_signals.Interrupted as interrupted:
+        assert interrupted.signum == signal.SIGINT
+    else:
+        raise AssertionError('the retried signal was not raised')
+    assert stop_signals.STOP.count == 1 and stop_signals.STOP.first == signal.SIGINT  # noted once
+    stop_signals._request_stop(signal.SIGINT, sys._getframe())  # a second Ctrl-C: noted, not raised
+    assert stop_signals.STOP.count == 2
+
+
+def test_a_second_signal_before_the_retry_still_stops_with_the_first(monkeypatch):
+    """SIGTERM inside the import machinery, then SIGINT before its retry lands: the command ends as
+    SIGTERM asked (143), the SIGINT is counted when the retry comes (seen in the twenty-signals test)."""
+    from hexa_common.ros import stop_signals
+
+    importing = {}
+    exec(compile('import sys\nframe = sys._getframe()', '<frozen importlib._bootstrap>', 'exec'), importing)
+    monkeypatch.setattr(stop_signals, 'STOP', stop_signals.StopRequest())
+    monkeypatch.setattr(stop_signals, '_immediate', [True])
+    monkeypatch.setattr(stop_signals, '_raised', [False])
+    monkeypatch.setattr(stop_signals, '_retry', [0])
+    monkeypatch.setattr(stop_signals, '_arrivals', [-1, -1])  # no wakeup pipe: each handler notes its own signal
+    monkeypatch.setattr(stop_signals.os, 'kill', lambda pid, signum: None)  # the retry lands below, by hand
+    stop_signals._request_stop(signal.SIGTERM, importing['frame'])
+    try:
+        stop_signals._request_stop(signal.SIGINT, sys._getframe())  # the user's second signal comes first
+    except stop_signals.Interrupted as interrupted:
+        assert interrupted.signum == signal.SIGTERM
+    else:
+        raise AssertionError('the stop was not raised')
+    stop_signals._request_stop(signal.SIGTERM, sys._getframe())  # the retry, late: counted, not raised
+    assert stop_signals.STOP.first == signal.SIGTERM and stop_signals.STOP.count == 2
+
+
+def test_two_signals_that_land_during_one_call_in_c_keep_their_order_of_arrival():
+    """SIGTERM, then SIGINT 50 ms later, both while the main thread is inside one C call: Python then runs
+    their handlers by signal number, SIGINT first; the wakeup fd tells the order they came in."""
+    child = subprocess.Popen([sys.executable, '-c', textwrap.dedent('''
+        from hexa_common.ros.stop_signals import STOP, catch_stop_signals
+        catch_stop_signals()
+        print('ready', flush=True)
+        sum(range(6 * 10**7))  # a couple of seconds in C, with no look at the signals
+        print(f'first {STOP.first} of {STOP.count}', flush=True)
+    ''')], stdout=subprocess.PIPE, text=True)
+    _wait_ready(child)
+    time.sleep(0.2)  # into the C call: the moment, not a synchronisation
+    os.kill(child.pid, signal.SIGTERM)
+    time.sleep(0.05)
+    os.kill(child.pid, signal.SIGINT)
+    output, _ = child.communicate(timeout=60)
+    assert output.strip() == f'first {int(signal.SIGTERM)} of 2', output
