@@ -47,10 +47,11 @@ def _odometry(namespace, stamp_ns, z=3.0):
     return msg
 
 
-def _host(start_node, tmp_path):
+def _host(start_node, tmp_path, environment=None):
     parameters = tmp_path / 'host.yaml'
     parameters.write_text(PARAMETERS)
-    return start_node('hexa_control', 'controller_host', ros_args=['--params-file', str(parameters)])
+    return start_node('hexa_control', 'controller_host', ros_args=['--params-file', str(parameters)],
+                      environment=environment)
 
 
 def test_each_hosted_controller_answers_its_own_vehicle_with_its_own_parameters(probe, start_node, tmp_path):
@@ -120,3 +121,30 @@ def test_a_host_without_vehicles_or_with_a_bad_one_does_not_start(start_node, tm
     apart = start_node('hexa_control', 'controller_host', ros_args=['--params-file', str(tmp_path / 'clock.yaml')])
     assert apart.wait(timeout=30.0) == 1
     assert "/hexa2/hexa_controller: use_sim_time must be the host's (True)" in apart.output
+
+
+def test_on_stock_rclpy_each_hosted_controller_keeps_its_own_clock_and_still_answers(probe, start_node, tmp_path):
+    """HEXA_RCLPY=stock: rclpy's public API only (rclpy_private): every hosted node subscribes to /clock
+    itself, the host spins on rclpy's executor, and each vehicle is answered as before."""
+    host = _host(start_node, tmp_path, environment={'HEXA_RCLPY': 'stock'})
+    commands = {ns: probe.subscribe(f'{ns}/command/motor_speed', JointState, qos=1000) for ns in VEHICLES}
+    odometry = {ns: probe.publisher(f'{ns}/odom', Odometry) for ns in VEHICLES}
+    for ns in VEHICLES:
+        probe.wait_for_subscribers(f'{ns}/odom')
+
+    def clock_subscribers():
+        return sorted(f'{i.node_namespace.rstrip("/")}/{i.node_name}'
+                      for i in probe.node.get_subscriptions_info_by_topic('/clock'))
+
+    probe.spin_until(lambda: len(clock_subscribers()) == 3 and '_NODE_NAME_UNKNOWN_' not in str(clock_subscribers()),
+                     20.0, 'a /clock subscription per node', watch=[host])
+    assert clock_subscribers() == ['/hexa1/hexa_controller', '/hexa2/hexa_controller', '/hexa_controller_host']
+    for k in range(1, 11):
+        for ns in VEHICLES:
+            odometry[ns].publish(_odometry(ns, k * PERIOD_NS))
+        probe.spin_until(lambda n=k: all(len(commands[ns]) >= n for ns in VEHICLES), 10.0,
+                         f'both vehicles to answer period {k}', watch=[host])
+    for ns in VEHICLES:
+        assert [ns_from_time(m.header.stamp) for m in commands[ns]] == [k * PERIOD_NS for k in range(1, 11)]
+    host.process.send_signal(signal.SIGTERM)
+    assert host.wait(timeout=20.0) == 0

@@ -6,7 +6,7 @@ import pytest
 from nav_msgs.msg import Odometry
 from rclpy.serialization import serialize_message
 
-from hexa_bench.recording.conversions import pose_sample
+from hexa_bench.conversions import pose_sample
 from hexa_common.ros.conversions import time_from_ns
 
 

@@ -6,8 +6,8 @@ from nav_msgs.msg import Odometry
 from rclpy.serialization import serialize_message
 from sensor_msgs.msg import Imu, JointState
 
-from hexa_bench.bringup.flight_summary import FlownVehicle, conditions_line, summarise, summary_table
-from hexa_bench.bringup.scenario import Scenario, TimedSetpoint
+from hexa_bench.bringup.flight_summary import conditions_line, summarise, summary_table
+from hexa_bench.bringup.scenario import FlownVehicle, Scenario, TimedSetpoint
 from hexa_bench.recording.recorder import BagRecorder
 from hexa_common.ros.conversions import time_from_ns
 

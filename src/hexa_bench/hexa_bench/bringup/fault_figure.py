@@ -11,8 +11,8 @@ import math
 from collections.abc import Sequence
 from pathlib import Path
 
-from hexa_bench.bringup.flight_summary import FlownVehicle, target_at
-from hexa_bench.bringup.scenario import Scenario
+from hexa_bench.bringup.flight_summary import target_at
+from hexa_bench.bringup.scenario import FlownVehicle, Scenario
 from hexa_bench.recording.recorder import read_recording
 from hexa_common.core.rotations import heading
 from hexa_common.ros.conversions import ns_from_time, quaternion_from_msg

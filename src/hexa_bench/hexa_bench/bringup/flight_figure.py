@@ -12,8 +12,8 @@ import math
 from collections.abc import Sequence
 from pathlib import Path
 
-from hexa_bench.bringup.flight_summary import FlownVehicle, setpoint_error, target_at
-from hexa_bench.bringup.scenario import Scenario
+from hexa_bench.bringup.flight_summary import setpoint_error, target_at
+from hexa_bench.bringup.scenario import FlownVehicle, Scenario
 from hexa_bench.recording.recorder import read_raw
 from hexa_common.core.rotations import heading
 from hexa_common.ros.conversions import serialized_odometry

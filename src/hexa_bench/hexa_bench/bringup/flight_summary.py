@@ -19,7 +19,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 from hexa_bench.bringup.faults import FaultWindow
-from hexa_bench.bringup.scenario import Scenario
+from hexa_bench.bringup.scenario import FlownVehicle, Scenario
 from hexa_bench.recording.recorded_topics import COMMAND_TOPIC, STATE_TOPIC_NAMES
 from hexa_bench.recording.recorder import read_raw, recording_parts
 from hexa_common.core.rotations import tilt
@@ -30,17 +30,6 @@ from hexa_common.ros.conversions import (
     serialized_tf_stamp_ns,
 )
 from hexa_common.ros.interface import CLOCK, ODOM, TF, topic_in
-
-
-@dataclass(frozen=True)
-class FlownVehicle:
-    """One vehicle of the run as the suite set it up."""
-
-    namespace: str
-    start: tuple[float, float, float]  # m, ENU
-    own_commands: bool = True  # False for a shadow flying another vehicle's commands
-    shadow: bool = False
-    vehicle_file: str = 'firefly.yaml'  # in hexa_common's share/config
 
 
 @dataclass

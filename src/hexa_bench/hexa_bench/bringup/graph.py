@@ -20,8 +20,7 @@ import yaml
 from ament_index_python.packages import get_package_share_directory
 
 from hexa_bench.bringup.faults import check_rotors
-from hexa_bench.bringup.flight_summary import FlownVehicle
-from hexa_bench.bringup.scenario import Scenario
+from hexa_bench.bringup.scenario import FlownVehicle, Scenario
 from hexa_common.core.vehicle import VehicleParameters
 from hexa_dynamics.physics.simulation import Simulator
 from hexa_dynamics.physics.world_parameters import WorldParameters

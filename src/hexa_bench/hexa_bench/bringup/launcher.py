@@ -27,10 +27,10 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
-from hexa_bench.bringup.flight_summary import FlownVehicle, RunSummary, summarise, summary_table, write_results
+from hexa_bench.bringup.flight_summary import RunSummary, summarise, summary_table, write_results
 from hexa_bench.bringup.graph import check_flight, share
 from hexa_bench.bringup.layouts import FOXGLOVE_FILE, RVIZ_FILE, shown, write_layouts
-from hexa_bench.bringup.scenario import Scenario, ScenarioError, load
+from hexa_bench.bringup.scenario import FlownVehicle, Scenario, ScenarioError, load
 from hexa_bench.bringup.suite import Suite
 from hexa_bench.folders import ensure_writable
 from hexa_common.ros import stop_signals

@@ -18,9 +18,8 @@ from pathlib import Path
 
 import yaml
 
-from hexa_bench.bringup.flight_summary import FlownVehicle
 from hexa_bench.bringup.graph import flown_vehicles, share, vehicle_parameters
-from hexa_bench.bringup.scenario import load
+from hexa_bench.bringup.scenario import FlownVehicle, load
 from hexa_common.ros.interface import ODOM, ROBOT_DESCRIPTION
 
 WORLD_FRAME = 'world'  # the dynamics world's default world_frame

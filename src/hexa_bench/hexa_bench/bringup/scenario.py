@@ -230,3 +230,14 @@ def _line_numbers(node: Any) -> dict[str, int]:
             for index, item in enumerate(value.value):
                 lines[f'{key.value}.{index}'] = item.start_mark.line + 1
     return lines
+
+
+@dataclass(frozen=True)
+class FlownVehicle:
+    """One vehicle of the run as the suite set it up."""
+
+    namespace: str
+    start: tuple[float, float, float]  # m, ENU
+    own_commands: bool = True  # False for a shadow flying another vehicle's commands
+    shadow: bool = False
+    vehicle_file: str = 'firefly.yaml'  # in hexa_common's share/config

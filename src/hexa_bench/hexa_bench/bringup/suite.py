@@ -29,9 +29,7 @@ from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 
-from hexa_bench.bringup.conversions import setpoint_pose
 from hexa_bench.bringup.faults import apply_faults, fault_times
-from hexa_bench.bringup.flight_summary import FlownVehicle
 from hexa_bench.bringup.graph import (
     WORLD,
     NodeLaunch,
@@ -44,8 +42,9 @@ from hexa_bench.bringup.graph import (
 )
 from hexa_bench.bringup.probe import RosProbe
 from hexa_bench.bringup.processes import NodeProcess
-from hexa_bench.bringup.scenario import Scenario, TimedSetpoint
+from hexa_bench.bringup.scenario import FlownVehicle, Scenario, TimedSetpoint
 from hexa_bench.bringup.watch import RunWatch, status_line
+from hexa_bench.conversions import setpoint_pose
 from hexa_bench.recording.recorded_topics import STATE_TOPIC_NAMES
 from hexa_common.ros.interface import CLOCK, DIAGNOSTICS, ODOM, topic_in
 

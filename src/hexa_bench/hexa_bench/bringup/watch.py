@@ -10,8 +10,8 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
-from hexa_bench.bringup.flight_summary import FlownVehicle, setpoint_error, target_at
-from hexa_bench.bringup.scenario import Scenario
+from hexa_bench.bringup.flight_summary import setpoint_error, target_at
+from hexa_bench.bringup.scenario import FlownVehicle, Scenario
 from hexa_bench.recording.recorded_topics import COMMAND_TOPIC, STATE_TOPIC_NAMES, recorded_counts
 from hexa_common.ros.conversions import ns_from_time
 from hexa_common.ros.diagnostics import status_values

@@ -33,8 +33,8 @@ from std_msgs.msg import Header, String
 from std_srvs.srv import Trigger
 from tf2_msgs.msg import TFMessage
 
+from hexa_bench.conversions import pose_sample
 from hexa_bench.folders import ensure_writable
-from hexa_bench.recording.conversions import pose_sample
 from hexa_bench.recording.divergence import PoseSample, write_divergence, write_poses
 from hexa_bench.recording.ledger import RecordLedger
 from hexa_bench.recording.parameters import BenchParameters

@@ -11,7 +11,8 @@ Every node declares `SpinParameters` (one `busy_wait` parameter, the same name a
 every node), and `run` hands its value to the executor, at start and on every change.
 The node spins on `lean_executor.LeanExecutor`, which makes the lockstep loop faster;
 `HEXA_EXECUTOR=single_threaded` in the environment selects rclpy's SingleThreadedExecutor
-instead (the benchmark compares the two; it is also the way back if the lean one misbehaves).
+instead (the benchmark compares the two; it is also the way back if the lean one misbehaves),
+and so does `HEXA_RCLPY=stock`, which keeps every node on rclpy's public API (`rclpy_private`).
 """
 
 from __future__ import annotations
@@ -25,7 +26,6 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import rclpy
-from rclpy._rclpy_pybind11 import RCLError
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -34,6 +34,7 @@ from rclpy.signals import SignalHandlerOptions
 from hexa_common.core.parameter_spec import check_described, described
 from hexa_common.ros.lean_executor import LeanExecutor
 from hexa_common.ros.params_files import params_file_paths, where_set
+from hexa_common.ros.rclpy_private import stock_rclpy
 from hexa_common.ros.ros_parameters import ParameterError, UnknownParametersError
 from hexa_common.ros.stop_signals import PARENT_GONE, STOP, catch_stop_signals
 
@@ -94,7 +95,12 @@ def run(make_node: Callable[[], Node], label: str, args: list[str] | None = None
     """Spin the node make_node() builds until shutdown; the process exit status."""
     faulthandler.enable()  # a crash in rclpy's C++ prints where Python was, into the node's log
     follow_parent()
-    executor_name = os.environ.get('HEXA_EXECUTOR', 'lean')
+    try:
+        stock = stock_rclpy()  # rclpy's public API only: its own executor too
+    except ValueError as error:
+        print(f'{label}: {error}', file=sys.stderr)
+        return 1
+    executor_name = os.environ.get('HEXA_EXECUTOR', 'single_threaded' if stock else 'lean')
     if executor_name not in EXECUTORS:
         print(f'{label}: HEXA_EXECUTOR must be one of {sorted(EXECUTORS)}, got {executor_name!r}', file=sys.stderr)
         return 1
@@ -108,7 +114,7 @@ def run(make_node: Callable[[], Node], label: str, args: list[str] | None = None
         return 0  # stopped while it was starting: nothing to undo
     try:
         rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    except RCLError as error:  # a --params-file that is missing or not YAML, a malformed --ros-args
+    except RuntimeError as error:  # rcl's RCLError: a --params-file missing or not YAML, a malformed --ros-args
         print(f'{label}: cannot start: {rcl_reason(error)}', file=sys.stderr)
         return 1
     node = None

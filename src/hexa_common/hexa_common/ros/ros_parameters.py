@@ -19,6 +19,7 @@ from rclpy.parameter import Parameter
 
 from hexa_common.core.parameter_spec import parameter_fields
 from hexa_common.ros.params_files import undeclared_overrides
+from hexa_common.ros.rclpy_private import parameter_overrides
 
 _TYPES = {
     bool: Parameter.Type.BOOL, int: Parameter.Type.INTEGER, float: Parameter.Type.DOUBLE, str: Parameter.Type.STRING,
@@ -53,8 +54,9 @@ class DataclassParameters:
     ) -> None:
         """`check(values)` may refuse a combination the dataclasses accept one by one (ValueError)."""
         # Before anything is declared or started: a typo in a parameter file ends the node here.
-        # rclpy has no public view of the overrides it holds for a node; they are what matched it.
-        strangers = undeclared_overrides(node._parameter_overrides, sys.argv)  # noqa: SLF001
+        # rclpy has no public view of the overrides it holds for a node (rclpy_private); none on stock rclpy.
+        overrides = parameter_overrides(node)
+        strangers = undeclared_overrides(overrides, sys.argv) if overrides is not None else []
         if strangers:
             raise UnknownParametersError(strangers)
         self._node = node

@@ -21,6 +21,7 @@ from typing import Any
 from rclpy.node import Node
 
 from hexa_common.ros.node_main import SpinParameters, run
+from hexa_common.ros.rclpy_private import drive_clock_from
 from hexa_common.ros.ros_parameters import DataclassParameters
 from hexa_control.node.controller_node import ControllerNode
 from hexa_control.node.parameters import ControllerHostParameters
@@ -54,17 +55,16 @@ def share_sim_time(host: Node, hosted: Sequence[Node]) -> None:
 
     rclpy gives each node on sim time a /clock subscription of its own, so each /clock message
     cost the host a take and a callback per vehicle and period. rclpy has no public handle on a
-    node's TimeSource (Jazzy: `Node._time_source`); the pinned rclpy has it, and
-    test_controller_host checks that the host holds the only subscription. `use_sim_time` is
-    the host's (the suite sets it in `/**`): a hosted node must start with the same.
+    node's TimeSource: `rclpy_private.drive_clock_from` uses the private one (and does nothing on
+    stock rclpy), and test_controller_host checks that the host holds the only subscription.
+    `use_sim_time` is the host's (the suite sets it in `/**`): a hosted node must start with the same.
     """
     sim_time = host.get_parameter('use_sim_time').value
     for node in hosted:
         if node.get_parameter('use_sim_time').value != sim_time:
             raise ValueError(f'{node.get_fully_qualified_name()}: use_sim_time must be the host\'s ({sim_time}): '
                              'the hosted controllers share its clock; set it under /**')
-        node._time_source.detach_node()  # noqa: SLF001 - drops its /clock subscription
-        host._time_source.attach_clock(node.get_clock())  # noqa: SLF001
+        drive_clock_from(host, node)
 
 
 def main(args: list[str] | None = None) -> int:

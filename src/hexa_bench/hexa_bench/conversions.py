@@ -1,8 +1,9 @@
-"""Every conversion between the bring-up's values and ROS messages, in one place.
+"""Every conversion between the bench package's values and ROS messages, in one place.
 
 Scenario setpoints are ENU (`<ns>/odom`), relative to the vehicle's start; attitudes are
-ZYX angles (roll, pitch, yaw) in that frame. Quaternions go through the physics core's
-scalar-first functions and into the message's x, y, z, w at the boundary.
+ZYX angles (roll, pitch, yaw) in that frame. Quaternions go through the core's scalar-first
+functions and into the message's x, y, z, w at the boundary. The bench's pose samples are
+read straight from the odometry's bytes.
 """
 
 from __future__ import annotations
@@ -12,8 +13,9 @@ from collections.abc import Sequence
 from geometry_msgs.msg import PoseStamped
 
 from hexa_bench.bringup.scenario import TimedSetpoint
+from hexa_bench.recording.divergence import PoseSample
 from hexa_common.core.rotations import euler_to_quaternion, yaw_quaternion
-from hexa_common.ros.conversions import quaternion_to_msg, time_from_ns
+from hexa_common.ros.conversions import quaternion_to_msg, serialized_odometry, time_from_ns
 
 
 def setpoint_pose(frame_id: str, start: Sequence[float], setpoint: TimedSetpoint) -> PoseStamped:
@@ -26,3 +28,9 @@ def setpoint_pose(frame_id: str, start: Sequence[float], setpoint: TimedSetpoint
         else yaw_quaternion(setpoint.yaw)
     quaternion_to_msg(attitude, msg.pose.orientation)
     return msg
+
+
+def pose_sample(serialized_odometry_data: bytes) -> PoseSample:
+    """(stamp ns, position, scalar-first quaternion) of a serialised nav_msgs/Odometry, read from its bytes."""
+    odometry = serialized_odometry(serialized_odometry_data)
+    return odometry.stamp_ns, odometry.position, odometry.orientation
