@@ -21,7 +21,8 @@ from hexa_bench.bringup.probe import RosProbe
 from hexa_bench.bringup.processes import executable_path
 from hexa_bench.recording.recorder import TYPESTORE, recording_parts
 from hexa_bench.testing.layout_check import missing
-from hexa_common.ros.conversions import serialized_stamp_ns, serialized_tf_stamp_ns
+from hexa_common.ros.cdr.layout import serialized_stamp_ns
+from hexa_common.ros.cdr.tf_message import serialized_tf_stamp_ns
 from hexa_common.ros.domains import ros_environment
 from hexa_common.ros.processes import child_running
 

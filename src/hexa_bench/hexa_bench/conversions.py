@@ -15,7 +15,8 @@ from geometry_msgs.msg import PoseStamped
 from hexa_bench.bringup.scenario import TimedSetpoint
 from hexa_bench.recording.divergence import PoseSample
 from hexa_common.core.rotations import euler_to_quaternion, yaw_quaternion
-from hexa_common.ros.conversions import quaternion_to_msg, serialized_odometry, time_from_ns
+from hexa_common.ros.cdr.stamped import serialized_odometry
+from hexa_common.ros.conversions import quaternion_to_msg, time_from_ns
 
 
 def setpoint_pose(frame_id: str, start: Sequence[float], setpoint: TimedSetpoint) -> PoseStamped:

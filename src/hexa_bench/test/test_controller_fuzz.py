@@ -21,8 +21,9 @@ from sensor_msgs.msg import JointState
 from hexa_bench.study.closed_loop import flight_state
 from hexa_common.core.rotations import quaternion_angle_between
 from hexa_common.core.vehicle import VehicleParameters
-from hexa_common.ros.conversions import serialized_odometry, time_from_ns
-from hexa_common.ros.serialized_messages import SerializedJointState
+from hexa_common.ros.cdr.joint_state import SerializedJointState
+from hexa_common.ros.cdr.stamped import serialized_odometry
+from hexa_common.ros.conversions import time_from_ns
 from hexa_control.control.controller import ControllerGains
 from hexa_control.control.interfaces import Setpoint
 from hexa_control.control.loop import ControlLoop

@@ -4,7 +4,7 @@ from rclpy.serialization import serialize_message
 from sensor_msgs.msg import JointState
 
 from hexa_bench.recording.ledger import RecordLedger
-from hexa_common.ros.conversions import serialized_stamp_ns as stamp_ns
+from hexa_common.ros.cdr.layout import serialized_stamp_ns as stamp_ns
 from hexa_common.ros.conversions import time_from_ns
 
 STATES = ('/a/odom', '/a/pose', '/b/odom', '/b/pose')

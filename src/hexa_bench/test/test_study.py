@@ -71,8 +71,7 @@ def test_small_sweep_writes_every_file_with_its_columns(tmp_path):
     assert summary.compiled_points == sorted({int(r['points']) for r in timing if r['integrator'] == 'rk4 compiled'})
     assert summary.compiled_points[0] == 100 and summary.compiled_points[-1] == 4000
     assert len(summary.compiled_euler_over_quaternion_rk4_time) == len(summary.compiled_points)
-    # The kernels are loaded before the first timed run: no N costs a model ten times the other's.
-    assert all(0.1 < r < 10.0 for r in summary.compiled_euler_over_quaternion_rk4_time)
+    assert all(math.isfinite(r) and r > 0.0 for r in summary.compiled_euler_over_quaternion_rk4_time)
     with (tmp_path / 'euler_angles.csv').open() as stream:
         angles = list(csv.DictReader(stream))
     assert {'t', 'euler_model_pitch', 'quaternion_model_pitch', 'q0', 'q3', 'quaternion_error_rad'} <= set(angles[0])
@@ -127,3 +126,24 @@ def test_the_figures_keep_one_style_per_series_and_name_what_is_missing():
     assert len({line.get_linestyle() for line in quaternion.axes[0].get_lines()}) == 4  # q1 = q3 = 0 both show
     assert all(axis.get_ylabel() == 'ZYX Euler angle [deg]' for axis in figures.euler_angles_figure(prescribed).axes)
     assert 'reference: DOP853 at rtol 1e-12' in figures.convergence_figure(rows).axes[0].get_title()
+
+
+def test_the_compiled_kernels_run_once_untimed_before_the_first_timed_run(monkeypatch):
+    """The first call of a kernel pays the module's load and its page faults (N = 100 once measured that): each
+    model's first run is a short untimed one. Asserted on the calls, not on times, which a loaded CI machine
+    spreads tenfold (a bound of 10x on the Euler/quaternion ratio failed under load)."""
+    from hexa_bench.study import cost
+
+    calls = []
+    real = cost.run_rk4_compiled
+
+    def recording(model, manoeuvre, points):
+        calls.append((model.representation, points))
+        return real(model, manoeuvre, points)
+
+    monkeypatch.setattr(cost, 'run_rk4_compiled', recording)
+    cost_study(ordinary_flight(), [100, 200], 1, implementation='compiled')
+    for representation in ('quaternion', 'euler'):
+        own = [points for model, points in calls if model == representation]
+        assert own[0] == 10 and own[1:] == [100, 200]
+    assert calls[:2] == [('quaternion', 10), ('euler', 10)]  # both warm before either is timed

@@ -8,13 +8,9 @@ from nav_msgs.msg import Odometry
 from rclpy.serialization import deserialize_message, serialize_message
 from sensor_msgs.msg import JointState
 
-from hexa_common.ros.conversions import (
-    command_from_cdr,
-    odometry_fields,
-    serialized_command,
-    serialized_odometry,
-    time_from_ns,
-)
+from hexa_common.ros.cdr.joint_state import command_from_cdr, serialized_command
+from hexa_common.ros.cdr.stamped import odometry_fields, serialized_odometry
+from hexa_common.ros.conversions import time_from_ns
 
 
 def _command(rng):

@@ -9,8 +9,8 @@ import pytest
 from rclpy.serialization import deserialize_message, serialize_message
 from sensor_msgs.msg import JointState
 
-from hexa_common.ros.conversions import command_from_cdr, serialized_command, time_from_ns
-from hexa_common.ros.serialized_messages import SerializedJointState
+from hexa_common.ros.cdr.joint_state import SerializedJointState, command_from_cdr, serialized_command
+from hexa_common.ros.conversions import time_from_ns
 
 
 @pytest.mark.parametrize('seed', range(30))

@@ -6,7 +6,8 @@ from rclpy.serialization import serialize_message
 from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import JointState
 
-from hexa_common.ros.conversions import command_to_msg, quaternion_from_msg, quaternion_to_msg, serialized_stamp_ns
+from hexa_common.ros.cdr.layout import serialized_stamp_ns
+from hexa_common.ros.conversions import command_to_msg, quaternion_from_msg, quaternion_to_msg
 
 
 @pytest.mark.parametrize('stamp_ns', [0, 1, 4_000_000, 1_999_999_999, 2**31 * 10**9 - 1, -(2**31) * 10**9])
@@ -39,7 +40,8 @@ def test_a_tf_message_stamp_is_read_from_its_bytes_and_an_empty_one_has_none():
     from rclpy.serialization import serialize_message
     from tf2_msgs.msg import TFMessage
 
-    from hexa_common.ros.conversions import serialized_tf_stamp_ns, time_from_ns
+    from hexa_common.ros.cdr.tf_message import serialized_tf_stamp_ns
+    from hexa_common.ros.conversions import time_from_ns
 
     transform = TransformStamped()
     transform.header.stamp = time_from_ns(12_345_678_901)

@@ -16,7 +16,7 @@ from hexa_bench.bringup.flight_summary import setpoint_error, target_at
 from hexa_bench.bringup.scenario import FlownVehicle, Scenario
 from hexa_bench.recording.recorder import read_raw
 from hexa_common.core.rotations import heading
-from hexa_common.ros.conversions import serialized_odometry
+from hexa_common.ros.cdr.stamped import serialized_odometry
 from hexa_common.ros.interface import ODOM
 
 MAX_POINTS = 1000  # per vehicle, so at most 2000 kept: each panel is 600 pixels across

@@ -23,12 +23,9 @@ from hexa_bench.bringup.scenario import FlownVehicle, Scenario
 from hexa_bench.recording.recorded_topics import COMMAND_TOPIC, STATE_TOPIC_NAMES
 from hexa_bench.recording.recorder import read_raw, recording_parts
 from hexa_common.core.rotations import tilt
-from hexa_common.ros.conversions import (
-    OdometryFields,
-    serialized_odometry,
-    serialized_stamp_ns,
-    serialized_tf_stamp_ns,
-)
+from hexa_common.ros.cdr.layout import serialized_stamp_ns
+from hexa_common.ros.cdr.stamped import OdometryFields, serialized_odometry
+from hexa_common.ros.cdr.tf_message import serialized_tf_stamp_ns
 from hexa_common.ros.interface import CLOCK, ODOM, TF, topic_in
 
 

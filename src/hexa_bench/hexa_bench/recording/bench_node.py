@@ -40,7 +40,9 @@ from hexa_bench.recording.ledger import RecordLedger
 from hexa_bench.recording.parameters import BenchParameters
 from hexa_bench.recording.recorded_topics import COMMAND_TOPIC, COUNT_PREFIX, STATE_TOPIC_NAMES, VEHICLE_TOPICS
 from hexa_bench.recording.recorder import CHECKPOINT_PERIOD, BagRecorder
-from hexa_common.ros.conversions import serialized_stamp_ns, serialized_tf_stamp_ns, time_from_ns
+from hexa_common.ros.cdr.layout import serialized_stamp_ns
+from hexa_common.ros.cdr.tf_message import serialized_tf_stamp_ns
+from hexa_common.ros.conversions import time_from_ns
 from hexa_common.ros.diagnostics import diagnostics_msg
 from hexa_common.ros.interface import (
     CLOCK,

@@ -39,12 +39,12 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
 from hexa_common.core.vehicle import VehicleParameters
-from hexa_common.ros.conversions import serialized_odometry
+from hexa_common.ros.cdr.joint_state import SerializedJointState
+from hexa_common.ros.cdr.stamped import serialized_odometry
 from hexa_common.ros.diagnostics import diagnostics_msg
 from hexa_common.ros.interface import COMMAND, DIAGNOSTICS, MOTOR_SPEED, ODOM, SETPOINT
 from hexa_common.ros.node_main import SpinParameters, run
 from hexa_common.ros.ros_parameters import DataclassParameters
-from hexa_common.ros.serialized_messages import SerializedJointState
 from hexa_common.ros.throttled_log import ThrottledWarnings
 from hexa_control.control.controller import ControllerGains
 from hexa_control.control.fault_detection import FailureDetection, ReadingRefusal

@@ -17,14 +17,10 @@ from geometry_msgs.msg import PoseStamped
 
 from hexa_common.core.frames import FrameConvention, frame_convention
 from hexa_common.core.rotations import Quaternion, heading, quaternion_to_rotation_matrix, rotate
-from hexa_common.ros.conversions import (
-    OdometryFields,
-    ns_from_time,
-    quaternion_from_msg,
-    serialized_command,
-    serialized_stamp_ns,
-)
-from hexa_common.ros.serialized_messages import SerializedJointState
+from hexa_common.ros.cdr.joint_state import SerializedJointState, serialized_command
+from hexa_common.ros.cdr.layout import serialized_stamp_ns
+from hexa_common.ros.cdr.stamped import OdometryFields
+from hexa_common.ros.conversions import ns_from_time, quaternion_from_msg
 from hexa_control.control.interfaces import FlightState, Setpoint
 
 UNIT_TOLERANCE = 1e-3  # how far from 1 the norm of a message's orientation may be (RViz warns at about 5e-3)

@@ -21,10 +21,10 @@ from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import String
 
 from hexa_common.core.vehicle import VehicleParameters
-from hexa_common.ros.conversions import serialized_command, serialized_stamp_ns
+from hexa_common.ros.cdr.joint_state import SerializedJointState, serialized_command
+from hexa_common.ros.cdr.layout import serialized_stamp_ns
 from hexa_common.ros.interface import COMMAND, ROBOT_DESCRIPTION, STATE_TOPICS
 from hexa_common.ros.ros_parameters import DataclassParameters
-from hexa_common.ros.serialized_messages import SerializedJointState
 from hexa_common.ros.throttled_log import ThrottledWarnings
 from hexa_dynamics.description.frame_tree import PropellerAngles, frame_tree
 from hexa_dynamics.description.urdf import robot_description

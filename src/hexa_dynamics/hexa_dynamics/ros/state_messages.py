@@ -1,6 +1,6 @@
 """The messages one vehicle of the world publishes each period, packed as CDR bytes in place.
 
-The layouts (`hexa_common.ros.serialized_messages`) live as long as the vehicle, so a lockstep
+The layouts (`hexa_common.ros.cdr`) live as long as the vehicle, so a lockstep
 republish sends exactly what was sent before, with the same stamp.
 """
 
@@ -10,14 +10,15 @@ from collections.abc import Sequence
 
 from hexa_common.core.frames import FrameConvention
 from hexa_common.core.rotations import rotate_transposed
+from hexa_common.ros.cdr.joint_state import SerializedJointState
+from hexa_common.ros.cdr.stamped import SerializedStampedDoubles
 from hexa_common.ros.conversions import quaternion_xyzw
-from hexa_common.ros.serialized_messages import SerializedJointState, SerializedStampedDoubles
 from hexa_dynamics.physics.rigid_body import MultirotorModel
 from hexa_dynamics.physics.state import VehicleState
 
 
 class StateMessages:
-    """The messages one vehicle publishes each period, as CDR bytes (`serialized_messages`) refilled in
+    """The messages one vehicle publishes each period, as CDR bytes (`hexa_common.ros.cdr`) refilled in
     place; `data` holds odom, pose, imu and motor_speed, in that order, as the last fill left them."""
 
     ODOMETRY_TWIST = 43  # the twist's first double in an Odometry: after the pose (7) and its covariance (36)

@@ -7,7 +7,7 @@ for each. Every vehicle's odom frame shares the world's origin (a vehicle's
 `initial_position` is given in it), so that transform is the identity for an ENU vehicle and
 the NED-to-ENU half turn for an NED one. Frames come from `description.frame_tree`;
 quaternions leave the core through `conversions.quaternion_to_msg` (or `quaternion_xyzw`
-into the serialised /tf message, `serialized_tf`).
+into the serialised /tf message, `hexa_common.ros.cdr.tf_message`).
 """
 
 from __future__ import annotations
@@ -21,10 +21,10 @@ from rclpy.node import Node
 from tf2_msgs.msg import TFMessage
 
 from hexa_common.core.frames import FrameConvention
+from hexa_common.ros.cdr.tf_message import SerializedTFMessage
 from hexa_common.ros.conversions import quaternion_to_msg, quaternion_xyzw
 from hexa_common.ros.interface import TF, TF_STATIC
 from hexa_dynamics.description.frame_tree import FixedFrame, FrameTree, PropellerAngles, rotation_about_z
-from hexa_dynamics.ros.serialized_tf import SerializedTFMessage
 from hexa_dynamics.ros.state_messages import StateMessages
 
 

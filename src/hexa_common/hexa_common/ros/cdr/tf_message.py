@@ -1,4 +1,4 @@
-"""A tf2_msgs/TFMessage kept serialised, for /tf: each period packs only what changes.
+"""tf2_msgs/TFMessage in CDR: the world's writer of /tf (each period packs only what changes), and its stamp reader.
 
 The world's moving frames stay the same from one period to the next; only the stamps and
 the seven doubles of each transform change. rclpy takes about 225 µs to serialise the
@@ -6,7 +6,7 @@ TFMessage of 8 vehicles (56 transforms) and its Python objects cost more to fill
 the numbers into bytes laid out once costs a small fraction of that, and rclpy's publish
 takes the bytes as they are.
 
-The layout (`serialized_messages`): a uint32 count and that many TransformStamped, each the
+The layout (`layout`): a uint32 count and that many TransformStamped, each the
 header's stamp and frame_id, the child_frame_id, then translation x, y, z and rotation x, y,
 z, w. test_serialized_tf checks the message against rclpy's own serialisation.
 """
@@ -16,7 +16,7 @@ from __future__ import annotations
 import struct
 from collections.abc import Sequence
 
-from hexa_common.ros.serialized_messages import NS_PER_S, STAMP, CdrTemplate
+from hexa_common.ros.cdr.layout import CDR_ORIGIN, NS_PER_S, STAMP, CdrTemplate, stamp_at
 
 _VALUES = struct.Struct('<7d')
 
@@ -47,3 +47,13 @@ class SerializedTFMessage:
     def data(self) -> bytes:
         """The message as it stands, for `Publisher.publish`."""
         return bytes(self._buffer)
+
+
+def serialized_tf_stamp_ns(data: bytes) -> int | None:
+    """The stamp of a CDR-serialised TFMessage's first transform (the world stamps all of a period's alike), or None.
+
+    After the encapsulation header come the transforms' uint32 count, then the first header's stamp.
+    """
+    if len(data) < 8 or not struct.unpack_from('<I' if data[1] & 1 else '>I', data, CDR_ORIGIN)[0]:
+        return None
+    return stamp_at(data, CDR_ORIGIN + 4)

@@ -9,8 +9,8 @@ from geometry_msgs.msg import TransformStamped
 from rclpy.serialization import deserialize_message, serialize_message
 from tf2_msgs.msg import TFMessage
 
+from hexa_common.ros.cdr.tf_message import SerializedTFMessage
 from hexa_common.ros.conversions import ns_from_time, time_from_ns
-from hexa_dynamics.ros.serialized_tf import SerializedTFMessage
 
 
 def _message(frames, values):
