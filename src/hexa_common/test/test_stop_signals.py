@@ -158,3 +158,34 @@ def test_two_signals_that_land_during_one_call_in_c_keep_their_order_of_arrival(
     os.kill(child.pid, signal.SIGINT)
     output, _ = child.communicate(timeout=60)
     assert output.strip() == f'first {int(signal.SIGTERM)} of 2', output
+
+
+_IMPORTER = textwrap.dedent('''
+    import os, signal, sys, time
+    sys.path.insert(0, sys.argv[1])
+    from hexa_common.ros.stop_signals import Interrupted, catch_stop_signals
+    catch_stop_signals(immediate=True)
+    try:
+        import slow_module  # its body signals this process, then works on for 0.2 s
+        time.sleep(2.0)  # the signal, sent again, lands here (or just before)
+        print('never interrupted', flush=True)
+    except Interrupted as interrupted:
+        module = sys.modules.get('slow_module')
+        print('interrupted by', interrupted.signum, 'module whole:', getattr(module, 'done', False), flush=True)
+''')
+
+
+def test_a_signal_during_a_modules_body_is_raised_once_the_import_is_done(tmp_path):
+    """An exception raised in a module's body (or in the Python a C extension's initialisation calls) fails the
+    import half done; a matplotlib extension that failed so crashed the interpreter at its exit (SIGABRT)."""
+    (tmp_path / 'slow_module.py').write_text(
+        'import os, signal, time\n'
+        'os.kill(os.getpid(), signal.SIGINT)\n'
+        'end = time.monotonic() + 0.2\n'
+        'while time.monotonic() < end:\n'
+        '    pass\n'
+        'done = True\n')
+    result = subprocess.run([sys.executable, '-c', _IMPORTER, str(tmp_path)], capture_output=True, text=True,
+                            timeout=60, check=False)
+    assert result.stdout.splitlines() == [f'interrupted by {int(signal.SIGINT)} module whole: True'], \
+        result.stdout + result.stderr

@@ -127,7 +127,15 @@ def _request_stop(signum: int, frame: FrameType | None) -> None:
 
 
 def _in_import_machinery(frame: FrameType | None) -> bool:
-    return frame is not None and frame.f_code.co_filename.startswith('<frozen importlib')
+    """Whether frame runs inside an import: importlib's own code, or a module's body (or a C extension's
+    initialisation calling into Python) that importlib runs. An exception raised there fails the import
+    half done: a pybind11 extension (matplotlib's) then says 'initialization failed' and crashed the
+    interpreter as it finalised (SIGABRT, seen in the twelve-signals test)."""
+    while frame is not None:
+        if frame.f_code.co_filename.startswith('<frozen importlib'):
+            return True
+        frame = frame.f_back
+    return False
 
 
 def catch_stop_signals(*, immediate: bool = False, hangup: bool = False) -> None:
