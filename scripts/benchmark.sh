@@ -4,6 +4,8 @@
 #   bash scripts/benchmark.sh node     the dynamics node free-running and in lockstep, CPU, memory
 #   bash scripts/benchmark.sh flood    the lockstep loop flooded with stale commands, against itself unflooded
 #   bash scripts/benchmark.sh memory   hexa_suite's own peak memory, 1 vehicle x 10 s against 16 x 60 s
+#   bash scripts/benchmark.sh private  what rclpy's private API buys: hexa_suite waypoints --vehicles 8 as
+#                                      shipped, without the shared clock, and on stock rclpy
 #   bash scripts/benchmark.sh scale    hexa_suite waypoints for N = 1..16 vehicles in one world; with
 #                                      --update BENCHMARKS.md it replaces its section there
 #   bash scripts/benchmark.sh all      everything above but scale, the closed loop, memory growth, the study's wall
@@ -27,7 +29,8 @@ case "${1:-core}" in
   node) shift; exec python scripts/benchmark_node.py "$@" ;;
   flood) shift; exec python scripts/benchmark_flood.py "$@" ;;
   scale) shift; exec python scripts/benchmark_scale.py "$@" ;;
+  private) shift; exec python scripts/benchmark_private_api.py "$@" ;;
   memory) shift; exec python scripts/benchmark_suite_memory.py "$@" ;;
   all) shift; exec python scripts/benchmark_all.py "$@" ;;
-  *) echo "benchmark.sh: unknown benchmark '$1' (known: core, node, flood, memory, scale, all)" >&2; exit 2 ;;
+  *) echo "benchmark.sh: unknown benchmark '$1' (known: core, node, flood, memory, scale, private, all)" >&2; exit 2 ;;
 esac
