@@ -21,7 +21,7 @@ class Schedule:
     """Rotor speed commands u_i(t) = base_i + Σ_j gains[i][j] sin(frequencies[j] t + phases[j]), rad/s.
 
     One form, evaluated term by term in the same order by the Python runs (`__call__`) and by
-    the compiled kernel (`hexa_dynamics.physics.compiled.scheduled_command`), so both
+    the compiled kernel (`scheduled_command` in hexa_dynamics/physics/rk4_kernels.c), so both
     implementations of the study fly the same commands to the last bit.
     """
 
