@@ -24,7 +24,7 @@ from hexa_bench.testing.lockstep import LockstepResponder
 from hexa_common.core.vehicle import VehicleParameters
 from hexa_common.ros.conversions import command_to_msg, ns_from_time
 from hexa_common.ros.diagnostics import diagnostic_values
-from hexa_dynamics.physics.simulation import Rejection
+from hexa_dynamics.physics.simulation import CommandRefusal
 
 VEHICLE = VehicleParameters()
 HOVER = VEHICLE.hover_rotor_speed
@@ -443,7 +443,7 @@ def test_a_flood_of_stale_commands_is_counted_and_starves_neither_the_loop_nor_i
     settled = time.monotonic()  # what is still in flight lands, then one more /diagnostics counts it
     probe.spin_until(lambda: time.monotonic() - settled > 1.0, 5.0, 'the flood to settle', watch=[node])
     values = _latest_diagnostics(probe, node, lambda v: int(v['rejected_stale_stamp']) > 0)
-    rejections = sum(int(values[r.value]) for r in Rejection)
+    rejections = sum(int(values[r.value]) for r in CommandRefusal)
     log = node.output
     print(f'flood: {sent} sent, {values["rejected_stale_stamp"]} counted as stale, {len(statuses)} /diagnostics '
           f'and {states_during} states in its 3 s; {log.count("command rejected")} log lines')

@@ -5,7 +5,13 @@ import math
 import pytest
 from geometry_msgs.msg import PoseStamped
 
-from hexa_control.node.conversions import UNIT_TOLERANCE, Refusal, RefusedInputError, WorldFrames, setpoint_from_pose
+from hexa_control.node.conversions import (
+    UNIT_TOLERANCE,
+    InputRefusal,
+    RefusedInputError,
+    WorldFrames,
+    setpoint_from_pose,
+)
 
 FRAMES = WorldFrames.with_prefix('')
 
@@ -23,7 +29,7 @@ def test_an_orientation_that_is_no_unit_quaternion_is_refused(quaternion):
     """docs/controller_node.md: a norm off 1 by more than 0.001 is refused; 1.41 once passed."""
     with pytest.raises(RefusedInputError) as refused:
         setpoint_from_pose(_setpoint(*quaternion), FRAMES, None, attitude_mode=True)
-    assert refused.value.counter is Refusal.SETPOINT_NON_FINITE and 'not a unit quaternion' in str(refused.value)
+    assert refused.value.counter is InputRefusal.SETPOINT_NON_FINITE and 'not a unit quaternion' in str(refused.value)
 
 
 def test_an_orientation_within_the_tolerance_is_taken_and_made_unit():

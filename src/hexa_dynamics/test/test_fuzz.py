@@ -9,7 +9,7 @@ from hypothesis import HealthCheck, given, seed, settings
 from hypothesis import strategies as st
 
 from hexa_common.core.vehicle import VehicleParameters
-from hexa_dynamics.physics.simulation import Rejection, Simulator
+from hexa_dynamics.physics.simulation import CommandRefusal, Simulator
 from hexa_dynamics.physics.vehicle_setup import VehicleSetup
 from hexa_dynamics.physics.world_parameters import WorldParameters
 
@@ -27,7 +27,7 @@ COMMAND = st.tuples(
     st.lists(SPEED, min_size=0, max_size=9),
     st.one_of(st.none(), st.integers(0, 10**10), st.sampled_from([0, 4_000_000, 2**62])),  # stamps: any, 0, far
 )
-COUNTED = ('commands_accepted', *(rejection.value for rejection in Rejection))
+COUNTED = ('commands_accepted', *(rejection.value for rejection in CommandRefusal))
 
 
 @seed(20261214)

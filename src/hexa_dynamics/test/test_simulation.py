@@ -10,7 +10,7 @@ import pytest
 from hexa_common.core.parameter_spec import parameter_fields
 from hexa_common.core.vehicle import VehicleParameters
 from hexa_dynamics.physics.free_running import Pacer
-from hexa_dynamics.physics.simulation import Rejection, Simulator
+from hexa_dynamics.physics.simulation import CommandRefusal, Simulator
 from hexa_dynamics.physics.vehicle_setup import VehicleSetup
 from hexa_dynamics.physics.world import World
 from hexa_dynamics.physics.world_parameters import WorldParameters
@@ -40,9 +40,10 @@ def test_sim_time_is_exact_step_count():
 
 
 @pytest.mark.parametrize('speeds, rejection', [
-    ([], Rejection.WRONG_LENGTH), ([HOVER] * 5, Rejection.WRONG_LENGTH), ([HOVER] * 7, Rejection.WRONG_LENGTH),
-    ([HOVER] * 100, Rejection.WRONG_LENGTH), ([math.nan] + [HOVER] * 5, Rejection.NON_FINITE),
-    ([math.inf] * 6, Rejection.NON_FINITE), ([-math.inf] * 6, Rejection.NON_FINITE),
+    ([], CommandRefusal.WRONG_LENGTH), ([HOVER] * 5, CommandRefusal.WRONG_LENGTH),
+    ([HOVER] * 7, CommandRefusal.WRONG_LENGTH),
+    ([HOVER] * 100, CommandRefusal.WRONG_LENGTH), ([math.nan] + [HOVER] * 5, CommandRefusal.NON_FINITE),
+    ([math.inf] * 6, CommandRefusal.NON_FINITE), ([-math.inf] * 6, CommandRefusal.NON_FINITE),
 ])
 def test_bad_commands_are_rejected_and_counted(speeds, rejection):
     sim = _simulator()
@@ -59,8 +60,8 @@ def test_named_commands_are_reordered_and_unknown_names_rejected():
     assert sim.submit(names, [600.0, 500.0, 400.0, 300.0, 200.0, 100.0]).accepted
     assert sim.command == (100.0, 200.0, 300.0, 400.0, 500.0, 600.0)
     verdict = sim.submit(['rotor_1', 'rotor_2', 'rotor_3', 'rotor_4', 'rotor_5', 'propeller_6'], [1.0] * 6)
-    assert verdict.rejection is Rejection.UNKNOWN_NAME and 'propeller_6' in verdict.detail
-    assert sim.submit(['rotor_1'] * 6, [1.0] * 6).rejection is Rejection.UNKNOWN_NAME
+    assert verdict.rejection is CommandRefusal.UNKNOWN_NAME and 'propeller_6' in verdict.detail
+    assert sim.submit(['rotor_1'] * 6, [1.0] * 6).rejection is CommandRefusal.UNKNOWN_NAME
 
 
 def test_out_of_range_speeds_are_clamped_and_counted():
@@ -73,12 +74,12 @@ def test_out_of_range_speeds_are_clamped_and_counted():
 
 def test_lockstep_takes_only_the_command_for_the_current_state():
     sim = _simulator(lockstep=True)
-    assert sim.submit([], [HOVER] * 6, stamp_ns=4_000_000).rejection is Rejection.FUTURE_STAMP
+    assert sim.submit([], [HOVER] * 6, stamp_ns=4_000_000).rejection is CommandRefusal.FUTURE_STAMP
     assert sim.submit([], [HOVER] * 6, stamp_ns=0).accepted
     sim.advance(4)
-    assert sim.submit([], [HOVER] * 6, stamp_ns=0).rejection is Rejection.DUPLICATE_STAMP
+    assert sim.submit([], [HOVER] * 6, stamp_ns=0).rejection is CommandRefusal.DUPLICATE_STAMP
     sim.advance(4)
-    assert sim.submit([], [HOVER] * 6, stamp_ns=0).rejection is Rejection.STALE_STAMP
+    assert sim.submit([], [HOVER] * 6, stamp_ns=0).rejection is CommandRefusal.STALE_STAMP
     assert sim.submit([], [HOVER] * 6, stamp_ns=8_000_000).accepted
 
 
@@ -87,7 +88,7 @@ def test_lockstep_takes_one_answer_per_state_even_before_it_steps():
     assert sim.submit([], [HOVER] * 6, stamp_ns=0).accepted
     assert sim.answered
     second = sim.submit([], [HOVER * 1.1] * 6, stamp_ns=0)
-    assert second.rejection is Rejection.DUPLICATE_STAMP and sim.command == (HOVER,) * 6
+    assert second.rejection is CommandRefusal.DUPLICATE_STAMP and sim.command == (HOVER,) * 6
     sim.reconfigure(sim.vehicle, sim.setup, WorldParameters(lockstep=True, paused=False))
     sim.advance(4)
     assert not sim.answered and sim.time_ns == 4_000_000
@@ -317,8 +318,8 @@ def test_free_running_applies_the_stamp_rules_and_zero_means_now():
     assert sim.submit([], hover, 0).accepted and sim.submit([], hover, 0).accepted  # 0: "now", every time
     assert sim.submit([], hover, 20_000_000).accepted
     verdicts = [sim.submit([], hover, stamp) for stamp in (60_000_000, 20_000_000, 12_000_000)]
-    assert [v.rejection for v in verdicts] == [Rejection.FUTURE_STAMP, Rejection.DUPLICATE_STAMP,
-                                               Rejection.STALE_STAMP]
+    assert [v.rejection for v in verdicts] == [CommandRefusal.FUTURE_STAMP, CommandRefusal.DUPLICATE_STAMP,
+                                               CommandRefusal.STALE_STAMP]
     assert sim.submit([], hover, 36_000_000).accepted  # newer, and not ahead of sim time
     assert (sim.counters['rejected_future_stamp'], sim.counters['duplicate_answer'],
             sim.counters['rejected_stale_stamp'], sim.counters['commands_accepted']) == (1, 1, 1, 4)

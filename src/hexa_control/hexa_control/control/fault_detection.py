@@ -27,11 +27,11 @@ Pure Python; times in sim-time nanoseconds.
 
 from __future__ import annotations
 
-import enum
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 from hexa_common.core.parameter_spec import check_described, described
+from hexa_common.core.refusals import Refusal
 
 
 @dataclass(frozen=True)
@@ -70,7 +70,7 @@ class DetectedFailure:
     detected_ns: int  # sim time it was declared stopped
 
 
-class ReadingRefusal(enum.Enum):
+class ReadingRefusal(Refusal):
     """Why a motor_speed reading was not judged. The value is its counter name in /diagnostics."""
 
     STALE = 'rejected_motor_speed_stale'  # older than the last reading judged

@@ -51,7 +51,7 @@ from hexa_control.control.fault_detection import FailureDetection, ReadingRefusa
 from hexa_control.control.loop import ControlLoop
 from hexa_control.node.conversions import (
     InputBounds,
-    Refusal,
+    InputRefusal,
     RefusedInputError,
     WorldFrames,
     flight_state_from_odometry,
@@ -61,7 +61,7 @@ from hexa_control.node.conversions import (
 from hexa_control.node.parameters import ControlNodeParameters
 
 DIAGNOSTICS_PERIOD = 0.5  # s of wall time
-COUNTERS = (*(refusal.value for refusal in Refusal), *(refusal.value for refusal in ReadingRefusal),
+COUNTERS = (*(refusal.value for refusal in InputRefusal), *(refusal.value for refusal in ReadingRefusal),
             'repeated_odometry', 'saturated_commands', 'integrator_clamped_commands')
 
 
@@ -118,14 +118,15 @@ class ControllerNode(Node):
             self._refuse(refusal)
             return
         if not self._loop.on_setpoint(setpoint, stamp):
-            self._refuse(RefusedInputError(Refusal.SETPOINT_QUEUE_FULL,
+            self._refuse(RefusedInputError(InputRefusal.SETPOINT_QUEUE_FULL,
                                            f'{self._loop.setpoints.capacity} setpoints already wait for their time'))
 
     def _on_odometry(self, data: bytes) -> None:
         try:
             odometry = serialized_odometry(data)
         except RuntimeError as error:  # rclpy's deserialiser: not an Odometry at all
-            self._refuse(RefusedInputError(Refusal.ODOMETRY_MALFORMED, f'odometry that does not deserialise: {error}'))
+            self._refuse(RefusedInputError(InputRefusal.ODOMETRY_MALFORMED,
+                                           f'odometry that does not deserialise: {error}'))
             return
         try:
             state, convention, stamp = flight_state_from_odometry(odometry, self._frames, self._inputs)

@@ -7,7 +7,6 @@ finite, or is in a frame this vehicle does not know, is refused with a reason.
 
 from __future__ import annotations
 
-import enum
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -16,6 +15,7 @@ from typing import Any
 from geometry_msgs.msg import PoseStamped
 
 from hexa_common.core.frames import FrameConvention, frame_convention
+from hexa_common.core.refusals import Refusal
 from hexa_common.core.rotations import Quaternion, heading, quaternion_to_rotation_matrix, rotate
 from hexa_common.ros.cdr.joint_state import SerializedJointState, serialized_command
 from hexa_common.ros.cdr.layout import serialized_stamp_ns
@@ -26,7 +26,7 @@ from hexa_control.control.interfaces import FlightState, Setpoint
 UNIT_TOLERANCE = 1e-3  # how far from 1 the norm of a message's orientation may be (RViz warns at about 5e-3)
 
 
-class Refusal(enum.Enum):
+class InputRefusal(Refusal):
     """Why an input was not used. The value is its counter name in /diagnostics."""
 
     ODOMETRY_NON_FINITE = 'rejected_odometry_non_finite'
@@ -40,7 +40,7 @@ class Refusal(enum.Enum):
     MOTOR_SPEED_MALFORMED = 'rejected_motor_speed_malformed'  # not a JointState of this vehicle's rotors, or not finite
 
     @classmethod
-    def of(cls, kind: str, problem: str) -> Refusal:
+    def of(cls, kind: str, problem: str) -> InputRefusal:
         """The refusal of a kind of input ('odometry', 'setpoint') for a problem ('non_finite', 'frame')."""
         return cls(f'rejected_{kind}_{problem}')
 
@@ -48,7 +48,7 @@ class Refusal(enum.Enum):
 class RefusedInputError(ValueError):
     """A message the controller will not use; `counter` says which /diagnostics count it adds to."""
 
-    def __init__(self, counter: Refusal, message: str) -> None:
+    def __init__(self, counter: InputRefusal, message: str) -> None:
         super().__init__(message)
         self.counter = counter
 
@@ -68,7 +68,7 @@ class InputBounds:
 
 def _within(kind: str, what: str, values: tuple[float, ...], bound: float, unit: str) -> None:
     if max(abs(v) for v in values) > bound:
-        raise RefusedInputError(Refusal.of(kind, 'out_of_bounds'),
+        raise RefusedInputError(InputRefusal.of(kind, 'out_of_bounds'),
                                 f'{kind} {what} {values!r} is beyond {bound:g} {unit} on an axis; not physical')
 
 
@@ -88,13 +88,13 @@ class WorldFrames:
             return self.conventions[frame_id]
         if not frame_id and fallback is not None:
             return fallback
-        raise RefusedInputError(Refusal.of(kind, 'frame'), f'{kind} in unknown frame {frame_id!r}; known: '
+        raise RefusedInputError(InputRefusal.of(kind, 'frame'), f'{kind} in unknown frame {frame_id!r}; known: '
                                                 f'{sorted(self.conventions)}')
 
 
 def _finite(kind: str, values: tuple[float, ...]) -> None:
     if not all(math.isfinite(v) for v in values):
-        raise RefusedInputError(Refusal.of(kind, 'non_finite'), f'{kind} has a non-finite field: {values!r}')
+        raise RefusedInputError(InputRefusal.of(kind, 'non_finite'), f'{kind} has a non-finite field: {values!r}')
 
 
 def _unit_quaternion(kind: str, q: Quaternion) -> Quaternion:
@@ -102,7 +102,7 @@ def _unit_quaternion(kind: str, q: Quaternion) -> Quaternion:
     sources are 1e-7 off, a quaternion of a message left at its zero default or built wrongly is not)."""
     norm = math.sqrt(sum(c * c for c in q))
     if not abs(norm - 1.0) <= UNIT_TOLERANCE:
-        raise RefusedInputError(Refusal.of(kind, 'non_finite'),
+        raise RefusedInputError(InputRefusal.of(kind, 'non_finite'),
                                 f'{kind} orientation is not a unit quaternion (norm {norm:.6g}, off 1 by more '
                                 f'than {UNIT_TOLERANCE:g})')
     return (q[0] / norm, q[1] / norm, q[2] / norm, q[3] / norm)
@@ -151,12 +151,12 @@ def motor_speed_reading(data: bytes, layout: SerializedJointState,
     try:
         names, speeds = serialized_command(data, layout)
     except RuntimeError as error:  # rclpy's deserialiser: not a JointState at all
-        raise RefusedInputError(Refusal.MOTOR_SPEED_MALFORMED,
+        raise RefusedInputError(InputRefusal.MOTOR_SPEED_MALFORMED,
                                 f'motor_speed that does not deserialise: {error}') from None
     stamp = serialized_stamp_ns(data)
     reading = rotor_speeds_in_order(names, speeds, stamp if stamp is not None else 0, rotor_names)
     if reading is None or stamp is None:
-        raise RefusedInputError(Refusal.MOTOR_SPEED_MALFORMED, f'motor_speed with {len(speeds)} speeds named '
+        raise RefusedInputError(InputRefusal.MOTOR_SPEED_MALFORMED, f'motor_speed with {len(speeds)} speeds named '
                                 f'{list(names)[:8]}, or not finite: not the {len(rotor_names)} rotors of this vehicle')
     return reading
 

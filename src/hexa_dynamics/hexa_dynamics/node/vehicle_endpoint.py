@@ -28,7 +28,7 @@ from hexa_common.ros.ros_parameters import DataclassParameters
 from hexa_common.ros.throttled_log import ThrottledWarnings
 from hexa_dynamics.description.frame_tree import PropellerAngles, frame_tree
 from hexa_dynamics.description.urdf import robot_description
-from hexa_dynamics.physics.simulation import COUNTER_NAMES, Rejection, Simulator
+from hexa_dynamics.physics.simulation import COUNTER_NAMES, CommandRefusal, Simulator
 from hexa_dynamics.physics.vehicle_setup import VehicleSetup
 from hexa_dynamics.physics.world import World
 from hexa_dynamics.ros.state_messages import StateMessages
@@ -81,7 +81,7 @@ class VehicleEndpoint:
             verdict = self.sim.submit_decoded(serialized_stamp_ns(data), decode)
             if verdict.accepted:
                 self._on_accepted()
-        if not verdict.accepted and verdict.rejection is not Rejection.DUPLICATE_STAMP:
+        if not verdict.accepted and verdict.rejection is not CommandRefusal.DUPLICATE_STAMP:
             # Duplicates are routine: a client answering republished states sends them.
             self.warnings.warning(verdict.rejection.value, f'command rejected ({verdict.rejection.value}): '
                                   f'{verdict.detail}')

@@ -10,13 +10,13 @@ quaternions) apply throughout; `frames` converts for output.
 
 from __future__ import annotations
 
-import enum
 import math
 from collections import Counter
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 from hexa_common.core.frames import FrameConvention, frame_convention
+from hexa_common.core.refusals import Refusal
 from hexa_common.core.rotations import yaw_quaternion
 from hexa_common.core.vehicle import VehicleParameters
 from hexa_dynamics.physics.cores import advance, make_core_model
@@ -28,7 +28,7 @@ from hexa_dynamics.physics.vehicle_setup import VehicleSetup
 from hexa_dynamics.physics.world_parameters import WorldParameters
 
 
-class Rejection(enum.Enum):
+class CommandRefusal(Refusal):
     """Why a command message was not used. The value is its counter name in /diagnostics."""
 
     NON_FINITE = 'rejected_non_finite'
@@ -41,7 +41,8 @@ class Rejection(enum.Enum):
 
 # Every count a Simulator keeps, in the order /diagnostics lists them.
 COUNTER_NAMES = ('states_published', 'commands_received', 'commands_accepted', 'command_stamps_accepted',
-                 'clamped_speeds', *(rejection.value for rejection in Rejection), 'failsafe_events', 'model_halted')
+                 'clamped_speeds', *(refusal.counter for refusal in CommandRefusal), 'failsafe_events',
+                 'model_halted')
 
 
 def _abridged(values: Sequence[object], shown: int = 8) -> str:
@@ -55,7 +56,7 @@ class CommandVerdict:
     """The outcome of one command message."""
 
     accepted: bool
-    rejection: Rejection | None = None
+    rejection: CommandRefusal | None = None
     detail: str = ''
     clamped: bool = False  # accepted, but some speeds were outside [0, max_rotor_speed]
 
@@ -128,18 +129,19 @@ class Simulator:
         rotor_names = self.vehicle.rotor_names
         count = len(rotor_names)
         if len(speeds) != count:
-            return CommandVerdict(False, Rejection.WRONG_LENGTH, f'{len(speeds)} velocities, expected {count}'), ()
+            return CommandVerdict(False, CommandRefusal.WRONG_LENGTH, f'{len(speeds)} velocities, expected {count}'), ()
         ordered = list(speeds)
         if names:
             if len(names) != count or sorted(names) != sorted(rotor_names):
                 unknown = sorted(set(names) - set(rotor_names))
                 detail = f'{len(names)} names {_abridged(names)}'
                 detail += f' (unknown {_abridged(unknown)})' if unknown else ''
-                return CommandVerdict(False, Rejection.UNKNOWN_NAME, detail + f', expected {list(rotor_names)}'), ()
+                detail += f', expected {list(rotor_names)}'
+                return CommandVerdict(False, CommandRefusal.UNKNOWN_NAME, detail), ()
             by_name = dict(zip(names, speeds))
             ordered = [by_name[n] for n in rotor_names]
         if not all(math.isfinite(v) for v in ordered):
-            return CommandVerdict(False, Rejection.NON_FINITE, f'velocities {ordered!r}'), ()
+            return CommandVerdict(False, CommandRefusal.NON_FINITE, f'velocities {ordered!r}'), ()
         clamped = self.model.clamp_command(ordered)
         return CommandVerdict(True, clamped=clamped != tuple(float(v) for v in ordered)), clamped
 
@@ -186,22 +188,23 @@ class Simulator:
     def _free_running_stamp_rejection(self, stamp_ns: int) -> CommandVerdict | None:
         last = self._last_command_stamp
         if stamp_ns > self.time_ns:
-            return CommandVerdict(False, Rejection.FUTURE_STAMP, f'stamp {stamp_ns} ns is ahead of sim time '
+            return CommandVerdict(False, CommandRefusal.FUTURE_STAMP, f'stamp {stamp_ns} ns is ahead of sim time '
                                   f'{self.time_ns} ns')
         if last and stamp_ns == last:
-            return CommandVerdict(False, Rejection.DUPLICATE_STAMP, f'stamp {stamp_ns} ns was already taken')
+            return CommandVerdict(False, CommandRefusal.DUPLICATE_STAMP, f'stamp {stamp_ns} ns was already taken')
         if last and stamp_ns < last:
-            return CommandVerdict(False, Rejection.STALE_STAMP, f'stamp {stamp_ns} ns is older than the last '
+            return CommandVerdict(False, CommandRefusal.STALE_STAMP, f'stamp {stamp_ns} ns is older than the last '
                                   f'command ({last} ns)')
         return None
 
     def _stamp_rejection(self, stamp_ns: int | None) -> CommandVerdict:
         now = self.time_ns
         if stamp_ns is not None and (stamp_ns == now - self.period_ns or (stamp_ns == now and self.answered)):
-            return CommandVerdict(False, Rejection.DUPLICATE_STAMP, f'stamp {stamp_ns} ns was already answered')
+            return CommandVerdict(False, CommandRefusal.DUPLICATE_STAMP, f'stamp {stamp_ns} ns was already answered')
         if stamp_ns is not None and stamp_ns > now:
-            return CommandVerdict(False, Rejection.FUTURE_STAMP, f'stamp {stamp_ns} ns is ahead of the state {now} ns')
-        return CommandVerdict(False, Rejection.STALE_STAMP, f'stamp {stamp_ns} ns, awaiting {now} ns')
+            return CommandVerdict(False, CommandRefusal.FUTURE_STAMP,
+                                  f'stamp {stamp_ns} ns is ahead of the state {now} ns')
+        return CommandVerdict(False, CommandRefusal.STALE_STAMP, f'stamp {stamp_ns} ns, awaiting {now} ns')
 
     # -- stepping -------------------------------------------------------------------------
 
