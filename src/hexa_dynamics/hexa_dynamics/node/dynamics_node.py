@@ -28,22 +28,20 @@ import time
 
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.clock import Clock, ClockType
-from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.node import Node
-from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import Header
 
-from hexa_common.ros.conversions import ns_from_time, time_from_ns
+from hexa_common.ros.conversions import ns_from_time
 from hexa_common.ros.interface import CLOCK, DIAGNOSTICS, RECORDED_QOS, STATE_TOPICS, TF, recorded_topic
 from hexa_common.ros.node_main import SpinParameters, run
 from hexa_common.ros.ros_parameters import DataclassParameters
 from hexa_dynamics.node.vehicle_endpoint import VehicleEndpoint
+from hexa_dynamics.node.world_output import WorldOutput
 from hexa_dynamics.node.world_report import WorldReport
 from hexa_dynamics.physics.free_running import Pacer
 from hexa_dynamics.physics.lockstep import Republish, republish
 from hexa_dynamics.physics.world import World
 from hexa_dynamics.physics.world_parameters import WorldParameters
-from hexa_dynamics.ros.transforms import TransformBroadcaster
 
 DIAGNOSTICS_PERIOD = 0.5  # s of wall time between /diagnostics messages
 
@@ -61,19 +59,14 @@ class DynamicsNode(Node):
         nodes = [Node('hexa_dynamics', namespace=ns) for ns in settings.vehicles] if settings.vehicles else [self]
         self.hosted_nodes = [node for node in nodes if node is not self]
         self._endpoints = [VehicleEndpoint(node, self._world, self._lock, self._on_accepted,
-                                           self._publish_static_transforms) for node in nodes]
-        quiet = PublisherEventCallbacks(use_default_callbacks=False)
-        self._clock_pub = self.create_publisher(ClockMsg, CLOCK.name, CLOCK.qos, event_callbacks=quiet) \
-            if settings.publish_clock else None
-        self._clock_msg = ClockMsg()
+                                           self._on_geometry) for node in nodes]
+        self._output = WorldOutput(self, self._world, self._endpoints, bool(self.hosted_nodes))
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS.name, DIAGNOSTICS.qos)
-        self._transforms = TransformBroadcaster(self) if settings.publish_tf else None
-        self._publish_static_transforms()
+        self._output.send_static()
         for recorder in settings.lockstep_recorders:
             self.create_subscription(Header, recorded_topic(recorder),
                                      lambda msg, r=recorder: self._on_recorded(r, msg), RECORDED_QOS)
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self._last_publish_wall = 0.0
         self._report = WorldReport()
         self._stopping = threading.Event()
         self.create_timer(DIAGNOSTICS_PERIOD, self._publish_diagnostics, clock=self._steady)
@@ -102,6 +95,10 @@ class DynamicsNode(Node):
         """A vehicle took its command (its endpoint holds the lock): in lockstep, perhaps the last awaited."""
         if self._world.settings.lockstep:
             self._step_lockstep()
+
+    def _on_geometry(self) -> None:
+        """A vehicle's fixed frames changed (its endpoint holds the lock): /tf_static follows."""
+        self._output.send_static()
 
     def _on_recorded(self, recorder: str, msg: Header) -> None:
         with self._lock:
@@ -139,12 +136,12 @@ class DynamicsNode(Node):
         with self._lock:
             awaiting = self._world.awaiting()
             action = republish(bool(awaiting) or settings.paused, self._world.may_publish,
-                               now - self._last_publish_wall, settings.lockstep_republish_period)
+                               now - self._output.last_publish_wall, settings.lockstep_republish_period)
             if action is Republish.NONE:
                 return  # not due, free-running, or a finished world that everyone has answered
             if action is Republish.SEND:
                 self._report.republishes += 1
-                self._send()
+                self._output.send()
             else:  # a recorder still lacks the oldest state the writers hold: a republish would drop it
                 self._report.republishes_withheld += 1
             wait = self._report.waited(now)
@@ -157,37 +154,15 @@ class DynamicsNode(Node):
 
     def _publish_states(self) -> None:
         """Fill and send the clock and every vehicle's state. Holds the lock."""
-        for endpoint in self._endpoints:
-            endpoint.fill()
-        self._clock_msg.clock = time_from_ns(self._world.time_ns)
-        self._send()
-        self._report.wait_started = self._last_publish_wall
-
-    def _send(self) -> None:
-        # Odometry of every vehicle first, for the controllers to start on; /clock last: at t, t's states are out.
-        for endpoint in self._endpoints:
-            endpoint.send_odometry()
-        for endpoint in self._endpoints:
-            endpoint.send_others()
-        if self._transforms is not None:
-            self._transforms.send((e.transforms, e.messages) for e in self._endpoints)
-        if self._clock_pub is not None:
-            self._clock_pub.publish(self._clock_msg)
-        self._world.note_published()
-        self._last_publish_wall = time.monotonic()
-
-    def _publish_static_transforms(self) -> None:
-        """Every vehicle's fixed frames, and the world frame above their odometry frames when there are several."""
-        if self._transforms is not None:
-            world_frame = self._world.settings.world_frame if self.hosted_nodes else ''
-            self._transforms.send_static((e.transforms for e in self._endpoints), world_frame)
+        self._output.publish_states()
+        self._report.wait_started = self._output.last_publish_wall
 
     def _publish_diagnostics(self) -> None:
         with self._lock:
             statuses = self._report.statuses(self._world, self._endpoints, self._pacer, self.get_namespace(),
                                              bool(self.hosted_nodes))
         array = DiagnosticArray()
-        array.header.stamp = self._clock_msg.clock
+        array.header.stamp = self._output.clock_msg.clock
         array.status = statuses
         self._diagnostics_pub.publish(array)
 
