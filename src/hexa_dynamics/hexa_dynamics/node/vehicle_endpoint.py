@@ -135,7 +135,7 @@ class VehicleEndpoint:
 
     def _check_change(self, values: tuple) -> None:
         """Refuse a run-time change the simulator cannot take; at start-up `Simulator` checks for itself."""
-        sim = getattr(self, 'sim', None)
+        sim = getattr(self, 'sim', None)  # None while the node still declares its parameters (rclpy checks those too)
         if sim is not None:
             Simulator.check(values[0], sim.world, sim.vehicle.rotor_count)
 
