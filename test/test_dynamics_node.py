@@ -569,7 +569,8 @@ def test_a_wrong_key_in_a_parameters_file_is_named_with_its_file_and_line(start_
     assert f'{path} {words}' in lines[0], lines[0]
 
 
-def test_a_shared_file_with_other_nodes_keys_is_fine_and_a_stray_p_is_not(start_node, probe, tmp_path):
+def test_a_shared_file_with_other_nodes_keys_is_fine_and_a_stray_p_or_a_misaddressed_key_is_not(
+        start_node, probe, tmp_path):
     # One file for the world and the controller: each node meets the other's keys, and takes them silently.
     shared = tmp_path / 'shared.yaml'
     shared.write_text('/**:\n  ros__parameters:\n    mass: 1.6\n    position_kp: 2.0\n    record_clock: false\n'
@@ -579,6 +580,14 @@ def test_a_shared_file_with_other_nodes_keys_is_fine_and_a_stray_p_is_not(start_
     stray = start_node('hexa_dynamics', 'dynamics_node', ros_args=['-r', '__ns:=/other', '-p', 'publish_rat:=100.0'])
     assert stray.wait(timeout=STARTUP) == 1
     assert "a -p argument: unknown parameter 'publish_rat'" in stray.output, stray.output
+    # A section written for this one node by name may set only what it declares: a controller gain is refused.
+    addressed = tmp_path / 'addressed.yaml'
+    addressed.write_text('/addressed/hexa_dynamics:\n  ros__parameters:\n    mass: 1.6\n    position_kp: 2.0\n')
+    misplaced = start_node('hexa_dynamics', 'dynamics_node', ros_args=['-r', '__ns:=/addressed',
+                                                                      '--params-file', str(addressed)])
+    assert misplaced.wait(timeout=STARTUP) == 1
+    assert (f"{addressed} line 4: parameter 'position_kp' is set for /addressed/hexa_dynamics, which does not "
+            'declare it') in misplaced.output, misplaced.output
 
 
 def test_a_rotor_stopped_at_run_time_spins_down_through_its_lag_and_is_named(probe, start_node):

@@ -33,7 +33,7 @@ from rclpy.signals import SignalHandlerOptions
 
 from hexa_common.core.parameter_spec import check_described, described
 from hexa_common.ros.lean_executor import LeanExecutor
-from hexa_common.ros.params_files import params_file_paths, where_set
+from hexa_common.ros.params_files import addressed_but_undeclared, params_file_paths, where_set
 from hexa_common.ros.rclpy_private import stock_rclpy
 from hexa_common.ros.ros_parameters import ParameterError, UnknownParametersError
 from hexa_common.ros.stop_signals import PARENT_GONE, STOP, catch_stop_signals
@@ -91,6 +91,15 @@ def follow_parent() -> None:
         os.kill(os.getpid(), PARENT_GONE)
 
 
+def _refuse_addressed_strangers(nodes: tuple[Node, ...], arguments: list[str]) -> None:
+    """A params-file section written for one of these nodes by its full name sets only what it declares."""
+    files = params_file_paths(arguments)
+    problems = [problem for node in nodes
+                for problem in addressed_but_undeclared(node.get_fully_qualified_name(), node.has_parameter, files)]
+    if problems:
+        raise UnknownParametersError(problems)
+
+
 def run(make_node: Callable[[], Node], label: str, args: list[str] | None = None) -> int:
     """Spin the node make_node() builds until shutdown; the process exit status."""
     faulthandler.enable()  # a crash in rclpy's C++ prints where Python was, into the node's log
@@ -122,6 +131,7 @@ def run(make_node: Callable[[], Node], label: str, args: list[str] | None = None
     arguments = sys.argv if args is None else args
     try:
         node = make_node()
+        _refuse_addressed_strangers((node, *getattr(node, 'hosted_nodes', ())), arguments)
         if isinstance(executor, LeanExecutor):
             _follow_busy_wait(node, executor)
         for spun in (node, *getattr(node, 'hosted_nodes', ())):

@@ -7,6 +7,11 @@ matched to it: one that some node of the suite declares is fine, its own or anot
 vehicle file serves the world and the controllers, and `/**:` sections reach every node);
 anything else is an error.
 
+A section addressed to one node by its full name (no wildcard: `/hexa1/hexa_dynamics:`, as
+the suite writes one per node) is stricter: every name in it must be one that node declares
+(`addressed_but_undeclared`, checked once the node is built), so a controller gain put in
+the world's section is refused, not silently kept.
+
 Which parameters the suite's nodes declare comes from the ament resource index: each package
 registers the names its nodes declare (one a line) under `RESOURCE_TYPE`. Names are data, not
 code: this package, below the others, knows the controller's and the bench's names without
@@ -17,7 +22,7 @@ dataclasses its package's nodes declare).
 from __future__ import annotations
 
 import functools
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 
 import yaml
@@ -52,10 +57,23 @@ def params_file_paths(args: Sequence[str]) -> list[Path]:
 def where_set(key: str, files: Iterable[Path]) -> str | None:
     """'FILE line N' for the first place key is set in a ros__parameters block of files, or None."""
     for path in files:
-        for name, line in _parameter_lines(path):
+        for _, name, line in _parameter_lines(path):
             if name == key:
                 return f'{path} line {line}'
     return None
+
+
+def addressed_but_undeclared(node_name: str, declared: Callable[[str], bool], files: Iterable[Path]) -> list[str]:
+    """One message per name set in a section addressed to node_name alone (its full name, no wildcard)
+    that `declared(name)` says the node does not declare; ROS's own QoS overrides are left to rclpy."""
+    problems = []
+    for path in files:
+        for section, name, line in _parameter_lines(path):
+            if ('/' + section.lstrip('/') == node_name and not name.startswith(ROS_PREFIXES)
+                    and not declared(name)):
+                problems.append(f'{path} line {line}: parameter {name!r} is set for {node_name}, '
+                                'which does not declare it')
+    return problems
 
 
 def undeclared_overrides(overrides: Iterable[str], args: Sequence[str]) -> list[str]:
@@ -68,27 +86,30 @@ def undeclared_overrides(overrides: Iterable[str], args: Sequence[str]) -> list[
             for name in strangers if name not in known]
 
 
-def _parameter_lines(path: Path) -> list[tuple[str, int]]:
-    """(parameter name, 1-based line) of every ros__parameters entry of a params file; [] if unreadable."""
+def _parameter_lines(path: Path) -> list[tuple[str, str, int]]:
+    """(section, parameter name, 1-based line) of every ros__parameters entry of a params file, the section
+    being the node name it is under ('/**', '/hexa1/hexa_dynamics'); [] if unreadable."""
     try:
         root = yaml.compose(path.read_text())
     except (OSError, yaml.YAMLError):
         return []  # rcl has refused such a file already, with its own line
-    found: list[tuple[str, int]] = []
+    found: list[tuple[str, str, int]] = []
 
-    def walk(node: yaml.Node, inside: bool, prefix: str) -> None:
+    def walk(node: yaml.Node, section: str, inside: bool, prefix: str) -> None:
         if not isinstance(node, yaml.MappingNode):
             return
         for key, value in node.value:
             name = str(key.value)
             if inside:
                 if isinstance(value, yaml.MappingNode):
-                    walk(value, True, f'{prefix}{name}.')
+                    walk(value, section, True, f'{prefix}{name}.')
                 else:
-                    found.append((prefix + name, key.start_mark.line + 1))
-            else:
-                walk(value, name == 'ros__parameters', '')
+                    found.append((section, prefix + name, key.start_mark.line + 1))
+            elif name == 'ros__parameters':
+                walk(value, section, True, '')
+            else:  # a node name, or a namespace level of the nested form (`hexa1: hexa_dynamics: ...`)
+                walk(value, f'{section}/{name}'.replace('//', '/'), False, '')
 
     if root is not None:
-        walk(root, False, '')
+        walk(root, '', False, '')
     return found

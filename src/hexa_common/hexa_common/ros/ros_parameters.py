@@ -35,7 +35,8 @@ class ParameterError(ValueError):
 
 
 class UnknownParametersError(ParameterError):
-    """Overrides (--params-file, -p) that no node of the suite declares; `problems` has one line each."""
+    """Overrides (--params-file, -p) that no node of the suite declares, or that the one node they are
+    addressed to does not; `problems` has one line each."""
 
     def __init__(self, problems: list[str]) -> None:
         super().__init__('; '.join(problems))
