@@ -180,6 +180,9 @@ def main() -> int:
     text, found = run_script('benchmark_node.py')
     sections.append(('Dynamics node (`benchmark.sh node`)', text))
     verdicts += found
+    text, found = run_script('benchmark_bag_recovery.py')
+    sections.append(('Bag recovery (`benchmark.sh recovery`)', text))
+    verdicts += found
 
     # Before (rclpy's SingleThreadedExecutor) and after (LeanExecutor, then with a busy wait),
     # interleaved in one run so that every variant sees the same machine.

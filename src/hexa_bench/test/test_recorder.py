@@ -1,4 +1,4 @@
-"""The bench's bag writer: a clean close gives a normal bag, a SIGKILL at any moment a bag that opens."""
+"""The bench's bag writer: a clean close gives a normal bag, a SIGKILL at any moment a bag that recovers whole."""
 
 import pathlib
 import random
@@ -9,7 +9,8 @@ import time
 
 from rosbags.highlevel import AnyReader
 
-from hexa_bench.recording.recorder import CHECKPOINT_PERIOD, TYPESTORE, BagRecorder
+from hexa_bench.recording.bag_recovery import is_whole, recover_cut_bag
+from hexa_bench.recording.recorder import CHECKPOINT_PERIOD, TYPESTORE, BagRecorder, read_raw
 
 WRITER = '''
 import sys, time, pathlib
@@ -33,6 +34,11 @@ def _header(k: int, frame_id: str = 'x') -> bytes:
 
 
 def _stamps(bag: pathlib.Path) -> list[int]:
+    """The stamps of a bag's messages, read whole or cut (`read_raw`)."""
+    return [TYPESTORE.deserialize_cdr(data, 'std_msgs/msg/Header').stamp.nanosec for _t, _s, data in read_raw(bag)]
+
+
+def _stamps_as_rosbags_reads_them(bag: pathlib.Path) -> list[int]:
     with AnyReader([bag], default_typestore=TYPESTORE) as reader:
         return [reader.deserialize(data, c.msgtype).stamp.nanosec for c, _t, data in reader.messages()]
 
@@ -44,7 +50,7 @@ def test_a_closed_bag_holds_every_message_once(tmp_path):
         if k % 700 == 0:
             recorder.checkpoint()  # interim footers in between must not survive the close
     recorder.close()
-    assert _stamps(tmp_path / 'bag') == list(range(3000))
+    assert _stamps(tmp_path / 'bag') == _stamps_as_rosbags_reads_them(tmp_path / 'bag') == list(range(3000))
 
 
 def test_a_bag_opens_before_its_first_message_and_between_checkpoints(tmp_path):
@@ -78,7 +84,10 @@ def test_a_writer_killed_at_random_moments_leaves_a_bag_with_all_but_its_last_mo
         writer.wait(timeout=10)
         reader.join(timeout=10)
         written = [line.split() for line in lines if len(line.split()) == 2]
-        stamps = _stamps(bag)  # opens as it is: no repair step
+        assert not is_whole(next(bag.glob('*.mcap')))  # cut: no footer until the recovery
+        stamps = _stamps(bag)  # read as it is, record by record
+        assert recover_cut_bag(bag).messages == len(stamps)
+        assert _stamps_as_rosbags_reads_them(bag) == stamps  # whole again: any reader opens it
         before = [int(k) for k, at in written if float(at) < killed_at - 1.0]
         assert before, 'nothing was written a second before the kill'
         assert stamps == list(range(len(stamps))), f'seed {seed}: a gap or a repeat'
@@ -89,49 +98,29 @@ def test_a_writer_killed_at_random_moments_leaves_a_bag_with_all_but_its_last_mo
               f'written in the last {oldest_lost:.3f} s (checkpoints every {CHECKPOINT_PERIOD} s)')
 
 
-def test_a_write_cut_at_any_page_boundary_leaves_a_file_that_opens_with_a_prefix_of_the_messages(tmp_path,
-                                                                                                 monkeypatch):
-    """A SIGKILL ends a write at a page boundary: every such cut of every write of a recording is tried."""
-    import os
-
-    from rosbags.rosbag2.storage_mcap import McapReader
-
-    from hexa_bench.recording.committed_file import PAGE
-
-    probe = tmp_path / 'probe.mcap'
-    tried = []
-
-    def opens_with_a_prefix(content: bytes) -> None:
-        probe.write_bytes(content)
-        reader = McapReader(probe)
-        reader.open()
-        try:
-            stamps = [int.from_bytes(data[8:12], 'little') for _c, _t, data in reader.messages(reader.connections)]
-        finally:
-            reader.close()
-        assert stamps == list(range(len(stamps))), f'cut {len(tried)}: not a prefix'
-        tried.append(len(stamps))
-
-    real_pwrite, checking = os.pwrite, [True]
-
-    def pwrite(fd, data, offset):
-        if not checking[0]:
-            return real_pwrite(fd, data, offset)
-        current = pathlib.Path(f'/proc/self/fd/{fd}').read_bytes()  # the writer's file is write-only
-        for boundary in [*range((offset // PAGE + 1) * PAGE, offset + len(data), PAGE), offset + len(data)]:
-            torn = bytearray(current.ljust(offset, b'\0'))
-            torn[offset:boundary] = data[:boundary - offset]
-            opens_with_a_prefix(bytes(torn))
-        return real_pwrite(fd, data, offset)
-
-    monkeypatch.setattr(os, 'pwrite', pwrite)
+def test_a_file_cut_at_any_byte_reads_and_recovers_to_a_prefix_of_its_messages(tmp_path):
+    """A SIGKILL may end the file anywhere: every cut of a recording's file reads as the messages before it,
+    and (every 13th cut, and the last, for time) recovers to a whole file that rosbags reads the same."""
     recorder = BagRecorder(tmp_path / 'bag')
-    for k in range(2500):
-        recorder.write('/header', 'std_msgs/msg/Header', _header(k, 'x' * 200), k)
-        if k % 600 == 599:
-            recorder.checkpoint()
+    for k in range(25):
+        recorder.write('/header', 'std_msgs/msg/Header', _header(k, 'x' * (k % 7)), k)
     recorder.checkpoint()
-    checking[0] = False  # the close appends its summary in one plain write, after a last safe commit
+    whole = next((tmp_path / 'bag').glob('*.mcap')).read_bytes()
     recorder.close()
-    print(f'{len(tried)} cuts tried; messages readable after them: {sorted(set(tried))}')
-    assert len(tried) > 100 and max(tried) == 2500 and _stamps(tmp_path / 'bag') == list(range(2500))
+    metadata = (tmp_path / 'bag' / 'metadata.yaml').read_text()
+    cut_bag = tmp_path / 'cut'
+    cut_bag.mkdir()
+    kept = []
+    for cut in range(len(whole) + 1):
+        (cut_bag / 'metadata.yaml').write_text(metadata)
+        (cut_bag / 'bag.mcap').write_bytes(whole[:cut])
+        stamps = _stamps(cut_bag)
+        assert stamps == list(range(len(stamps))), f'cut at {cut}: not a prefix'
+        kept.append(len(stamps))
+        if cut % 13 == 0 or cut == len(whole):
+            recovery = recover_cut_bag(cut_bag)
+            assert recovery is not None and is_whole(recovery.path)
+            assert recovery.messages == len(stamps) and _stamps_as_rosbags_reads_them(cut_bag) == stamps
+            assert f'message_count: {len(stamps)}' in (cut_bag / 'metadata.yaml').read_text()
+    # Every message whose record ends before the cut is kept: the counts climb one by one to all 25.
+    assert sorted(set(kept)) == list(range(26)) and kept == sorted(kept)

@@ -33,6 +33,7 @@ from hexa_bench.bringup.layouts import FOXGLOVE_FILE, RVIZ_FILE, shown, write_la
 from hexa_bench.bringup.scenario import FlownVehicle, Scenario, ScenarioError, load
 from hexa_bench.bringup.suite import Suite
 from hexa_bench.folders import ensure_writable
+from hexa_bench.recording.bag_recovery import recover_recording
 from hexa_common.ros import stop_signals
 from hexa_common.ros.domains import VALID_DOMAIN_IDS, VALID_DOMAIN_TEXT, DomainBusyError, private_domain
 from hexa_common.ros.loopback_participant import receive_over_loopback_udp
@@ -176,6 +177,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         marks.append(time.monotonic())
         flown, world_counts, detections = suite.flown, suite.watch.world_counts, suite.watch.failures_detected
     stop_signals.raise_if_stopped()  # a signal during the stop: every node is down now
+    for recovery in recover_recording(output / 'recording' / 'bag'):  # a bench that could not close its bag
+        print(f'hexa_suite: the bench did not close {recovery.path.parent.name}: kept its {recovery.messages} whole '
+              'messages and made it a whole bag again', file=sys.stderr)
     summary = summarise(scenario, flown, output / 'recording' / 'bag', world_counts, lockstep=not args.real_time,
                         strict=args.strict, stop_codes=codes, detections=detections)
     if failure:

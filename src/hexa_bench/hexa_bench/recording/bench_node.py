@@ -11,8 +11,8 @@ and an Euler-model shadow fed the same commands (see docs/bench_node.md).
 
 Recording runs while the `recording` parameter is true; the `~/start_recording` and
 `~/stop_recording` services (std_srvs/Trigger) set it too. SIGINT or SIGTERM close the bag
-cleanly; a SIGKILL leaves a bag that opens as it is, holding all but the last quarter second
-(`recorder` makes it whole on disk four times a second). With `bag_split_seconds` > 0 the
+cleanly; a SIGKILL leaves a bag cut short that `read_recording` reads as it is and
+`bag_recovery` makes whole, holding all but the bench's last write (see `recorder`). With `bag_split_seconds` > 0 the
 bag is written in parts of that length.
 """
 
