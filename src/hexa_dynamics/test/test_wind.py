@@ -1,0 +1,184 @@
+"""Wind, gusts and Dryden turbulence against MIL-F-8785C, written out here independently of the code.
+
+The long statistics run on the pure core (a few seconds): σ, the mean and the Welch spectrum
+of 10^5 samples at three heights and two intensities.
+"""
+
+import math
+
+import numpy as np
+import pytest
+from scipy import linalg, signal
+
+from hexa_dynamics.physics.turbulence import (
+    DrydenTurbulence,
+    _exp_moments,
+    dryden_scales,
+    lateral_transition,
+)
+from hexa_dynamics.physics.wind import Gust, WindField, WindSettings, gust_profile, turbulence_level, vehicle_stream
+
+FT = 0.3048
+KT = 1852.0 / 3600.0
+
+
+def _mil_scales(height_m: float, w20_m_s: float) -> dict[str, float]:
+    """MIL-F-8785C low altitude, by hand in feet and ft/s, then back to SI."""
+    h = min(max(height_m / FT, 10.0), 1000.0)
+    w20 = w20_m_s / FT
+    sigma_w = 0.1 * w20
+    return {'L_u': h / (0.177 + 0.000823 * h) ** 1.2 * FT, 'L_w': h * FT, 'sigma_w': sigma_w * FT,
+            'sigma_u': sigma_w / (0.177 + 0.000823 * h) ** 0.4 * FT}
+
+
+def _phi_longitudinal(omega, sigma, length, speed):
+    return sigma ** 2 * 2.0 * length / (math.pi * speed) / (1.0 + (length * omega / speed) ** 2)
+
+
+def _phi_lateral(omega, sigma, length, speed):
+    x = (length * omega / speed) ** 2
+    return sigma ** 2 * length / (math.pi * speed) * (1.0 + 3.0 * x) / (1.0 + x) ** 2
+
+
+def test_the_scales_are_mil_f_8785c_low_altitude():
+    for height in (1.0, 5.0, 50.0, 200.0, 500.0):
+        for w20 in (15.0 * KT, 30.0 * KT, 9.0):
+            mine, theirs = dryden_scales(height, w20), _mil_scales(height, w20)
+            assert mine.length_u == pytest.approx(theirs['L_u'], rel=1e-12) and mine.length_v == mine.length_u
+            assert mine.length_w == pytest.approx(theirs['L_w'], rel=1e-12)
+            assert mine.sigma_w == pytest.approx(theirs['sigma_w'], rel=1e-12)
+            assert mine.sigma_u == pytest.approx(theirs['sigma_u'], rel=1e-12) and mine.sigma_v == mine.sigma_u
+    # One value worked by hand: h = 100 ft, light (W20 = 15 kt = 25.32 ft/s): σ_w = 2.532 ft/s,
+    # L_u = 100 / 0.2593^1.2 = 100 / 0.19795 = 505.2 ft, σ_u = 2.532 / 0.2593^0.4 = 2.532 / 0.5828 = 4.344 ft/s.
+    s = dryden_scales(100.0 * FT, 15.0 * KT)
+    assert s.length_u / FT == pytest.approx(505.2, abs=0.1) and s.sigma_u / FT == pytest.approx(4.344, abs=0.001)
+    assert turbulence_level('light') == pytest.approx(15.0 * KT) and turbulence_level(3.5) == 3.5
+    with pytest.raises(ValueError, match='light'):
+        turbulence_level('gale')
+
+
+@pytest.mark.parametrize('a, dt', [(0.13, 1e-3), (0.13, 1.0), (2.0, 0.01), (5.0, 3.0), (50.0, 1e-4)])
+def test_the_lateral_step_is_the_exact_solution_of_its_sde(a, dt):
+    """e^{A dt} and Q(dt) against scipy, and the semigroup: two steps of dt are one of 2 dt, and the
+    stationary covariance stays stationary, for any dt. Q's reference is Van Loan's block exponential for a
+    short step and P - e^{A dt} P e^{Aᵀ dt} (P from scipy's Lyapunov solver) for a long one: each is accurate
+    where the other cancels."""
+    A = np.array([[0.0, 1.0], [-a * a, -2.0 * a]])
+    BBt = np.array([[0.0, 0.0], [0.0, 1.0]])
+    expected_e = linalg.expm(A * dt)
+    stationary = linalg.solve_continuous_lyapunov(A, -BBt)
+    if a * dt < 1.0:
+        van_loan = linalg.expm(np.block([[-A, BBt], [np.zeros((2, 2)), A.T]]) * dt)
+        expected_q = van_loan[2:, 2:].T @ van_loan[:2, 2:]
+    else:
+        expected_q = stationary - expected_e @ stationary @ expected_e.T
+    (e11, e12, e21, e22), (q11, q12, q22) = lateral_transition(a, dt)
+    e, q = np.array([[e11, e12], [e21, e22]]), np.array([[q11, q12], [q12, q22]])
+    np.testing.assert_allclose(e, expected_e, rtol=1e-9, atol=1e-14)
+    np.testing.assert_allclose(q, expected_q, rtol=1e-7, atol=1e-12 * stationary.max())
+    (f11, f12, f21, f22), (r11, r12, r22) = lateral_transition(a, 2.0 * dt)
+    np.testing.assert_allclose(e @ e, [[f11, f12], [f21, f22]], rtol=1e-9, atol=1e-14)
+    np.testing.assert_allclose(e @ q @ e.T + q, [[r11, r12], [r12, r22]], rtol=1e-9, atol=1e-12 * stationary.max())
+    # The filter's start: P = diag(1/4a³, 1/4a), as the Lyapunov solver finds.
+    np.testing.assert_allclose(stationary, np.diag([1.0 / (4.0 * a ** 3), 1.0 / (4.0 * a)]), rtol=1e-9,
+                               atol=1e-12 * stationary.max())
+    np.testing.assert_allclose(e @ stationary @ e.T + q, stationary, rtol=1e-9, atol=1e-12 * stationary.max())
+
+
+def test_the_moments_series_and_closed_form_agree_where_they_meet():
+    for a, dt in ((1.0, 0.2499999), (1.0, 0.2500001), (3.0, 0.0833)):
+        series, closed = _exp_moments(a, dt), _exp_moments(a, dt * (1.0 + 1e-9))
+        np.testing.assert_allclose(series, closed, rtol=1e-6)
+
+
+@pytest.mark.parametrize('height', [2.0, 30.0, 150.0])
+@pytest.mark.parametrize('level', ['light', 'moderate'])
+def test_turbulence_has_the_dryden_sigma_mean_and_spectrum(height, level):
+    speed = 15.0  # m/s: the record spans thousands of correlation times of every axis
+    w20 = turbulence_level(level)
+    scales = _mil_scales(height, w20)
+    dt = scales['L_u'] / speed / 10.0  # ten samples per longitudinal time constant
+    count = 100_000
+    seed = int(height * 10) + (1 if level == 'light' else 2)
+    turbulence = DrydenTurbulence(w20, 1.0, np.random.default_rng(seed), height)
+    samples = np.array([turbulence.step(height, speed, dt) for _ in range(count)])
+    fs = 1.0 / dt
+    axes = (('u', scales['sigma_u'], scales['L_u'], _phi_longitudinal),
+            ('v', scales['sigma_u'], scales['L_u'], _phi_lateral),
+            ('w', scales['sigma_w'], scales['L_w'], _phi_lateral))
+    for k, (name, sigma, length, phi) in enumerate(axes):
+        x = samples[:, k]
+        assert x.std() == pytest.approx(sigma, rel=0.03), f'{name}: σ {x.std():.4f}, formula {sigma:.4f}'
+        # The mean's standard error for a correlated record: var = π Φ(0) / record length.
+        standard_error = math.sqrt(math.pi * phi(0.0, sigma, length, speed) / (count * dt))
+        assert abs(x.mean()) < 3.0 * standard_error, f'{name}: mean {x.mean():.4f}, 3 SE {3 * standard_error:.4f}'
+        # Welch's one-sided PSD in Hz against the Dryden spectrum sampled at fs (aliases folded in):
+        # P(f) = 2π Σ_k Φ(2π |f + k fs|), over the decade below the Nyquist frequency.
+        f, measured = signal.welch(x, fs=fs, nperseg=1024)
+        band = (f >= fs / 20.0) & (f <= fs / 2.0 * 0.98)
+        folds = np.arange(-200, 201)
+        expected = np.array([2.0 * math.pi * sum(phi(2.0 * math.pi * abs(fi + m * fs), sigma, length, speed)
+                                                  for m in folds) for fi in f[band]])
+        error_db = 10.0 * np.log10(measured[band] / expected)
+        assert np.abs(error_db).max() < 1.5, f'{name}: spectrum off by {np.abs(error_db).max():.2f} dB'
+
+
+def test_sigma_does_not_change_with_the_step():
+    """RotorPy 3.0's σ scales with √dt (a factor 7 between these two steps); here a step 50 times shorter
+    gives the same σ, within the 20 % that 3000 samples over 600 time constants allow (4 standard errors)."""
+    speed, height, w20 = 10.0, 20.0, turbulence_level('moderate')
+    time_constant = dryden_scales(height, w20).length_w / speed
+    sigmas = []
+    for stride in (1, 50):
+        dt = time_constant / 5.0 / stride
+        turbulence = DrydenTurbulence(w20, 1.0, np.random.default_rng(5), height)
+        # Every stride-th sample of the short step: as many as of the long one, spanning the same time.
+        samples = [turbulence.step(height, speed, dt)[2] for _ in range(3000 * stride)][::stride]
+        sigmas.append(np.std(samples))
+    assert sigmas[0] == pytest.approx(sigmas[1], rel=0.2)
+    assert sigmas[1] == pytest.approx(dryden_scales(height, w20).sigma_w, rel=0.2)
+
+
+def test_the_gust_is_mil_f_8785c_one_minus_cosine():
+    for d in (0.0, 2.5, 5.0, 7.5, 10.0, 12.0):
+        expected = 0.0 if d <= 0 else (1.0 if d >= 10.0 else (1.0 - math.cos(math.pi * d / 10.0)) / 2.0)
+        assert gust_profile(d, 10.0) == pytest.approx(expected, abs=1e-15)
+    # A vehicle drifting with the mean wind meets the gust at the airspeed floor (the gust's own 1.34 m/s is
+    # below it): 2 m/s through 10 m, half way after 2.5 s, full after 5 s, back down 8 s after its start.
+    gust = Gust(start=1.0, amplitude=(1.2, 0.0, -0.6), length=10.0, hold=8.0)
+    field = WindField(WindSettings(mean=(1.0, 0.0, 0.0), airspeed_floor=2.0, gusts=(gust,)), '/hexa1')
+    dt = 0.001
+    winds = [field.step(k * dt, 2.0, (1.0, 0.0, 0.0), dt) for k in range(15000)]
+    assert winds[999] == (1.0, 0.0, 0.0)
+    assert winds[3500] == pytest.approx((1.6, 0.0, -0.3), abs=1e-9)  # 2.5 s, 5 m in: half the amplitude
+    assert winds[8000] == pytest.approx((2.2, 0.0, -0.6))  # full
+    assert winds[9000 + 2500] == pytest.approx((1.6, 0.0, -0.3), abs=1e-9)  # half way back down
+    assert winds[-1] == pytest.approx((1.0, 0.0, 0.0))
+
+
+def test_the_same_seed_gives_the_same_air_and_each_vehicle_its_own():
+    settings = WindSettings(mean=(3.0, 4.0, 0.0), turbulence=turbulence_level('light'), seed=42)
+
+    def fly(namespace: str) -> list:
+        field = WindField(settings, namespace, height=2.0)
+        return [field.step(k * 0.001, 2.0, (0.0, 0.0, 0.0), 0.001) for k in range(3000)]
+
+    assert fly('/hexa1') == fly('/hexa1')
+    assert fly('/hexa1') != fly('/hexa2')
+    assert vehicle_stream(42, '/hexa1').standard_normal() != vehicle_stream(43, '/hexa1').standard_normal()
+    # The turbulence's u axis lies along the mean wind (north-east here): across it, v only.
+    along = np.array(fly('/hexa3')) - (3.0, 4.0, 0.0)
+    assert np.std(along[:, :2] @ (0.6, 0.8)) > 0.0 and np.std(along[:, :2] @ (-0.8, 0.6)) > 0.0
+
+
+def test_still_air_is_exactly_still_and_bad_settings_are_refused():
+    assert WindSettings().still and not WindSettings(mean=(0.0, 0.0, 0.1)).still
+    field = WindField(WindSettings(), '/hexa1')
+    assert field.step(0.0, 1.0, (1.0, 2.0, 3.0), 0.001) == (0.0, 0.0, 0.0)
+    for bad in ({'mean': (math.nan, 0.0, 0.0)}, {'mean': (1e3, 0.0, 0.0)}, {'turbulence': -1.0},
+                {'turbulence': 1e4}, {'airspeed_floor': 0.0}, {'seed': -1}):
+        with pytest.raises(ValueError):
+            WindSettings(**bad)
+    for bad in ({'start': -1.0}, {'amplitude': (1.0, 2.0)}, {'length': 0.0}, {'amplitude': (math.inf, 0, 0)}):
+        with pytest.raises(ValueError):
+            Gust(**({'start': 0.0, 'amplitude': (1.0, 0.0, 0.0), 'length': 5.0} | bad))
