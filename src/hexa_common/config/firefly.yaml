@@ -17,3 +17,8 @@
     rotor_inertia: 1.6677e-05      # kg m^2 (5 g, 0.1 m rotor, as RotorS)
     gravity: 9.81                  # m/s^2
     linear_drag: 0.0               # N/(m/s)
+    # Aerodynamics, felt only where the world models the air (a scenario's `wind:`); see vehicle.py
+    body_drag: [0.0103, 0.0103, 0.0064]   # kg/m per body axis: 1/2 rho Cd A of RotorS's body box
+    rotor_drag_coefficient: 8.06428e-05   # N/((rad/s)(m/s)), RotorS firefly.xacro
+    rolling_moment_coefficient: 1.0e-06   # N m/((rad/s)(m/s)), RotorS firefly.xacro
+    rate_damping: [0.0, 0.0, 0.0]         # N m s/rad per body axis

@@ -163,11 +163,13 @@ def test_the_kernels_refuse_arrays_that_do_not_fit_and_name_them():
     constants, rotors, work = _kernel_arrays()
     assert compiled.steps(compiled.QUATERNION, DT, 0, constants, rotors, True, work) == (0, compiled.OK)
     q, narrow = compiled.QUATERNION, work[:, :-1].copy()
+    columns, rows = len(compiled.ROTOR_COLUMNS), compiled.WORK_ROWS
     wrong = {  # what the error says: (its type, the arguments of steps)
         'constants': (TypeError, (q, DT, 1, constants.astype(np.float32), rotors, True, work)),
-        r'rotors has shape \(6, 3\), expected \(n, 6\)': (ValueError, (q, DT, 1, constants, rotors[:, :3].copy(),
-                                                                      True, work)),
-        r'work has shape \(11, 18\), expected \(11, 19\)': (ValueError, (q, DT, 1, constants, rotors, True, narrow)),
+        rf'rotors has shape \(6, 3\), expected \(n, {columns}\)': (ValueError, (q, DT, 1, constants,
+                                                                             rotors[:, :3].copy(), True, work)),
+        rf'work has shape \({rows}, 18\), expected \({rows}, 19\)': (ValueError, (q, DT, 1, constants, rotors, True,
+                                                                                narrow)),
         'C-contiguous': (TypeError, (q, DT, 1, constants, rotors, True, np.zeros_like(work)[:, ::-1])),
         'kind': (ValueError, (7, DT, 1, constants, rotors, True, work)),
         'count': (ValueError, (compiled.EULER, DT, -1, constants, rotors, True, narrow)),

@@ -68,6 +68,27 @@ class VehicleParameters:
     linear_drag: float = described(
         0.0, 'Isotropic linear drag: force = -linear_drag * velocity, N/(m/s).', minimum=0.0
     )  # N/(m/s)
+    # Aerodynamics: felt only in a world whose air is modelled (hexa_dynamics.physics.wind); with still
+    # air unmodelled the model is the paper's, whatever these say (docs/equations.md, "Air"). The
+    # Firefly's: RotorS's rotor drag and rolling moment coefficients (firefly.xacro); the body drag
+    # ½ ρ C_d A of RotorS's 0.1 x 0.1 x 0.16 m body box, C_d 1.05 (a cube), ρ 1.225 kg/m³; no rate
+    # damping of its own (RotorS has none; the rotor drag at the hubs damps the body's rotation).
+    body_drag: tuple[float, float, float] = described(
+        (0.0103, 0.0103, 0.0064), 'Quadratic drag of the body per body axis [x, y, z]: force = -c_i |v_a| v_a,i with '
+        'v_a the airspeed in the body frame, kg/m.',
+    )  # kg/m
+    rotor_drag_coefficient: float = described(
+        8.06428e-05, 'Rotor drag (H-force): -k_d * rotor speed * airspeed in the rotor plane, per rotor, '
+        'N/((rad/s)(m/s)).',
+        minimum=0.0, maximum=0.01,
+    )  # N/((rad/s)(m/s))
+    rolling_moment_coefficient: float = described(
+        1e-06, 'Rolling moment of a rotor in edgewise flow: -c * rotor speed * direction * airspeed in the rotor '
+        'plane, N m/((rad/s)(m/s)).', minimum=0.0, maximum=0.01,
+    )  # N m/((rad/s)(m/s))
+    rate_damping: tuple[float, float, float] = described(
+        (0.0, 0.0, 0.0), 'Body-rate damping torque per body axis [x, y, z]: -d_i * body rate, N m s/rad.',
+    )  # N m s/rad
     rotor_failed: tuple[bool, ...] = described(
         (), 'Stopped motors, one true/false per rotor ([] = none): a stopped motor spins down through its lag '
         'to 0 whatever is commanded; a controller told of it allocates around it.',
@@ -88,6 +109,11 @@ class VehicleParameters:
             raise ValueError(f'rotor_failed must hold true or false per rotor, got {failed!r}')
         object.__setattr__(self, 'rotor_failed', tuple(bool(v) for v in failed))
         object.__setattr__(self, 'rotor_efficiency', _as_floats('rotor_efficiency', self.rotor_efficiency))
+        for name in ('body_drag', 'rate_damping'):
+            values = _as_floats(name, getattr(self, name))
+            if len(values) != 3 or not all(math.isfinite(v) and 0.0 <= v <= 10.0 for v in values):
+                raise ValueError(f'{name} must be three numbers in [0, 10] [x, y, z], got {values!r}')
+            object.__setattr__(self, name, values)
         check_described(self)
         self._validate()
         self._validate_faults()

@@ -10,7 +10,8 @@ from two float64 arrays, which `CompiledStep` builds once:
 
     constants: the vehicle's figures named in CONSTANTS, in that order (`constant_array`);
     rotors[i]: the columns named in ROTOR_COLUMNS (share of thrust, roll, pitch and yaw
-               torque per ω², spin sign about z_B (FRD), 1 if its motor has stopped),
+               torque per ω², spin sign about z_B (FRD), 1 if its motor has stopped, its hub
+               and spin direction for the air's terms),
 
 and works in one scratch array (WORK_ROWS rows of the state's size), so a step allocates
 nothing. Each call checks the arrays' types and shapes, and raises on a mismatch.
@@ -46,6 +47,7 @@ from hexa_dynamics_rk4 import (  # noqa: F401 - re-exported: the kernels and the
     ROTOR_COLUMNS,
     U_END,
     U_MIDDLE,
+    WIND,
     WORK_ROWS,
     U,
     Y,

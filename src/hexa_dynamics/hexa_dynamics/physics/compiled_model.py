@@ -16,6 +16,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from hexa_common.core.rotations import Vector3
 from hexa_common.core.vehicle import VehicleParameters
 from hexa_dynamics.physics import compiled
 from hexa_dynamics.physics.model import EULER_SINGULARITY_COS, EulerModel, QuaternionModel, make_model
@@ -41,9 +42,15 @@ class CompiledStep(MultirotorModel):
             'k_over_mass': self._k_over_mass, 'drag_over_mass': self._drag_over_mass, 'gravity': self._gravity,
             'rotor_inertia': self._rotor_inertia, 'ixx': self._ixx, 'iyy': self._iyy, 'izz': self._izz,
             'inv_tau': self._inv_tau, 'max_speed': self._max_speed, 'max_position': MAX_POSITION,
-            'max_speed_linear': MAX_SPEED, 'max_body_rate': MAX_BODY_RATE, 'singular_cos': EULER_SINGULARITY_COS})
-        # The rotor coefficients (share of thrust, roll, pitch, yaw, spin) and whether the motor stopped.
-        self._rotors = np.array([(*c, float(i in self._stopped)) for i, c in enumerate(self._rotor_coefficients)])
+            'max_speed_linear': MAX_SPEED, 'max_body_rate': MAX_BODY_RATE, 'singular_cos': EULER_SINGULARITY_COS,
+            'inv_mass': self._inv_mass, 'air': 0.0,
+            **dict(zip(('body_drag_x', 'body_drag_y', 'body_drag_z', 'rotor_drag', 'rolling_moment', 'damping_x',
+                        'damping_y', 'damping_z'), self.air.figures))})
+        self._air_index = compiled.CONSTANTS.index('AIR')
+        # The rotor coefficients (share of thrust, roll, pitch, yaw, spin), whether the motor stopped, and
+        # its hub and direction.
+        self._rotors = np.array([(*c, float(i in self._stopped), *hub) for i, (c, hub) in
+                                 enumerate(zip(self._rotor_coefficients, self.air.rotors))])
         self._work = np.zeros((compiled.WORK_ROWS, self.state_size))
         self._loaded_state: VehicleState | None = None
         self._loaded_command: Sequence[float] | None = None
@@ -65,20 +72,30 @@ class CompiledStep(MultirotorModel):
         self._loaded_state = state = self.from_flat(flat)
         return state
 
-    def step(self, state: VehicleState, command: Sequence[float], dt: float) -> VehicleState:
+    def step(self, state: VehicleState, command: Sequence[float], dt: float,
+             wind: Vector3 | None = None) -> VehicleState:
         """One RK4 step of dt seconds under a constant rotor speed command, in compiled code."""
-        current, _, error = self.advance(state, command, dt, 1)
+        current, _, error = self.advance(state, command, dt, 1, wind)
         if error is not None:
             raise error
         return current
 
-    def advance(self, state: VehicleState, command: Sequence[float], dt: float,
-                steps: int) -> tuple[VehicleState, int, ArithmeticError | None]:
-        """`steps` steps under one command: (the state after the last good step, steps taken, the error or None).
+    def _load_air(self, wind: Vector3 | None) -> None:
+        if wind is None:
+            self._constants[self._air_index] = 0.0
+        else:
+            self._constants[self._air_index] = 1.0
+            self._work[compiled.WIND, :3] = wind
+
+    def advance(self, state: VehicleState, command: Sequence[float], dt: float, steps: int,
+                wind: Vector3 | None = None) -> tuple[VehicleState, int, ArithmeticError | None]:
+        """`steps` steps under one command and one wind (m/s NED, None: still air unmodelled): (the state after
+        the last good step, steps taken, the error or None).
 
         Fewer steps are taken only when one raises (gimbal lock, a blown-up state); the state
         returned is then the one before it, as a halted simulator keeps it.
         """
+        self._load_air(wind)
         current, taken = state, 0
         while taken < steps:
             self._load(current, command, dt)
@@ -93,7 +110,7 @@ class CompiledStep(MultirotorModel):
                 current, taken = self._constrain(self._work[compiled.OUT].tolist()), taken + 1
                 continue
             try:  # the step the kernel would not end: the reference raises its error (or, near it, takes it)
-                current = MultirotorModel.step(self, current, command, dt)
+                current = MultirotorModel.step(self, current, command, dt, wind)
             except (GimbalLockError, NonFiniteStateError) as error:
                 return current, taken, error
             taken += 1
@@ -110,6 +127,7 @@ class CompiledStep(MultirotorModel):
         compiled.load_state(state.position, state.velocity, state.attitude, state.angular_velocity,
                             state.rotor_speeds, self._work)
         self._loaded_state = None
+        self._load_air(None)
         taken, status = compiled.scheduled_steps(self.kind, dt, steps, *schedule, self._constants, self._rotors,
                                                  self._work)
         last = self.from_flat(self._work[compiled.Y].tolist())

@@ -11,7 +11,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Protocol, runtime_checkable
 
-from hexa_common.core.rotations import Quaternion
+from hexa_common.core.rotations import Quaternion, Vector3
 from hexa_dynamics.physics.state import VehicleState
 
 
@@ -22,8 +22,10 @@ class DynamicsModel(Protocol):
     representation: str  # the attitude coordinates its states carry, e.g. 'quaternion'
     rotor_count: int
 
-    def step(self, state: VehicleState, command: Sequence[float], dt: float) -> VehicleState:
-        """The state dt seconds later under a constant rotor speed command (rad/s, one per rotor)."""
+    def step(self, state: VehicleState, command: Sequence[float], dt: float,
+             wind: Vector3 | None = None) -> VehicleState:
+        """The state dt seconds later under a constant rotor speed command (rad/s, one per rotor); `wind`
+        (m/s, world NED, held over the step) models the air, None leaves it unmodelled (still air)."""
         ...
 
     def quaternion(self, state: VehicleState) -> Quaternion:

@@ -49,9 +49,12 @@ class QuaternionModel(MultirotorModel):
     def _attitude_from_quaternion(self, q: Quaternion) -> tuple[float, ...]:
         return q
 
-    def derivative(self, y: Sequence[float], command: Sequence[float]) -> list[float]:
+    def derivative(self, y: Sequence[float], command: Sequence[float], wind: Vector3 | None = None) -> list[float]:
         b3, q_dot = quaternion_kinematics(y[6], y[7], y[8], y[9], y[10], y[11], y[12])
-        return self._rates(y, command, b3, q_dot)
+        rates = self._rates(y, command, b3, q_dot)
+        if wind is not None:
+            self.air.add(y, rates, quaternion_to_rotation_matrix((y[6], y[7], y[8], y[9])), wind)
+        return rates
 
     def normalize_attitude(self, y: list[float]) -> None:
         n = math.sqrt(y[6] * y[6] + y[7] * y[7] + y[8] * y[8] + y[9] * y[9])
@@ -85,14 +88,17 @@ class EulerModel(MultirotorModel):
     def _attitude_from_quaternion(self, q: Quaternion) -> tuple[float, ...]:
         return quaternion_to_euler(q)
 
-    def derivative(self, y: Sequence[float], command: Sequence[float]) -> list[float]:
+    def derivative(self, y: Sequence[float], command: Sequence[float], wind: Vector3 | None = None) -> list[float]:
         b3, euler_dot = euler_kinematics(y[6], y[7], y[8], y[9], y[10], y[11])
-        return self._rates(y, command, b3, euler_dot)
+        rates = self._rates(y, command, b3, euler_dot)
+        if wind is not None:
+            self.air.add(y, rates, euler_to_rotation_matrix((y[6], y[7], y[8])), wind)
+        return rates
 
     def step_inputs(self, state: VehicleState, start: Sequence[float], middle: Sequence[float],
-                    end: Sequence[float], dt: float) -> VehicleState:
+                    end: Sequence[float], dt: float, *, wind: Vector3 | None = None) -> VehicleState:
         self.check_singularity(state.attitude[1])
-        result = super().step_inputs(state, start, middle, end, dt)
+        result = super().step_inputs(state, start, middle, end, dt, wind=wind)
         end_pitch = result.attitude[1]
         self.check_singularity(end_pitch)
         if math.cos(state.attitude[1]) * math.cos(end_pitch) < 0.0:

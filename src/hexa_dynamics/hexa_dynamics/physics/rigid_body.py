@@ -43,6 +43,7 @@ from hexa_common.core.rotations import (
     yaw_quaternion,
 )
 from hexa_common.core.vehicle import VehicleParameters, allocation_matrix
+from hexa_dynamics.physics.aerodynamics import Aerodynamics
 from hexa_dynamics.physics.state import (
     MAX_BODY_RATE,
     MAX_POSITION,
@@ -95,6 +96,7 @@ class MultirotorModel:
         self._inv_tau = 0.0 if p.motor_time_constant == 0.0 else 1.0 / p.motor_time_constant
         self._figures = (self._k_over_mass, self._drag_over_mass, self._gravity, self._rotor_inertia,
                          self._ixx, self._iyy, self._izz, self._inv_tau)  # read in one go by _rates
+        self.air = Aerodynamics(p, self._omega_index)  # the air's terms, used only while a wind is given
 
     # -- states ---------------------------------------------------------------------------
 
@@ -153,8 +155,9 @@ class MultirotorModel:
             return tuple([0.0 if u < 0.0 else (top if u > top else float(u)) for u in command])
         return tuple(0.0 if u < 0.0 or i in stopped else (top if u > top else float(u)) for i, u in enumerate(command))
 
-    def derivative(self, y: Sequence[float], command: Sequence[float]) -> list[float]:
-        """dy/dt of the flat state for a clamped command (no ground contact)."""
+    def derivative(self, y: Sequence[float], command: Sequence[float], wind: Vector3 | None = None) -> list[float]:
+        """dy/dt of the flat state for a clamped command (no ground contact); with `wind` (m/s, NED) the
+        air's forces and moments too (`aerodynamics`), without it none (still air, unmodelled)."""
         raise NotImplementedError
 
     def _rates(self, y: Sequence[float], command: Sequence[float], b3: Vector3,
@@ -185,13 +188,15 @@ class MultirotorModel:
                 *attitude_rate, (roll - (wy * hz - wz * hy)) / ixx, (pitch - (wz * hx - wx * hz)) / iyy,
                 (yaw - spin_up - (wx * hy - wy * hx)) / izz, *rates]
 
-    def step(self, state: VehicleState, command: Sequence[float], dt: float) -> VehicleState:
-        """Advance one fixed RK4 step of dt seconds under a constant rotor speed command."""
+    def step(self, state: VehicleState, command: Sequence[float], dt: float,
+             wind: Vector3 | None = None) -> VehicleState:
+        """Advance one fixed RK4 step of dt seconds under a constant rotor speed command; `wind` (m/s, NED),
+        held over the step, models the air (None: still air, unmodelled, the paper's model)."""
         u = self.clamp_command(command)
-        return self.step_inputs(state, u, u, u, dt)
+        return self.step_inputs(state, u, u, u, dt, wind=wind)
 
     def step_inputs(self, state: VehicleState, start: Sequence[float], middle: Sequence[float],
-                    end: Sequence[float], dt: float) -> VehicleState:
+                    end: Sequence[float], dt: float, *, wind: Vector3 | None = None) -> VehicleState:
         """One RK4 step with the (clamped) command sampled at t, t + dt/2 and t + dt.
 
         For a command that varies within the step, as an open-loop schedule does; with all
@@ -207,11 +212,11 @@ class MultirotorModel:
             y[self._omega_index + 2] -= self._rotor_inertia * jump / self._izz
             y[wi:] = start
         f = self.derivative
-        k1 = f(y, start)
+        k1 = f(y, start, wind)
         half = 0.5 * dt
-        k2 = f([a + half * b for a, b in zip(y, k1)], middle)
-        k3 = f([a + half * b for a, b in zip(y, k2)], middle)
-        k4 = f([a + dt * b for a, b in zip(y, k3)], end)
+        k2 = f([a + half * b for a, b in zip(y, k1)], middle, wind)
+        k3 = f([a + half * b for a, b in zip(y, k2)], middle, wind)
+        k4 = f([a + dt * b for a, b in zip(y, k3)], end, wind)
         sixth = dt / 6.0
         y_next = [
             a + sixth * (b1 + 2.0 * (b2 + b3) + b4) for a, b1, b2, b3, b4 in zip(y, k1, k2, k3, k4)

@@ -11,17 +11,61 @@
 #include <math.h>
 #include <string.h>
 
+/* The air's forces and moments added to out (`Aerodynamics.add`, the same operations in the same
+ * order), r the body-to-world rotation, row-major, the wind in work[WIND]. */
+static void add_air(const Vehicle *v, const double *y, double *out, const double r[9]) {
+    const double *c = v->c, *wind = hexa_row(v, WIND);
+    const int oi = v->kind == QUATERNION ? 10 : 9, wi = oi + 3;
+    const double cx = c[BODY_DRAG_X], cy = c[BODY_DRAG_Y], cz = c[BODY_DRAG_Z], k_d = c[ROTOR_DRAG];
+    const double c_rm = c[ROLLING_MOMENT];
+    const double ax = y[3] - wind[0], ay = y[4] - wind[1], az = y[5] - wind[2];
+    const double bx = r[0] * ax + r[3] * ay + r[6] * az;
+    const double by = r[1] * ax + r[4] * ay + r[7] * az;
+    const double bz = r[2] * ax + r[5] * ay + r[8] * az;
+    const double speed = sqrt(bx * bx + by * by + bz * bz);
+    double fx = -cx * speed * bx, fy = -cy * speed * by, fz = -cz * speed * bz;
+    const double wx = y[oi], wy = y[oi + 1], wz = y[oi + 2];
+    double tx = -c[DAMPING_X] * wx, ty = -c[DAMPING_Y] * wy, tz = -c[DAMPING_Z] * wz;
+    for (ptrdiff_t i = 0; i < v->rotors; i++) {
+        const double *rotor = v->rotor + i * ROTOR_COLUMN_COUNT, w = y[wi + i];
+        const double hx = rotor[HUB_X], hy = rotor[HUB_Y], hz = rotor[HUB_Z];
+        const double ux = bx + (wy * hz - wz * hy);
+        const double uy = by + (wz * hx - wx * hz);
+        const double h_x = -k_d * w * ux, h_y = -k_d * w * uy;
+        fx += h_x;
+        fy += h_y;
+        const double roll = c_rm * w * rotor[DIRECTION];
+        tx += -hz * h_y - roll * ux;
+        ty += hz * h_x - roll * uy;
+        tz += hx * h_y - hy * h_x;
+    }
+    const double inv_mass = c[INV_MASS];
+    out[3] += (r[0] * fx + r[1] * fy + r[2] * fz) * inv_mass;
+    out[4] += (r[3] * fx + r[4] * fy + r[5] * fz) * inv_mass;
+    out[5] += (r[6] * fx + r[7] * fy + r[8] * fz) * inv_mass;
+    out[oi] += tx / c[IXX];
+    out[oi + 1] += ty / c[IYY];
+    out[oi + 2] += tz / c[IZZ];
+}
+
 /* dy/dt of the flat state into out: `MultirotorModel._rates` with the model's kinematics. */
 static void derivative(const Vehicle *v, const double *y, const double *u, double *out) {
     const double *c = v->c;
     const int a = v->kind == QUATERNION ? 4 : 3, oi = 6 + a, wi = oi + 3;
     const double wx = y[oi], wy = y[oi + 1], wz = y[oi + 2];
     double b30, b31, b32;
+    double r[9] = {0.0}; /* the whole rotation, only while the air is modelled */
+    const int air = c[AIR] != 0.0;
     if (v->kind == QUATERNION) {
         const double q0 = y[6], q1 = y[7], q2 = y[8], q3 = y[9];
         b30 = 2.0 * (q1 * q3 + q0 * q2);
         b31 = 2.0 * (q2 * q3 - q0 * q1);
         b32 = 1.0 - 2.0 * (q1 * q1 + q2 * q2);
+        if (air) { /* quaternion_to_rotation_matrix */
+            r[0] = 1.0 - 2.0 * (q2 * q2 + q3 * q3), r[1] = 2.0 * (q1 * q2 - q0 * q3), r[2] = b30;
+            r[3] = 2.0 * (q1 * q2 + q0 * q3), r[4] = 1.0 - 2.0 * (q1 * q1 + q3 * q3), r[5] = b31;
+            r[6] = 2.0 * (q1 * q3 - q0 * q2), r[7] = 2.0 * (q2 * q3 + q0 * q1), r[8] = b32;
+        }
         out[6] = 0.5 * (-q1 * wx - q2 * wy - q3 * wz);
         out[7] = 0.5 * (q0 * wx - q3 * wy + q2 * wz);
         out[8] = 0.5 * (q3 * wx + q0 * wy - q1 * wz);
@@ -31,6 +75,11 @@ static void derivative(const Vehicle *v, const double *y, const double *u, doubl
         b30 = cf * st * cp + sf * sp;
         b31 = cf * st * sp - sf * cp;
         b32 = cf * ct;
+        if (air) { /* euler_to_rotation_matrix */
+            r[0] = ct * cp, r[1] = sf * st * cp - cf * sp, r[2] = b30;
+            r[3] = ct * sp, r[4] = sf * st * sp + cf * cp, r[5] = b31;
+            r[6] = -st, r[7] = sf * ct, r[8] = b32;
+        }
         const double numerator = sf * wy + cf * wz;
         const double yaw_rate = ct != 0.0 ? numerator / ct : copysign(INFINITY, numerator);
         out[6] = wx + yaw_rate * st;
@@ -63,6 +112,7 @@ static void derivative(const Vehicle *v, const double *y, const double *u, doubl
     out[oi] = (roll - (wy * hz - wz * hy)) / ixx;
     out[oi + 1] = (pitch - (wz * hx - wx * hz)) / iyy;
     out[oi + 2] = (yaw - j_r * spin_up - (wx * hy - wy * hx)) / izz;
+    if (air) add_air(v, y, out, r);
 }
 
 static inline double larger_magnitude(double a, double b, double c) {

@@ -16,15 +16,20 @@ enum { QUATERNION, EULER };
 /* What a step returns besides the state; anything but OK sends the step to the Python model,
  * which raises the error it names (or, at the ground, settles the vehicle). */
 #define HEXA_STATUSES(X) X(OK) X(NOT_FINITE) X(OUT_OF_BOUNDS) X(GIMBAL_LOCK) X(ON_GROUND)
-/* The vehicle's constants: SI units; the bounds are `state`'s, singular_cos the Euler model's |cos θ| limit. */
+/* The vehicle's constants: SI units; the bounds are `state`'s, singular_cos the Euler model's |cos θ| limit.
+ * The air's (`aerodynamics.Aerodynamics`): body drag per axis, rotor drag, rolling moment, rate damping per
+ * axis, and AIR, 1 while the air is modelled (its wind, NED, in work[WIND]) and 0 in still air unmodelled. */
 #define HEXA_CONSTANTS(X) X(K_OVER_MASS) X(DRAG_OVER_MASS) X(GRAVITY) X(ROTOR_INERTIA) X(IXX) X(IYY) X(IZZ) \
-    X(INV_TAU) X(MAX_SPEED) X(MAX_POSITION) X(MAX_SPEED_LINEAR) X(MAX_BODY_RATE) X(SINGULAR_COS)
+    X(INV_TAU) X(MAX_SPEED) X(MAX_POSITION) X(MAX_SPEED_LINEAR) X(MAX_BODY_RATE) X(SINGULAR_COS) X(INV_MASS) \
+    X(BODY_DRAG_X) X(BODY_DRAG_Y) X(BODY_DRAG_Z) X(ROTOR_DRAG) X(ROLLING_MOMENT) X(DAMPING_X) X(DAMPING_Y) \
+    X(DAMPING_Z) X(AIR)
 /* Per rotor: its share of thrust (efficiency), roll, pitch and yaw torque per ω², spin sign about
- * z_B (FRD), and 1 if its motor has stopped. */
-#define HEXA_ROTOR_COLUMNS(X) X(EFFICIENCY) X(ROLL) X(PITCH) X(YAW) X(SPIN) X(STOPPED)
-/* Rows of the work array: the state, the result, RK4's stages, the start of the step kept, and
- * the command at the start, middle and end of the step (its first rotor-count entries). */
-#define HEXA_WORK_ROWS(X) X(Y) X(OUT) X(K1) X(K2) X(K3) X(K4) X(PROBE) X(KEPT) X(U) X(U_MIDDLE) X(U_END)
+ * z_B (FRD), 1 if its motor has stopped, its hub (FRD, m) and direction (+1 counter-clockwise seen from above). */
+#define HEXA_ROTOR_COLUMNS(X) X(EFFICIENCY) X(ROLL) X(PITCH) X(YAW) X(SPIN) X(STOPPED) X(HUB_X) X(HUB_Y) X(HUB_Z) \
+    X(DIRECTION)
+/* Rows of the work array: the state, the result, RK4's stages, the start of the step kept, the
+ * command at the start, middle and end of the step (its first rotor-count entries), and the wind. */
+#define HEXA_WORK_ROWS(X) X(Y) X(OUT) X(K1) X(K2) X(K3) X(K4) X(PROBE) X(KEPT) X(U) X(U_MIDDLE) X(U_END) X(WIND)
 
 #define HEXA_ENUM_ENTRY(name) name,
 enum { HEXA_STATUSES(HEXA_ENUM_ENTRY) };
