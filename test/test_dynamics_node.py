@@ -626,3 +626,24 @@ def test_a_stalled_lockstep_world_warns_after_one_second_naming_who_it_waits_for
     print(line)
     assert 1.0 <= waited < 1.9 and 'for: / command, /nobody_records recorded' in line  # named, from 1 s on
     assert 'waiting for / command, /nobody_records recorded' in warned()[0].message
+
+
+def test_a_world_that_models_the_air_publishes_each_vehicles_wind_and_refuses_absurd_wind(probe, start_node):
+    """`wind` (ENU, the odometry's frame and stamps) while the world models the air; set at run time like any
+    parameter, and an absurd one refused with its reason while the old one stays."""
+    from geometry_msgs.msg import Vector3Stamped
+
+    node = _lockstep(start_node, initial_position=[0.0, 0.0, 5.0], wind=True, wind_mean=[3.0, -1.0, 0.5])
+    winds = probe.subscribe('wind', Vector3Stamped)
+    responder = LockstepResponder(probe, _hover)
+    probe.spin_until(lambda: len(winds) > 20, STARTUP, '20 wind messages', watch=[node])
+    latest = winds[-1]
+    assert (latest.vector.x, latest.vector.y, latest.vector.z) == (3.0, -1.0, 0.5)  # no gusts, no turbulence
+    assert latest.header.frame_id == 'odom'
+    assert {ns_from_time(m.header.stamp) for m in winds} <= {ns_from_time(m.header.stamp) for m in responder.states}
+    refused = probe.set_parameter('/hexa_dynamics', 'wind_mean', [100.0, 0.0, 0.0])
+    assert not refused.successful and 'wind_mean' in refused.reason, refused.reason
+    assert probe.set_parameter('/hexa_dynamics', 'wind_mean', [0.0, 2.0, 0.0]).successful
+    count = len(winds)
+    probe.spin_until(lambda: len(winds) > count + 5, STARTUP, 'the new wind', watch=[node])
+    assert (winds[-1].vector.x, winds[-1].vector.y) == (0.0, 2.0)

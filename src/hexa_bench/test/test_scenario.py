@@ -27,6 +27,17 @@ GOOD = 'duration: 5.0\nmode: position\nsetpoints:\n  - {t: 0.0, position: [0.0, 
     (GOOD + 'faults:\n  - {t: 2.0, rotor: 1, kind: stop, value: 0.5}\n', 6, 'a stop takes no value'),
     (GOOD + 'faults: {t: 2.0}\n', 5, 'faults must be a list'),
     (GOOD + 'vehicle: ../etc/passwd\n', 5, 'vehicle must be a file name'),
+    (GOOD + 'wind: {mean: [1.0, 2.0]}\n', 5, 'wind: mean must be a list of three numbers'),
+    (GOOD + 'wind: {mean: [100.0, 0.0, 0.0]}\n', 5, 'wind: mean must be within ±60 m/s'),
+    (GOOD + 'wind: {turbulence: gale}\n', 5, 'wind: turbulence must be light, moderate, severe or W20'),
+    (GOOD + 'wind: {turbulence: 500.0}\n', 5, 'wind_turbulence'),
+    (GOOD + 'wind: {turbulence: .nan}\n', 5, 'wind: turbulence must be'),
+    (GOOD + 'wind: {seed: -3}\n', 5, 'wind: seed must be a whole number'),
+    (GOOD + 'wind: {speed: 3}\n', 5, "unknown 'speed'"),
+    (GOOD + 'wind: {gusts: [{t: 9.0, amplitude: [1.0, 0.0, 0.0], length: 5.0}]}\n', 5, 'within the flight'),
+    (GOOD + 'wind: {gusts: [{t: 1.0, amplitude: [1.0, 0.0, 0.0]}]}\n', 5, 'with t, amplitude and length'),
+    (GOOD + 'wind: {gusts: [{t: 1.0, amplitude: [1.0, 0.0, 0.0], length: 0.0}]}\n', 5, 'a gust length'),
+    (GOOD + 'wind: {airspeed_floor: 0.0}\n', 5, 'wind_airspeed_floor'),
 ])
 def test_a_bad_field_is_named_with_its_file_and_line(tmp_path, content, line, words):
     path = tmp_path / 'bad.yaml'
@@ -35,6 +46,20 @@ def test_a_bad_field_is_named_with_its_file_and_line(tmp_path, content, line, wo
         load(path)
     message = str(raised.value)
     assert message.startswith(f'{path}: line {line}:') and words in message, message
+
+
+def test_a_wind_becomes_the_worlds_wind_parameters_and_none_keeps_the_air_still(tmp_path):
+    path = tmp_path / 'windy.yaml'
+    path.write_text(GOOD + 'wind:\n  mean: [3, 0, 0]\n  turbulence: light\n  seed: 7\n'
+                           '  gusts: [{t: 1.0, amplitude: [0, 4, 0], length: 8, hold: 2}]\n')
+    wind = load(path).wind
+    assert wind == {'wind': True, 'wind_mean': [3.0, 0.0, 0.0], 'wind_turbulence': pytest.approx(7.71666),
+                    'wind_seed': 7, 'wind_gusts': [1.0, 0.0, 4.0, 0.0, 8.0, 2.0]}
+    path.write_text(GOOD + 'wind: {}\n')
+    assert load(path).wind == {'wind': True, 'wind_mean': [0.0, 0.0, 0.0], 'wind_turbulence': 0.0, 'wind_seed': 0,
+                               'wind_gusts': []}  # the air modelled, and still
+    path.write_text(GOOD)
+    assert load(path).wind == {}
 
 
 def test_a_good_file_loads(tmp_path):

@@ -182,3 +182,35 @@ def test_still_air_is_exactly_still_and_bad_settings_are_refused():
     for bad in ({'start': -1.0}, {'amplitude': (1.0, 2.0)}, {'length': 0.0}, {'amplitude': (math.inf, 0, 0)}):
         with pytest.raises(ValueError):
             Gust(**({'start': 0.0, 'amplitude': (1.0, 0.0, 0.0), 'length': 5.0} | bad))
+
+
+def _world_flight(settings, namespaces=('/hexa1', '/hexa2'), steps=1500):
+    from hexa_common.core.vehicle import VehicleParameters
+    from hexa_dynamics.physics.vehicle_setup import VehicleSetup
+    from hexa_dynamics.physics.world import World
+
+    world = World(settings)
+    sims = [world.add(ns, VehicleParameters(), VehicleSetup(initial_position=(0.0, 0.0, 10.0))) for ns in namespaces]
+    for sim in sims:
+        sim.submit([], [sim.vehicle.hover_rotor_speed] * sim.vehicle.rotor_count)
+    world.advance(steps)
+    return [sim.state for sim in sims], [sim.air.wind if sim.air else None for sim in sims]
+
+
+def test_the_world_blows_each_vehicle_its_own_air_the_same_way_every_run():
+    from hexa_dynamics.physics.world_parameters import WorldParameters
+
+    windy = WorldParameters(command_timeout=0.0, wind=True, wind_mean=(5.0, 0.0, 0.0),
+                            wind_turbulence=turbulence_level('moderate'), wind_seed=11)
+    states, winds = _world_flight(windy)
+    assert (states, winds) == _world_flight(windy)  # bit for bit
+    assert states[0] != states[1] and winds[0] != winds[1]
+    # Downwind: the 5 m/s east wind (NED y) pushes both vehicles east in 1.5 s; still air leaves them put.
+    assert all(state.position[1] > 0.05 for state in states)
+    calm, _ = _world_flight(WorldParameters(command_timeout=0.0))
+    assert all(abs(state.position[1]) < 1e-9 for state in calm)
+    # Absurd wind is refused with its reason, as a `ros2 param set` would be.
+    with pytest.raises(ValueError, match='wind_mean'):
+        WorldParameters(wind=True, wind_mean=(100.0, 0.0, 0.0))
+    with pytest.raises(ValueError, match='6 per gust'):
+        WorldParameters(wind=True, wind_gusts=(1.0, 2.0))

@@ -11,7 +11,7 @@ figures, which override the shared ones for that vehicle alone.
 from __future__ import annotations
 
 import os
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
@@ -166,9 +166,11 @@ def controllers_launch(controlled: Sequence[FlownVehicle], mode: str, lockstep: 
         '--params-file', str(share('hexa_control', 'config', 'controller.yaml'))), sections)
 
 
-def world_launch(flown: Sequence[FlownVehicle], lockstep: bool, busy_wait: float, end_time: float) -> NodeLaunch:
+def world_launch(flown: Sequence[FlownVehicle], lockstep: bool, busy_wait: float, end_time: float,
+                 wind: Mapping[str, Any] | None = None) -> NodeLaunch:
+    """The world process; `wind`, its wind_* parameters (a scenario's `wind:`), none in still air."""
     world = {'vehicles': [v.namespace for v in flown], 'lockstep': lockstep, 'paused': not lockstep,
-             'end_time': end_time, 'busy_wait': busy_wait}
+             'end_time': end_time, 'busy_wait': busy_wait, **(wind or {})}
     if lockstep:
         world |= {'lockstep_recorders': [BENCH], 'lockstep_recorder_lag': BENCH_LAG}
     sections: dict[str, dict[str, Any]] = {WORLD: world}

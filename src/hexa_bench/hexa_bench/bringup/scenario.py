@@ -30,12 +30,13 @@ from typing import Any
 import yaml
 
 from hexa_bench.bringup.faults import FaultEvent, parse_faults
+from hexa_bench.bringup.wind import parse_wind
 
 MAX_OFFSET = 1e4  # m: setpoint positions and altitudes, relative to the start
 # The study's settings: (smallest, largest, type)
 STUDY_RANGES = {'max_n': (100.0, 1e7, float), 'repeats': (1, 50, int), 'count': (2, 50, int)}
 KEYS = {'description', 'duration', 'mode', 'euler_shadow', 'expect_euler_halt', 'study', 'setpoints', 'vehicle',
-        'faults'}
+        'faults', 'wind'}
 VEHICLE_FILE = re.compile(r'[A-Za-z0-9_-]+\.yaml')  # a file name in hexa_common's share/config
 SETPOINT_KEYS = {'t', 'position', 'yaw_deg', 'attitude_deg', 'altitude', 'flip_duration'}
 
@@ -66,6 +67,7 @@ class Scenario:
     expect_euler_halt: bool = False  # the Euler shadow's gimbal-lock halt does not fail the run
     vehicles: tuple[str, ...] = ('firefly.yaml',)  # vehicle files in hexa_common's share/config: one, or one each
     faults: tuple[FaultEvent, ...] = ()
+    wind: dict[str, Any] = field(default_factory=dict)  # the world's wind_* parameters (`wind`); {}: still air
     source: Path | None = None  # the file it was loaded from; None for one built in code
     key_lines: dict[str, int] = field(default_factory=dict, compare=False)  # 1-based line of each key ('faults.0')
 
@@ -153,9 +155,10 @@ def load(path: Path) -> Scenario:
         return fail(f'faults.{index}' if index >= 0 else 'faults', message)
 
     faults = parse_faults(data.get('faults'), float(duration), fault_error)
+    wind = parse_wind(data.get('wind'), float(duration), lambda message: fail('wind', message))
     return Scenario(path.stem, str(data.get('description', '')), float(duration), mode, tuple(setpoints),
                     flags['euler_shadow'], {'enabled': study is not None, **(study or {})},
-                    flags['expect_euler_halt'], tuple(vehicles), faults, path, lines)
+                    flags['expect_euler_halt'], tuple(vehicles), faults, wind, path, lines)
 
 
 def _setpoint(path: Path, line: int, entry: Any, mode: str, *, previous_t: float,

@@ -132,7 +132,7 @@ class Suite:
                     if self.watch.queued_setpoints.get(v.namespace, 0) < each]
 
         self._wait_naming(short, f'to queue its {each} setpoints')
-        self._start(world_launch(self.flown, self.lockstep, self.busy_wait, self._hold_times()[0]))
+        self._start(world_launch(self.flown, self.lockstep, self.busy_wait, self._hold_times()[0], self.scenario.wind))
         if not self.lockstep:
             # Free-running time does not wait for anyone: let the bench hear every vehicle first.
             topics = [topic_in(v.namespace, name) for v in self.flown for name in STATE_TOPIC_NAMES]

@@ -22,7 +22,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from geometry_msgs.msg import PoseStamped
+from geometry_msgs.msg import PoseStamped, Vector3Stamped
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -62,7 +62,8 @@ from hexa_common.ros.ros_parameters import DataclassParameters
 from hexa_common.ros.stop_signals import PARENT_GONE, STOP
 
 MESSAGE_CLASSES = {'nav_msgs/msg/Odometry': Odometry, 'geometry_msgs/msg/PoseStamped': PoseStamped,
-                   'sensor_msgs/msg/Imu': Imu, 'sensor_msgs/msg/JointState': JointState}
+                   'sensor_msgs/msg/Imu': Imu, 'sensor_msgs/msg/JointState': JointState,
+                   'geometry_msgs/msg/Vector3Stamped': Vector3Stamped}
 OUTPUTS = ('bag', 'poses.csv', 'divergence.csv', 'divergence.png')  # what a bench writes into its output_dir
 # Deep reliable queues: what the world does not wait for (commands) still has room.
 

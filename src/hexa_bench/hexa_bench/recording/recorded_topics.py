@@ -10,11 +10,12 @@ from collections.abc import Sequence
 from typing import Any
 
 from hexa_common.ros.diagnostics import diagnostic_values
-from hexa_common.ros.interface import COMMAND, STATE_TOPICS
+from hexa_common.ros.interface import COMMAND, STATE_TOPICS, WIND
 
 COMMAND_TOPIC = COMMAND.name
-# (topic relative to the vehicle's namespace, message type) of everything recorded per vehicle
-VEHICLE_TOPICS = tuple((topic.name, topic.type_name) for topic in (*STATE_TOPICS, COMMAND))
+# (topic relative to the vehicle's namespace, message type) of everything recorded per vehicle; the wind
+# exists only while the world models the air, and the world does not wait for it (not a state topic).
+VEHICLE_TOPICS = tuple((topic.name, topic.type_name) for topic in (*STATE_TOPICS, COMMAND, WIND))
 STATE_TOPIC_NAMES = tuple(topic.name for topic in STATE_TOPICS)
 COUNT_PREFIX = 'messages '  # the bench's status value 'messages <topic>': messages it holds of that topic
 

@@ -75,8 +75,9 @@ TF = Topic('/tf', 'tf2_msgs/msg/TFMessage', TF_QOS)
 TF_STATIC = Topic('/tf_static', 'tf2_msgs/msg/TFMessage', LATCHED_QOS)
 DIAGNOSTICS = Topic('/diagnostics', 'diagnostic_msgs/msg/DiagnosticArray', DIAGNOSTICS_QOS)
 RECORDED = Topic('<recorder>/recorded', 'std_msgs/msg/Header', RECORDED_QOS)  # recorded_topic() names it
+WIND = Topic('wind', 'geometry_msgs/msg/Vector3Stamped', STATE_QOS)  # only while the world models the air
 TOPICS = (ODOM, POSE, IMU, MOTOR_SPEED, COMMAND, SETPOINT, ROBOT_DESCRIPTION, CLOCK, TF, TF_STATIC, DIAGNOSTICS,
-          RECORDED)
+          RECORDED, WIND)
 
 # What a vehicle of the world publishes each period, in the order the world packs them.
 STATE_TOPICS = (ODOM, POSE, IMU, MOTOR_SPEED)

@@ -13,7 +13,7 @@ from __future__ import annotations
 import threading
 from collections.abc import Callable
 
-from geometry_msgs.msg import PoseStamped
+from geometry_msgs.msg import PoseStamped, Vector3Stamped
 from nav_msgs.msg import Odometry
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.node import Node
@@ -23,7 +23,8 @@ from std_msgs.msg import String
 from hexa_common.core.vehicle import VehicleParameters
 from hexa_common.ros.cdr.joint_state import SerializedJointState, serialized_command
 from hexa_common.ros.cdr.layout import serialized_stamp_ns
-from hexa_common.ros.interface import COMMAND, ROBOT_DESCRIPTION, STATE_TOPICS
+from hexa_common.ros.conversions import time_from_ns
+from hexa_common.ros.interface import COMMAND, ROBOT_DESCRIPTION, STATE_TOPICS, WIND
 from hexa_common.ros.ros_parameters import DataclassParameters
 from hexa_common.ros.throttled_log import ThrottledWarnings
 from hexa_dynamics.description.frame_tree import PropellerAngles, frame_tree
@@ -46,6 +47,8 @@ class VehicleEndpoint:
         self.namespace = node.get_namespace()
         self._lock, self._on_accepted, self._on_geometry = lock, on_accepted, on_geometry
         self.warnings = ThrottledWarnings(node.get_logger())
+        self._wind_pub = None  # made once the world models the air
+        self._wind_msg = Vector3Stamped()
         self._parameters = DataclassParameters(node, (VehicleParameters, VehicleSetup), self._reconfigure,
                                                check=self._check_change)
         vehicle, setup = self._parameters.values
@@ -108,8 +111,19 @@ class VehicleEndpoint:
         self._send(0, 1)
 
     def send_others(self) -> None:
-        """Publish the pose, IMU and rotor speeds, which only recorders and tools read."""
+        """Publish the pose, IMU and rotor speeds, which only recorders and tools read, and the wind felt
+        while the world models the air (its publisher made when the air first is)."""
         self._send(1, len(self._publishers))
+        air = self.sim.air
+        if air is not None:
+            if self._wind_pub is None:
+                self._wind_pub = self.node.create_publisher(Vector3Stamped, WIND.name, WIND.qos)
+            frames = self.sim.frames
+            x, y, z = frames.position_from_core(air.wind)  # a world vector: the odometry frame's axes
+            self._wind_msg.header.stamp = time_from_ns(self.messages.stamp_ns)
+            self._wind_msg.header.frame_id = frames.world_frame
+            self._wind_msg.vector.x, self._wind_msg.vector.y, self._wind_msg.vector.z = x, y, z
+            self._wind_pub.publish(self._wind_msg)
 
     def _send(self, first: int, end: int) -> None:
         for publisher, data in zip(self._publishers[first:end], self.messages.data[first:end]):

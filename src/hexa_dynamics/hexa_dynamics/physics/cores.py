@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+from hexa_common.core.rotations import Vector3
 from hexa_common.core.vehicle import VehicleParameters
 from hexa_dynamics.physics.model import make_model
 from hexa_dynamics.physics.rigid_body import MultirotorModel
@@ -28,18 +29,19 @@ def make_core_model(core: str, representation: str, params: VehicleParameters | 
 
 
 def advance(model: MultirotorModel, state: VehicleState, command: Sequence[float], dt: float,
-            steps: int) -> tuple[VehicleState, int, ArithmeticError | None]:
-    """`steps` steps under one command: (the state after the last good step, steps taken, the error or None).
+            steps: int, *, wind: Vector3 | None = None) -> tuple[VehicleState, int, ArithmeticError | None]:
+    """`steps` steps under one command and wind (m/s NED; None: still air unmodelled): (the state after the
+    last good step, steps taken, the error or None).
 
     A compiled model takes them in one kernel call (`CompiledStep.advance`); a Python model
     one step at a time.
     """
     batched = getattr(model, 'advance', None)
     if batched is not None:
-        return batched(state, command, dt, steps)
+        return batched(state, command, dt, steps, wind)
     for taken in range(steps):
         try:
-            state = model.step(state, command, dt)
+            state = model.step(state, command, dt, wind)
         except (GimbalLockError, NonFiniteStateError) as error:
             return state, taken, error
     return state, steps, None

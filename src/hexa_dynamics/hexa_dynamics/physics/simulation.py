@@ -25,6 +25,7 @@ from hexa_dynamics.physics.sim_clock import SimClock
 from hexa_dynamics.physics.state import VehicleState
 from hexa_dynamics.physics.stiffness import check_integrable
 from hexa_dynamics.physics.vehicle_setup import VehicleSetup
+from hexa_dynamics.physics.wind import WindField
 from hexa_dynamics.physics.world_parameters import WorldParameters
 
 
@@ -91,6 +92,7 @@ class Simulator:
         self._last_command_stamp: int | None = None
         self.halted_reason = ''  # set when the model cannot go on (Euler gimbal lock)
         self.answered = False  # lockstep: the current state's command has been taken
+        self.air: WindField | None = None  # the wind this vehicle feels, when its world models the air
 
     # -- time: the clock's -----------------------------------------------------------------
 
@@ -236,7 +238,7 @@ class Simulator:
                 run = min(steps, max(1, math.ceil(timeout_steps - (step_index - self._last_command_step))))
             command = (0.0,) * self.vehicle.rotor_count if self.failsafe_active else self.command
             if not self.halted_reason:
-                self.state, _, error = advance(self.model, self.state, command, dt, run)
+                error = self._integrate_run(command, step_index, run, dt)
                 if error is not None:  # GimbalLockError, NonFiniteStateError
                     # The state stays at the last good values; time goes on so clients never stall.
                     self.halted_reason = str(error)
@@ -246,6 +248,21 @@ class Simulator:
             if watching and step_index - self._last_command_step >= timeout_steps:
                 self.failsafe_active = True
                 self.counters['failsafe_events'] += 1
+
+    def _integrate_run(self, command: tuple[float, ...], step_index: int, steps: int,
+                       dt: float) -> ArithmeticError | None:
+        """`steps` steps under one command from step_index: in one call in still air; in moving air one at a
+        time, each under the wind of its own start (held over the step)."""
+        if self.air is None:
+            self.state, _, error = advance(self.model, self.state, command, dt, steps)
+            return error
+        for k in range(steps):
+            state = self.state
+            wind = self.air.step(self.clock.ns_at(step_index + k) * 1e-9, -state.position[2], state.velocity, dt)
+            self.state, _, error = advance(self.model, state, command, dt, 1, wind=wind)
+            if error is not None:
+                return error
+        return None
 
     @staticmethod
     def check(vehicle: VehicleParameters, world: WorldParameters, rotor_count: int | None = None) -> None:

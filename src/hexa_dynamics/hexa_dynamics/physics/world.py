@@ -4,7 +4,8 @@ A `World` owns the clock (`SimClock`: the step index, sim time, and the world's 
 once) and advances every `Simulator` on it by the same steps, so all vehicles share one time.
 In lockstep it steps past a state only when the lockstep rule (`lockstep`) lets it: every
 vehicle has answered and every recorder holds what it must. With `end_time` it stops stepping
-there and holds, in either mode.
+there and holds, in either mode. The world owns the air too: with `wind` set, each vehicle flies
+in a `WindField` of its own (the world's mean and gusts, its own turbulence stream).
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from hexa_dynamics.physics.lockstep import RecorderGate, recorder_floor_ns
 from hexa_dynamics.physics.sim_clock import SimClock
 from hexa_dynamics.physics.simulation import Simulator
 from hexa_dynamics.physics.vehicle_setup import VehicleSetup
+from hexa_dynamics.physics.wind import WindField
 from hexa_dynamics.physics.world_parameters import WorldParameters
 
 
@@ -32,13 +34,19 @@ class World:
         for namespace, sim in (vehicles or {}).items():
             sim.join(self.clock)
             self.vehicles[namespace] = sim
+            sim.air = self._air(namespace, sim)
 
     def add(self, namespace: str, vehicle: VehicleParameters, setup: VehicleSetup) -> Simulator:
         """A new vehicle of this world, on its clock."""
         if self.clock.step_index:
             raise ValueError('vehicles join a world before it steps')
         sim = self.vehicles[namespace] = Simulator(vehicle, setup, clock=self.clock)
+        sim.air = self._air(namespace, sim)
         return sim
+
+    def _air(self, namespace: str, sim: Simulator) -> WindField | None:
+        settings = self.settings.wind_settings
+        return None if settings is None else WindField(settings, namespace, height=-sim.state.position[2])
 
     @property
     def settings(self) -> WorldParameters:
@@ -123,5 +131,10 @@ class World:
 
     def reconfigure(self, settings: WorldParameters) -> None:
         """New world-wide settings (the read-only ones cannot change while the node runs): every vehicle
-        reads them from the clock."""
+        reads them from the clock. New wind settings give every vehicle a new field (its turbulence stream
+        starts again from the seed)."""
+        old = self.settings.wind_settings
         self.clock.settings = settings
+        if settings.wind_settings != old:
+            for namespace, sim in self.vehicles.items():
+                sim.air = self._air(namespace, sim)

@@ -6,12 +6,16 @@ No rclpy here: the dynamics node declares one ROS parameter per field (`describe
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from hexa_common.core.parameter_spec import check_described, described
+from hexa_dynamics.physics.turbulence import TURBULENCE_LEVELS
+from hexa_dynamics.physics.wind import MAX_WIND, Gust, WindSettings
 
 _RATE_TOLERANCE = 1e-9
 MAX_RECORDER_LAG = 8  # publish periods; below the state topics' KEEP_LAST depth (hexa_common.ros.interface)
+GUST_FIELDS = 6  # per gust in wind_gusts: start, east, north, up, length, hold
 CORES = ('compiled', 'python')  # how vehicles are stepped: the C kernels, or the readable reference models
 
 
@@ -84,7 +88,33 @@ class WorldParameters:
         'with what the loop waits for, s.', minimum=0.01, maximum=3600.0,
     )  # s
 
+    wind: bool = described(
+        False, "Model the air: the wind below, and each vehicle's aerodynamics (body and rotor drag, rolling "
+        'moments, rate damping); false: still air, unmodelled (the paper\'s model).',
+    )
+    wind_mean: tuple[float, float, float] = described(
+        (0.0, 0.0, 0.0), 'Mean wind [east, north, up] (ENU, as every vector at the ROS boundary), m/s.',
+    )  # m/s
+    wind_turbulence: float = described(
+        0.0, 'Dryden turbulence (MIL-F-8785C low altitude): W20, the wind at 20 ft, m/s; light 7.7, moderate 15.4, '
+        'severe 23.2; 0 = none.', minimum=0.0, maximum=2.0 * TURBULENCE_LEVELS['severe'],
+    )  # m/s
+    wind_seed: int = described(
+        0, "Seed of the turbulence: each vehicle's stream comes from it and the vehicle's namespace.",
+        minimum=0, maximum=2 ** 62,
+    )
+    wind_gusts: tuple[float, ...] = described(
+        (), '1-cosine gusts (MIL-F-8785C), six numbers each: start s, amplitude east, north, up m/s, length m, '
+        'hold s (0: it stays).',
+    )
+    wind_airspeed_floor: float = described(
+        1.0, 'Least airspeed the frozen-turbulence assumption and the gust distances use (a hovering vehicle has '
+        'none), m/s.', minimum=0.1, maximum=100.0,
+    )  # m/s
+
     def __post_init__(self) -> None:
+        object.__setattr__(self, 'wind_mean', tuple(float(v) for v in self.wind_mean))
+        object.__setattr__(self, 'wind_gusts', tuple(float(v) for v in self.wind_gusts or ()))
         # An empty list in a parameters file arrives untyped, as None.
         object.__setattr__(self, 'vehicles', tuple(self.vehicles or ()))
         object.__setattr__(self, 'lockstep_recorders', tuple(self.lockstep_recorders or ()))
@@ -104,6 +134,28 @@ class WorldParameters:
                 f'publish_rate ({self.publish_rate} Hz) must divide physics_rate ({self.physics_rate} Hz) '
                 f'into a whole number of steps'
             )
+
+        if len(self.wind_mean) != 3 or len(self.wind_gusts) % GUST_FIELDS:
+            raise ValueError(f'wind_mean takes 3 numbers and wind_gusts {GUST_FIELDS} per gust, got '
+                             f'{len(self.wind_mean)} and {len(self.wind_gusts)}')
+        amplitudes = [self.wind_mean] + [self.wind_gusts[k + 1:k + 4] for k in range(0, len(self.wind_gusts),
+                                                                                GUST_FIELDS)]
+        if not all(math.isfinite(v) and abs(v) <= MAX_WIND for vector in amplitudes for v in vector):
+            raise ValueError(f'wind_mean and the gust amplitudes must be finite within ±{MAX_WIND:g} m/s per '
+                             f'component (ENU), got {list(self.wind_mean)} and {list(self.wind_gusts)}')
+        self.wind_settings  # noqa: B018 - built once here, so that absurd wind is refused with its reason
+
+    @property
+    def wind_settings(self) -> WindSettings | None:
+        """The air in the core's frame (NED), or None in still air unmodelled."""
+        if not self.wind:
+            return None
+        east, north, up = self.wind_mean
+        gusts = tuple(Gust(start=g[0], amplitude=(g[2], g[1], -g[3]), length=g[4], hold=g[5] or math.inf)
+                      for g in (self.wind_gusts[k:k + GUST_FIELDS] for k in range(0, len(self.wind_gusts),
+                                                                                   GUST_FIELDS)))
+        return WindSettings(mean=(north, east, -up), turbulence=self.wind_turbulence,
+                            airspeed_floor=self.wind_airspeed_floor, seed=self.wind_seed, gusts=gusts)
 
     @property
     def steps_per_publish(self) -> int:
