@@ -97,3 +97,44 @@ def test_flip_through_ninety_degrees_is_tracked_smoothly():
 def test_models_and_controller_offer_the_two_interfaces():
     assert isinstance(QuaternionModel(), DynamicsModel) and isinstance(EulerModel(), DynamicsModel)
     assert isinstance(CascadedController(VehicleParameters()), Controller)
+
+
+def _in_the_air(settings, duration, setpoint=(0.0, 0.0, -2.0), params=VEHICLE):
+    from hexa_dynamics.physics.compiled_model import CompiledQuaternionModel
+    from hexa_dynamics.physics.wind import WindField
+
+    model = CompiledQuaternionModel(params)
+    air = WindField(settings, '/hexa1', height=2.0)
+    return fly(model, CascadedController(params), _hovering(model, altitude=2.0), lambda t: Setpoint(setpoint),
+               duration, air=air)
+
+
+def _errors(samples, after, setpoint=(0.0, 0.0, -2.0)):
+    return np.array([np.linalg.norm(np.subtract(s.state.position, setpoint)) for s in samples if s.time >= after])
+
+
+def test_the_integrators_hold_position_in_a_constant_5_m_s_wind():
+    from hexa_dynamics.physics.wind import WindSettings
+
+    samples = _in_the_air(WindSettings(mean=(3.0, 4.0, 0.0)), 25.0)
+    settled = _errors(samples, 15.0)
+    tilt = math.degrees(math.acos(min(1.0, 1.0 - 2.0 * (samples[-1].state.attitude[1] ** 2
+                                                        + samples[-1].state.attitude[2] ** 2))))
+    print(f'5 m/s wind: worst error after 15 s {settled.max() * 100:.2f} cm, leaning {tilt:.1f} degrees into it')
+    assert settled.max() < 0.05 and tilt > 1.0  # it holds, and it leans into the wind to do it
+
+
+@pytest.mark.parametrize('layout', ['firefly.yaml', 'firefly_ppnnpn.yaml'])
+def test_light_turbulence_is_flown_without_a_crash_and_with_bounded_errors(layout):
+    from hexa_common.core.vehicle import load_vehicle_file
+    from hexa_dynamics.physics.wind import WindSettings, turbulence_level
+
+    from hexa_bench.bringup.graph import vehicle_path
+
+    params = load_vehicle_file(str(vehicle_path(layout)))
+    samples = _in_the_air(WindSettings(mean=(2.0, 0.0, 0.0), turbulence=turbulence_level('light'), seed=3), 20.0,
+                          params=params)
+    errors = _errors(samples, 5.0)
+    rms = math.sqrt(np.mean(np.square(errors)))
+    print(f'{layout}, light turbulence: settled RMS {rms * 100:.1f} cm, worst {errors.max() * 100:.1f} cm')
+    assert all(s.state.position[2] < -0.5 for s in samples) and rms < 0.15 and errors.max() < 0.5

@@ -173,3 +173,33 @@ def test_a_declared_rotor_is_probed_and_taken_back_when_it_turns_again():
     assert found_at == 75 * PERIOD_NS  # 0.1 s of readings after the first low one at period 50
     assert back_at == 100 * PERIOD_NS + 500_000_000  # turning with the probe from period 100, for 0.5 s
     assert loop.controller.allocator.failed == () and loop.detector.detected == {}
+
+
+@pytest.mark.parametrize('rotor', [4, 5])
+def test_a_ppnnpn_that_must_spin_reaches_a_terminal_yaw_rate_in_modelled_air(rotor):
+    """PPNNPN without rotor 5 or 6 cannot hold yaw: in still air unmodelled (the paper's model) nothing
+    damps the spin and it speeds up for ever; with the air modelled the rotors' drag at their hubs damps it,
+    and it levels off at a terminal rate, while the vehicle holds its altitude either way."""
+    faulty = dataclasses.replace(PPNNPN, rotor_failed=[i == rotor for i in range(6)])
+    model = CompiledQuaternionModel(faulty)
+    rates = {}
+    for air in (None, (0.0, 0.0, 0.0)):
+        loop = ControlLoop(faulty, ControllerGains(), 'position')
+        loop.on_setpoint(Setpoint((0.0, 0.0, -2.0)), 0)
+        state = model.initial_state(position=(0.0, 0.0, -2.0), rotor_speeds=[PPNNPN.hover_rotor_speed] * 6)
+        yaw_rate = []
+        for period in range(round(40.0 / 0.004)):
+            stamp = period * PERIOD_NS
+            loop.on_rotor_speeds(state.rotor_speeds, stamp)
+            output = loop.on_state(FlightState(state.position, state.velocity, model.quaternion(state),
+                                               state.angular_velocity), stamp)
+            state, taken, error = model.advance(state, output.rotor_speeds, 1e-3, 4, air)
+            assert (taken, error) == (4, None), error
+            yaw_rate.append(abs(state.angular_velocity[2]))
+        assert abs(state.position[2] + 2.0) < 0.05
+        rates[air] = [round(yaw_rate[round(t / 0.004) - 1], 2) for t in (10.0, 20.0, 30.0, 40.0)]
+    print(f'rotor {rotor + 1} stopped: yaw rate at 10, 20, 30, 40 s: unmodelled {rates[None]}, '
+          f'in air {rates[(0.0, 0.0, 0.0)]} rad/s')
+    unmodelled, damped = rates[None], rates[(0.0, 0.0, 0.0)]
+    assert unmodelled[1] > 1.8 * unmodelled[0] and unmodelled[2] > 1.4 * unmodelled[1]  # speeding up, linearly
+    assert abs(damped[3] - damped[2]) < 0.05 * damped[3] and damped[3] < 5.0  # levelled off

@@ -1,7 +1,8 @@
 """Fly a model with the controller, without ROS: the loop the nodes run, in one process.
 
 Physics steps at its own dt; the controller runs every `control_every` steps on the state
-it sees and holds its command in between, as the lockstep nodes do.
+it sees and holds its command in between, as the lockstep nodes do. With `air` (a vehicle's
+`WindField`), each physics step flies in the wind at its start, as the world steps it.
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ from dataclasses import dataclass
 from hexa_control.control.interfaces import Controller, ControlOutput, FlightState, Setpoint
 from hexa_dynamics.physics.interfaces import DynamicsModel
 from hexa_dynamics.physics.state import VehicleState
+from hexa_dynamics.physics.wind import WindField
 
 
 @dataclass(frozen=True)
@@ -38,8 +40,10 @@ def fly(
     *,
     physics_dt: float = 1e-3,
     control_every: int = 4,
+    air: WindField | None = None,
 ) -> list[Sample]:
-    """Fly for duration seconds; one Sample per control period, the first at t = 0."""
+    """Fly for duration seconds; one Sample per control period, the first at t = 0; in still air unmodelled,
+    or in `air`."""
     samples = []
     control_dt = physics_dt * control_every
     periods = round(duration / control_dt)
@@ -50,6 +54,10 @@ def fly(
         samples.append(Sample(t, state, output, setpoint))
         if period == periods:
             break
-        for _ in range(control_every):
-            state = model.step(state, output.rotor_speeds, physics_dt)
+        for k in range(control_every):
+            if air is None:
+                state = model.step(state, output.rotor_speeds, physics_dt)
+            else:
+                wind = air.step(t + k * physics_dt, -state.position[2], state.velocity, physics_dt)
+                state = model.step(state, output.rotor_speeds, physics_dt, wind)
     return samples
