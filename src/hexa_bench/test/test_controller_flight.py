@@ -126,10 +126,9 @@ def test_the_integrators_hold_position_in_a_constant_5_m_s_wind():
 
 @pytest.mark.parametrize('layout', ['firefly.yaml', 'firefly_ppnnpn.yaml'])
 def test_light_turbulence_is_flown_without_a_crash_and_with_bounded_errors(layout):
+    from hexa_bench.bringup.graph import vehicle_path
     from hexa_common.core.vehicle import load_vehicle_file
     from hexa_dynamics.physics.wind import WindSettings, turbulence_level
-
-    from hexa_bench.bringup.graph import vehicle_path
 
     params = load_vehicle_file(str(vehicle_path(layout)))
     samples = _in_the_air(WindSettings(mean=(2.0, 0.0, 0.0), turbulence=turbulence_level('light'), seed=3), 20.0,
