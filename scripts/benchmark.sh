@@ -6,6 +6,7 @@
 #   bash scripts/benchmark.sh memory   hexa_suite's own peak memory, 1 vehicle x 10 s against 16 x 60 s
 #   bash scripts/benchmark.sh private  what rclpy's private API buys: hexa_suite waypoints --vehicles 8 as
 #                                      shipped, without the shared clock, and on stock rclpy
+#   bash scripts/benchmark.sh wind     tracking and a rotor failure in turbulence; what the air costs a step
 #   bash scripts/benchmark.sh recovery what a SIGKILLed bench loses of its bag, against rosbags' own writer
 #   bash scripts/benchmark.sh scale    hexa_suite waypoints for N = 1..16 vehicles in one world; with
 #                                      --update BENCHMARKS.md it replaces its section there
@@ -33,6 +34,7 @@ case "${1:-core}" in
   private) shift; exec python scripts/benchmark_private_api.py "$@" ;;
   memory) shift; exec python scripts/benchmark_suite_memory.py "$@" ;;
   recovery) shift; exec python scripts/benchmark_bag_recovery.py "$@" ;;
+  wind) shift; exec python scripts/benchmark_wind.py "$@" ;;
   all) shift; exec python scripts/benchmark_all.py "$@" ;;
-  *) echo "benchmark.sh: unknown benchmark '$1' (known: core, node, flood, memory, recovery, scale, private, all)" >&2; exit 2 ;;
+  *) echo "benchmark.sh: unknown benchmark '$1' (known: core, node, flood, memory, recovery, wind, scale, private, all)" >&2; exit 2 ;;
 esac

@@ -180,6 +180,9 @@ def main() -> int:
     text, found = run_script('benchmark_node.py')
     sections.append(('Dynamics node (`benchmark.sh node`)', text))
     verdicts += found
+    text, found = run_script('benchmark_wind.py')
+    sections.append(('In moving air (`benchmark.sh wind`)', text))
+    verdicts += found
     text, found = run_script('benchmark_bag_recovery.py')
     sections.append(('Bag recovery (`benchmark.sh recovery`)', text))
     verdicts += found
