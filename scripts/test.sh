@@ -28,15 +28,14 @@ fi
 # round differently. The package tests that compute run once more with both forced onto their
 # oldest x86-64 path (numpy's baseline, OpenBLAS's Prescott kernels), which no current machine
 # picks by itself, so a float compared more tightly than the code's promise fails here too, not
-# only elsewhere. Left out of this pass: the lint, the fuzz tests (input handling, a minute),
-# the tests of signals, executors and DDS transports, which compute nothing numpy or BLAS touch,
-# and the turbulence statistics (40 s; bounds of 3 % and 1.5 dB, far from any round-off).
+# only elsewhere. Left out of this pass: the lint, the fuzz tests (input handling, a minute)
+# and the tests of signals, executors and DDS transports, which compute nothing numpy or BLAS touch.
 echo "== package tests again, numpy and OpenBLAS on another code path"
 for package in hexa_common hexa_dynamics hexa_control hexa_bench; do
   (cd "src/$package" && NPY_DISABLE_CPU_FEATURES="X86_V3 X86_V4 AVX512_ICL AVX512_SPR" OPENBLAS_CORETYPE=Prescott \
     python -m pytest test -q -p no:cacheprovider --ignore=test/test_lint.py --ignore=test/test_fuzz.py --ignore=test/test_controller_fuzz.py \
       --ignore=test/test_stop_signals.py --ignore=test/test_lean_executor.py \
-      --ignore=test/test_loopback_participant.py --ignore=test/test_wind.py) \
+      --ignore=test/test_loopback_participant.py) \
     || { echo "test.sh: $package failed on numpy's baseline and OpenBLAS Prescott" >&2; exit 1; }
 done
 
