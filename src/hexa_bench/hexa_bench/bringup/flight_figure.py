@@ -1,7 +1,8 @@
 """flight.png of every run: what each vehicle flew, from the bag, against its setpoints.
 
 Four panels, one colour per vehicle: the xy track seen from above with the setpoint positions
-marked, and altitude, heading and position error against sim time (setpoints dashed).
+marked, and altitude, heading and position error against sim time (setpoints dashed); in moving
+air a fifth, the wind the first vehicle felt, and the mean wind's direction beside the track.
 Attitude mode holds only the altitude, so there the error is the vertical one, as in the
 summary.
 """
@@ -14,10 +15,10 @@ from pathlib import Path
 
 from hexa_bench.bringup.flight_summary import setpoint_error, target_at
 from hexa_bench.bringup.scenario import FlownVehicle, Scenario
-from hexa_bench.recording.recorder import read_raw
+from hexa_bench.recording.recorder import read_raw, read_recording
 from hexa_common.core.rotations import heading
 from hexa_common.ros.cdr.stamped import serialized_odometry
-from hexa_common.ros.interface import ODOM
+from hexa_common.ros.interface import ODOM, WIND
 
 MAX_POINTS = 1000  # per vehicle, so at most 2000 kept: each panel is 600 pixels across
 
@@ -71,8 +72,27 @@ def plot_flight(path: Path, scenario: Scenario, vehicles: Sequence[FlownVehicle]
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
 
-    figure, axes = plt.subplots(2, 2, figsize=(12, 8))
-    track, altitude, yaw, error = axes.flat
+    winds = _winds(bag, vehicles[0]) if scenario.wind else []
+    if winds:  # a third row: the wind the first vehicle felt, beside its track
+        figure = plt.figure(figsize=(12, 11))
+        grid = figure.add_gridspec(3, 2)
+        track, altitude, yaw, error = (figure.add_subplot(grid[r, c]) for r in range(2) for c in range(2))
+        wind = figure.add_subplot(grid[2, :])
+        times = [w[0] for w in winds]
+        for k, name in enumerate(('east', 'north', 'up')):
+            wind.plot(times, [w[k + 1] for w in winds], label=name, linewidth=0.8)
+        wind.set(title=f'wind felt by {vehicles[0].namespace}', xlabel='sim time [s]', ylabel='wind, ENU [m/s]')
+        east, north, _up = scenario.wind['wind_mean']
+        speed = math.hypot(east, north)
+        if speed:  # the mean wind's direction, beside the track
+            track.annotate('', xy=(0.9 + 0.08 * east / speed, 0.1 + 0.08 * north / speed), xytext=(0.9, 0.1),
+                           xycoords='axes fraction', arrowprops={'arrowstyle': '->'})
+            track.text(0.9, 0.02, f'mean wind {speed:.1f} m/s', transform=track.transAxes, ha='center', fontsize=8)
+        axes = [track, altitude, yaw, error, wind]
+    else:
+        figure, grid_axes = plt.subplots(2, 2, figsize=(12, 8))
+        axes = list(grid_axes.flat)
+        track, altitude, yaw, error = axes
     for vehicle, thinned in tracks.values():
         if not thinned.points:
             continue
@@ -92,13 +112,24 @@ def plot_flight(path: Path, scenario: Scenario, vehicles: Sequence[FlownVehicle]
     yaw.set(title='heading', xlabel='sim time [s]', ylabel='yaw, ENU from east [deg]')
     error.set(title='vertical error' if scenario.mode == 'attitude' else 'position error', xlabel='sim time [s]',
               ylabel='error [m]')
-    for axis in axes.flat:
+    for axis in axes:
         axis.grid(alpha=0.3)
         axis.legend(fontsize=8)
     figure.tight_layout()
     figure.savefig(path, dpi=100)
     plt.close(figure)
     return path
+
+
+def _winds(bag: Path, vehicle: FlownVehicle) -> list[tuple[float, float, float, float]]:
+    """(t, east, north, up) of each wind message the bag holds of the vehicle, thinned as a track."""
+    thinned, last = Thinned(), -math.inf
+    for _topic, _time, msg in read_recording(bag, topics=[WIND.under(vehicle.namespace)]):
+        t = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+        if t > last:
+            last = t
+            thinned.add((t, msg.vector.x, msg.vector.y, msg.vector.z))
+    return list(thinned.points)
 
 
 def _square_limits(axis) -> None:

@@ -103,6 +103,10 @@ class LongitudinalFilter:
     def __init__(self, rng: np.random.Generator) -> None:
         self.x = float(rng.standard_normal())  # stationary from the start
 
+    def output(self) -> float:
+        """The current output, σ = 1, without a step."""
+        return self.x
+
     def advance(self, time_constant: float, dt: float, noise: float) -> float:
         decay = math.exp(-dt / time_constant)
         self.x = decay * self.x + math.sqrt(-math.expm1(-2.0 * dt / time_constant)) * noise
@@ -123,6 +127,11 @@ class LateralFilter:
         self.x2 = float(rng.standard_normal()) / math.sqrt(4.0 * a)
         self._time_constant = time_constant
 
+    def output(self) -> float:
+        """The current output, σ = 1, without a step."""
+        a = 1.0 / self._time_constant
+        return math.sqrt(self._time_constant) * (a * a * self.x1 + math.sqrt(3.0) * a * self.x2)
+
     def advance(self, time_constant: float, dt: float, noise1: float, noise2: float) -> float:
         if time_constant != self._time_constant:
             # A new T (height or airspeed moved): keep the state's place in its stationary distribution
@@ -140,7 +149,7 @@ class LateralFilter:
         x1, x2 = self.x1, self.x2
         self.x1 = e11 * x1 + e12 * x2 + l11 * noise1
         self.x2 = e21 * x1 + e22 * x2 + l21 * noise1 + l22 * noise2
-        return math.sqrt(time_constant) * (a * a * self.x1 + math.sqrt(3.0) * a * self.x2)
+        return self.output()
 
 
 class DrydenTurbulence:
@@ -174,6 +183,11 @@ class DrydenTurbulence:
         draws = self._noise[self._next:self._next + 5].tolist()
         self._next += 5
         return draws
+
+    def current(self, height: float) -> tuple[float, float, float]:
+        """The (u, v, w) velocities, m/s, where the filters stand now (at the start: a stationary draw)."""
+        s = dryden_scales(height, self.wind_at_20ft)
+        return s.sigma_u * self._u.output(), s.sigma_v * self._v.output(), s.sigma_w * self._w.output()
 
     def step(self, height: float, airspeed: float, dt: float) -> tuple[float, float, float]:
         """Advance dt s at this height (m above ground) and airspeed (m/s); the (u, v, w) velocities, m/s."""

@@ -120,7 +120,9 @@ class WindField:
         self._axes = (math.cos(heading), math.sin(heading))  # u along the mean wind, horizontally
         self._distance = [0.0] * len(settings.gusts)  # flown through the air since each gust began, m
         self._fall = [0.0] * len(settings.gusts)  # since each gust began to fall back, m
-        self.wind: Vector3 = settings.mean  # the wind of the current step, m/s NED
+        # The wind of the current step, m/s NED; before the first, the mean and the turbulence where it starts.
+        self.wind: Vector3 = settings.mean if self._turbulence is None else self._with_turbulence(
+            list(settings.mean), self._turbulence.current(height))
 
     def step(self, time: float, height: float, velocity: Sequence[float], dt: float) -> Vector3:
         """The wind (m/s, NED) over the step from `time` to `time + dt`, for a vehicle at `height` m above
@@ -139,11 +141,12 @@ class WindField:
             self._distance[k] += speed * dt
             for axis in range(3):
                 wind[axis] += rise * gust.amplitude[axis]
-        if self._turbulence is not None:
-            u, v, w = self._turbulence.step(height, airspeed, dt)
-            c, s = self._axes
-            wind[0] += c * u - s * v
-            wind[1] += s * u + c * v
-            wind[2] += w
-        self.wind = (wind[0], wind[1], wind[2])
+        self.wind = (wind[0], wind[1], wind[2]) if self._turbulence is None else self._with_turbulence(
+            wind, self._turbulence.step(height, airspeed, dt))
         return self.wind
+
+    def _with_turbulence(self, wind: list[float], turbulence: tuple[float, float, float]) -> Vector3:
+        """wind (NED) plus the turbulence velocities (u, v, w), turned from the turbulence axes."""
+        u, v, w = turbulence
+        c, s = self._axes
+        return (wind[0] + (c * u - s * v), wind[1] + (s * u + c * v), wind[2] + w)
