@@ -9,6 +9,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 from rosgraph_msgs.msg import Clock
 
@@ -63,6 +64,26 @@ def test_waypoints_scenario(domain_id, tmp_path):
     report = (tmp_path / 'square' / 'report.md').read_text()  # the square is shown, and what it was flown under
     assert '![the flight](flight.png)' in report and (tmp_path / 'square' / 'flight.png').read_bytes()[:4] == b'\x89PNG'
     assert '0 dropped physics steps, 0 messages lost from the bag, 0 failsafes.' in report
+
+
+def test_gusty_flies_in_the_wind_and_records_every_state_of_it(domain_id, tmp_path):
+    """Two vehicles in the same wind, each with its own turbulence: every state and its wind in the bag,
+    the wind drawn beside the track, and the flight held to a few centimetres."""
+    result = _suite(domain_id, 'gusty', '--vehicles', '2', '--output', str(tmp_path / 'gusty'), figures=True)
+    print(result.stdout)
+    assert result.returncode == 0, result.stderr
+    summary = _summary(tmp_path / 'gusty')
+    states = round(16.0 * 250) + 1
+    winds = {'/hexa1': [], '/hexa2': []}
+    for topic, _time, msg in read_recording(tmp_path / 'gusty' / 'recording' / 'bag',
+                                            topics=['/hexa1/wind', '/hexa2/wind']):
+        winds[topic.removesuffix('/wind')].append((ns_from_time(msg.header.stamp), msg.vector.x, msg.vector.y))
+    for namespace, felt in winds.items():
+        assert summary[namespace]['settled_rms_error_m'] < 0.15
+        assert len({stamp for stamp, _x, _y in felt}) == states, f'{namespace}: {len(felt)} wind messages'
+        assert 2.0 < np.mean([x for _s, x, _y in felt]) < 4.0  # the 3 m/s mean from the west, and its gusts
+    assert [w[1:] for w in winds['/hexa1']] != [w[1:] for w in winds['/hexa2']]  # a stream each
+    assert (tmp_path / 'gusty' / 'flight.png').read_bytes()[:4] == b'\x89PNG'
 
 
 def test_attitude_steps_scenario(domain_id, tmp_path):
