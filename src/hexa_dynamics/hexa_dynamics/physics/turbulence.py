@@ -73,12 +73,16 @@ def _exp_moments(a: float, dt: float) -> tuple[float, float, float]:
     x = 2.0 * a * dt
     if x < _SERIES_BELOW:
         # τⁿ e^{-2aτ} summed term by term: I_n = dt^{n+1} Σ_k (-x)^k / (k! (n + k + 1)).
-        sums = [0.0, 0.0, 0.0]
+        s0 = s1 = s2 = 0.0
         term = 1.0
         for k in range(_SERIES_TERMS):
-            for n in range(3):
-                sums[n] += term / (n + k + 1)
+            s0 += term / (k + 1)
+            s1 += term / (k + 2)
+            s2 += term / (k + 3)
             term *= -x / (k + 1)
+            if abs(term) < 1e-17:  # the rest is below the sums' last bit (each sum is at least 1/3)
+                break
+        sums = (s0, s1, s2)
         return sums[0] * dt, sums[1] * dt ** 2, sums[2] * dt ** 3
     e = math.exp(-x)
     return ((1.0 - e) / (2.0 * a), (1.0 - e * (1.0 + x)) / (4.0 * a * a),
