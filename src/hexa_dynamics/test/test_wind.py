@@ -139,3 +139,25 @@ def test_the_world_blows_each_vehicle_its_own_air_the_same_way_every_run():
         WorldParameters(wind=True, wind_mean=(100.0, 0.0, 0.0))
     with pytest.raises(ValueError, match='6 per gust'):
         WorldParameters(wind=True, wind_gusts=(1.0, 2.0))
+
+
+def test_an_euler_shadow_flies_in_the_air_of_the_vehicle_whose_commands_it_takes():
+    """Same seed, same stream: the shadow's wind is its leader's while their states agree, and a third vehicle's
+    is its own."""
+    from hexa_common.core.vehicle import VehicleParameters
+    from hexa_dynamics.physics.vehicle_setup import VehicleSetup
+    from hexa_dynamics.physics.world import World
+    from hexa_dynamics.physics.world_parameters import WorldParameters
+
+    world = World(WorldParameters(command_timeout=0.0, wind=True, wind_turbulence=turbulence_level('light'),
+                                  wind_seed=2))
+    start = VehicleSetup(initial_position=(0.0, 0.0, 10.0))
+    leader = world.add('/hexa1', VehicleParameters(), start)
+    shadow = world.add('/hexa1_euler', VehicleParameters(),
+                       VehicleSetup(initial_position=(0.0, 0.0, 10.0), command_source='/hexa1'))
+    other = world.add('/hexa2', VehicleParameters(), start)
+    assert leader.air.wind == shadow.air.wind != other.air.wind
+    for sim in (leader, shadow, other):
+        sim.submit([], [sim.vehicle.hover_rotor_speed] * 6)
+    world.advance(4)
+    assert leader.air.wind == shadow.air.wind != other.air.wind

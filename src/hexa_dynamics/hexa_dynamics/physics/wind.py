@@ -17,7 +17,8 @@ and, if `hold` is finite, the mirror image back to 0, beginning `hold` seconds a
 Turbulence (`turbulence`) is along the turbulence axes of MIL-F-8785C's low-altitude form: u
 along the mean wind's horizontal direction (north when there is none), v to its right, w down.
 Each vehicle's stream is its own: seeded from the world's seed and the vehicle's namespace
-(`vehicle_stream`), so a vehicle added, removed or renamed changes no other vehicle's air.
+(`vehicle_stream`), so a vehicle added, removed or renamed changes no other vehicle's air (the
+world gives an Euler shadow the stream of the vehicle whose commands it flies).
 """
 
 from __future__ import annotations

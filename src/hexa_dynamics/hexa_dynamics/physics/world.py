@@ -45,8 +45,12 @@ class World:
         return sim
 
     def _air(self, namespace: str, sim: Simulator) -> WindField | None:
+        """The vehicle's air; a vehicle flying another's commands (an Euler shadow) flies in that one's air mass:
+        the same turbulence stream, so the two models are compared in the same wind."""
         settings = self.settings.wind_settings
-        return None if settings is None else WindField(settings, namespace, height=-sim.state.position[2])
+        if settings is None:
+            return None
+        return WindField(settings, sim.setup.command_source or namespace, height=-sim.state.position[2])
 
     @property
     def settings(self) -> WorldParameters:
