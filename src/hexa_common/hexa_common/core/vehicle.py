@@ -28,6 +28,7 @@ ROTOR_COUNT_DEFAULT = 6
 # (0.0347563 + 0.0458929 = 0.0806 < 0.0977), so the check allows that much and no more:
 # an inertia further off than this is a typo, not a lumped model.
 INERTIA_TRIANGLE_TOLERANCE = 0.25
+AERO_LIMIT = 1.0  # kg/m for body_drag, N m s/rad for rate_damping, per axis
 
 
 def _default_rotor_angles() -> tuple[float, ...]:
@@ -111,8 +112,11 @@ class VehicleParameters:
         object.__setattr__(self, 'rotor_efficiency', _as_floats('rotor_efficiency', self.rotor_efficiency))
         for name in ('body_drag', 'rate_damping'):
             values = _as_floats(name, getattr(self, name))
-            if len(values) != 3 or not all(math.isfinite(v) and 0.0 <= v <= 10.0 for v in values):
-                raise ValueError(f'{name} must be three numbers in [0, 10] [x, y, z], got {values!r}')
+            # At most 1 (kg/m, N m s/rad): for a vehicle of a kilogram or more the fastest time constants that
+            # leaves, m / (2 c v) at 60 m/s of airspeed and I / d, stay above ten 1 ms steps; a Firefly's figures
+            # are a hundred times smaller. (A lighter, draggier vehicle must fly a faster physics_rate.)
+            if len(values) != 3 or not all(math.isfinite(v) and 0.0 <= v <= AERO_LIMIT for v in values):
+                raise ValueError(f'{name} must be three numbers in [0, {AERO_LIMIT:g}] [x, y, z], got {values!r}')
             object.__setattr__(self, name, values)
         check_described(self)
         self._validate()
