@@ -86,6 +86,26 @@ def test_gusty_flies_in_the_wind_and_records_every_state_of_it(domain_id, tmp_pa
     assert (tmp_path / 'gusty' / 'flight.png').read_bytes()[:4] == b'\x89PNG'
 
 
+def test_a_controller_of_your_own_flies_the_waypoints_through_controller_external(domain_id, start_node, tmp_path):
+    """hexa_suite starts no controller: it says what each vehicle needs and waits for one. Ours, started here
+    by hand as a user would start theirs, flies the square to the same bounds as when the suite starts it."""
+    from hexa_bench.bringup.graph import share, vehicle_path
+
+    start_node('hexa_control', 'controller_node', ros_args=[
+        '-r', '__ns:=/hexa1', '--params-file', str(vehicle_path('firefly.yaml')),
+        '--params-file', str(share('hexa_control', 'config', 'controller.yaml'))],
+        parameters={'use_sim_time': True, 'frame_prefix': 'hexa1/'})
+    result = _suite(domain_id, 'waypoints', '--controller', 'external', '--output', str(tmp_path / 'yours'))
+    print(result.stdout)
+    assert result.returncode == 0, result.stderr
+    assert 'your own controller' in result.stdout
+    assert '--controller external: for /hexa1, read /hexa1/odom' in result.stdout
+    hexa1 = _summary(tmp_path / 'yours')['/hexa1']
+    assert hexa1['settled_rms_error_m'] < 0.02 and hexa1['final_position_error_m'] < 0.02
+    assert hexa1['recorded'] == hexa1['published'] == dict.fromkeys(
+        ('odom', 'pose', 'imu', 'motor_speed', 'command/motor_speed'), round(22.0 * 250) + 1)
+
+
 def test_attitude_steps_scenario(domain_id, tmp_path):
     result = _suite(domain_id, 'attitude-steps', '--output', str(tmp_path / 'steps'))
     print(result.stdout)

@@ -28,3 +28,36 @@ def test_a_start_up_timeout_names_the_nodes_and_the_wait(tmp_path):
 
 def test_the_start_up_timeout_grows_with_the_vehicles():
     assert startup_timeout(16) > startup_timeout(4) > startup_timeout(1)
+
+
+class _HalfControlledGraph(_SilentGraph):
+    """/hexa1 has a controller (a command publisher and a setpoint subscriber), /hexa2 and /hexa3 none."""
+
+    class node:  # noqa: N801 - stands in for the probe's rclpy node
+        @staticmethod
+        def count_publishers(topic):
+            return int(topic == '/hexa1/command/motor_speed')
+
+
+class _Setpoint:
+    def __init__(self, subscribers):
+        self.subscribers = subscribers
+
+    def get_subscription_count(self):
+        return self.subscribers
+
+
+def test_an_external_run_names_the_vehicles_nobody_controls_and_says_what_each_needs(tmp_path, capsys):
+    scenario = Scenario('brief', 'a test', 1.0, 'position', (), False, controller='external')
+    suite = Suite(scenario, 0, tmp_path, vehicles=3)
+    suite.rotor_counts = {f'/hexa{k}': 6 for k in (1, 2, 3)}
+    suite.probe = _HalfControlledGraph()
+    with pytest.raises(TimeoutError) as raised:
+        suite._wait_for_external_controllers([_Setpoint(1), _Setpoint(1), _Setpoint(0)])
+    message = str(raised.value)
+    assert message.startswith('nobody controls /hexa2, /hexa3: no publisher of command/motor_speed')
+    assert f'within {startup_timeout(3):g} s' in message
+    said = capsys.readouterr().out
+    assert said.count('--controller external: for /hexa') == 3
+    assert ('read /hexa2/odom (nav_msgs/msg/Odometry) and /hexa2/setpoint' in said
+            and 'on /hexa2/command/motor_speed (sensor_msgs/msg/JointState: velocity = 6 rotor speeds' in said)

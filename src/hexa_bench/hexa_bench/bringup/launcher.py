@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import dataclasses
 import os
 import sys
 import time
@@ -117,6 +118,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument('--domain-id', type=int,
                         help='ROS_DOMAIN_ID to use, 0-101 or 215-232 (default: $ROS_DOMAIN_ID if set, else a free '
                         'one); locked for the run')
+    parser.add_argument('--controller', choices=('ours', 'external'),
+                        help="who flies the vehicles: hexa_control's controller (the default, or the scenario's "
+                             "`controller:`), or your own (external): the suite starts no controller, says what "
+                             'each vehicle needs, and waits for it')
     parser.add_argument('--quiet', action='store_true', help='no live status line')
     parser.add_argument('--strict', action='store_true',
                         help='free-running: fail on lost states, dropped steps and failsafes (lockstep always does)')
@@ -142,6 +147,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             raise ScenarioError(f'--vehicles must be between 1 and 20, got {args.vehicles}')
         requested_domain = _requested_domain(args.domain_id)
         scenario = load(resolve(args.scenario))
+        if args.controller:
+            scenario = dataclasses.replace(scenario, controller=args.controller)
         vehicles = scenario.vehicle_count(args.vehicles)
         check_flight(scenario, vehicles)  # the vehicle files and the faults against them
         output = args.output or Path('results') / f'{scenario.name}-{time.strftime("%Y%m%d-%H%M%S")}'
@@ -152,7 +159,8 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     started = time.monotonic()
     mode = 'real time' if args.real_time else 'lockstep'
-    print(f'hexa_suite: {scenario.name}: {scenario.description} ({vehicles} vehicle(s), {mode}, '
+    flown_by = ', your own controller' if scenario.controller == 'external' else ''
+    print(f'hexa_suite: {scenario.name}: {scenario.description} ({vehicles} vehicle(s), {mode}{flown_by}, '
           f'results in {output})', flush=True)
     failure = ''
     marks = [time.monotonic()]  # start-up begins, flight begins, flight ends, teardown ends

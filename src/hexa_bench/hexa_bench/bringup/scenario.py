@@ -36,7 +36,8 @@ MAX_OFFSET = 1e4  # m: setpoint positions and altitudes, relative to the start
 # The study's settings: (smallest, largest, type)
 STUDY_RANGES = {'max_n': (100.0, 1e7, float), 'repeats': (1, 50, int), 'count': (2, 50, int)}
 KEYS = {'description', 'duration', 'mode', 'euler_shadow', 'expect_euler_halt', 'study', 'setpoints', 'vehicle',
-        'faults', 'wind'}
+        'faults', 'wind', 'controller'}
+CONTROLLERS = ('ours', 'external')  # who flies the vehicles: hexa_control's controller, or the user's own
 VEHICLE_FILE = re.compile(r'[A-Za-z0-9_-]+\.yaml')  # a file name in hexa_common's share/config
 SETPOINT_KEYS = {'t', 'position', 'yaw_deg', 'attitude_deg', 'altitude', 'flip_duration'}
 
@@ -68,6 +69,7 @@ class Scenario:
     vehicles: tuple[str, ...] = ('firefly.yaml',)  # vehicle files in hexa_common's share/config: one, or one each
     faults: tuple[FaultEvent, ...] = ()
     wind: dict[str, Any] = field(default_factory=dict)  # the world's wind_* parameters (`wind`); {}: still air
+    controller: str = 'ours'  # one of CONTROLLERS
     source: Path | None = None  # the file it was loaded from; None for one built in code
     key_lines: dict[str, int] = field(default_factory=dict, compare=False)  # 1-based line of each key ('faults.0')
 
@@ -156,9 +158,12 @@ def load(path: Path) -> Scenario:
 
     faults = parse_faults(data.get('faults'), float(duration), fault_error)
     wind = parse_wind(data.get('wind'), float(duration), lambda message: fail('wind', message))
+    controller = data.get('controller', 'ours')
+    if controller not in CONTROLLERS:
+        raise fail('controller', f'controller must be one of {list(CONTROLLERS)}, got {controller!r}')
     return Scenario(path.stem, str(data.get('description', '')), float(duration), mode, tuple(setpoints),
                     flags['euler_shadow'], {'enabled': study is not None, **(study or {})},
-                    flags['expect_euler_halt'], tuple(vehicles), faults, wind, path, lines)
+                    flags['expect_euler_halt'], tuple(vehicles), faults, wind, controller, path, lines)
 
 
 def _setpoint(path: Path, line: int, entry: Any, mode: str, *, previous_t: float,

@@ -15,7 +15,7 @@ from hexa_common.ros.domains import private_domain
 
 @contextlib.contextmanager
 def running_suite(vehicles: int = 1, mode: str = 'position', output: Path | None = None,
-                  euler_shadow: bool = False, keep: bool = False) -> Iterator[Suite]:
+                  euler_shadow: bool = False, keep: bool = False, *, controller: str = 'ours') -> Iterator[Suite]:
     """The suite in lockstep on a private ROS domain, for a user's own tests; always torn down.
 
         with running_suite() as suite:
@@ -24,8 +24,10 @@ def running_suite(vehicles: int = 1, mode: str = 'position', output: Path | None
             assert abs(suite.latest_odometry().pose.pose.position.z - 1.0) < 0.01
 
     Its results folder (logs, bag) is removed at the end unless `output` is given or `keep` is set.
+    With controller='external' no controller is started: yours must be running (or start within the
+    start-up timeout) and publish each vehicle's commands, as `hexa_suite --controller external` says.
     """
-    scenario = Scenario('session', 'an interactive session', 3600.0, mode, (), euler_shadow)
+    scenario = Scenario('session', 'an interactive session', 3600.0, mode, (), euler_shadow, controller=controller)
     folder = output or Path(tempfile.mkdtemp(prefix='hexa_suite-'))
     try:
         with private_domain() as domain, Suite(scenario, domain, folder, vehicles=vehicles,

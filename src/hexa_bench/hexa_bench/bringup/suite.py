@@ -29,6 +29,7 @@ from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 
+from hexa_bench.bringup.external import external_contract
 from hexa_bench.bringup.faults import apply_faults, fault_times
 from hexa_bench.bringup.graph import (
     WORLD,
@@ -46,7 +47,7 @@ from hexa_bench.bringup.scenario import FlownVehicle, Scenario, TimedSetpoint
 from hexa_bench.bringup.watch import RunWatch, status_line
 from hexa_bench.conversions import setpoint_pose
 from hexa_bench.recording.recorded_topics import STATE_TOPIC_NAMES
-from hexa_common.ros.interface import CLOCK, DIAGNOSTICS, ODOM, topic_in
+from hexa_common.ros.interface import CLOCK, COMMAND, DIAGNOSTICS, ODOM, topic_in
 
 SETPOINT_QOS_DEPTH = 10_000
 FOLLOW_PERIOD = 0.02  # s of wall time between two looks at a flight in progress
@@ -63,6 +64,7 @@ class Suite:
     def __init__(self, scenario: Scenario, domain_id: int, output: Path, *, vehicles: int = 1,
                  lockstep: bool = True, follow_every_vehicle: bool = False) -> None:
         self.scenario, self.domain_id, self.output, self.lockstep = scenario, domain_id, output, lockstep
+        self.external = scenario.controller == 'external'  # the user's controller flies the vehicles, not ours
         self.flown = flown_vehicles(scenario, vehicles)
         self.controlled = [v for v in self.flown if v.own_commands]
         self.timeout = startup_timeout(len(self.flown))
@@ -115,23 +117,27 @@ class Suite:
             probe.subscribe(ODOM.under(namespace), Odometry, qos=1, keep=False,
                             callback=lambda msg, ns=namespace: self.latest.__setitem__(ns, msg))
         self._start(bench_launch(self.output / 'recording', self.flown, self.lockstep))
-        if self.controlled:
+        if self.controlled and not self.external:
             self._start(controllers_launch(self.controlled, self.scenario.mode, self.lockstep, self.busy_wait))
         publishers = [probe.publisher(f'{v.namespace}/setpoint', PoseStamped, SETPOINT_QOS_DEPTH)
                       for v in self.controlled]
-        def unsubscribed() -> list[str]:
-            return [f'{v.namespace.strip("/")}_controller' for v, p in zip(self.controlled, publishers)
-                    if p.get_subscription_count() == 0]
+        if self.external:
+            self._wait_for_external_controllers(publishers)
+            self._queue_setpoints(publishers)  # reliable, to a matched subscriber: they arrive, none is lost
+        else:
+            def unsubscribed() -> list[str]:
+                return [f'{v.namespace.strip("/")}_controller' for v, p in zip(self.controlled, publishers)
+                        if p.get_subscription_count() == 0]
 
-        self._wait_naming(unsubscribed, 'to subscribe to its setpoint topic')
-        self._queue_setpoints(publishers)
-        each = len(self.scenario.setpoints)
+            self._wait_naming(unsubscribed, 'to subscribe to its setpoint topic')
+            self._queue_setpoints(publishers)
+            each = len(self.scenario.setpoints)
 
-        def short() -> list[str]:
-            return [f'{v.namespace.strip("/")}_controller' for v in self.controlled
-                    if self.watch.queued_setpoints.get(v.namespace, 0) < each]
+            def short() -> list[str]:
+                return [f'{v.namespace.strip("/")}_controller' for v in self.controlled
+                        if self.watch.queued_setpoints.get(v.namespace, 0) < each]
 
-        self._wait_naming(short, f'to queue its {each} setpoints')
+            self._wait_naming(short, f'to queue its {each} setpoints')
         self._start(world_launch(self.flown, self.lockstep, self.busy_wait, self._hold_times()[0], self.scenario.wind))
         if not self.lockstep:
             # Free-running time does not wait for anyone: let the bench hear every vehicle first.
@@ -141,6 +147,28 @@ class Suite:
             result = probe.set_parameter(WORLD, 'paused', False, timeout=self.timeout)
             if not result.successful:
                 raise RuntimeError(f'{WORLD} refused to resume: {result.reason}')
+
+    def _wait_for_external_controllers(self, setpoints: list) -> None:
+        """Say what a controller of each vehicle must read and answer, then wait (bounded, as every start-up
+        wait) until each vehicle has a publisher of its commands and a subscriber of its setpoints."""
+        assert self.probe is not None
+        for vehicle in self.controlled:
+            print(external_contract(vehicle.namespace, self.rotor_counts[vehicle.namespace], self.lockstep),
+                  flush=True)
+
+        def uncontrolled() -> list[str]:
+            return [v.namespace for v, setpoint in zip(self.controlled, setpoints)
+                    if not self.probe.node.count_publishers(COMMAND.under(v.namespace))
+                    or not setpoint.get_subscription_count()]
+
+        try:
+            self.probe.spin_until(lambda: not uncontrolled(), self.timeout, 'external controllers',
+                                  watch=self.processes)
+        except TimeoutError:
+            late = uncontrolled()
+            raise TimeoutError(f'nobody controls {", ".join(late[:8])}{" and others" if len(late) > 8 else ""}: no '
+                               f'publisher of command/motor_speed and subscriber of setpoint within '
+                               f'{self.timeout:g} s (the start-up timeout for {len(self.flown)} vehicle(s))') from None
 
     def _wait_naming(self, missing: Callable[[], list[str]], what: str) -> None:
         """Spin until missing() is empty; a timeout names each node still missing and what it did not do."""
