@@ -26,7 +26,7 @@ rclpy.spin(node)
 '''
 
 
-def test_our_controller_passes(domain_id, start_node, tmp_path):
+def test_our_controller_passes_under_load(domain_id, start_node, tmp_path, busy_cores):
     start_node('hexa_control', 'controller_node', ros_args=[
         '-r', '__ns:=/hexa1', '--params-file', str(vehicle_path('firefly.yaml')),
         '--params-file', str(share('hexa_control', 'config', 'controller.yaml'))],
@@ -37,7 +37,7 @@ def test_our_controller_passes(domain_id, start_node, tmp_path):
     assert '501 states answered in 2 s' in verdict.detail  # t = 0 .. 2 s at 250 Hz, each exactly once
 
 
-def test_a_controller_that_stamps_ahead_stalls_the_world_and_is_told_which_rule(domain_id, tmp_path):
+def test_a_controller_that_stamps_ahead_stalls_the_world_and_is_told_which_rule(domain_id, tmp_path, busy_cores):
     ahead = subprocess.Popen([sys.executable, '-c', AHEAD], env=ros_environment(domain_id))
     try:
         verdict = check_controller('/hexa1', domain_id, seconds=1.0, stall_after=3.0, log_folder=tmp_path)

@@ -1,6 +1,7 @@
 """examples/hexa_geometric_controller, a controller of a different design written against the documented
 topics only: it imports nothing of ours, builds with colcon, keeps the lockstep contract, and flies the
-`waypoints` scenario through `--controller external` to the bounds our own controller is held to."""
+`waypoints` scenario through `--controller external` to the bounds our own controller is held to; the
+flights under two busy loops, as CI shares its cores."""
 
 import ast
 import os
@@ -69,7 +70,7 @@ def _stop(process):
         process.wait()
 
 
-def test_the_example_keeps_the_lockstep_contract(built_example, domain_id, tmp_path):
+def test_the_example_keeps_the_lockstep_contract(built_example, domain_id, tmp_path, busy_cores):
     process = _start(built_example, domain_id, tmp_path)
     try:
         verdict = check_controller('/hexa1', domain_id, seconds=2.0, log_folder=tmp_path)
@@ -79,7 +80,7 @@ def test_the_example_keeps_the_lockstep_contract(built_example, domain_id, tmp_p
     assert verdict.passed, str(verdict)
 
 
-def test_the_example_flies_the_waypoints_to_our_controllers_bounds(built_example, domain_id, tmp_path):
+def test_the_example_flies_the_waypoints_to_our_controllers_bounds(built_example, domain_id, tmp_path, busy_cores):
     process = _start(built_example, domain_id, tmp_path)
     try:
         result = _suite(domain_id, 'waypoints', '--controller', 'external', '--output', str(tmp_path / 'lee'))

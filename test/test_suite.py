@@ -86,9 +86,11 @@ def test_gusty_flies_in_the_wind_and_records_every_state_of_it(domain_id, tmp_pa
     assert (tmp_path / 'gusty' / 'flight.png').read_bytes()[:4] == b'\x89PNG'
 
 
-def test_a_controller_of_your_own_flies_the_waypoints_through_controller_external(domain_id, start_node, tmp_path):
+def test_a_controller_of_your_own_flies_the_waypoints_through_controller_external(domain_id, start_node, tmp_path,
+                                                                                  busy_cores):
     """hexa_suite starts no controller: it says what each vehicle needs and waits for one. Ours, started here
-    by hand as a user would start theirs, flies the square to the same bounds as when the suite starts it."""
+    by hand as a user would start theirs, flies the square to the same bounds as when the suite starts it,
+    under two busy loops."""
     from hexa_bench.bringup.graph import share, vehicle_path
 
     start_node('hexa_control', 'controller_node', ros_args=[
