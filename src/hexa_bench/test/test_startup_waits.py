@@ -61,3 +61,15 @@ def test_an_external_run_names_the_vehicles_nobody_controls_and_says_what_each_n
     assert said.count('--controller external: for /hexa') == 3
     assert ('read /hexa2/odom (nav_msgs/msg/Odometry) and /hexa2/setpoint' in said
             and 'on /hexa2/command/motor_speed (sensor_msgs/msg/JointState: velocity = 6 rotor speeds' in said)
+
+
+def test_in_moving_air_the_bench_must_hold_each_vehicles_wind_as_it_holds_its_states():
+    from hexa_bench.bringup.scenario import FlownVehicle
+    from hexa_bench.bringup.watch import RunWatch
+
+    flown = [FlownVehicle('/hexa1', (0.0, 0.0, 0.0))]
+    for wind, expected_wind in ((False, None), (True, 401)):
+        watch = RunWatch(flown, 1.6, wind=wind)
+        watch.world_counts = {'/hexa1': {'states_published': '401', 'command_stamps_accepted': '401'}}
+        expected = watch.expected_counts()
+        assert expected['/hexa1/odom'] == 401 and expected.get('/hexa1/wind') == expected_wind

@@ -76,7 +76,7 @@ class Suite:
         # Newest odometry per vehicle (every vehicle, or only the first, which the status line shows)
         self.latest: dict[str, Odometry | None] = {
             v.namespace: None for v in (self.flown if follow_every_vehicle else self.flown[:1])}
-        self.watch = RunWatch(self.flown, scenario.duration)
+        self.watch = RunWatch(self.flown, scenario.duration, wind=bool(scenario.wind))
 
     def __enter__(self) -> Suite:
         self.logs.mkdir(parents=True, exist_ok=True)
