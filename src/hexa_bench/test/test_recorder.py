@@ -7,6 +7,7 @@ import sys
 import threading
 import time
 
+import pytest
 from rosbags.highlevel import AnyReader
 
 from hexa_bench.recording.bag_recovery import is_whole, recover_cut_bag
@@ -124,3 +125,28 @@ def test_a_file_cut_at_any_byte_reads_and_recovers_to_a_prefix_of_its_messages(t
             assert f'message_count: {len(stamps)}' in (cut_bag / 'metadata.yaml').read_text()
     # Every message whose record ends before the cut is kept: the counts climb one by one to all 25.
     assert sorted(set(kept)) == list(range(26)) and kept == sorted(kept)
+
+
+def test_the_cut_file_is_kept_and_a_file_that_is_no_mcap_is_refused_and_left_alone(tmp_path):
+    from hexa_bench.recording.bag_recovery import NotAnMcapFileError, main
+
+    recorder = BagRecorder(tmp_path / 'bag')
+    for k in range(5):
+        recorder.write('/header', 'std_msgs/msg/Header', _header(k), k)
+    recorder.checkpoint()
+    cut = (tmp_path / 'bag' / 'bag.mcap').read_bytes()[:-3]
+    (tmp_path / 'bag' / 'bag.mcap').write_bytes(cut)
+    recovery = recover_cut_bag(tmp_path / 'bag')
+    assert recovery.kept.read_bytes() == cut and recovery.messages == 4  # the cut one kept; its last record cut
+    assert _stamps_as_rosbags_reads_them(tmp_path / 'bag') == list(range(4))
+    garbage = tmp_path / 'garbage'
+    garbage.mkdir()
+    (garbage / 'metadata.yaml').write_text('x')
+    (garbage / 'bag.mcap').write_bytes(b'not an mcap file at all, just bytes')
+    with pytest.raises(NotAnMcapFileError, match='not an MCAP file'):
+        recover_cut_bag(garbage)
+    assert (garbage / 'bag.mcap').read_bytes() == b'not an mcap file at all, just bytes'
+    (tmp_path / 'empty').mkdir()
+    (tmp_path / 'empty' / 'metadata.yaml').write_text('x')
+    assert main([str(garbage)]) == 1 and main([str(tmp_path / 'empty')]) == 1 and main([]) == 2
+

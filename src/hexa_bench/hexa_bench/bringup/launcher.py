@@ -185,9 +185,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         marks.append(time.monotonic())
         flown, world_counts, detections = suite.flown, suite.watch.world_counts, suite.watch.failures_detected
     stop_signals.raise_if_stopped()  # a signal during the stop: every node is down now
-    for recovery in recover_recording(output / 'recording' / 'bag'):  # a bench that could not close its bag
-        print(f'hexa_suite: the bench did not close {recovery.path.parent.name}: kept its {recovery.messages} whole '
-              'messages and made it a whole bag again', file=sys.stderr)
+    try:
+        for recovery in recover_recording(output / 'recording' / 'bag'):  # a bench that could not close its bag
+            print(f'hexa_suite: the bench did not close {recovery.path.parent.name}: kept its {recovery.messages} '
+                  f'whole messages and made it a whole bag again (the cut file is {recovery.kept.name})',
+                  file=sys.stderr)
+    except (OSError, ValueError) as error:  # the summary below says what the bag lacks
+        print(f'hexa_suite: could not recover the bag: {error}', file=sys.stderr)
     summary = summarise(scenario, flown, output / 'recording' / 'bag', world_counts, lockstep=not args.real_time,
                         strict=args.strict, stop_codes=codes, detections=detections)
     if failure:

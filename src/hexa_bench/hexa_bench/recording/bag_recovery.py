@@ -4,8 +4,10 @@ The recorder appends one record per message and writes the summary and footer on
 close (`recorder`), so a recorder killed with SIGKILL leaves a file that ends after its last
 flushed record, or inside one, with no footer. Reading it record by record keeps every whole
 record; the cut one, if any, is dropped (the reader raises at its end). The recovered file
-(summary and footer written) replaces the cut one atomically, and metadata.yaml is rewritten
-with what it really holds, so rosbags, `ros2 bag` and Foxglove open it as any bag.
+(summary and footer written) takes the cut one's place atomically, the cut one is kept beside it
+as `<name>.mcap.cut` (nothing of a user's is thrown away), and metadata.yaml is rewritten with
+what it really holds, so rosbags, `ros2 bag` and Foxglove open it as any bag. A file that does
+not begin as an MCAP file does is refused (`NotAnMcapFileError`) and left as it is.
 
     python -m hexa_bench.recording.bag_recovery BAG_FOLDER   # a bag, or a recording of parts
 """
@@ -28,6 +30,10 @@ from hexa_bench.recording.bag_metadata import LIBRARY, TopicRecord, recording_pa
 MAGIC = b'\x89MCAP0\r\n'  # the MCAP file's first and last eight bytes
 
 
+class NotAnMcapFileError(ValueError):
+    """A bag's file that is not an MCAP file, whole or cut: nothing is recovered from it, and it is left alone."""
+
+
 @dataclass(frozen=True)
 class Recovery:
     """What a recovery kept of a cut file."""
@@ -35,6 +41,7 @@ class Recovery:
     path: Path
     messages: int  # whole message records kept
     cut_size: int  # bytes of the cut file
+    kept: Path  # the cut file, as it was
 
 
 def is_whole(path: Path) -> bool:
@@ -89,6 +96,10 @@ def recover_cut_bag(bag: Path) -> Recovery | None:
     path = mcap_file(bag)
     if is_whole(path):
         return None
+    with path.open('rb') as file:
+        start = file.read(len(MAGIC))
+    if not MAGIC.startswith(start):  # a file cut inside its magic is a prefix of it
+        raise NotAnMcapFileError(f'{path}: not an MCAP file (it begins {start!r}); left as it is')
     staged = path.with_suffix('.mcap.recovering')
     topics: dict[int, TopicRecord] = {}
     schemas: dict[int, tuple[int, str]] = {}  # source schema id -> (recovered id, type name)
@@ -112,9 +123,11 @@ def recover_cut_bag(bag: Path) -> Recovery | None:
                 kept += 1
         writer.finish()
     cut_size = path.stat().st_size
+    original = path.with_suffix('.mcap.cut')
+    path.replace(original)
     staged.replace(path)
     write_metadata(bag, path.name, list(topics.values()))
-    return Recovery(path, kept, cut_size)
+    return Recovery(path, kept, cut_size, original)
 
 
 def recover_recording(path: Path) -> list[Recovery]:
@@ -131,12 +144,18 @@ def main(argv: list[str] | None = None) -> int:
     if not parts:
         print(f'bag_recovery: no bag (metadata.yaml) in {args[0]}', file=sys.stderr)
         return 2
+    status = 0
     for part in parts:
-        recovery = recover_cut_bag(part)
+        try:
+            recovery = recover_cut_bag(part)
+        except (OSError, ValueError) as error:  # no .mcap, not an MCAP file, unreadable
+            print(f'bag_recovery: {error}', file=sys.stderr)
+            status = 1
+            continue
         print(f'{part}: whole, nothing to do' if recovery is None else
               f'{recovery.path}: recovered {recovery.messages} whole messages of a file cut at '
-              f'{recovery.cut_size} bytes')
-    return 0
+              f'{recovery.cut_size} bytes (kept as {recovery.kept.name})')
+    return status
 
 
 if __name__ == '__main__':
