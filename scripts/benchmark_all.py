@@ -174,18 +174,13 @@ def main() -> int:
     args = parser.parse_args()
     sections, verdicts = [], []
 
-    text, found = run_script('benchmark_core.py')
-    sections.append(('Core step and controller update (`benchmark.sh core`)', text))
-    verdicts += found
-    text, found = run_script('benchmark_node.py')
-    sections.append(('Dynamics node (`benchmark.sh node`)', text))
-    verdicts += found
-    text, found = run_script('benchmark_wind.py')
-    sections.append(('In moving air (`benchmark.sh wind`)', text))
-    verdicts += found
-    text, found = run_script('benchmark_bag_recovery.py')
-    sections.append(('Bag recovery (`benchmark.sh recovery`)', text))
-    verdicts += found
+    for script, title in (('benchmark_core.py', 'Core step and controller update (`benchmark.sh core`)'),
+                          ('benchmark_node.py', 'Dynamics node (`benchmark.sh node`)'),
+                          ('benchmark_wind.py', 'In moving air (`benchmark.sh wind`)'),
+                          ('benchmark_bag_recovery.py', 'Bag recovery (`benchmark.sh recovery`)')):
+        text, found = run_script(script)
+        sections.append((title, text))
+        verdicts += found
 
     # Before (rclpy's SingleThreadedExecutor) and after (LeanExecutor, then with a busy wait),
     # interleaved in one run so that every variant sees the same machine.

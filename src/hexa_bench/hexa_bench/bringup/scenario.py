@@ -30,6 +30,7 @@ from typing import Any
 import yaml
 
 from hexa_bench.bringup.faults import FaultEvent, parse_faults
+from hexa_bench.bringup.values import number, vector
 from hexa_bench.bringup.wind import parse_wind
 
 MAX_OFFSET = 1e4  # m: setpoint positions and altitudes, relative to the start
@@ -176,7 +177,7 @@ def _setpoint(path: Path, line: int, entry: Any, mode: str, *, previous_t: float
     unknown = set(entry) - SETPOINT_KEYS
     if unknown:
         raise fail(f'unknown setpoint key {sorted(unknown)[0]!r}; known: {sorted(SETPOINT_KEYS)}')
-    t = _number(entry['t'], 't', fail)
+    t = number(entry['t'], 't', fail)
     if not 0.0 <= t <= duration:
         raise fail(f't must be in [0, duration = {duration:g}] s (a later setpoint would never be flown), got {t}')
     if t <= previous_t:
@@ -185,11 +186,11 @@ def _setpoint(path: Path, line: int, entry: Any, mode: str, *, previous_t: float
     if mode == 'position':
         if 'position' not in entry or 'attitude_deg' in entry or 'flip_duration' in entry:
             raise fail('position mode setpoints take position: [x, y, z] and optionally yaw_deg')
-        return [TimedSetpoint(t, _vector(entry['position'], 'position', fail, MAX_OFFSET),
-                              math.radians(_number(entry.get('yaw_deg', 0.0), 'yaw_deg', fail, 720.0)))]
-    altitude = _number(entry.get('altitude', 0.0), 'altitude', fail, MAX_OFFSET)
+        return [TimedSetpoint(t, vector(entry['position'], 'position', fail, MAX_OFFSET),
+                              math.radians(number(entry.get('yaw_deg', 0.0), 'yaw_deg', fail, 720.0)))]
+    altitude = number(entry.get('altitude', 0.0), 'altitude', fail, MAX_OFFSET)
     if 'flip_duration' in entry:
-        duration = _number(entry['flip_duration'], 'flip_duration', fail)
+        duration = number(entry['flip_duration'], 'flip_duration', fail)
         if not 0.5 <= duration <= 10.0:
             raise fail(f'flip_duration must be in [0.5, 10] s, got {duration}')
         if t + duration > flight:
@@ -197,7 +198,7 @@ def _setpoint(path: Path, line: int, entry: Any, mode: str, *, previous_t: float
         return flip_trajectory(t, duration, altitude)
     if 'attitude_deg' not in entry:
         raise fail('attitude mode setpoints take attitude_deg: [roll, pitch, yaw] and altitude, or flip_duration')
-    roll, pitch, yaw = (math.radians(v) for v in _vector(entry['attitude_deg'], 'attitude_deg', fail, 720.0))
+    roll, pitch, yaw = (math.radians(v) for v in vector(entry['attitude_deg'], 'attitude_deg', fail, 720.0))
     return [TimedSetpoint(t, (0.0, 0.0, altitude), yaw, (roll, pitch, yaw))]
 
 
@@ -211,20 +212,6 @@ def flip_trajectory(start: float, duration: float, altitude: float, rate: float 
         # Nose up is negative pitch about y in FLU; the attitude is given as ENU roll, pitch, yaw.
         points.append(TimedSetpoint(start + k / rate, (0.0, 0.0, altitude), 0.0, (0.0, -angle, 0.0)))
     return points
-
-
-def _number(value: Any, name: str, fail, bound: float = math.inf) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise fail(f'{name} must be a finite number, got {value!r}')
-    if abs(value) > bound:
-        raise fail(f'{name} must be within ±{bound:g}, got {value!r}')
-    return float(value)
-
-
-def _vector(value: Any, name: str, fail, bound: float = math.inf) -> tuple[float, float, float]:
-    if not isinstance(value, list) or len(value) != 3:
-        raise fail(f'{name} must be a list of three numbers, got {value!r}')
-    return tuple(_number(v, name, fail, bound) for v in value)  # type: ignore[return-value]
 
 
 def _line_numbers(node: Any) -> dict[str, int]:

@@ -20,6 +20,7 @@ import math
 from collections.abc import Callable
 from typing import Any
 
+from hexa_bench.bringup.values import number, vector
 from hexa_dynamics.physics.wind import MAX_WIND, turbulence_level
 from hexa_dynamics.physics.world_parameters import WorldParameters
 
@@ -34,8 +35,8 @@ def parse_wind(value: Any, duration: float, fail: Callable[[str], Exception]) ->
     if not isinstance(value, dict) or set(value) - WIND_KEYS:
         unknown = sorted(set(value) - WIND_KEYS) if isinstance(value, dict) else []
         raise fail(f'wind must be a mapping of {sorted(WIND_KEYS)}' + (f'; unknown {unknown[0]!r}' if unknown else ''))
-    parameters: dict[str, Any] = {'wind': True, 'wind_mean': _vector(value.get('mean', [0.0, 0.0, 0.0]),
-                                                                     'wind: mean', fail)}
+    mean = vector(value.get('mean', [0.0, 0.0, 0.0]), 'wind: mean', fail, MAX_WIND, ' m/s')
+    parameters: dict[str, Any] = {'wind': True, 'wind_mean': list(mean)}
     turbulence = value.get('turbulence', 0.0)
     try:
         parameters['wind_turbulence'] = turbulence_level(turbulence) if not isinstance(turbulence, bool) else None
@@ -48,7 +49,7 @@ def parse_wind(value: Any, duration: float, fail: Callable[[str], Exception]) ->
         raise fail(f'wind: seed must be a whole number in [0, 2^62], got {seed!r}')
     parameters['wind_seed'] = seed
     if 'airspeed_floor' in value:
-        parameters['wind_airspeed_floor'] = _number(value['airspeed_floor'], 'wind: airspeed_floor', fail)
+        parameters['wind_airspeed_floor'] = number(value['airspeed_floor'], 'wind: airspeed_floor', fail)
     gusts = value.get('gusts', [])
     if not isinstance(gusts, list):
         raise fail(f'wind: gusts must be a list of {sorted(GUST_KEYS)} mappings, got {gusts!r}')
@@ -57,32 +58,17 @@ def parse_wind(value: Any, duration: float, fail: Callable[[str], Exception]) ->
         name = f'wind: gust {index + 1}'
         if not isinstance(gust, dict) or set(gust) - GUST_KEYS or not {'t', 'amplitude', 'length'} <= set(gust):
             raise fail(f'{name} must be a mapping with t, amplitude and length (and hold), got {gust!r}')
-        start = _number(gust['t'], f'{name}: t', fail)
+        start = number(gust['t'], f'{name}: t', fail)
         if not 0.0 <= start < duration:
             raise fail(f'{name}: t must be within the flight, [0, {duration:g}) s, got {start!r}')
-        hold = _number(gust.get('hold', 0.0), f'{name}: hold', fail)
+        hold = number(gust.get('hold', 0.0), f'{name}: hold', fail)
         if hold < 0.0:
             raise fail(f'{name}: hold must be >= 0 s (0 or left out: the gust stays), got {hold!r}')
-        flat += [start, *_vector(gust['amplitude'], f'{name}: amplitude', fail),
-                 _number(gust['length'], f'{name}: length', fail), hold]
+        flat += [start, *vector(gust['amplitude'], f'{name}: amplitude', fail, MAX_WIND, ' m/s'),
+                 number(gust['length'], f'{name}: length', fail), hold]
     parameters['wind_gusts'] = flat
     try:
         WorldParameters(**parameters)
     except ValueError as error:
         raise fail(f'wind: {error}') from None
     return parameters
-
-
-def _number(value: Any, name: str, fail: Callable[[str], Exception]) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise fail(f'{name} must be a finite number, got {value!r}')
-    return float(value)
-
-
-def _vector(value: Any, name: str, fail: Callable[[str], Exception]) -> list[float]:
-    if not isinstance(value, list) or len(value) != 3:
-        raise fail(f'{name} must be a list of three numbers [east, north, up] m/s, got {value!r}')
-    vector = [_number(v, name, fail) for v in value]
-    if any(abs(v) > MAX_WIND for v in vector):
-        raise fail(f'{name} must be within ±{MAX_WIND:g} m/s per component, got {value!r}')
-    return vector
