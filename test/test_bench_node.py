@@ -113,6 +113,33 @@ def test_killed_bench_leaves_readable_bags(probe, start_node, tmp_path):
         assert parts and count > (1000 if sig is signal.SIGKILL else 1500)
 
 
+def test_the_bench_says_which_command_publishers_it_is_matched_to(probe, start_node, tmp_path):
+    """The suite starts the world only once the bench is matched to each controller (a bench that only
+    saw the publisher in the graph lost the first 13 commands of an external controller in CI);
+    a best-effort publisher, which the bench's reliable subscription never matches, stays at 0."""
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+
+    from hexa_bench.recording.recorded_topics import matched_publishers
+
+    bench = start_node('hexa_bench', 'bench_node', parameters={'output_dir': str(tmp_path / 'bench'),
+                                                               'vehicles': ['/a', '/b']})
+    diagnostics = probe.subscribe('/diagnostics', DiagnosticArray)
+    probe.publisher('/a/command/motor_speed', JointState, QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
+    probe.publisher('/b/command/motor_speed', JointState,
+                    QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT))
+
+    def said() -> dict[str, int]:
+        values = [diagnostic_values(m, 'hexa_bench') for m in diagnostics]
+        return matched_publishers(next((v for v in reversed(values) if v), {}))
+
+    probe.spin_until(lambda: said().get('/a/command/motor_speed', 0) == 1, STARTUP, 'the bench matched to /a',
+                     watch=[bench])
+    diagnostics.clear()
+    probe.spin_until(lambda: bool(said()), 10.0, 'one more bench status', watch=[bench])
+    assert said() == {'/a/command/motor_speed': 1, '/b/command/motor_speed': 0}
+    assert bench.stop() == 0
+
+
 def test_unwritable_output_folder_stops_the_bench_at_start(start_node, tmp_path):
     blocker = tmp_path / 'a_file'
     blocker.write_text('')

@@ -60,7 +60,7 @@ def test_an_external_run_names_the_vehicles_nobody_controls_and_says_what_each_n
     said = capsys.readouterr().out
     assert said.count('--controller external: for /hexa') == 3
     assert ('read /hexa2/odom (nav_msgs/msg/Odometry) and /hexa2/setpoint' in said
-            and 'on /hexa2/command/motor_speed (sensor_msgs/msg/JointState: velocity = 6 rotor speeds' in said)
+            and 'on /hexa2/command/motor_speed (sensor_msgs/msg/JointState, reliable: velocity = 6 rotor' in said)
 
 
 def test_in_moving_air_the_bench_must_hold_each_vehicles_wind_as_it_holds_its_states():
@@ -73,3 +73,20 @@ def test_in_moving_air_the_bench_must_hold_each_vehicles_wind_as_it_holds_its_st
         watch.world_counts = {'/hexa1': {'states_published': '401', 'command_stamps_accepted': '401'}}
         expected = watch.expected_counts()
         assert expected['/hexa1/odom'] == 401 and expected.get('/hexa1/wind') == expected_wind
+
+
+def test_the_world_waits_for_the_bench_to_be_matched_to_each_controller():
+    """What the bench last said on /diagnostics decides: a controller it is not matched to is named."""
+    from hexa_bench.bringup.scenario import FlownVehicle
+    from hexa_bench.bringup.watch import RunWatch
+    from hexa_common.ros.diagnostics import diagnostics_msg
+
+    flown = [FlownVehicle('/hexa1', (0.0, 0.0, 0.0)), FlownVehicle('/hexa2', (1.0, 0.0, 0.0)),
+             FlownVehicle('/hexa1_euler', (0.0, 0.0, 0.0), own_commands=False)]
+    watch = RunWatch(flown, 1.0)
+    assert watch.unheard_controllers() == ['/hexa1/command/motor_speed', '/hexa2/command/motor_speed']
+    values = {'publishers /hexa1/command/motor_speed': 1, 'publishers /hexa2/command/motor_speed': 0,
+              'publishers /hexa1_euler/command/motor_speed': 0, 'messages /hexa1/odom': 3}
+    watch.on_diagnostics(diagnostics_msg(0, '/hexa_bench: recorder', '/', b'\x00', 'recording', values=values))
+    assert watch.unheard_controllers() == ['/hexa2/command/motor_speed']  # the shadow has no controller of its own
+    assert watch.bench_counts == {'/hexa1/odom': 3}

@@ -2,7 +2,9 @@
 
 The suite then starts the world, the bench and the setpoints but no controller of its own, and
 waits, as long as any start-up wait, for each vehicle to have a publisher of its commands and a
-subscriber of its setpoints (`Suite._wait_for_external_controllers`); in lockstep the world waits
+subscriber of its setpoints (`Suite._wait_for_external_controllers`), and for the bench to be matched
+to that publisher (reliable: the bench records every command, and a best-effort one never matches
+it); in lockstep the world waits
 for every answer, so a slow controller slows the run and loses nothing.
 """
 
@@ -18,5 +20,5 @@ def external_contract(namespace: str, rotors: int, lockstep: bool) -> str:
               'waits for it before it steps)' if lockstep else 'at its own pace (header.stamp 0 or the sim time)')
     return (f'hexa_suite: --controller external: for {namespace}, read {ODOM.under(namespace)} ({ODOM.type_name}) and '
             f'{SETPOINT.under(namespace)} ({SETPOINT.type_name}, queued before t = 0), answer {answer} on '
-            f'{COMMAND.under(namespace)} ({COMMAND.type_name}: velocity = {rotors} rotor speeds, rad/s); the rotor '
-            f'layout is on {ROBOT_DESCRIPTION.under(namespace)}; use sim time (/clock)')
+            f'{COMMAND.under(namespace)} ({COMMAND.type_name}, reliable: velocity = {rotors} rotor speeds, rad/s); '
+            f'the rotor layout is on {ROBOT_DESCRIPTION.under(namespace)}; use sim time (/clock)')

@@ -138,6 +138,10 @@ class Suite:
                         if self.watch.queued_setpoints.get(v.namespace, 0) < each]
 
             self._wait_naming(short, f'to queue its {each} setpoints')
+        # The world's first state is answered at once: the bench must already be matched to each vehicle's
+        # controller, or it would not hold those first commands (a best-effort publisher never matches it).
+        self._wait_naming(lambda: [f'bench, for {topic}' for topic in self.watch.unheard_controllers()],
+                          'to match a reliable publisher of the commands')
         self._start(world_launch(self.flown, self.lockstep, self.busy_wait, self._hold_times()[0], self.scenario.wind))
         if not self.lockstep:
             # Free-running time does not wait for anyone: let the bench hear every vehicle first.

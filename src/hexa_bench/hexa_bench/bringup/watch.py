@@ -12,7 +12,7 @@ from typing import Any
 
 from hexa_bench.bringup.flight_summary import setpoint_error, target_at
 from hexa_bench.bringup.scenario import FlownVehicle, Scenario
-from hexa_bench.recording.recorded_topics import COMMAND_TOPIC, STATE_TOPIC_NAMES, recorded_counts
+from hexa_bench.recording.recorded_topics import COMMAND_TOPIC, STATE_TOPIC_NAMES, matched_publishers, recorded_counts
 from hexa_common.ros.conversions import ns_from_time
 from hexa_common.ros.diagnostics import status_values
 from hexa_common.ros.interface import WIND, topic_in
@@ -30,6 +30,7 @@ class RunWatch:
         self.world_counts: dict[str, dict[str, str]] = {}  # per vehicle, its newest /diagnostics values
         self.world_status: dict[str, str] = {}
         self.bench_counts: dict[str, int] = {}  # messages the bench holds, by topic, as it last said
+        self.bench_publishers: dict[str, int] = {}  # command publishers matched to the bench, by topic
         self.queued_setpoints: dict[str, int] = {}  # per controller, as it last said
         self.failures_detected: dict[str, float] = {}  # per controller, when it first found a stopped rotor, s
         self.clock_ns = -1
@@ -50,6 +51,7 @@ class RunWatch:
                     self.failures_detected[status.hardware_id] = float(values['first_failure_detected_s'])
             elif 'hexa_bench' in status.name:
                 self.bench_counts = recorded_counts(values)
+                self.bench_publishers = matched_publishers(values)
 
     @property
     def sim_time(self) -> float:
@@ -73,6 +75,11 @@ class RunWatch:
             if vehicle.own_commands:
                 expected[topic_in(vehicle.namespace, COMMAND_TOPIC)] = int(counts.get('command_stamps_accepted', 0))
         return expected
+
+    def unheard_controllers(self) -> list[str]:
+        """The command topics of the controlled vehicles that no publisher is matched to at the bench yet."""
+        return [topic for topic in (topic_in(v.namespace, COMMAND_TOPIC) for v in self.flown if v.own_commands)
+                if not self.bench_publishers.get(topic, 0)]
 
     def bench_holds(self, expected: dict[str, int]) -> bool:
         return all(self.bench_counts.get(topic, 0) >= n for topic, n in expected.items())

@@ -27,6 +27,7 @@ from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.subscription import Subscription
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Header, String
@@ -38,7 +39,13 @@ from hexa_bench.folders import ensure_writable
 from hexa_bench.recording.divergence import PoseSample, write_divergence, write_poses
 from hexa_bench.recording.ledger import RecordLedger
 from hexa_bench.recording.parameters import BenchParameters
-from hexa_bench.recording.recorded_topics import COMMAND_TOPIC, COUNT_PREFIX, STATE_TOPIC_NAMES, VEHICLE_TOPICS
+from hexa_bench.recording.recorded_topics import (
+    COMMAND_TOPIC,
+    COUNT_PREFIX,
+    PUBLISHERS_PREFIX,
+    STATE_TOPIC_NAMES,
+    VEHICLE_TOPICS,
+)
 from hexa_bench.recording.recorder import CHECKPOINT_PERIOD, BagRecorder
 from hexa_common.ros.cdr.layout import serialized_stamp_ns
 from hexa_common.ros.cdr.tf_message import serialized_tf_stamp_ns
@@ -96,21 +103,25 @@ class BenchNode(Node):
                                                    RECORDED_QOS)
         self._recorded_msg = Header(frame_id=self.get_fully_qualified_name())
         self._say_recorded = False  # the word is due after this executor pass
+        self._recorded_subscriptions: dict[str, Subscription] = {}  # the recorded topics with stamps, by name
         for vehicle in parameters.vehicles:
             for name, type_name in VEHICLE_TOPICS:
                 topic = topic_in(vehicle, name)
                 pose_of = vehicle if name == ODOM.name else None
-                self.create_subscription(MESSAGE_CLASSES[type_name], topic,
-                                         self._recorder_callback(topic, type_name, pose_of), RECORD_QOS, raw=True)
+                self._recorded_subscriptions[topic] = self.create_subscription(
+                    MESSAGE_CLASSES[type_name], topic, self._recorder_callback(topic, type_name, pose_of),
+                    RECORD_QOS, raw=True)
         if parameters.record_clock:
-            self.create_subscription(ClockMsg, CLOCK.name, self._recorder_callback(CLOCK.name, CLOCK.type_name),
-                                     RECORD_QOS, raw=True)
+            self._recorded_subscriptions[CLOCK.name] = self.create_subscription(
+                ClockMsg, CLOCK.name, self._recorder_callback(CLOCK.name, CLOCK.type_name), RECORD_QOS, raw=True)
         if parameters.record_tf:
-            self.create_subscription(TFMessage, TF.name, self._recorder_callback(
-                TF.name, TF.type_name, stamp_of=serialized_tf_stamp_ns), RECORD_QOS, raw=True)
+            self._recorded_subscriptions[TF.name] = self.create_subscription(
+                TFMessage, TF.name, self._recorder_callback(TF.name, TF.type_name, stamp_of=serialized_tf_stamp_ns),
+                RECORD_QOS, raw=True)
             for topic, type_name, kind in [(TF_STATIC.name, TF_STATIC.type_name, TFMessage)] + [
                     (ROBOT_DESCRIPTION.under(v), ROBOT_DESCRIPTION.type_name, String) for v in parameters.vehicles]:
                 self.create_subscription(kind, topic, self._latched_callback(topic, type_name), LATCHED_QOS, raw=True)
+        self._command_topics = [topic_in(v, COMMAND_TOPIC) for v in parameters.vehicles]
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS.name, DIAGNOSTICS.qos)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(0.5, self._publish_diagnostics, clock=steady)
@@ -145,9 +156,15 @@ class BenchNode(Node):
                 self._recorder.write(topic, type_name, data, self.get_clock().now().nanoseconds)
                 if pose_of is not None:
                     self._poses[pose_of].append(pose_sample(data))
-            if self._ledger.advance(lambda t: self.count_publishers(t) > 0):  # only once the message is in the bag
+            if self._ledger.advance(self._matched):  # only once the message is in the bag
                 self._say_recorded = True
         return on_message
+
+    def _matched(self, topic: str) -> bool:
+        """Whether a publisher of the topic is matched to our subscription: from then on none of its
+        messages is missed, so the ledger waits for them (the graph's count of publishers can
+        know one before the subscription is matched to it)."""
+        return self._recorded_subscriptions[topic].get_publisher_count() > 0
 
     def after_spin_once(self) -> None:
         """Say how far the bag holds every state, once per executor pass however many periods the pass
@@ -167,7 +184,10 @@ class BenchNode(Node):
         values = {'recording': self._settings.recording, 'bag': str(self._output / 'bag'),
                   'recorded_stamp_ns': self._ledger.recorded_ns,
                   **{f'{COUNT_PREFIX}{topic}': count for topic, count in sorted(self._recorder.counts.items())},
-                  **{f'repeats {topic}': count for topic, count in sorted(self._ledger.repeats.items()) if count}}
+                  **{f'repeats {topic}': count for topic, count in sorted(self._ledger.repeats.items()) if count},
+                  # Bring-up starts the world only once the bench hears each vehicle's controller.
+                  **{f'{PUBLISHERS_PREFIX}{topic}': self._recorded_subscriptions[topic].get_publisher_count()
+                     for topic in self._command_topics}}
         self._diagnostics_pub.publish(diagnostics_msg(
             self.get_clock().now().nanoseconds, f'{self.get_name()}: recorder', self.get_namespace(),
             DiagnosticStatus.OK, 'recording' if self._settings.recording else 'paused', values=values))

@@ -18,11 +18,17 @@ COMMAND_TOPIC = COMMAND.name
 VEHICLE_TOPICS = tuple((topic.name, topic.type_name) for topic in (*STATE_TOPICS, COMMAND, WIND))
 STATE_TOPIC_NAMES = tuple(topic.name for topic in STATE_TOPICS)
 COUNT_PREFIX = 'messages '  # the bench's status value 'messages <topic>': messages it holds of that topic
+PUBLISHERS_PREFIX = 'publishers '  # 'publishers <command topic>': publishers matched to the bench's subscription
 
 
 def recorded_counts(values: dict[str, str]) -> dict[str, int]:
     """Messages recorded by topic, from the values of one bench status."""
     return {k[len(COUNT_PREFIX):]: int(v) for k, v in values.items() if k.startswith(COUNT_PREFIX)}
+
+
+def matched_publishers(values: dict[str, str]) -> dict[str, int]:
+    """Publishers matched to the bench's command subscriptions, by topic, from the values of one bench status."""
+    return {k[len(PUBLISHERS_PREFIX):]: int(v) for k, v in values.items() if k.startswith(PUBLISHERS_PREFIX)}
 
 
 def bench_counts(diagnostics: Sequence[Any]) -> dict[str, int]:
