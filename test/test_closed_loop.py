@@ -10,11 +10,12 @@ import math
 import numpy as np
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import PoseStamped
+from geometry_msgs.msg import PoseStamped, Transform
 from nav_msgs.msg import Odometry
 from rclpy.serialization import serialize_message
 from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import JointState
+from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectoryPoint
 
 from hexa_bench.testing.lockstep import LockstepRecorder
 from hexa_common.core.vehicle import VehicleParameters
@@ -45,12 +46,13 @@ class Flight:
     however slowly this test process keeps up.
     """
 
-    def __init__(self, probe, start_node, dynamics=None, controller=None):
+    def __init__(self, probe, start_node, dynamics=None, controller=None, setpoint_topic='setpoint'):
         self.probe, self.start_node, self.dynamics = probe, start_node, dynamics or {}
+        self.setpoint_topic = setpoint_topic
         self.nodes = [start_node('hexa_control', 'controller_node',
                                  parameters={'use_sim_time': True, **(controller or {})})]
         self.diagnostics = probe.subscribe('/diagnostics', DiagnosticArray)
-        self.setpoint_pub = probe.publisher('setpoint', PoseStamped, qos=10_000)
+        self.setpoint_pub = probe.publisher(setpoint_topic, PoseStamped, qos=10_000)
         self.states = self.commands = None
 
     def fly(self, seconds, script=None):
@@ -61,7 +63,7 @@ class Flight:
             if setpoint is not None and (previous is None or setpoint.pose != previous.pose):
                 setpoints.append(setpoint)
                 previous = setpoint
-        self.probe.wait_for_subscribers('setpoint')
+        self.probe.wait_for_subscribers(self.setpoint_topic)
         for setpoint in setpoints:
             self.setpoint_pub.publish(setpoint)
         self.probe.spin_until(lambda: self._queued() >= len(setpoints), STARTUP, 'the controller to queue the script',
@@ -177,6 +179,17 @@ def test_position_step_of_one_metre(probe, start_node):
     assert settle < 3.0 and overshoot < 0.10
 
 
+def test_a_pose_on_command_pose_is_flown_as_a_setpoint_is(probe, start_node):
+    """RotorS's topic for a pose setpoint: the same PoseStamped, the same queue, the same step response."""
+    flight = Flight(probe, start_node, dynamics={'initial_position': [0.0, 0.0, 5.0]},
+                    setpoint_topic='command/pose')
+    flight.fly(4.0, lambda t, stamp: _pose((1.0, 0.0, 5.0), stamp_ns=stamp) if t >= 0.5 else None)
+    t, p, _ = _series(flight)
+    _rise, overshoot, settle = _step_response(t, p[:, 0], 0.0, 1.0, 0.5)
+    print(f'1 m step on command/pose: overshoot {overshoot:.1%}, settles (2 %) in {settle:.3f} s')
+    assert settle < 3.0 and overshoot < 0.10
+
+
 def test_unreachable_setpoint_keeps_integrators_bounded_and_recovers(probe, start_node):
     flight = _hover_at(probe, start_node, altitude=10.0)
 
@@ -231,7 +244,7 @@ def test_flip_through_ninety_degrees_pitch(probe, start_node):
 
 
 @pytest.mark.parametrize('kind', ['nan_setpoint', 'unknown_frame_setpoint', 'nan_odometry', 'unknown_frame_odometry',
-                                  'malformed_odometry'])
+                                  'malformed_odometry', 'nan_trajectory'])
 def test_bad_controller_input_is_rejected_and_counted(probe, start_node, kind):
     controller = start_node('hexa_control', 'controller_node')
     commands = probe.subscribe('command/motor_speed', JointState)
@@ -242,8 +255,9 @@ def test_bad_controller_input_is_rejected_and_counted(probe, start_node, kind):
     counter = {
         'nan_setpoint': 'rejected_setpoint_non_finite', 'unknown_frame_setpoint': 'rejected_setpoint_frame',
         'nan_odometry': 'rejected_odometry_non_finite', 'unknown_frame_odometry': 'rejected_odometry_frame',
-        'malformed_odometry': 'rejected_odometry_malformed',
+        'malformed_odometry': 'rejected_odometry_malformed', 'nan_trajectory': 'rejected_trajectory_non_finite',
     }[kind]
+    trajectory_pub = probe.publisher('command/trajectory', MultiDOFJointTrajectory)
     state = Odometry()
     state.header.frame_id = 'odom'
     state.pose.pose.position.z = 3.0
@@ -261,6 +275,12 @@ def test_bad_controller_input_is_rejected_and_counted(probe, start_node, kind):
             odometry_pub.publish(serialize_message(state)[:30])
         elif kind == 'nan_setpoint':
             setpoint_pub.publish(_pose((math.nan, 0.0, 3.0)))
+        elif kind == 'nan_trajectory':
+            trajectory = MultiDOFJointTrajectory()
+            trajectory.header.frame_id = 'odom'
+            trajectory.points = [MultiDOFJointTrajectoryPoint(transforms=[Transform()])]
+            trajectory.points[0].transforms[0].translation.x = math.nan
+            trajectory_pub.publish(trajectory)
         else:
             setpoint_pub.publish(_pose((0.0, 0.0, 3.0), frame='map'))
         odometry_pub.publish(state)

@@ -108,6 +108,35 @@ def test_a_controller_of_your_own_flies_the_waypoints_through_controller_externa
         ('odom', 'pose', 'imu', 'motor_speed', 'command/motor_speed'), round(22.0 * 250) + 1)
 
 
+def test_figure_eight_is_sent_as_one_trajectory_recorded_beside_the_flight_and_tracked_within_5_cm(
+        domain_id, tmp_path, busy_cores):
+    """The scenario's `trajectory:` goes to the controller as one MultiDOFJointTrajectory on
+    command/trajectory; the bench records it, the summary measures the flight against it, and with its
+    velocity and acceleration fed forward the vehicle tracks it to within 5 cm RMS, under two busy loops."""
+    from hexa_bench.bringup.graph import share
+    from hexa_bench.bringup.scenario import load
+
+    result = _suite(domain_id, 'figure-eight', '--output', str(tmp_path / 'eight'))
+    print(result.stdout)
+    assert result.returncode == 0, result.stderr
+    assert 'tracking RMS' in result.stdout
+    hexa1 = _summary(tmp_path / 'eight')['/hexa1']
+    assert hexa1['tracking_rms_m'] <= 0.05
+    states = round(27.0 * 250) + 1
+    assert hexa1['recorded'] == hexa1['published'] == {
+        **dict.fromkeys(('odom', 'pose', 'imu', 'motor_speed', 'command/motor_speed'), states),
+        'command/trajectory': 1}
+    sent = [m for topic, _t, m in read_recording(tmp_path / 'eight' / 'recording' / 'bag')
+            if topic == '/hexa1/command/trajectory']
+    reference = load(share('hexa_bench', 'scenarios') / 'figure-eight.yaml').trajectory
+    assert len(sent) == 1 and len(sent[0].points) == len(reference.trajectory.points)
+    assert ns_from_time(sent[0].header.stamp) == round(reference.t * 1e9)
+    for point, expected in zip(sent[0].points[::50], reference.trajectory.points[::50]):
+        translation = point.transforms[0].translation
+        assert (translation.x, translation.y, translation.z) == expected.position  # the start is the origin
+        assert (point.velocities[0].linear.x, point.velocities[0].linear.y) == expected.velocity[:2]
+
+
 def test_attitude_steps_scenario(domain_id, tmp_path):
     result = _suite(domain_id, 'attitude-steps', '--output', str(tmp_path / 'steps'))
     print(result.stdout)
@@ -365,7 +394,7 @@ def test_list_shows_every_installed_scenario_with_its_description():
     assert result.returncode == 0, result.stderr
     lines = result.stdout.splitlines()
     installed = sorted(share('hexa_bench', 'scenarios').glob('*.yaml'))
-    assert len(lines) == 2 * len(installed) >= 2 * 6
+    assert len(lines) == 2 * len(installed) >= 2 * 9
     for path, (head, where) in zip(installed, zip(lines[::2], lines[1::2])):
         description = yaml.safe_load(path.read_text())['description']
         assert head.split()[0] == path.stem and head.endswith(description) and where.strip() == str(path)

@@ -10,9 +10,12 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from geometry_msgs.msg import PoseStamped
+from builtin_interfaces.msg import Duration
+from geometry_msgs.msg import PoseStamped, Transform, Twist
+from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectoryPoint
 
 from hexa_bench.bringup.scenario import TimedSetpoint
+from hexa_bench.bringup.trajectory import ScenarioTrajectory
 from hexa_bench.recording.divergence import PoseSample
 from hexa_common.core.rotations import euler_to_quaternion, yaw_quaternion
 from hexa_common.ros.cdr.stamped import serialized_odometry
@@ -29,6 +32,38 @@ def setpoint_pose(frame_id: str, start: Sequence[float], setpoint: TimedSetpoint
         else yaw_quaternion(setpoint.yaw)
     quaternion_to_msg(attitude, msg.pose.orientation)
     return msg
+
+
+def trajectory_msg(frame_id: str, start: Sequence[float], reference: ScenarioTrajectory) -> MultiDOFJointTrajectory:
+    """The MultiDOFJointTrajectory of a scenario's trajectory for a vehicle that starts at `start` (m, ENU):
+    one joint (the body, `base_link`), its time 0 at header.stamp; velocities and accelerations in the
+    world frame (twist.angular.z: the yaw rate), as RotorS sends them, when the trajectory carries them."""
+    msg = MultiDOFJointTrajectory()
+    msg.header.frame_id = frame_id
+    msg.header.stamp = time_from_ns(round(reference.t * 1e9))
+    msg.joint_names = ['base_link']
+    for point in reference.trajectory.points:
+        out = MultiDOFJointTrajectoryPoint()
+        transform = Transform()
+        transform.translation.x, transform.translation.y, transform.translation.z = (
+            s + o for s, o in zip(start, point.position))
+        quaternion_to_msg(yaw_quaternion(point.yaw), transform.rotation)
+        out.transforms = [transform]
+        if point.velocity is not None:
+            out.velocities = [_twist(point.velocity, point.yaw_rate or 0.0)]
+        if point.acceleration is not None:
+            out.accelerations = [_twist(point.acceleration, 0.0)]
+        whole, nanoseconds = divmod(round(point.time * 1e9), 1_000_000_000)
+        out.time_from_start = Duration(sec=whole, nanosec=nanoseconds)
+        msg.points.append(out)
+    return msg
+
+
+def _twist(linear: Sequence[float], angular_z: float) -> Twist:
+    twist = Twist()
+    twist.linear.x, twist.linear.y, twist.linear.z = (float(v) for v in linear)
+    twist.angular.z = float(angular_z)
+    return twist
 
 
 def pose_sample(serialized_odometry_data: bytes) -> PoseSample:

@@ -137,3 +137,24 @@ def test_light_turbulence_is_flown_without_a_crash_and_with_bounded_errors(layou
     rms = math.sqrt(np.mean(np.square(errors)))
     print(f'{layout}, light turbulence: settled RMS {rms * 100:.1f} cm, worst {errors.max() * 100:.1f} cm')
     assert all(s.state.position[2] < -0.5 for s in samples) and rms < 0.15 and errors.max() < 0.5
+
+
+def _figure_eight_rms(feed_forward):
+    from hexa_common.core.references import figure_eight
+    from hexa_control.control.setpoints import trajectory_setpoint
+
+    eight = figure_eight(2.0, 2.0, laps=2.0, ramp=2.0, center=(0.0, 0.0, -2.0), feed_forward=feed_forward)
+    reference = figure_eight(2.0, 2.0, laps=2.0, ramp=2.0, center=(0.0, 0.0, -2.0))
+    model = QuaternionModel()
+    samples = fly(model, CascadedController(VEHICLE), _hovering(model, altitude=2.0),
+                  lambda t: trajectory_setpoint(eight, t - 1.0), eight.duration + 1.0)
+    errors = [math.dist(s.state.position, reference.sample(s.time - 1.0).position) for s in samples if s.time >= 1.0]
+    return math.sqrt(np.mean(np.square(errors)))
+
+
+def test_feed_forward_tracks_a_figure_eight_within_5_cm_and_3_times_closer_than_positions_alone():
+    """#29's figure-eight (±2 m, up to 2 m/s, twice round): the reference's velocity and acceleration fed
+    through the cascade against the same positions without them (3.65 cm and 76 cm when written)."""
+    with_feed_forward, positions_only = _figure_eight_rms(True), _figure_eight_rms(False)
+    assert with_feed_forward <= 0.05
+    assert positions_only >= 3.0 * with_feed_forward

@@ -149,3 +149,19 @@ def test_the_flight_figure_keeps_a_bounded_evenly_spaced_track_and_its_end():
     kept = [point[0] for point in thinned.points]
     steps = {b - a for a, b in zip(kept[:-2], kept[1:-1])}
     assert len(kept) <= 21 and kept[0] == 0.0 and kept[-1] == 999.0 and len(steps) == 1
+
+
+def test_on_a_trajectory_the_target_is_the_reference_at_each_time_until_a_later_setpoint():
+    from hexa_bench.bringup.flight_summary import target_at
+    from hexa_bench.bringup.trajectory import ScenarioTrajectory
+    from hexa_common.core.trajectory import Trajectory, TrajectoryPoint
+
+    line = Trajectory((TrajectoryPoint(0.0, (0.0, 0.0, 1.0)), TrajectoryPoint(2.0, (2.0, 0.0, 1.0))))
+    scenario = Scenario('line', '', 10.0, 'position', (TimedSetpoint(0.0, (0.0, 0.0, 1.0)),
+                                                       TimedSetpoint(6.0, (5.0, 5.0, 1.0))),
+                        trajectory=ScenarioTrajectory(3.0, line, 'a line'))
+    start = (10.0, 0.0, 0.0)
+    assert target_at(scenario, start, 2.0) == (10.0, 0.0, 1.0)
+    assert target_at(scenario, start, 4.0) == (11.0, 0.0, 1.0)
+    assert target_at(scenario, start, 5.5) == (12.0, 0.0, 1.0)  # its end, held
+    assert target_at(scenario, start, 6.0) == (15.0, 5.0, 1.0)

@@ -28,6 +28,13 @@ GOOD = 'duration: 5.0\nmode: position\nsetpoints:\n  - {t: 0.0, position: [0.0, 
     (GOOD + 'faults: {t: 2.0}\n', 5, 'faults must be a list'),
     (GOOD + 'vehicle: ../etc/passwd\n', 5, 'vehicle must be a file name'),
     (GOOD + 'wind: {mean: [1.0, 2.0]}\n', 5, 'wind: mean must be a list of three numbers'),
+    (GOOD + 'trajectory: {figure_eight: {t: 1.0, half_width: 2.0, speed: 2.0}}\n', 5, 'past duration = 5 s'),
+    (GOOD + 'trajectory: {figure_eight: {t: 0.0, half_width: 2.0, speed: 90.0}}\n', 5, 'must be within ±20'),
+    (GOOD + 'trajectory: {figure_eight: {t: 0.0, half_width: 0.5, speed: 1.0}, feed_forward: 1}\n', 5,
+     'feed_forward must be true or false'),
+    (GOOD + 'trajectory: {circle: {t: 0.0}}\n', 5, 'trajectory must be a mapping with figure_eight'),
+    (GOOD.replace('position\n', 'attitude\n').replace('position: [0.0, 0.0, 1.0]', 'attitude_deg: [0, 0, 0]')
+     + 'trajectory: {figure_eight: {t: 0.0, half_width: 0.5, speed: 1.0}}\n', 5, 'flown in position mode'),
     (GOOD + 'wind: {mean: [100.0, 0.0, 0.0]}\n', 5, 'wind: mean must be within ±60 m/s'),
     (GOOD + 'wind: {turbulence: gale}\n', 5, 'wind: turbulence must be light, moderate, severe or W20'),
     (GOOD + 'wind: {turbulence: 500.0}\n', 5, 'wind_turbulence'),
@@ -150,3 +157,17 @@ def test_a_fault_on_a_rotor_the_vehicle_lacks_is_refused_at_its_line(tmp_path):
         check_flight(load(path), 1)
     assert str(raised.value) == (f'{path}: line 7: faults: rotor 9 at t = 2 s: the vehicle has rotors 1-6 '
                                  '(firefly.yaml)')
+
+
+def test_a_figure_eight_is_flown_about_the_setpoint_in_force_at_its_start(tmp_path):
+    import math
+
+    path = tmp_path / 'eight.yaml'
+    path.write_text('duration: 30.0\nmode: position\nsetpoints:\n  - {t: 0.0, position: [0.0, 0.0, 2.0]}\n'
+                    '  - {t: 1.0, position: [1.0, 0.0, 3.0], yaw_deg: 90}\n'
+                    'trajectory: {figure_eight: {t: 2.0, half_width: 1.5, speed: 1.0}}\n')
+    reference = load(path).trajectory
+    assert reference.t == 2.0 and reference.end == 2.0 + reference.trajectory.duration < 30.0
+    first = reference.trajectory.points[0]
+    assert first.position == (1.0, 0.0, 3.0) and first.yaw == math.radians(90)
+    assert reference.trajectory.feeds_forward and 'figure-eight' in reference.description

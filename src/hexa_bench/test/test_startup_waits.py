@@ -4,7 +4,8 @@ the time allowed grows with the number of vehicles."""
 import pytest
 
 from hexa_bench.bringup.scenario import Scenario
-from hexa_bench.bringup.suite import Suite, startup_timeout
+from hexa_bench.bringup.startup_waits import StartupWaits, startup_timeout
+from hexa_bench.bringup.suite import Suite
 
 
 class _SilentGraph:
@@ -16,11 +17,10 @@ class _SilentGraph:
 
 
 def test_a_start_up_timeout_names_the_nodes_and_the_wait(tmp_path):
-    suite = Suite(Scenario('brief', 'a test', 1.0, 'position', (), False), 0, tmp_path, vehicles=3)
-    suite.probe = _SilentGraph()
+    waits = StartupWaits(_SilentGraph(), 3, [])
     missing = ['hexa2_controller', 'hexa3_controller']
     with pytest.raises(TimeoutError) as raised:
-        suite._wait_naming(lambda: missing, 'to subscribe to its setpoint topic')
+        waits.until(lambda: missing, 'to subscribe to its setpoint topic')
     message = str(raised.value)
     assert message.startswith('hexa2_controller, hexa3_controller: no answer to subscribe to its setpoint topic')
     assert f'within {startup_timeout(3):g} s' in message and '3 vehicle(s)' in message
@@ -51,7 +51,7 @@ def test_an_external_run_names_the_vehicles_nobody_controls_and_says_what_each_n
     scenario = Scenario('brief', 'a test', 1.0, 'position', (), False, controller='external')
     suite = Suite(scenario, 0, tmp_path, vehicles=3)
     suite.rotor_counts = {f'/hexa{k}': 6 for k in (1, 2, 3)}
-    suite.probe = _HalfControlledGraph()
+    suite.waits = StartupWaits(_HalfControlledGraph(), 3, [])
     with pytest.raises(TimeoutError) as raised:
         suite._wait_for_external_controllers([_Setpoint(1), _Setpoint(1), _Setpoint(0)])
     message = str(raised.value)

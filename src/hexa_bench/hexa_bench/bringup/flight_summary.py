@@ -26,7 +26,7 @@ from hexa_common.core.rotations import tilt
 from hexa_common.ros.cdr.layout import serialized_stamp_ns
 from hexa_common.ros.cdr.stamped import OdometryFields, serialized_odometry
 from hexa_common.ros.cdr.tf_message import serialized_tf_stamp_ns
-from hexa_common.ros.interface import CLOCK, ODOM, TF, topic_in
+from hexa_common.ros.interface import CLOCK, COMMAND_TRAJECTORY, ODOM, TF, topic_in
 
 
 @dataclass
@@ -39,6 +39,7 @@ class VehicleResult:
     final_position_error_m: float = math.nan
     settled_rms_error_m: float = math.nan
     max_error_m: float = math.nan
+    tracking_rms_m: float = math.nan  # RMS error over the scenario's trajectory, from its start to its end
     peak_tilt_deg: float = math.nan  # the largest angle from level: 180 in a full flip
     final_tilt_deg: float = math.nan
     recorded: dict[str, int] = field(default_factory=dict)  # distinct stamps in the bag, by topic name
@@ -90,14 +91,19 @@ class StampTally:
 
 
 def target_at(scenario: Scenario, start: Sequence[float], t: float) -> tuple[float, float, float]:
-    """The setpoint position in force at sim time t, ENU, for a vehicle starting at `start`."""
+    """The setpoint position in force at sim time t, ENU, for a vehicle starting at `start`: the scenario's
+    trajectory sampled at t from its start until a later setpoint takes over, as the controller flies it."""
     if not scenario.setpoints:
         return tuple(start)  # type: ignore[return-value]
     current = scenario.setpoints[0]
     for setpoint in scenario.setpoints:
         if setpoint.t <= t:
             current = setpoint
-    return tuple(s + o for s, o in zip(start, current.position))  # type: ignore[return-value]
+    offset = current.position
+    reference = scenario.trajectory
+    if reference is not None and current.t < reference.t <= t:
+        offset = reference.trajectory.sample(t - reference.t).position
+    return tuple(s + o for s, o in zip(start, offset))  # type: ignore[return-value]
 
 
 def setpoint_error(scenario: Scenario, position: Sequence[float], target: Sequence[float]) -> float:
@@ -118,7 +124,10 @@ class FlightTrack:
         setpoint change, or over the last second when the flight is shorter."""
         self._scenario, self._vehicle = scenario, vehicle
         last_change = max((s.t for s in scenario.setpoints), default=0.0)
-        self._settled_from = min(last_change + 3.0, end_s - 1.0)
+        reference = scenario.trajectory  # tracked from its start to its end; settled after it
+        self._tracking = (reference.t, reference.end) if reference is not None else (math.inf, -math.inf)
+        self._settled_from = min(max(last_change, self._tracking[1]) + 3.0, end_s - 1.0)
+        self._tracking_squares, self._tracked = 0.0, 0
         self._fault = FaultWindow(scenario.faults, detected_at)
         self._states = self._settled = 0
         self._first = self._last = math.nan
@@ -139,6 +148,9 @@ class FlightTrack:
         if t >= self._settled_from:
             self._squares += error * error
             self._settled += 1
+        if self._tracking[0] <= t <= self._tracking[1]:
+            self._tracking_squares += error * error
+            self._tracked += 1
         self._fault.add(t, position[2], odometry.angular[2])
 
     def finish(self, result: VehicleResult) -> None:
@@ -151,6 +163,8 @@ class FlightTrack:
         result.final_position_error_m = self._final_error
         result.settled_rms_error_m = math.sqrt(self._squares / self._settled) if self._settled else math.nan
         result.max_error_m = self._largest
+        if self._tracked:
+            result.tracking_rms_m = math.sqrt(self._tracking_squares / self._tracked)
         result.peak_tilt_deg = math.degrees(self._peak_tilt)
         result.final_tilt_deg = math.degrees(self._final_tilt)  # from level, whatever the heading
 
@@ -160,7 +174,8 @@ def _read_flight(bag: Path, vehicles: Sequence[FlownVehicle], tracks: Mapping[st
     tally = StampTally()
     if not recording_parts(bag):
         return tally
-    topics = {topic_in(v.namespace, name) for v in vehicles for name in (*STATE_TOPIC_NAMES, COMMAND_TOPIC)}
+    topics = {topic_in(v.namespace, name) for v in vehicles
+              for name in (*STATE_TOPIC_NAMES, COMMAND_TOPIC, COMMAND_TRAJECTORY.name)}
     for topic, _time, data in read_raw(bag, topics | {CLOCK.name, TF.name}):
         stamp = serialized_tf_stamp_ns(data) if topic == TF.name else serialized_stamp_ns(data)
         if tally.add(topic, stamp) and topic in tracks:
@@ -190,10 +205,13 @@ def summarise(scenario: Scenario, vehicles: Sequence[FlownVehicle], bag: Path,
             summary.problems.append(f'{vehicle.namespace}: the dynamics world never reported its counts')
             world = {}
         states = int(world.get('states_published', 0))
-        for name in (*STATE_TOPIC_NAMES, COMMAND_TOPIC):
+        sent = (COMMAND_TRAJECTORY.name,) if scenario.trajectory is not None and vehicle.own_commands else ()
+        for name in (*STATE_TOPIC_NAMES, COMMAND_TOPIC, *sent):
             topic = topic_in(vehicle.namespace, name)
             result.recorded[name] = counts.get(topic, 0)
-            if name == COMMAND_TOPIC:
+            if name == COMMAND_TRAJECTORY.name:
+                result.published[name] = 1  # the suite sends each controlled vehicle its reference once
+            elif name == COMMAND_TOPIC:
                 result.published[name] = int(world.get('command_stamps_accepted', 0)) if vehicle.own_commands else None
             else:
                 result.published[name] = states
@@ -237,6 +255,8 @@ def summary_table(summary: RunSummary) -> str:
                     f'{r.settled_rms_error_m:14.4f} {r.max_error_m:10.3f} {r.peak_tilt_deg:13.1f} '
                     f'{r.final_tilt_deg:13.2f} {recorded:>13}')
     for name, r in summary.vehicles.items():
+        if not math.isnan(r.tracking_rms_m):
+            rows.append(f'{name}: tracking RMS {r.tracking_rms_m:.4f} m over the trajectory')
         if r.faults:
             f = r.faults
             rows.append(f'{name}: fault at {f["fault_at_s"]:g} s, found by the controller after '

@@ -20,7 +20,6 @@ from __future__ import annotations
 import signal
 import sys
 import time
-from collections.abc import Callable
 from pathlib import Path
 
 import yaml
@@ -28,6 +27,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
+from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 from hexa_bench.bringup.external import external_contract
 from hexa_bench.bringup.faults import apply_faults, fault_times
@@ -44,18 +44,14 @@ from hexa_bench.bringup.graph import (
 from hexa_bench.bringup.probe import RosProbe
 from hexa_bench.bringup.processes import NodeProcess
 from hexa_bench.bringup.scenario import FlownVehicle, Scenario, TimedSetpoint
+from hexa_bench.bringup.startup_waits import StartupWaits, startup_timeout
 from hexa_bench.bringup.watch import RunWatch, status_line
-from hexa_bench.conversions import setpoint_pose
+from hexa_bench.conversions import setpoint_pose, trajectory_msg
 from hexa_bench.recording.recorded_topics import STATE_TOPIC_NAMES
-from hexa_common.ros.interface import CLOCK, COMMAND, DIAGNOSTICS, ODOM, topic_in
+from hexa_common.ros.interface import CLOCK, COMMAND_TRAJECTORY, DIAGNOSTICS, ODOM, topic_in
 
 SETPOINT_QOS_DEPTH = 10_000
 FOLLOW_PERIOD = 0.02  # s of wall time between two looks at a flight in progress
-
-
-def startup_timeout(vehicles: int) -> float:
-    """Wall time, s, for the graph of a run with this many vehicles to connect."""
-    return 30.0 + 5.0 * vehicles
 
 
 class Suite:
@@ -81,6 +77,7 @@ class Suite:
     def __enter__(self) -> Suite:
         self.logs.mkdir(parents=True, exist_ok=True)
         self.probe = RosProbe(self.domain_id, 'hexa_suite')
+        self.waits = StartupWaits(self.probe, len(self.flown), self.processes)
         return self
 
     def __exit__(self, *_exc: object) -> None:
@@ -129,7 +126,7 @@ class Suite:
                 return [f'{v.namespace.strip("/")}_controller' for v, p in zip(self.controlled, publishers)
                         if p.get_subscription_count() == 0]
 
-            self._wait_naming(unsubscribed, 'to subscribe to its setpoint topic')
+            self.waits.until(unsubscribed, 'to subscribe to its setpoint topic')
             self._queue_setpoints(publishers)
             each = len(self.scenario.setpoints)
 
@@ -137,16 +134,18 @@ class Suite:
                 return [f'{v.namespace.strip("/")}_controller' for v in self.controlled
                         if self.watch.queued_setpoints.get(v.namespace, 0) < each]
 
-            self._wait_naming(short, f'to queue its {each} setpoints')
+            self.waits.until(short, f'to queue its {each} setpoints')
+        if self.scenario.trajectory is not None:
+            self._send_trajectories()
         # The world's first state is answered at once: the bench must already be matched to each vehicle's
         # controller, or it would not hold those first commands (a best-effort publisher never matches it).
-        self._wait_naming(lambda: [f'bench, for {topic}' for topic in self.watch.unheard_controllers()],
+        self.waits.until(lambda: [f'bench, for {topic}' for topic in self.watch.unheard_controllers()],
                           'to match a reliable publisher of the commands')
         self._start(world_launch(self.flown, self.lockstep, self.busy_wait, self._hold_times()[0], self.scenario.wind))
         if not self.lockstep:
             # Free-running time does not wait for anyone: let the bench hear every vehicle first.
             topics = [topic_in(v.namespace, name) for v in self.flown for name in STATE_TOPIC_NAMES]
-            self._wait_naming(lambda: [f'bench, for {t}' for t in topics if not self.watch.bench_counts.get(t, 0)],
+            self.waits.until(lambda: [f'bench, for {t}' for t in topics if not self.watch.bench_counts.get(t, 0)],
                               'to hear the state at t = 0')
             result = probe.set_parameter(WORLD, 'paused', False, timeout=self.timeout)
             if not result.successful:
@@ -155,35 +154,27 @@ class Suite:
     def _wait_for_external_controllers(self, setpoints: list) -> None:
         """Say what a controller of each vehicle must read and answer, then wait (bounded, as every start-up
         wait) until each vehicle has a publisher of its commands and a subscriber of its setpoints."""
-        assert self.probe is not None
         for vehicle in self.controlled:
             print(external_contract(vehicle.namespace, self.rotor_counts[vehicle.namespace], self.lockstep),
                   flush=True)
+        self.waits.external_controllers([v.namespace for v in self.controlled], setpoints)
 
-        def uncontrolled() -> list[str]:
-            return [v.namespace for v, setpoint in zip(self.controlled, setpoints)
-                    if not self.probe.node.count_publishers(COMMAND.under(v.namespace))
-                    or not setpoint.get_subscription_count()]
-
-        try:
-            self.probe.spin_until(lambda: not uncontrolled(), self.timeout, 'external controllers',
-                                  watch=self.processes)
-        except TimeoutError:
-            late = uncontrolled()
-            raise TimeoutError(f'nobody controls {", ".join(late[:8])}{" and others" if len(late) > 8 else ""}: no '
-                               f'publisher of command/motor_speed and subscriber of setpoint within '
-                               f'{self.timeout:g} s (the start-up timeout for {len(self.flown)} vehicle(s))') from None
-
-    def _wait_naming(self, missing: Callable[[], list[str]], what: str) -> None:
-        """Spin until missing() is empty; a timeout names each node still missing and what it did not do."""
-        assert self.probe is not None
-        try:
-            self.probe.spin_until(lambda: not missing(), self.timeout, what, watch=self.processes)
-        except TimeoutError:
-            late = missing()
-            raise TimeoutError(f'{", ".join(late[:8])}{" and others" if len(late) > 8 else ""}: no answer '
-                               f'{what} within {self.timeout:g} s (the start-up timeout for {len(self.flown)} '
-                               'vehicle(s))') from None
+    def _send_trajectories(self) -> None:
+        """The scenario's trajectory, whole, to each controlled vehicle once its controller and the bench
+        subscribe (both reliable, so it arrives); ours say they took it."""
+        assert self.probe is not None and self.scenario.trajectory is not None
+        publishers = [self.probe.publisher(COMMAND_TRAJECTORY.under(v.namespace), MultiDOFJointTrajectory,
+                                           COMMAND_TRAJECTORY.qos) for v in self.controlled]
+        self.waits.until(lambda: [COMMAND_TRAJECTORY.under(v.namespace) for v, p in zip(self.controlled, publishers)
+                                   if p.get_subscription_count() < 2],
+                          'from a controller and the bench, both subscribed')
+        for vehicle, publisher in zip(self.controlled, publishers):
+            publisher.publish(trajectory_msg(f'{vehicle.namespace.strip("/")}/odom', vehicle.start,
+                                             self.scenario.trajectory))
+        if not self.external:
+            self.waits.until(lambda: [f'{v.namespace.strip("/")}_controller' for v in self.controlled
+                                       if not self.watch.trajectories_accepted.get(v.namespace)],
+                              'to take its trajectory')
 
     def _queue_setpoints(self, publishers: list) -> int:
         count = 0

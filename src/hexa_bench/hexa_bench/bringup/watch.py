@@ -32,6 +32,7 @@ class RunWatch:
         self.bench_counts: dict[str, int] = {}  # messages the bench holds, by topic, as it last said
         self.bench_publishers: dict[str, int] = {}  # command publishers matched to the bench, by topic
         self.queued_setpoints: dict[str, int] = {}  # per controller, as it last said
+        self.trajectories_accepted: dict[str, int] = {}  # per controller, as it last said
         self.failures_detected: dict[str, float] = {}  # per controller, when it first found a stopped rotor, s
         self.clock_ns = -1
 
@@ -47,6 +48,7 @@ class RunWatch:
                 self.world_status = values
             elif 'hexa_controller' in status.name:
                 self.queued_setpoints[status.hardware_id] = int(values.get('queued_setpoints', 0))
+                self.trajectories_accepted[status.hardware_id] = int(values.get('trajectories_accepted', 0))
                 if values.get('first_failure_detected_s'):
                     self.failures_detected[status.hardware_id] = float(values['first_failure_detected_s'])
             elif 'hexa_bench' in status.name:

@@ -1,7 +1,8 @@
 """The `hexa_bench` node: records live flights of several vehicles into one rosbag2 bag.
 
 For each vehicle namespace in `vehicles` it records `odom`, `pose`, `imu`, `motor_speed`
-and `command/motor_speed`, plus `/clock` and `/tf` (and, latched, `/tf_static` and each
+and `command/motor_speed` (and, when sent, `wind` and the reference on
+`command/trajectory`), plus `/clock` and `/tf` (and, latched, `/tf_static` and each
 vehicle's `robot_description`), as received (serialised, with receive times) into
 an MCAP bag under `output_dir`. It also keeps every vehicle's poses, and when it stops it
 writes `poses.csv`, and `divergence.csv` with `divergence.png` (not when the process that started it
@@ -33,6 +34,7 @@ from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Header, String
 from std_srvs.srv import Trigger
 from tf2_msgs.msg import TFMessage
+from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 from hexa_bench.conversions import pose_sample
 from hexa_bench.folders import ensure_writable
@@ -70,7 +72,8 @@ from hexa_common.ros.stop_signals import PARENT_GONE, STOP
 
 MESSAGE_CLASSES = {'nav_msgs/msg/Odometry': Odometry, 'geometry_msgs/msg/PoseStamped': PoseStamped,
                    'sensor_msgs/msg/Imu': Imu, 'sensor_msgs/msg/JointState': JointState,
-                   'geometry_msgs/msg/Vector3Stamped': Vector3Stamped}
+                   'geometry_msgs/msg/Vector3Stamped': Vector3Stamped,
+                   'trajectory_msgs/msg/MultiDOFJointTrajectory': MultiDOFJointTrajectory}
 OUTPUTS = ('bag', 'poses.csv', 'divergence.csv', 'divergence.png')  # what a bench writes into its output_dir
 # Deep reliable queues: what the world does not wait for (commands) still has room.
 

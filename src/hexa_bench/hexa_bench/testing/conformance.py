@@ -33,7 +33,7 @@ import yaml
 
 from hexa_bench.bringup.probe import RosProbe
 from hexa_bench.bringup.processes import NodeProcess
-from hexa_bench.bringup.suite import startup_timeout
+from hexa_bench.bringup.startup_waits import startup_timeout
 from hexa_common.ros.diagnostics import status_values
 from hexa_common.ros.interface import CLOCK, COMMAND, DIAGNOSTICS, SETPOINT
 

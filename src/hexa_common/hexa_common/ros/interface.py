@@ -12,7 +12,9 @@ QoS, by side:
   by the world BEST_EFFORT, KEEP_LAST 1000, so that reliable and best-effort publishers
   (a user's controller, `ros2 topic pub`) both connect; in lockstep a command lost on the way
   is recovered by the republish of the state it answers.
-- Setpoints are RELIABLE, KEEP_LAST 1000: a script of setpoints is queued whole.
+- Setpoints are RELIABLE, KEEP_LAST 1000: a script of setpoints is queued whole; so are
+  `command/pose` (RotorS's name for the same PoseStamped) and `command/trajectory`
+  (trajectory_msgs/MultiDOFJointTrajectory, one message a whole trajectory).
 - /tf is RELIABLE, KEEP_LAST 100; /tf_static and robot_description are latched (RELIABLE,
   TRANSIENT_LOCAL, depth 1), as robot_state_publisher offers them.
 - A lockstep recorder says how far it holds every state on `<its node>/recorded`
@@ -69,6 +71,8 @@ IMU = Topic('imu', 'sensor_msgs/msg/Imu', STATE_QOS)
 MOTOR_SPEED = Topic('motor_speed', 'sensor_msgs/msg/JointState', STATE_QOS)
 COMMAND = Topic('command/motor_speed', 'sensor_msgs/msg/JointState', COMMAND_PUBLISHER_QOS, COMMAND_SUBSCRIPTION_QOS)
 SETPOINT = Topic('setpoint', 'geometry_msgs/msg/PoseStamped', SETPOINT_QOS)
+COMMAND_POSE = Topic('command/pose', 'geometry_msgs/msg/PoseStamped', SETPOINT_QOS)  # as RotorS names it
+COMMAND_TRAJECTORY = Topic('command/trajectory', 'trajectory_msgs/msg/MultiDOFJointTrajectory', SETPOINT_QOS)
 ROBOT_DESCRIPTION = Topic('robot_description', 'std_msgs/msg/String', LATCHED_QOS)
 CLOCK = Topic('/clock', 'rosgraph_msgs/msg/Clock', STATE_QOS)
 TF = Topic('/tf', 'tf2_msgs/msg/TFMessage', TF_QOS)
@@ -76,8 +80,8 @@ TF_STATIC = Topic('/tf_static', 'tf2_msgs/msg/TFMessage', LATCHED_QOS)
 DIAGNOSTICS = Topic('/diagnostics', 'diagnostic_msgs/msg/DiagnosticArray', DIAGNOSTICS_QOS)
 RECORDED = Topic('<recorder>/recorded', 'std_msgs/msg/Header', RECORDED_QOS)  # recorded_topic() names it
 WIND = Topic('wind', 'geometry_msgs/msg/Vector3Stamped', STATE_QOS)  # only while the world models the air
-TOPICS = (ODOM, POSE, IMU, MOTOR_SPEED, COMMAND, SETPOINT, ROBOT_DESCRIPTION, CLOCK, TF, TF_STATIC, DIAGNOSTICS,
-          RECORDED, WIND)
+TOPICS = (ODOM, POSE, IMU, MOTOR_SPEED, COMMAND, SETPOINT, COMMAND_POSE, COMMAND_TRAJECTORY, ROBOT_DESCRIPTION, CLOCK,
+          TF, TF_STATIC, DIAGNOSTICS, RECORDED, WIND)
 
 # What a vehicle of the world publishes each period, in the order the world packs them.
 STATE_TOPICS = (ODOM, POSE, IMU, MOTOR_SPEED)

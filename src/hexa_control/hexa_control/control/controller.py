@@ -162,7 +162,12 @@ class CascadedController:
 
         # Vertical: altitude PID -> acceleration (NED z), then thrust along the current body axis.
         climb = self._altitude.update(target_altitude, altitude, dt, actuators_saturated=thrust_saturated)
+        velocity_ff, acceleration_ff = setpoint.velocity, setpoint.acceleration
+        if velocity_ff is not None:  # a moving target: its own climb rate, on top of the correction
+            climb -= velocity_ff[2]
         accel_z = -self._climb.update(climb, -state.velocity[2], dt)
+        if acceleration_ff is not None:
+            accel_z += acceleration_ff[2]
         rotation = quaternion_to_rotation_matrix(state.quaternion)
         b3_z = rotation[2][2]
 
@@ -172,7 +177,7 @@ class CascadedController:
                 velocity.update(position.update(target, measured, dt, actuators_saturated=held), speed, dt)
                 for position, velocity, target, measured, speed in zip(
                     self._position, self._velocity, setpoint.position[:2], state.position[:2], state.velocity[:2])
-            )
+            ) if velocity_ff is None else self._tracking(state, setpoint, dt, held)
             # Without yaw authority the heading is wherever the vehicle points: tilt alone is flown.
             yaw = setpoint.yaw if self.allocator.holds_yaw else heading(state.quaternion)
             attitude_target = self._attitude_from_acceleration(accel_x, accel_y, accel_z, yaw)
@@ -212,6 +217,19 @@ class CascadedController:
         clamped = any(pid.integral_clamped for pid in self._loops())
         return ControlOutput(allocation.rotor_speeds, thrust, torque, allocation, attitude_target,
                              rate_setpoint, False, clamped, self._integrators())
+
+    def _tracking(self, state: FlightState, setpoint: Setpoint, dt: float, held: bool) -> tuple[float, float]:
+        """Horizontal acceleration on a trajectory: the position loop corrects about the reference's own
+        velocity, and the reference's acceleration is added, so the loops act on the error only."""
+        position, velocity, acceleration = setpoint.position, setpoint.velocity, setpoint.acceleration
+        assert velocity is not None
+        out = []
+        for axis in (0, 1):
+            correction = self._position[axis].update(position[axis], state.position[axis], dt,
+                                                     actuators_saturated=held)
+            accel = self._velocity[axis].update(correction + velocity[axis], state.velocity[axis], dt)
+            out.append(accel + (acceleration[axis] if acceleration is not None else 0.0))
+        return out[0], out[1]
 
     def _attitude_from_acceleration(self, ax: float, ay: float, az: float, yaw: float) -> Quaternion:
         """The orientation whose thrust gives this acceleration, tilt capped, at this yaw."""

@@ -26,12 +26,16 @@ class FlightState:
 
 @dataclass(frozen=True)
 class Setpoint:
-    """Where to be: position and yaw, or (attitude mode) an orientation at an altitude."""
+    """Where to be: position and yaw, or (attitude mode) an orientation at an altitude; on a trajectory,
+    also how fast that point moves."""
 
     position: Vector3  # m, world NED; attitude mode uses its z only
     yaw: float = 0.0  # rad, NED heading (position mode)
     attitude: Quaternion | None = None  # attitude mode when given
     angular_velocity: Vector3 = (0.0, 0.0, 0.0)  # rad/s, feed-forward body rate of the attitude target (FRD)
+    # Feed-forward of a trajectory (position mode), world NED; None: a fixed point, nothing fed forward.
+    velocity: Vector3 | None = None  # m/s, added to the position loop's velocity setpoint
+    acceleration: Vector3 | None = None  # m/s^2, added to the velocity loop's acceleration
 
 
 @dataclass(frozen=True)

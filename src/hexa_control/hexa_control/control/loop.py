@@ -12,6 +12,7 @@ from collections.abc import Sequence
 from dataclasses import replace
 
 from hexa_common.core.rotations import heading
+from hexa_common.core.trajectory import Trajectory
 from hexa_common.core.vehicle import VehicleParameters
 from hexa_control.control.controller import CascadedController, ControllerGains
 from hexa_control.control.fault_detection import FailureDetection, Judgement, RotorFailureDetector
@@ -32,8 +33,9 @@ class ControlLoop:
         self.newest_stamp: int | None = None  # ns, the newest state answered: the loop's sim clock
         self.last_output: ControlOutput | None = None
 
-    def on_setpoint(self, setpoint: Setpoint, stamp_ns: int) -> bool:
-        """Queue a setpoint for its stamp; False when the queue is full (and it is dropped)."""
+    def on_setpoint(self, setpoint: Setpoint | Trajectory, stamp_ns: int) -> bool:
+        """Queue a setpoint (or a trajectory, its time 0 at the stamp) for its stamp; False when the queue is
+        full (and it is dropped)."""
         return self.setpoints.push(stamp_ns, setpoint)
 
     def on_state(self, state: FlightState, stamp_ns: int) -> ControlOutput | None:

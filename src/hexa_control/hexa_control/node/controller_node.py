@@ -1,4 +1,4 @@
-"""The `hexa_controller` node: odometry and setpoints in, six rotor speeds out.
+"""The `hexa_controller` node: odometry and setpoints or trajectories in, six rotor speeds out.
 
 A thin adapter around `controller.CascadedController`. For each odometry message it
 computes one command and publishes it on `command/motor_speed` with the odometry's stamp,
@@ -15,6 +15,9 @@ queue until the odometry reaches its time, so a script can send a trajectory ahe
 have it flown to the period, whatever the message timing. A setpoint stamped 0, or in the
 past, takes effect at the next odometry. Consecutive attitude setpoints of a stream also
 give the trajectory's body rate, fed forward to the rate loop (`control.setpoints`).
+`command/pose` is the same as `setpoint` (RotorS's name). A MultiDOFJointTrajectory on
+`command/trajectory` is queued by its stamp too and, while in force, sampled at each
+odometry's time, its velocity and acceleration fed forward through the cascade.
 
 Finite but absurd odometry and setpoints (beyond the `input_max_*` parameters) are refused
 and counted, as NaN is. The handling of each input is `control.loop.ControlLoop`, free of ROS.
@@ -37,12 +40,21 @@ from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
+from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 from hexa_common.core.vehicle import VehicleParameters
 from hexa_common.ros.cdr.joint_state import SerializedJointState
 from hexa_common.ros.cdr.stamped import serialized_odometry
 from hexa_common.ros.diagnostics import diagnostics_msg
-from hexa_common.ros.interface import COMMAND, DIAGNOSTICS, MOTOR_SPEED, ODOM, SETPOINT
+from hexa_common.ros.interface import (
+    COMMAND,
+    COMMAND_POSE,
+    COMMAND_TRAJECTORY,
+    DIAGNOSTICS,
+    MOTOR_SPEED,
+    ODOM,
+    SETPOINT,
+)
 from hexa_common.ros.node_main import SpinParameters, run
 from hexa_common.ros.ros_parameters import DataclassParameters
 from hexa_common.ros.throttled_log import ThrottledWarnings
@@ -57,12 +69,13 @@ from hexa_control.node.conversions import (
     flight_state_from_odometry,
     motor_speed_reading,
     setpoint_from_pose,
+    trajectory_from_msg,
 )
 from hexa_control.node.parameters import ControlNodeParameters
 
 DIAGNOSTICS_PERIOD = 0.5  # s of wall time
 COUNTERS = (*(refusal.value for refusal in InputRefusal), *(refusal.value for refusal in ReadingRefusal),
-            'repeated_odometry', 'saturated_commands', 'integrator_clamped_commands')
+            'repeated_odometry', 'saturated_commands', 'integrator_clamped_commands', 'trajectories_accepted')
 
 
 class ControllerNode(Node):
@@ -94,6 +107,9 @@ class ControllerNode(Node):
         self.create_subscription(Odometry, ODOM.name, self._on_odometry, ODOM.qos, raw=True,
                                  event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False))
         self.create_subscription(PoseStamped, SETPOINT.name, self._on_setpoint, SETPOINT.qos)
+        self.create_subscription(PoseStamped, COMMAND_POSE.name, self._on_setpoint, COMMAND_POSE.qos)
+        self.create_subscription(MultiDOFJointTrajectory, COMMAND_TRAJECTORY.name, self._on_trajectory,
+                                 COMMAND_TRAJECTORY.qos)
         # The measured rotor speeds, against the commands, tell of a stopped motor; read from the bytes.
         self.create_subscription(JointState, MOTOR_SPEED.name, self._on_motor_speed, MOTOR_SPEED.qos, raw=True,
                                  event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False))
@@ -120,6 +136,21 @@ class ControllerNode(Node):
         if not self._loop.on_setpoint(setpoint, stamp):
             self._refuse(RefusedInputError(InputRefusal.SETPOINT_QUEUE_FULL,
                                            f'{self._loop.setpoints.capacity} setpoints already wait for their time'))
+
+    def _on_trajectory(self, msg: MultiDOFJointTrajectory) -> None:
+        try:
+            if self._loop.mode == 'attitude':
+                raise RefusedInputError(InputRefusal.TRAJECTORY_IN_ATTITUDE_MODE,
+                                        'a trajectory is flown in position mode; this controller is in attitude mode')
+            trajectory, stamp = trajectory_from_msg(msg, self._frames, self._odometry_convention, self._inputs)
+        except RefusedInputError as refusal:
+            self._refuse(refusal)
+            return
+        if not self._loop.on_setpoint(trajectory, stamp):
+            self._refuse(RefusedInputError(InputRefusal.SETPOINT_QUEUE_FULL,
+                                           f'{self._loop.setpoints.capacity} setpoints already wait for their time'))
+            return
+        self._counters['trajectories_accepted'] += 1
 
     def _on_odometry(self, data: bytes) -> None:
         try:

@@ -13,10 +13,12 @@ from dataclasses import dataclass
 from typing import Any
 
 from geometry_msgs.msg import PoseStamped
+from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 from hexa_common.core.frames import FrameConvention, frame_convention
 from hexa_common.core.refusals import Refusal
-from hexa_common.core.rotations import Quaternion, heading, quaternion_to_rotation_matrix, rotate
+from hexa_common.core.rotations import Quaternion, Vector3, heading, quaternion_to_rotation_matrix, rotate
+from hexa_common.core.trajectory import MAX_POINTS, Trajectory, TrajectoryError, TrajectoryPoint
 from hexa_common.ros.cdr.joint_state import SerializedJointState, serialized_command
 from hexa_common.ros.cdr.layout import serialized_stamp_ns
 from hexa_common.ros.cdr.stamped import OdometryFields
@@ -24,6 +26,7 @@ from hexa_common.ros.conversions import ns_from_time, quaternion_from_msg
 from hexa_control.control.interfaces import FlightState, Setpoint
 
 UNIT_TOLERANCE = 1e-3  # how far from 1 the norm of a message's orientation may be (RViz warns at about 5e-3)
+MAX_TRAJECTORY_ACCELERATION = 1e3  # m/s^2 on an axis: beyond 100 g a trajectory is not physical
 
 
 class InputRefusal(Refusal):
@@ -38,6 +41,11 @@ class InputRefusal(Refusal):
     ODOMETRY_OUT_OF_BOUNDS = 'rejected_odometry_out_of_bounds'
     SETPOINT_OUT_OF_BOUNDS = 'rejected_setpoint_out_of_bounds'
     MOTOR_SPEED_MALFORMED = 'rejected_motor_speed_malformed'  # not a JointState of this vehicle's rotors, or not finite
+    TRAJECTORY_NON_FINITE = 'rejected_trajectory_non_finite'
+    TRAJECTORY_FRAME = 'rejected_trajectory_frame'
+    TRAJECTORY_OUT_OF_BOUNDS = 'rejected_trajectory_out_of_bounds'
+    TRAJECTORY_MALFORMED = 'rejected_trajectory_malformed'  # not one transform a point, times not increasing, ...
+    TRAJECTORY_IN_ATTITUDE_MODE = 'rejected_trajectory_in_attitude_mode'  # trajectories are flown in position mode
 
     @classmethod
     def of(cls, kind: str, problem: str) -> InputRefusal:
@@ -142,6 +150,58 @@ def setpoint_from_pose(msg: PoseStamped, frames: WorldFrames, fallback: FrameCon
         return Setpoint(core_position, attitude=q), ns_from_time(msg.header.stamp)
     # The heading of the body x axis: a direction, not an Euler angle of the attitude loop.
     return Setpoint(core_position, yaw=heading(q)), ns_from_time(msg.header.stamp)
+
+
+def trajectory_from_msg(msg: MultiDOFJointTrajectory, frames: WorldFrames, fallback: FrameConvention | None,
+                        bounds: InputBounds = InputBounds()) -> tuple[Trajectory, int]:
+    """A core trajectory (NED) and the stamp its time 0 is at, ns, from a MultiDOFJointTrajectory of one
+    joint (the body, as RotorS sends it): each point one transform, and optionally one velocity and one
+    acceleration twist, all in the world frame (`header.frame_id`; empty: the odometry's)."""
+    convention = frames.convention(msg.header.frame_id, 'trajectory', fallback)
+    if not 0 < len(msg.points) <= MAX_POINTS:
+        raise RefusedInputError(InputRefusal.TRAJECTORY_MALFORMED,
+                                f'a trajectory of {len(msg.points)} points; 1 to {MAX_POINTS} are flown')
+    points = []
+    for index, point in enumerate(msg.points):
+        shape = (len(point.transforms), len(point.velocities), len(point.accelerations))
+        if shape[0] != 1 or shape[1] > 1 or shape[2] > 1:
+            raise RefusedInputError(InputRefusal.TRAJECTORY_MALFORMED,
+                                    f'trajectory point {index} has {shape[0]} transforms, {shape[1]} velocities and '
+                                    f'{shape[2]} accelerations; one joint (the body) takes 1, 0 or 1, 0 or 1')
+        transform = point.transforms[0]
+        t = transform.translation
+        position = (t.x, t.y, t.z)
+        orientation = quaternion_from_msg(transform.rotation)
+        velocity = _twist_linear(point.velocities)
+        acceleration = _twist_linear(point.accelerations)
+        yaw_rate = point.velocities[0].angular.z if point.velocities else None
+        _finite('trajectory', position + orientation + (velocity or ()) + (acceleration or ())
+                + ((yaw_rate,) if yaw_rate is not None else ()))
+        _within('trajectory', 'position', position, bounds.position, 'm')
+        if velocity is not None:
+            _within('trajectory', 'velocity', velocity, bounds.speed, 'm/s')
+        if acceleration is not None:
+            _within('trajectory', 'acceleration', acceleration, MAX_TRAJECTORY_ACCELERATION, 'm/s^2')
+        if yaw_rate is not None:
+            _within('trajectory', 'yaw rate', (yaw_rate,), bounds.body_rate, 'rad/s')
+        q = convention.quaternion_to_core(_unit_quaternion('trajectory', orientation))
+        # World vectors change frame as positions do (ENU <-> NED swaps x, y and flips z).
+        points.append(TrajectoryPoint(
+            point.time_from_start.sec + point.time_from_start.nanosec * 1e-9, convention.position_to_core(position),
+            heading(q), convention.position_to_core(velocity) if velocity is not None else None,
+            convention.position_to_core(acceleration) if acceleration is not None else None,
+            convention.position_to_core((0.0, 0.0, yaw_rate))[2] if yaw_rate is not None else None))
+    try:
+        return Trajectory(tuple(points)), ns_from_time(msg.header.stamp)
+    except TrajectoryError as error:
+        raise RefusedInputError(InputRefusal.TRAJECTORY_MALFORMED, f'trajectory refused: {error}') from None
+
+
+def _twist_linear(twists: Sequence[Any]) -> Vector3 | None:
+    if not twists:
+        return None
+    linear = twists[0].linear
+    return (linear.x, linear.y, linear.z)
 
 
 def motor_speed_reading(data: bytes, layout: SerializedJointState,
