@@ -8,6 +8,8 @@
 #                                      shipped, without the shared clock, and on stock rclpy
 #   bash scripts/benchmark.sh wind     tracking and a rotor failure in turbulence; what the air costs a step
 #   bash scripts/benchmark.sh recovery what a SIGKILLed bench loses of its bag, against rosbags' own writer
+#   bash scripts/benchmark.sh tracking a figure-eight with and without feed-forward; waypoints flown by the
+#                                      example controller beside ours (--update BENCHMARKS.md --figures)
 #   bash scripts/benchmark.sh scale    hexa_suite waypoints for N = 1..16 vehicles in one world; with
 #                                      --update BENCHMARKS.md it replaces its section there
 #   bash scripts/benchmark.sh all      everything above but scale, the closed loop, memory growth, the study's wall
@@ -35,6 +37,7 @@ case "${1:-core}" in
   memory) shift; exec python scripts/benchmark_suite_memory.py "$@" ;;
   recovery) shift; exec python scripts/benchmark_bag_recovery.py "$@" ;;
   wind) shift; exec python scripts/benchmark_wind.py "$@" ;;
+  tracking) shift; exec python scripts/benchmark_tracking.py "$@" ;;
   all) shift; exec python scripts/benchmark_all.py "$@" ;;
-  *) echo "benchmark.sh: unknown benchmark '$1' (known: core, node, flood, memory, recovery, wind, scale, private, all)" >&2; exit 2 ;;
+  *) echo "benchmark.sh: unknown benchmark '$1' (known: core, node, flood, memory, recovery, wind, tracking, scale, private, all)" >&2; exit 2 ;;
 esac

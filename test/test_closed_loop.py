@@ -179,8 +179,9 @@ def test_position_step_of_one_metre(probe, start_node):
     assert settle < 3.0 and overshoot < 0.10
 
 
-def test_a_pose_on_command_pose_is_flown_as_a_setpoint_is(probe, start_node):
-    """RotorS's topic for a pose setpoint: the same PoseStamped, the same queue, the same step response."""
+def test_a_pose_on_command_pose_is_flown_as_a_setpoint_is(probe, start_node, busy_cores):
+    """RotorS's topic for a pose setpoint: the same PoseStamped, the same queue, the same step response,
+    under two busy loops (lockstep: the flight is the same)."""
     flight = Flight(probe, start_node, dynamics={'initial_position': [0.0, 0.0, 5.0]},
                     setpoint_topic='command/pose')
     flight.fly(4.0, lambda t, stamp: _pose((1.0, 0.0, 5.0), stamp_ns=stamp) if t >= 0.5 else None)

@@ -101,11 +101,16 @@ def plot_flight(path: Path, scenario: Scenario, vehicles: Sequence[FlownVehicle]
         colour = line.get_color()
         marks = [target_at(scenario, vehicle.start, s.t) for s in scenario.setpoints]
         track.plot([m[0] for m in marks], [m[1] for m in marks], 'x', color=colour, markersize=8)
+        if scenario.trajectory is not None:  # the reference it was sent, dashed under its track
+            points = scenario.trajectory.trajectory.points
+            track.plot([vehicle.start[0] + p.position[0] for p in points],
+                       [vehicle.start[1] + p.position[1] for p in points], '--', color='0.4', linewidth=0.8)
         altitude.plot(times, z, color=colour, label=vehicle.namespace)
         altitude.plot(times, gz, '--', color=colour, linewidth=0.8)
         yaw.plot(times, headings, color=colour, label=vehicle.namespace)
         error.plot(times, errors, color=colour, label=vehicle.namespace)
-    track.set(title=f'{scenario.name}: track seen from above (x: setpoints)', xlabel='x east [m]',
+    what = 'x: setpoints, dashed: reference' if scenario.trajectory is not None else 'x: setpoints'
+    track.set(title=f'{scenario.name}: track seen from above ({what})', xlabel='x east [m]',
               ylabel='y north [m]')
     _square_limits(track)
     altitude.set(title='altitude (dashed: setpoint)', xlabel='sim time [s]', ylabel='z up [m]')
