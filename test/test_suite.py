@@ -137,6 +137,43 @@ def test_figure_eight_is_sent_as_one_trajectory_recorded_beside_the_flight_and_t
         assert (point.velocities[0].linear.x, point.velocities[0].linear.y) == expected.velocity[:2]
 
 
+def test_on_measured_data_the_controller_flies_the_square_judged_by_the_truth_with_odometry_two_periods_late(
+        domain_id, tmp_path, busy_cores):
+    """sensors: the world measures. The IMU is RotorS's ADIS16448; the odometry is noiseless but 8 physics steps
+    (two periods) late, so each odom, stamped with the period it goes out in, holds the truth of 8 ms before:
+    the lockstep loop loses no step and no message, the bench holds the measurements and the truth, and the
+    summary judges the flight by the truth. Under two busy loops."""
+    scenario = (tmp_path / 'late.yaml')
+    scenario.write_text('description: the square on late odometry\nduration: 10.0\nmode: position\n'
+                        'sensors: {imu: default, odometry: {delay_steps: 8, position_sigma: 0.0, velocity_sigma: 0.0,'
+                        ' attitude_sigma: 0.0, rate_sigma: 0.0}, seed: 4}\n'
+                        'setpoints:\n  - {t: 0.0, position: [0.0, 0.0, 2.0]}\n'
+                        '  - {t: 5.0, position: [1.0, 0.0, 2.0]}\n')
+    result = _suite(domain_id, str(scenario), '--output', str(tmp_path / 'late'))
+    print(result.stdout)
+    assert result.returncode == 0, result.stderr
+    hexa1 = _summary(tmp_path / 'late')['/hexa1']
+    states = round(10.0 * 250) + 1
+    names = ('odom', 'pose', 'imu', 'motor_speed', 'ground_truth/odom', 'ground_truth/pose', 'ground_truth/imu',
+             'command/motor_speed')
+    assert hexa1['recorded'] == hexa1['published'] == dict.fromkeys(names, states)
+    assert hexa1['final_position_error_m'] < 0.05
+    bag = tmp_path / 'late' / 'recording' / 'bag'
+    by_topic = {}
+    for topic, _t, msg in read_recording(bag, topics=['/hexa1/odom', '/hexa1/ground_truth/odom', '/hexa1/imu',
+                                                      '/hexa1/ground_truth/imu']):
+        by_topic.setdefault(topic, {})[ns_from_time(msg.header.stamp)] = msg
+    measured, truth = by_topic['/hexa1/odom'], by_topic['/hexa1/ground_truth/odom']
+    assert len(measured) == len(truth) == states
+    for stamp in sorted(truth)[::50]:
+        seen = truth[max(0, stamp - 8_000_000)].pose.pose.position  # two periods before, or t = 0 before that
+        position = measured[stamp].pose.pose.position
+        assert (position.x, position.y, position.z) == (seen.x, seen.y, seen.z)
+    gyro = [by_topic['/hexa1/imu'][s].angular_velocity.x - by_topic['/hexa1/ground_truth/imu'][s].angular_velocity.x
+            for s in sorted(truth)]
+    assert 0.0 < np.std(gyro) < 0.1 and by_topic['/hexa1/imu'][0].orientation_covariance[0] == -1.0
+
+
 def test_attitude_steps_scenario(domain_id, tmp_path):
     result = _suite(domain_id, 'attitude-steps', '--output', str(tmp_path / 'steps'))
     print(result.stdout)

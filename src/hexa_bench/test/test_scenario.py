@@ -33,6 +33,11 @@ GOOD = 'duration: 5.0\nmode: position\nsetpoints:\n  - {t: 0.0, position: [0.0, 
     (GOOD + 'trajectory: {figure_eight: {t: 0.0, half_width: 0.5, speed: 1.0}, feed_forward: 1}\n', 5,
      'feed_forward must be true or false'),
     (GOOD + 'trajectory: {circle: {t: 0.0}}\n', 5, 'trajectory must be a mapping with figure_eight'),
+    (GOOD + 'sensors: {gps: default}\n', 5, "sensors must be a mapping of ['imu', 'odometry', 'seed']; unknown 'gps'"),
+    (GOOD + 'sensors: {imu: {gyro: 1.0}}\n', 5, 'sensors: imu must be default, none or a mapping of'),
+    (GOOD + 'sensors: {seed: -1}\n', 5, 'sensors: seed must be a whole number'),
+    (GOOD + 'sensors: {odometry: {delay_steps: 6}}\n', 5, 'must be a whole number of publish periods'),
+    (GOOD + 'sensors: {imu: {gyroscope_noise_density: 50.0}}\n', 5, 'imu_gyroscope_noise_density'),
     (GOOD.replace('position\n', 'attitude\n').replace('position: [0.0, 0.0, 1.0]', 'attitude_deg: [0, 0, 0]')
      + 'trajectory: {figure_eight: {t: 0.0, half_width: 0.5, speed: 1.0}}\n', 5, 'flown in position mode'),
     (GOOD + 'wind: {mean: [100.0, 0.0, 0.0]}\n', 5, 'wind: mean must be within ±60 m/s'),
@@ -171,3 +176,14 @@ def test_a_figure_eight_is_flown_about_the_setpoint_in_force_at_its_start(tmp_pa
     first = reference.trajectory.points[0]
     assert first.position == (1.0, 0.0, 3.0) and first.yaw == math.radians(90)
     assert reference.trajectory.feeds_forward and 'figure-eight' in reference.description
+
+
+def test_sensors_become_the_worlds_sensor_parameters_and_none_keeps_the_truth(tmp_path):
+    path = tmp_path / 'measured.yaml'
+    path.write_text(GOOD + 'sensors: {imu: none, odometry: {delay_steps: 8}, seed: 5}\n')
+    sensors = load(path).sensors
+    assert sensors['sensors'] is True and sensors['sensor_seed'] == 5 and sensors['odometry_delay_steps'] == 8
+    assert sensors['imu_gyroscope_noise_density'] == sensors['imu_accelerometer_turn_on_bias_sigma'] == 0.0
+    plain = tmp_path / 'plain.yaml'
+    plain.write_text(GOOD)
+    assert load(plain).sensors == {}

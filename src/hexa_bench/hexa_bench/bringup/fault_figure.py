@@ -13,10 +13,11 @@ from pathlib import Path
 
 from hexa_bench.bringup.flight_summary import target_at
 from hexa_bench.bringup.scenario import FlownVehicle, Scenario
+from hexa_bench.recording.recorded_topics import flown_odometry
 from hexa_bench.recording.recorder import read_recording
 from hexa_common.core.rotations import heading
 from hexa_common.ros.conversions import ns_from_time, quaternion_from_msg
-from hexa_common.ros.interface import MOTOR_SPEED, ODOM
+from hexa_common.ros.interface import MOTOR_SPEED
 
 BEFORE, AFTER = 1.0, 5.0  # s of sim time shown around the fault
 
@@ -28,12 +29,13 @@ def plot_fault(path: Path, scenario: Scenario, vehicles: Sequence[FlownVehicle],
     at = scenario.faults[0].t
     odometry: dict[str, dict[float, object]] = {v.namespace: {} for v in vehicles}
     speeds: dict[str, dict[float, list[float]]] = {v.namespace: {} for v in vehicles}
-    wanted = {ODOM.under(v.namespace): odometry[v.namespace] for v in vehicles}
+    judged = flown_odometry(bool(scenario.sensors))  # the truth
+    wanted = {judged.under(v.namespace): odometry[v.namespace] for v in vehicles}
     wanted |= {MOTOR_SPEED.under(v.namespace): speeds[v.namespace] for v in vehicles}
     for topic, _time, message in read_recording(bag, topics=wanted):
         t = ns_from_time(message.header.stamp) * 1e-9
         if at - BEFORE <= t <= at + AFTER:
-            wanted[topic].setdefault(t, message if topic.endswith(ODOM.name) else list(message.velocity))
+            wanted[topic].setdefault(t, message if topic.endswith(judged.name) else list(message.velocity))
     if not any(odometry.values()):
         return None
     import matplotlib  # here: the suite needs no plotting backend unless a fault is flown

@@ -15,10 +15,11 @@ from pathlib import Path
 
 from hexa_bench.bringup.flight_summary import setpoint_error, target_at
 from hexa_bench.bringup.scenario import FlownVehicle, Scenario
+from hexa_bench.recording.recorded_topics import flown_odometry
 from hexa_bench.recording.recorder import read_raw, read_recording
 from hexa_common.core.rotations import heading
 from hexa_common.ros.cdr.stamped import serialized_odometry
-from hexa_common.ros.interface import ODOM, WIND
+from hexa_common.ros.interface import WIND
 
 MAX_POINTS = 1000  # per vehicle, so at most 2000 kept: each panel is 600 pixels across
 
@@ -52,7 +53,7 @@ class Thinned:
 def plot_flight(path: Path, scenario: Scenario, vehicles: Sequence[FlownVehicle], bag: Path) -> Path | None:
     """Draw the figure into path; None when the bag holds no odometry of these vehicles. The bag is read
     a message at a time, each vehicle's track thinned to MAX_POINTS or so."""
-    tracks = {ODOM.under(v.namespace): (v, Thinned()) for v in vehicles}
+    tracks = {flown_odometry(bool(scenario.sensors)).under(v.namespace): (v, Thinned()) for v in vehicles}
     last: dict[str, float] = {}
     for topic, _time, data in read_raw(bag, topics=tracks):
         odometry = serialized_odometry(data)

@@ -20,13 +20,13 @@ from pathlib import Path
 
 from hexa_bench.bringup.faults import FaultWindow
 from hexa_bench.bringup.scenario import FlownVehicle, Scenario
-from hexa_bench.recording.recorded_topics import COMMAND_TOPIC, STATE_TOPIC_NAMES
+from hexa_bench.recording.recorded_topics import COMMAND_TOPIC, STATE_TOPIC_NAMES, TRUTH_TOPIC_NAMES, flown_odometry
 from hexa_bench.recording.recorder import read_raw, recording_parts
 from hexa_common.core.rotations import tilt
 from hexa_common.ros.cdr.layout import serialized_stamp_ns
 from hexa_common.ros.cdr.stamped import OdometryFields, serialized_odometry
 from hexa_common.ros.cdr.tf_message import serialized_tf_stamp_ns
-from hexa_common.ros.interface import CLOCK, COMMAND_TRAJECTORY, ODOM, TF, topic_in
+from hexa_common.ros.interface import CLOCK, COMMAND_TRAJECTORY, TF, topic_in
 
 
 @dataclass
@@ -175,7 +175,7 @@ def _read_flight(bag: Path, vehicles: Sequence[FlownVehicle], tracks: Mapping[st
     if not recording_parts(bag):
         return tally
     topics = {topic_in(v.namespace, name) for v in vehicles
-              for name in (*STATE_TOPIC_NAMES, COMMAND_TOPIC, COMMAND_TRAJECTORY.name)}
+              for name in (*STATE_TOPIC_NAMES, *TRUTH_TOPIC_NAMES, COMMAND_TOPIC, COMMAND_TRAJECTORY.name)}
     for topic, _time, data in read_raw(bag, topics | {CLOCK.name, TF.name}):
         stamp = serialized_tf_stamp_ns(data) if topic == TF.name else serialized_stamp_ns(data)
         if tally.add(topic, stamp) and topic in tracks:
@@ -187,7 +187,8 @@ def summarise(scenario: Scenario, vehicles: Sequence[FlownVehicle], bag: Path,
               world_counts: Mapping[str, Mapping[str, str]], *, lockstep: bool, strict: bool,
               stop_codes: Sequence[tuple[str, int]] = (), detections: Mapping[str, float] | None = None) -> RunSummary:
     """Results and verdicts of a run from its bag and the world's last per-vehicle counters."""
-    tracks = {ODOM.under(v.namespace): FlightTrack(
+    judged = flown_odometry(bool(scenario.sensors))  # the truth
+    tracks = {judged.under(v.namespace): FlightTrack(
         scenario, v, float(world_counts.get(v.namespace, {}).get('sim_time', scenario.duration)),
         (detections or {}).get(v.namespace)) for v in vehicles}
     tally = _read_flight(bag, vehicles, tracks)
@@ -199,14 +200,15 @@ def summarise(scenario: Scenario, vehicles: Sequence[FlownVehicle], bag: Path,
     for vehicle in vehicles:
         result = VehicleResult()
         summary.vehicles[vehicle.namespace] = result
-        tracks[ODOM.under(vehicle.namespace)].finish(result)
+        tracks[judged.under(vehicle.namespace)].finish(result)
         world = world_counts.get(vehicle.namespace)
         if world is None:
             summary.problems.append(f'{vehicle.namespace}: the dynamics world never reported its counts')
             world = {}
         states = int(world.get('states_published', 0))
         sent = (COMMAND_TRAJECTORY.name,) if scenario.trajectory is not None and vehicle.own_commands else ()
-        for name in (*STATE_TOPIC_NAMES, COMMAND_TOPIC, *sent):
+        truth = TRUTH_TOPIC_NAMES if scenario.sensors else ()
+        for name in (*STATE_TOPIC_NAMES, *truth, COMMAND_TOPIC, *sent):
             topic = topic_in(vehicle.namespace, name)
             result.recorded[name] = counts.get(topic, 0)
             if name == COMMAND_TRAJECTORY.name:

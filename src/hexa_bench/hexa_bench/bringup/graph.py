@@ -166,11 +166,12 @@ def controllers_launch(controlled: Sequence[FlownVehicle], mode: str, lockstep: 
         '--params-file', str(share('hexa_control', 'config', 'controller.yaml'))), sections)
 
 
-def world_launch(flown: Sequence[FlownVehicle], lockstep: bool, busy_wait: float, end_time: float,
-                 wind: Mapping[str, Any] | None = None) -> NodeLaunch:
-    """The world process; `wind`, its wind_* parameters (a scenario's `wind:`), none in still air."""
+def world_launch(flown: Sequence[FlownVehicle], lockstep: bool, busy_wait: float, end_time: float, *,
+                 wind: Mapping[str, Any] | None = None, sensors: Mapping[str, Any] | None = None) -> NodeLaunch:
+    """The world process; `wind`, its wind_* parameters (a scenario's `wind:`), none in still air; `sensors`
+    its sensor parameters (a scenario's `sensors:`), none while its outputs are the truth."""
     world = {'vehicles': [v.namespace for v in flown], 'lockstep': lockstep, 'paused': not lockstep,
-             'end_time': end_time, 'busy_wait': busy_wait, **(wind or {})}
+             'end_time': end_time, 'busy_wait': busy_wait, **(wind or {}), **(sensors or {})}
     if lockstep:
         world |= {'lockstep_recorders': [BENCH], 'lockstep_recorder_lag': BENCH_LAG}
     sections: dict[str, dict[str, Any]] = {WORLD: world}

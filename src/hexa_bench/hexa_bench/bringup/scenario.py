@@ -30,6 +30,7 @@ from typing import Any
 import yaml
 
 from hexa_bench.bringup.faults import FaultEvent, parse_faults
+from hexa_bench.bringup.sensors import parse_sensors
 from hexa_bench.bringup.trajectory import ScenarioTrajectory, parse_trajectory
 from hexa_bench.bringup.values import number, vector
 from hexa_bench.bringup.wind import parse_wind
@@ -38,7 +39,7 @@ MAX_OFFSET = 1e4  # m: setpoint positions and altitudes, relative to the start
 # The study's settings: (smallest, largest, type)
 STUDY_RANGES = {'max_n': (100.0, 1e7, float), 'repeats': (1, 50, int), 'count': (2, 50, int)}
 KEYS = {'description', 'duration', 'mode', 'euler_shadow', 'expect_euler_halt', 'study', 'setpoints', 'vehicle',
-        'faults', 'wind', 'controller', 'trajectory'}
+        'faults', 'wind', 'controller', 'trajectory', 'sensors'}
 CONTROLLERS = ('ours', 'external')  # who flies the vehicles: hexa_control's controller, or the user's own
 VEHICLE_FILE = re.compile(r'[A-Za-z0-9_-]+\.yaml')  # a file name in hexa_common's share/config
 SETPOINT_KEYS = {'t', 'position', 'yaw_deg', 'attitude_deg', 'altitude', 'flip_duration'}
@@ -73,6 +74,7 @@ class Scenario:
     wind: dict[str, Any] = field(default_factory=dict)  # the world's wind_* parameters (`wind`); {}: still air
     controller: str = 'ours'  # one of CONTROLLERS
     trajectory: ScenarioTrajectory | None = None  # a smooth reference from its t (`trajectory`); None: setpoints only
+    sensors: dict[str, Any] = field(default_factory=dict)  # the world's sensor parameters (`sensors`); {}: the truth
     source: Path | None = None  # the file it was loaded from; None for one built in code
     key_lines: dict[str, int] = field(default_factory=dict, compare=False)  # 1-based line of each key ('faults.0')
 
@@ -173,9 +175,11 @@ def load(path: Path) -> Scenario:
 
     trajectory = parse_trajectory(data.get('trajectory'), float(duration), held_at,
                                   lambda message: fail('trajectory', message))
+    sensors = parse_sensors(data.get('sensors'), lambda message: fail('sensors', message))
     return Scenario(path.stem, str(data.get('description', '')), float(duration), mode, tuple(setpoints),
                     flags['euler_shadow'], {'enabled': study is not None, **(study or {})},
-                    flags['expect_euler_halt'], tuple(vehicles), faults, wind, controller, trajectory, path, lines)
+                    flags['expect_euler_halt'], tuple(vehicles), faults, wind, controller, trajectory, sensors, path,
+                    lines)
 
 
 def _setpoint(path: Path, line: int, entry: Any, mode: str, *, previous_t: float,

@@ -72,7 +72,7 @@ class Suite:
         # Newest odometry per vehicle (every vehicle, or only the first, which the status line shows)
         self.latest: dict[str, Odometry | None] = {
             v.namespace: None for v in (self.flown if follow_every_vehicle else self.flown[:1])}
-        self.watch = RunWatch(self.flown, scenario.duration, wind=bool(scenario.wind))
+        self.watch = RunWatch(self.flown, scenario.duration, wind=bool(scenario.wind), measured=bool(scenario.sensors))
 
     def __enter__(self) -> Suite:
         self.logs.mkdir(parents=True, exist_ok=True)
@@ -141,7 +141,8 @@ class Suite:
         # controller, or it would not hold those first commands (a best-effort publisher never matches it).
         self.waits.until(lambda: [f'bench, for {topic}' for topic in self.watch.unheard_controllers()],
                           'to match a reliable publisher of the commands')
-        self._start(world_launch(self.flown, self.lockstep, self.busy_wait, self._hold_times()[0], self.scenario.wind))
+        self._start(world_launch(self.flown, self.lockstep, self.busy_wait, self._hold_times()[0],
+                                 wind=self.scenario.wind, sensors=self.scenario.sensors))
         if not self.lockstep:
             # Free-running time does not wait for anyone: let the bench hear every vehicle first.
             topics = [topic_in(v.namespace, name) for v in self.flown for name in STATE_TOPIC_NAMES]

@@ -12,7 +12,13 @@ from typing import Any
 
 from hexa_bench.bringup.flight_summary import setpoint_error, target_at
 from hexa_bench.bringup.scenario import FlownVehicle, Scenario
-from hexa_bench.recording.recorded_topics import COMMAND_TOPIC, STATE_TOPIC_NAMES, matched_publishers, recorded_counts
+from hexa_bench.recording.recorded_topics import (
+    COMMAND_TOPIC,
+    STATE_TOPIC_NAMES,
+    TRUTH_TOPIC_NAMES,
+    matched_publishers,
+    recorded_counts,
+)
 from hexa_common.ros.conversions import ns_from_time
 from hexa_common.ros.diagnostics import status_values
 from hexa_common.ros.interface import WIND, topic_in
@@ -24,9 +30,11 @@ VEHICLE_STATUS = 'hexa_dynamics: simulation'
 class RunWatch:
     """The newest word of the world, its vehicles, the controllers and the bench."""
 
-    def __init__(self, flown: Sequence[FlownVehicle], duration: float, wind: bool = False) -> None:
-        """wind: the world models the air, so each vehicle's `wind` is expected in the bag, one per state."""
-        self.flown, self.duration, self.wind = list(flown), duration, wind
+    def __init__(self, flown: Sequence[FlownVehicle], duration: float, wind: bool = False,
+                 measured: bool = False) -> None:
+        """wind: the world models the air, so each vehicle's `wind` is expected in the bag, one per state;
+        measured: the world measures, so each vehicle's `ground_truth/*` are too."""
+        self.flown, self.duration, self.wind, self.measured = list(flown), duration, wind, measured
         self.world_counts: dict[str, dict[str, str]] = {}  # per vehicle, its newest /diagnostics values
         self.world_status: dict[str, str] = {}
         self.bench_counts: dict[str, int] = {}  # messages the bench holds, by topic, as it last said
@@ -72,7 +80,8 @@ class RunWatch:
         expected = {}
         for vehicle in self.flown:
             counts = self.world_counts[vehicle.namespace]
-            for name in (*STATE_TOPIC_NAMES, *((WIND.name,) if self.wind else ())):
+            for name in (*STATE_TOPIC_NAMES, *((WIND.name,) if self.wind else ()),
+                         *(TRUTH_TOPIC_NAMES if self.measured else ())):
                 expected[topic_in(vehicle.namespace, name)] = int(counts.get('states_published', 0))
             if vehicle.own_commands:
                 expected[topic_in(vehicle.namespace, COMMAND_TOPIC)] = int(counts.get('command_stamps_accepted', 0))

@@ -10,13 +10,30 @@ from collections.abc import Sequence
 from typing import Any
 
 from hexa_common.ros.diagnostics import diagnostic_values
-from hexa_common.ros.interface import COMMAND, COMMAND_TRAJECTORY, STATE_TOPICS, WIND
+from hexa_common.ros.interface import (
+    COMMAND,
+    COMMAND_TRAJECTORY,
+    GROUND_TRUTH_ODOM,
+    ODOM,
+    STATE_TOPICS,
+    TRUTH_TOPICS,
+    WIND,
+    Topic,
+)
 
 COMMAND_TOPIC = COMMAND.name
 # (topic relative to the vehicle's namespace, message type) of everything recorded per vehicle; the wind
 # exists only while the world models the air, and the world does not wait for it (not a state topic), nor
-# for the reference a trajectory scenario sends before t = 0 (`command/trajectory`).
-VEHICLE_TOPICS = tuple((topic.name, topic.type_name) for topic in (*STATE_TOPICS, COMMAND, WIND, COMMAND_TRAJECTORY))
+# for the reference a trajectory scenario sends before t = 0 (`command/trajectory`), nor for the truth
+# while the world measures (`ground_truth/*`, one per state, in the writers' history as the states are).
+VEHICLE_TOPICS = tuple((topic.name, topic.type_name)
+                       for topic in (*STATE_TOPICS, COMMAND, WIND, COMMAND_TRAJECTORY, *TRUTH_TOPICS))
+TRUTH_TOPIC_NAMES = tuple(topic.name for topic in TRUTH_TOPICS)
+
+
+def flown_odometry(measured: bool) -> Topic:
+    """The odometry a flight is judged by: the truth, which is `odom` itself unless the world measures."""
+    return GROUND_TRUTH_ODOM if measured else ODOM
 STATE_TOPIC_NAMES = tuple(topic.name for topic in STATE_TOPICS)
 COUNT_PREFIX = 'messages '  # the bench's status value 'messages <topic>': messages it holds of that topic
 PUBLISHERS_PREFIX = 'publishers '  # 'publishers <command topic>': publishers matched to the bench's subscription

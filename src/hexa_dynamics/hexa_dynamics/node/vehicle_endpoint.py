@@ -24,7 +24,7 @@ from hexa_common.core.vehicle import VehicleParameters
 from hexa_common.ros.cdr.joint_state import SerializedJointState, serialized_command
 from hexa_common.ros.cdr.layout import serialized_stamp_ns
 from hexa_common.ros.conversions import time_from_ns
-from hexa_common.ros.interface import COMMAND, ROBOT_DESCRIPTION, STATE_TOPICS, WIND
+from hexa_common.ros.interface import COMMAND, ROBOT_DESCRIPTION, STATE_TOPICS, TRUTH_TOPICS, WIND
 from hexa_common.ros.ros_parameters import DataclassParameters
 from hexa_common.ros.throttled_log import ThrottledWarnings
 from hexa_dynamics.description.frame_tree import PropellerAngles, frame_tree
@@ -48,6 +48,7 @@ class VehicleEndpoint:
         self._lock, self._on_accepted, self._on_geometry = lock, on_accepted, on_geometry
         self.warnings = ThrottledWarnings(node.get_logger())
         self._wind_pub = None  # made once the world models the air
+        self._truth_pubs: list = []  # ground_truth/*: made once the world measures
         self._wind_msg = Vector3Stamped()
         self._parameters = DataclassParameters(node, (VehicleParameters, VehicleSetup), self._reconfigure,
                                                check=self._check_change)
@@ -93,8 +94,13 @@ class VehicleEndpoint:
                                   f'[0, {self.sim.vehicle.max_rotor_speed:g}] rad/s: {decoded[0]}')
 
     def fill(self) -> None:
-        """Write the current state into the messages; counts it as one more state published."""
-        self.messages.fill(self.sim.model, self.sim.state, self.sim.time_ns)
+        """Write the current state (and, while the world measures, its measurement) into the messages; counts
+        it as one more state published."""
+        sim = self.sim
+        wind = sim.air.wind if sim.air is not None else None
+        measured = None if sim.sensors is None else (
+            sim.sensors.measure(sim.step_index, sim.model, sim.state, wind), sim.sensors)
+        self.messages.fill(sim.model, sim.state, sim.time_ns, wind, measured)
         self.transforms.advance(self.sim.state.rotor_speeds, self.sim.time_ns)
         self.sim.counters['states_published'] += 1
 
@@ -111,9 +117,16 @@ class VehicleEndpoint:
         self._send(0, 1)
 
     def send_others(self) -> None:
-        """Publish the pose, IMU and rotor speeds, which only recorders and tools read, and the wind felt
-        while the world models the air (its publisher made when the air first is)."""
+        """Publish the pose, IMU and rotor speeds, which only recorders and tools read, the truth while the
+        world measures, and the wind felt while it models the air (each publisher made when first needed)."""
         self._send(1, len(self._publishers))
+        if self.messages.truth:
+            if not self._truth_pubs:
+                self._truth_pubs = [self.node.create_publisher(kind, topic.name, topic.qos) for kind, topic in
+                                    zip((Odometry, PoseStamped, Imu), TRUTH_TOPICS, strict=True)]
+            for publisher, data in zip(self._truth_pubs, self.messages.truth):
+                if publisher.get_subscription_count():
+                    publisher.publish(data)
         air = self.sim.air
         if air is not None:
             if self._wind_pub is None:

@@ -270,14 +270,16 @@ class MultirotorModel:
         each rotor's share weighted by its efficiency."""
         return self._k * sum(e * w * w for e, w in zip(self._efficiency, rotor_speeds))
 
-    def specific_force(self, state: VehicleState) -> Vector3:
-        """What an accelerometer at the centre of mass reads, body FRD, m/s².
-
-        Thrust and drag over mass; on the ground the normal force cancels gravity, so a
-        vehicle at rest reads -g along z_B (up).
-        """
+    def specific_force(self, state: VehicleState, wind: Vector3 | None = None) -> Vector3:
+        """What an accelerometer at the centre of mass reads, body FRD, m/s²: thrust and drag over mass; on the
+        ground the normal force cancels gravity (at rest it reads -g along z_B, up). With `wind` (m/s, NED) in
+        flight, R^T (v' - g e3): the body's whole acceleration less gravity, the air's forces in it."""
         p = self.params
         r = self.rotation_matrix(state)
+        if wind is not None and not state.on_ground:
+            rates = self.derivative(self.to_flat(state), state.rotor_speeds, wind)
+            ax, ay, az = rates[3], rates[4], rates[5] - p.gravity
+            return tuple(r[0][i] * ax + r[1][i] * ay + r[2][i] * az for i in range(3))  # type: ignore[return-value]
         b3 = (r[0][2], r[1][2], r[2][2])
         f = self.collective_thrust(state.rotor_speeds) * self._inv_mass
         drag = p.linear_drag * self._inv_mass

@@ -175,10 +175,10 @@ class OdometrySensor:
         self._pending: deque[tuple[int, OdometrySample]] = deque()  # (step it is due, sample)
 
     def observe(self, step: int, position: Vector3, velocity: Vector3, quaternion: Quaternion,
-                angular_velocity: Vector3) -> None:
-        """The true state at `step`; measured if the step is a sample step."""
+                angular_velocity: Vector3) -> OdometrySample | None:
+        """The true state at `step`; measured (and the measurement returned) if the step is a sample step."""
         if step % self.noise.period_steps:
-            return
+            return None
         n = self.noise
         if not n.silent:
             d = self._rng.standard_normal(12).tolist()
@@ -189,8 +189,9 @@ class OdometrySensor:
             half = [0.5 * n.attitude_sigma * e for e in d[6:9]]
             error = quaternion_normalize((1.0, *half))
             quaternion = quaternion_normalize(quaternion_multiply(quaternion, error))
-        self._pending.append((step + n.delay_steps, OdometrySample(step, position, velocity, quaternion,
-                                                                   angular_velocity)))
+        sample = OdometrySample(step, position, velocity, quaternion, angular_velocity)
+        self._pending.append((step + n.delay_steps, sample))
+        return sample
 
     def due(self, step: int) -> list[OdometrySample]:
         """The measurements to deliver at `step` (in the order taken)."""

@@ -24,6 +24,7 @@ from hexa_dynamics.physics.rigid_body import MultirotorModel
 from hexa_dynamics.physics.sim_clock import SimClock
 from hexa_dynamics.physics.state import VehicleState
 from hexa_dynamics.physics.stiffness import check_integrable
+from hexa_dynamics.physics.vehicle_sensors import VehicleSensors
 from hexa_dynamics.physics.vehicle_setup import VehicleSetup
 from hexa_dynamics.physics.wind import WindField
 from hexa_dynamics.physics.world_parameters import WorldParameters
@@ -93,6 +94,7 @@ class Simulator:
         self.halted_reason = ''  # set when the model cannot go on (Euler gimbal lock)
         self.answered = False  # lockstep: the current state's command has been taken
         self.air: WindField | None = None  # the wind this vehicle feels, when its world models the air
+        self.sensors: VehicleSensors | None = None  # its IMU and odometry, when its world measures
 
     # -- time: the clock's -----------------------------------------------------------------
 

@@ -5,7 +5,8 @@ once) and advances every `Simulator` on it by the same steps, so all vehicles sh
 In lockstep it steps past a state only when the lockstep rule (`lockstep`) lets it: every
 vehicle has answered and every recorder holds what it must. With `end_time` it stops stepping
 there and holds, in either mode. The world owns the air too: with `wind` set, each vehicle flies
-in a `WindField` of its own (the world's mean and gusts, its own turbulence stream).
+in a `WindField` of its own (the world's mean and gusts, its own turbulence stream); and with
+`sensors` set, each vehicle's `VehicleSensors` measure it.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from hexa_common.core.vehicle import VehicleParameters
 from hexa_dynamics.physics.lockstep import RecorderGate, recorder_floor_ns
 from hexa_dynamics.physics.sim_clock import SimClock
 from hexa_dynamics.physics.simulation import Simulator
+from hexa_dynamics.physics.vehicle_sensors import VehicleSensors
 from hexa_dynamics.physics.vehicle_setup import VehicleSetup
 from hexa_dynamics.physics.wind import WindField
 from hexa_dynamics.physics.world_parameters import WorldParameters
@@ -35,6 +37,7 @@ class World:
             sim.join(self.clock)
             self.vehicles[namespace] = sim
             sim.air = self._air(namespace, sim)
+            sim.sensors = self._sensors(namespace)
 
     def add(self, namespace: str, vehicle: VehicleParameters, setup: VehicleSetup) -> Simulator:
         """A new vehicle of this world, on its clock."""
@@ -42,6 +45,7 @@ class World:
             raise ValueError('vehicles join a world before it steps')
         sim = self.vehicles[namespace] = Simulator(vehicle, setup, clock=self.clock)
         sim.air = self._air(namespace, sim)
+        sim.sensors = self._sensors(namespace)
         return sim
 
     def _air(self, namespace: str, sim: Simulator) -> WindField | None:
@@ -51,6 +55,13 @@ class World:
         if settings is None:
             return None
         return WindField(settings, sim.setup.command_source or namespace, height=-sim.state.position[2])
+
+    def _sensors(self, namespace: str) -> VehicleSensors | None:
+        """The vehicle's IMU and odometry source, while the world measures (None: its outputs are the truth)."""
+        noise = self.settings.sensor_settings
+        if noise is None:
+            return None
+        return VehicleSensors(*noise, self.settings.sensor_seed, namespace, 1.0 / self.settings.publish_rate)
 
     @property
     def settings(self) -> WorldParameters:
@@ -136,9 +147,12 @@ class World:
     def reconfigure(self, settings: WorldParameters) -> None:
         """New world-wide settings (the read-only ones cannot change while the node runs): every vehicle
         reads them from the clock. New wind settings give every vehicle a new field (its turbulence stream
-        starts again from the seed)."""
-        old = self.settings.wind_settings
+        starts again from the seed), new sensor settings new sensors."""
+        old, old_sensors = self.settings.wind_settings, (self.settings.sensor_settings, self.settings.sensor_seed)
         self.clock.settings = settings
         if settings.wind_settings != old:
             for namespace, sim in self.vehicles.items():
                 sim.air = self._air(namespace, sim)
+        if (settings.sensor_settings, settings.sensor_seed) != old_sensors:
+            for namespace, sim in self.vehicles.items():
+                sim.sensors = self._sensors(namespace)

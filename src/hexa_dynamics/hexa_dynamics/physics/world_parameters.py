@@ -7,9 +7,10 @@ No rclpy here: the dynamics node declares one ROS parameter per field (`describe
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 from hexa_common.core.parameter_spec import check_described, described
+from hexa_dynamics.physics.sensors import ImuNoise, OdometryNoise
 from hexa_dynamics.physics.turbulence import TURBULENCE_LEVELS
 from hexa_dynamics.physics.wind import MAX_WIND, Gust, WindSettings
 
@@ -17,6 +18,7 @@ _RATE_TOLERANCE = 1e-9
 MAX_RECORDER_LAG = 8  # publish periods; below the state topics' KEEP_LAST depth (hexa_common.ros.interface)
 GUST_FIELDS = 6  # per gust in wind_gusts: start, east, north, up, length, hold
 CORES = ('compiled', 'python')  # how vehicles are stepped: the C kernels, or the readable reference models
+ADIS16448 = ImuNoise.adis16448()  # the IMU figures' defaults
 
 
 @dataclass(frozen=True)
@@ -112,6 +114,55 @@ class WorldParameters:
         'none), m/s.', minimum=0.1, maximum=100.0,
     )  # m/s
 
+    sensors: bool = described(
+        False, 'Measure instead of telling the truth: odom, pose and imu carry the noisy measurements below, and '
+        'ground_truth/odom, ground_truth/pose and ground_truth/imu the truth; false: odom, pose and imu are the '
+        'truth, as before.',
+    )
+    sensor_seed: int = described(
+        0, "Seed of the sensor noise: each vehicle's IMU and odometry streams come from it and its namespace.",
+        minimum=0, maximum=2 ** 62,
+    )
+    # The IMU: RotorS's default, the ADIS16448 (`sensors.ImuNoise.adis16448`), per axis.
+    imu_gyroscope_noise_density: float = described(
+        ADIS16448.gyroscope_noise_density, 'Gyroscope white noise density, rad/s/sqrt(Hz).', minimum=0.0,
+        maximum=10.0)  # rad/s/√Hz
+    imu_gyroscope_random_walk: float = described(
+        ADIS16448.gyroscope_random_walk, 'Gyroscope bias random walk, rad/s^2/sqrt(Hz).', minimum=0.0, maximum=10.0)
+    imu_gyroscope_bias_correlation_time: float = described(
+        ADIS16448.gyroscope_bias_correlation_time, 'Gyroscope bias correlation time, s.', minimum=1e-3,
+        maximum=1e6)  # s
+    imu_gyroscope_turn_on_bias_sigma: float = described(
+        ADIS16448.gyroscope_turn_on_bias_sigma, 'Gyroscope turn-on bias (drawn once a run), sigma, rad/s.',
+        minimum=0.0, maximum=10.0)  # rad/s
+    imu_accelerometer_noise_density: float = described(
+        ADIS16448.accelerometer_noise_density, 'Accelerometer white noise density, m/s^2/sqrt(Hz).', minimum=0.0,
+        maximum=10.0)  # m/s²/√Hz
+    imu_accelerometer_random_walk: float = described(
+        ADIS16448.accelerometer_random_walk, 'Accelerometer bias random walk, m/s^3/sqrt(Hz).', minimum=0.0,
+        maximum=10.0)  # m/s³/√Hz
+    imu_accelerometer_bias_correlation_time: float = described(
+        ADIS16448.accelerometer_bias_correlation_time, 'Accelerometer bias correlation time, s.', minimum=1e-3,
+        maximum=1e6)  # s
+    imu_accelerometer_turn_on_bias_sigma: float = described(
+        ADIS16448.accelerometer_turn_on_bias_sigma, 'Accelerometer turn-on bias (drawn once a run), sigma, m/s^2.',
+        minimum=0.0, maximum=10.0)  # m/s²
+    # The odometry source (a motion-capture system): white noise per axis, a rate and a delay.
+    odometry_position_sigma: float = described(0.01, 'Odometry position noise, sigma per axis, m.', minimum=0.0,
+                                               maximum=10.0)  # m
+    odometry_velocity_sigma: float = described(0.001, 'Odometry velocity noise, sigma per axis, m/s.', minimum=0.0,
+                                               maximum=10.0)  # m/s
+    odometry_attitude_sigma: float = described(0.001, 'Odometry attitude noise, sigma of each axis of a small '
+                                               'rotation, rad.', minimum=0.0, maximum=10.0)  # rad
+    odometry_rate_sigma: float = described(0.0001, 'Odometry body-rate noise, sigma per axis, rad/s.', minimum=0.0,
+                                           maximum=10.0)  # rad/s
+    odometry_period_steps: int = described(
+        0, 'Physics steps between two odometry measurements, a whole number of publish periods (between two, '
+        'odom repeats the newest); 0 = every publish period.', minimum=0, maximum=100000)
+    odometry_delay_steps: int = described(
+        0, 'Physics steps from a state to the odom that carries its measurement; a whole number of publish '
+        'periods (before the first is due, odom carries the state at t = 0).', minimum=0, maximum=100000)
+
     def __post_init__(self) -> None:
         object.__setattr__(self, 'wind_mean', tuple(float(v) for v in self.wind_mean))
         object.__setattr__(self, 'wind_gusts', tuple(float(v) for v in self.wind_gusts or ()))
@@ -144,6 +195,11 @@ class WorldParameters:
             raise ValueError(f'wind_mean and the gust amplitudes must be finite within ±{MAX_WIND:g} m/s per '
                              f'component (ENU), got {list(self.wind_mean)} and {list(self.wind_gusts)}')
         self.wind_settings  # noqa: B018 - built once here, so that absurd wind is refused with its reason
+        steps = self.steps_per_publish
+        for name in ('odometry_period_steps', 'odometry_delay_steps'):
+            if self.sensors and getattr(self, name) % steps:
+                raise ValueError(f'{name} ({getattr(self, name)}) must be a whole number of publish periods '
+                                 f'({steps} physics steps each): odometry goes out only when the world publishes')
 
     @property
     def wind_settings(self) -> WindSettings | None:
@@ -156,6 +212,16 @@ class WorldParameters:
                                                                                    GUST_FIELDS)))
         return WindSettings(mean=(north, east, -up), turbulence=self.wind_turbulence,
                             airspeed_floor=self.wind_airspeed_floor, seed=self.wind_seed, gusts=gusts)
+
+    @property
+    def sensor_settings(self) -> tuple[ImuNoise, OdometryNoise] | None:
+        """The IMU's and the odometry's noise, or None while the sensors tell the truth."""
+        if not self.sensors:
+            return None
+        imu = ImuNoise(**{f.name: getattr(self, f'imu_{f.name}') for f in fields(ImuNoise)})
+        odometry = {f.name: getattr(self, f'odometry_{f.name}') for f in fields(OdometryNoise)}
+        odometry['period_steps'] = odometry['period_steps'] or self.steps_per_publish
+        return imu, OdometryNoise(**odometry)
 
     @property
     def steps_per_publish(self) -> int:
