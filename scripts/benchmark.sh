@@ -8,6 +8,8 @@
 #                                      shipped, without the shared clock, and on stock rclpy
 #   bash scripts/benchmark.sh wind     tracking and a rotor failure in turbulence; what the air costs a step
 #   bash scripts/benchmark.sh recovery what a SIGKILLed bench loses of its bag, against rosbags' own writer
+#   bash scripts/benchmark.sh sensors  hover, waypoints and a rotor failure on measured data against the truth;
+#                                      a 60 s hover must find no failed rotor (--update BENCHMARKS.md)
 #   bash scripts/benchmark.sh tracking a figure-eight with and without feed-forward; waypoints flown by the
 #                                      example controller beside ours (--update BENCHMARKS.md --figures)
 #   bash scripts/benchmark.sh scale    hexa_suite waypoints for N = 1..16 vehicles in one world; with
@@ -38,6 +40,7 @@ case "${1:-core}" in
   recovery) shift; exec python scripts/benchmark_bag_recovery.py "$@" ;;
   wind) shift; exec python scripts/benchmark_wind.py "$@" ;;
   tracking) shift; exec python scripts/benchmark_tracking.py "$@" ;;
+  sensors) shift; exec python scripts/benchmark_sensors.py "$@" ;;
   all) shift; exec python scripts/benchmark_all.py "$@" ;;
-  *) echo "benchmark.sh: unknown benchmark '$1' (known: core, node, flood, memory, recovery, wind, tracking, scale, private, all)" >&2; exit 2 ;;
+  *) echo "benchmark.sh: unknown benchmark '$1' (known: core, node, flood, memory, recovery, wind, tracking, sensors, scale, private, all)" >&2; exit 2 ;;
 esac

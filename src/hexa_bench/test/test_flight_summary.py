@@ -6,7 +6,8 @@ from nav_msgs.msg import Odometry
 from rclpy.serialization import serialize_message
 from sensor_msgs.msg import Imu, JointState
 
-from hexa_bench.bringup.flight_summary import conditions_line, summarise, summary_table
+from hexa_bench.bringup.flight_report import conditions_line, summary_table
+from hexa_bench.bringup.flight_summary import summarise
 from hexa_bench.bringup.scenario import FlownVehicle, Scenario, TimedSetpoint
 from hexa_bench.recording.recorder import BagRecorder
 from hexa_common.ros.conversions import time_from_ns
@@ -165,3 +166,11 @@ def test_on_a_trajectory_the_target_is_the_reference_at_each_time_until_a_later_
     assert target_at(scenario, start, 4.0) == (11.0, 0.0, 1.0)
     assert target_at(scenario, start, 5.5) == (12.0, 0.0, 1.0)  # its end, held
     assert target_at(scenario, start, 6.0) == (15.0, 5.0, 1.0)
+
+
+def test_a_controller_that_declares_a_rotor_failed_when_none_stopped_fails_the_run(tmp_path):
+    """Sensor noise must not make the detector cry wolf; if it ever does, the run says so and fails."""
+    summary = summarise(SCENARIO, VEHICLES, _bag(tmp_path, {}), _world(), lockstep=True, strict=False,
+                        detections={'/hexa1': 0.02})
+    assert summary.failed and summary.problems == [
+        '/hexa1: its controller declared a rotor failed at 0.020 s, before any rotor of the scenario stopped']

@@ -28,7 +28,8 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
-from hexa_bench.bringup.flight_summary import RunSummary, summarise, summary_table, write_results
+from hexa_bench.bringup.flight_report import summary_table, write_results
+from hexa_bench.bringup.flight_summary import RunSummary, summarise
 from hexa_bench.bringup.graph import check_flight, share
 from hexa_bench.bringup.layouts import FOXGLOVE_FILE, RVIZ_FILE, shown, write_layouts
 from hexa_bench.bringup.scenario import FlownVehicle, Scenario, ScenarioError, load
