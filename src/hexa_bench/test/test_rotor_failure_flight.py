@@ -203,3 +203,30 @@ def test_a_ppnnpn_that_must_spin_reaches_a_terminal_yaw_rate_in_modelled_air(rot
     unmodelled, damped = rates[None], rates[(0.0, 0.0, 0.0)]
     assert unmodelled[1] > 1.8 * unmodelled[0] and unmodelled[2] > 1.4 * unmodelled[1]  # speeding up, linearly
     assert abs(damped[3] - damped[2]) < 0.05 * damped[3] and damped[3] < 5.0  # levelled off
+
+
+@pytest.mark.parametrize('vehicle', [FIREFLY, PPNNPN], ids=['firefly', 'ppnnpn'])
+def test_sixty_seconds_of_hover_on_measured_data_find_no_failed_rotor(vehicle):
+    """#28: sensor noise alone must not make the detector declare a failure. The controller flies on the
+    default odometry (`WorldParameters(sensors=True)`: 1 cm, 1 mrad, ...) for 60 s of hover and judges the
+    rotors from their speeds, as the node does; none is found, and the hover holds within 5 cm."""
+    from hexa_dynamics.physics.vehicle_sensors import VehicleSensors
+    from hexa_dynamics.physics.world_parameters import WorldParameters
+
+    model = CompiledQuaternionModel(vehicle)
+    sensors = VehicleSensors(*WorldParameters(sensors=True).sensor_settings, 11, '/hexa1', 0.004)
+    loop = ControlLoop(vehicle, ControllerGains(), 'position')
+    loop.on_setpoint(Setpoint((0.0, 0.0, -2.0)), 0)
+    state = model.initial_state(position=(0.0, 0.0, -2.0), rotor_speeds=[vehicle.hover_rotor_speed] * 6)
+    worst = 0.0
+    for period in range(round(60.0 / 0.004) + 1):
+        stamp = period * PERIOD_NS
+        loop.on_rotor_speeds(state.rotor_speeds, stamp)
+        seen = sensors.measure(4 * period, model, state, None).odometry
+        output = loop.on_state(FlightState(seen.position, seen.velocity, seen.quaternion, seen.angular_velocity),
+                               stamp)
+        state, taken, error = model.advance(state, output.rotor_speeds, 1e-3, 4)
+        assert (taken, error) == (4, None), error
+        worst = max(worst, math.dist(state.position, (0.0, 0.0, -2.0)) if period * 0.004 > 5.0 else 0.0)
+    print(f'{vehicle.rotor_directions}: largest distance from the hover point after 5 s {worst * 100:.2f} cm')
+    assert not loop.detector.detected and worst < 0.05
