@@ -40,7 +40,7 @@ if [ "$(cat "$venv/.requirements-stamp" 2>/dev/null)" != "$requirements_stamp" ]
   "$venv/bin/python" -m pip install --disable-pip-version-check -r requirements.txt -c constraints.txt \
     >"$root/log/bootstrap-pip.log" 2>&1 \
     || fail "pip could not install requirements.txt (see which package it names below)" "$root/log/bootstrap-pip.log"
-  "$venv/bin/python" -c 'import rclpy, numpy, scipy, matplotlib, rosbags, mcap, yaml' >>"$root/log/bootstrap-pip.log" 2>&1 \
+  "$venv/bin/python" -c 'import rclpy, numpy, scipy, matplotlib, rosbags, mcap, yaml, distributed' >>"$root/log/bootstrap-pip.log" 2>&1 \
     || fail "the requirements installed but do not import (rclpy needs ros-jazzy-rmw-fastrtps-cpp)" "$root/log/bootstrap-pip.log"
   echo "$requirements_stamp" >"$venv/.requirements-stamp"
 fi

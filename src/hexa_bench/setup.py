@@ -14,6 +14,7 @@ setup(
         ('share/ament_index/resource_index/hexa_parameter_names', ['resource/parameter_names/' + package_name]),
         ('share/' + package_name, ['package.xml']),
         ('share/' + package_name + '/scenarios', glob('scenarios/*.yaml')),
+        ('share/' + package_name + '/campaigns', glob('campaigns/*.yaml')),
         # The demo's viewer layouts (hexa_bench.bringup.layouts writes them; a test keeps them current).
         ('share/' + package_name + '/layouts', glob('layouts/*')),
     ],
@@ -29,6 +30,7 @@ setup(
             'bench_node = hexa_bench.entry:bench_node',
             'bench_study = hexa_bench.entry:bench_study',
             'hexa_suite = hexa_bench.entry:hexa_suite',
+            'hexa_campaign = hexa_bench.entry:hexa_campaign',
         ],
     },
 )

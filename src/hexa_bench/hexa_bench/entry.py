@@ -51,6 +51,10 @@ def hexa_suite() -> int:
     return _command('hexa_suite', 'hexa_bench.bringup.launcher')
 
 
+def hexa_campaign() -> int:
+    return _command('hexa_campaign', 'hexa_bench.campaign.cli')
+
+
 def bench_study() -> int:
     return _command('bench_study', 'hexa_bench.study.cli')
 

@@ -1,0 +1,130 @@
+"""One campaign flight in the pure closed loop, and what it measured: the row of the campaign's table.
+
+The controller code the nodes run (`ControlLoop`: the cascade and the rotor-failure detector, which
+is not told of the fault and finds it from the rotor speeds, as the node does from motor_speed) and
+the compiled physics (`CompiledQuaternionModel`, the world's default core), at the world's default
+rates (1 kHz physics, 250 Hz control), no ROS. The vehicle holds a hover `altitude` m up from a
+start `offset` m off the hover point on each horizontal axis; at `failure_time` the rotor loses
+all but `efficiency` of its thrust (the dynamics only), in the wind of the sample (a mean and
+MIL-F-8785C Dryden turbulence on the sample's own seed). Every figure is measured on the truth.
+
+    crashed          the ground was touched, or the tilt passed `crash_tilt_deg`
+    held             not crashed, and back within 0.1 m of the altitude and 0.3 m horizontally
+                     by the end, staying there
+    altitude_loss_m  the largest drop below the hover altitude after the failure
+    recovery_time_s  from the failure to the last entry into that band (NaN if it never holds)
+    peak_tilt_deg, final_yaw_rate_rad_s (mean over the last second), settled_rms_m (last 3 s)
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+from hexa_common.core.rotations import tilt
+from hexa_common.core.vehicle import VehicleParameters
+from hexa_control.control.controller import ControllerGains
+from hexa_control.control.interfaces import FlightState, Setpoint
+from hexa_control.control.loop import ControlLoop
+from hexa_dynamics.physics.compiled_model import CompiledQuaternionModel
+from hexa_dynamics.physics.wind import WindField, WindSettings
+
+PHYSICS_DT, STEPS_PER_CONTROL = 1e-3, 4  # s, and physics steps per control period: the world's defaults
+ALTITUDE_BAND, HORIZONTAL_BAND = 0.1, 0.3  # m: held means back within these, and staying
+CONTROL_NS = round(PHYSICS_DT * STEPS_PER_CONTROL * 1e9)
+METRIC_COLUMNS = ('held', 'crashed', 'altitude_loss_m', 'recovery_time_s', 'peak_tilt_deg', 'final_yaw_rate_rad_s',
+                  'settled_rms_m')  # each flight's, in the table's order
+
+
+@dataclass(frozen=True)
+class FlightPlan:
+    """Everything one flight needs, sent whole to whichever worker flies it."""
+
+    index: int
+    vehicle: VehicleParameters
+    values: Mapping[str, Any]  # the sample's axis values
+    seed: int  # its turbulence seed
+    duration: float  # s
+    altitude: float  # m
+    crash_tilt_deg: float
+
+
+def fly(plan: FlightPlan) -> dict[str, Any]:
+    """Fly one sample; its row: the index, every axis value, every metric."""
+    v, vehicle = plan.values, plan.vehicle
+    rotor, fail_at = int(v['rotor']), float(v['failure_time'])
+    healthy = CompiledQuaternionModel(vehicle)
+    broken = healthy
+    if rotor:
+        if rotor > vehicle.rotor_count:
+            raise ValueError(f'sample {plan.index}: rotor {rotor} of a vehicle of {vehicle.rotor_count}')
+        kept = float(v['efficiency'])  # 0: the rotor stops (rotor_failed), else it keeps that share of its thrust
+        efficiency = tuple(kept if k == rotor - 1 and kept > 0.0 else 1.0 for k in range(vehicle.rotor_count))
+        failed = tuple(k == rotor - 1 and kept == 0.0 for k in range(vehicle.rotor_count))
+        broken = CompiledQuaternionModel(dataclasses.replace(vehicle, rotor_efficiency=efficiency,
+                                                             rotor_failed=failed))
+    direction = math.radians(float(v['wind_direction']))
+    east, north = float(v['wind_speed']) * math.cos(direction), float(v['wind_speed']) * math.sin(direction)
+    still = east == north == 0.0 and float(v['turbulence']) == 0.0
+    air = None if still else WindField(WindSettings(mean=(north, east, 0.0), turbulence=float(v['turbulence']),
+                                                    seed=plan.seed), '/campaign', height=plan.altitude)
+    loop = ControlLoop(vehicle, ControllerGains(), 'position')
+    target = (0.0, 0.0, -plan.altitude)  # NED
+    loop.on_setpoint(Setpoint(target), 0)
+    offset = float(v['offset'])
+    state = healthy.initial_state(position=(offset, offset, -plan.altitude),
+                                  rotor_speeds=[vehicle.hover_rotor_speed] * vehicle.rotor_count)
+    periods = round(plan.duration / (PHYSICS_DT * STEPS_PER_CONTROL))
+    crashed, peak_tilt, loss = False, 0.0, 0.0
+    entered: float | None = None  # when the vehicle last came into the band after the failure
+    yaw_rates, squares = [], []
+    for period in range(periods + 1):
+        t = period * PHYSICS_DT * STEPS_PER_CONTROL
+        model = broken if t >= fail_at else healthy
+        attitude = model.quaternion(state)
+        peak_tilt = max(peak_tilt, math.degrees(tilt(attitude)))
+        altitude_error = -state.position[2] - plan.altitude
+        horizontal = math.hypot(state.position[0], state.position[1])
+        if t >= fail_at:
+            loss = max(loss, -altitude_error)
+            inside = abs(altitude_error) <= ALTITUDE_BAND and horizontal <= HORIZONTAL_BAND
+            entered = (entered if entered is not None else t) if inside else None
+        if state.on_ground or peak_tilt > plan.crash_tilt_deg:
+            crashed = True
+            break
+        if t >= plan.duration - 1.0:
+            yaw_rates.append(state.angular_velocity[2])
+        if t >= plan.duration - 3.0:
+            squares.append(altitude_error ** 2 + horizontal ** 2)
+        if period == periods:
+            break
+        stamp = period * CONTROL_NS
+        loop.on_rotor_speeds(state.rotor_speeds, stamp)
+        output = loop.on_state(FlightState(state.position, state.velocity, attitude, state.angular_velocity), stamp)
+        if air is None:
+            state, _taken, error = model.advance(state, output.rotor_speeds, PHYSICS_DT, STEPS_PER_CONTROL)
+            if error is not None:
+                crashed = True
+                break
+            continue
+        try:
+            for k in range(STEPS_PER_CONTROL):
+                wind = air.step(t + k * PHYSICS_DT, -state.position[2], state.velocity, PHYSICS_DT)
+                state = model.step(state, output.rotor_speeds, PHYSICS_DT, wind)
+        except ArithmeticError:  # left the physical bounds, or not finite: nothing flies on from there
+            crashed = True
+            break
+    held = not crashed and entered is not None
+    return {'index': plan.index, **{k: v[k] for k in v}, 'seed': plan.seed, 'held': held, 'crashed': crashed,
+            'altitude_loss_m': loss, 'recovery_time_s': (entered - fail_at) if held else math.nan,
+            'peak_tilt_deg': peak_tilt,
+            'final_yaw_rate_rad_s': sum(yaw_rates) / len(yaw_rates) if yaw_rates and not crashed else math.nan,
+            'settled_rms_m': math.sqrt(sum(squares) / len(squares)) if squares and not crashed else math.nan}
+
+
+def fly_many(plans: list[FlightPlan]) -> list[dict[str, Any]]:
+    """Several flights in one task: fewer round trips to the scheduler for short flights."""
+    return [fly(plan) for plan in plans]
