@@ -4,6 +4,7 @@ running after a kill -9, and a bad file refused before anything starts. Under tw
 import os
 import signal
 import subprocess
+import sys
 import time
 import uuid
 from pathlib import Path
@@ -125,3 +126,75 @@ def test_a_bad_campaign_stops_before_anything_runs_with_one_line(tmp_path):
     assert result.stderr.strip().splitlines() == [
         f'hexa_campaign: {path}: axes: rotor 9 of firefly.yaml, which has 6 rotors']
     assert not (tmp_path / 'never').exists()
+
+
+def _free_port(host: str) -> int:
+    import socket
+
+    with socket.socket() as probe:
+        probe.bind((host, 0))
+        return probe.getsockname()[1]
+
+
+@pytest.fixture
+def other_host():
+    """A second host on this machine: a network namespace joined to this one by a veth pair, 10.213.k.1 here
+    and 10.213.k.2 there (a veth pair never leaves the machine). Skipped, saying why, where it cannot be made."""
+    if os.geteuid() != 0:
+        pytest.skip('network namespaces need root (ip netns); not root here')
+    k = os.getpid() % 250 + 1
+    tag = os.getpid() % 100000
+    namespace, here, there = f'hexa_campaign_{os.getpid()}', f'hxc{tag}a', f'hxc{tag}b'
+    steps = [['ip', 'netns', 'add', namespace], ['ip', 'link', 'add', here, 'type', 'veth', 'peer', 'name', there],
+             ['ip', 'link', 'set', there, 'netns', namespace], ['ip', 'addr', 'add', f'10.213.{k}.1/30', 'dev', here],
+             ['ip', 'link', 'set', here, 'up'],
+             ['ip', 'netns', 'exec', namespace, 'ip', 'addr', 'add', f'10.213.{k}.2/30', 'dev', there],
+             ['ip', 'netns', 'exec', namespace, 'ip', 'link', 'set', there, 'up'],
+             ['ip', 'netns', 'exec', namespace, 'ip', 'link', 'set', 'lo', 'up']]
+    try:
+        for step in steps:
+            made = subprocess.run(step, capture_output=True, text=True, timeout=30, check=False)
+            if made.returncode != 0:
+                pytest.skip(f'cannot make a network namespace here: {" ".join(step)}: {made.stderr.strip()}')
+        yield namespace, f'10.213.{k}.1', f'10.213.{k}.2'
+    finally:
+        subprocess.run(['ip', 'netns', 'del', namespace], capture_output=True, timeout=30, check=False)
+        subprocess.run(['ip', 'link', 'del', here], capture_output=True, timeout=30, check=False)
+
+
+def test_a_scheduler_here_and_a_worker_on_another_host_fly_the_same_table(one_worker, other_host, tmp_path,
+                                                                           busy_cores):
+    """#30 point 3: `dask scheduler` in this namespace, `dask worker` in the other, the campaign sent to the
+    scheduler: the flights run over the veth link, on the other host, and the table is the embedded one's."""
+    from distributed import Client
+
+    namespace, here, there = other_host
+    dask = Path(sys.executable).parent / 'dask'  # the venv's: distributed's command line
+    address = f'tcp://{here}:{_free_port(here)}'
+    follow = ['setpriv', '--pdeathsig', 'TERM', '--']  # Linux ends them with this test's process, even a killed one
+    logs = [(tmp_path / f'{name}.log').open('w') for name in ('scheduler', 'worker')]
+    port = address.rsplit(':', 1)[1]
+    scheduler = subprocess.Popen([*follow, str(dask), 'scheduler', '--host', here, '--port', port, '--no-dashboard'],
+                                 stdout=logs[0], stderr=subprocess.STDOUT)
+    worker = subprocess.Popen(['ip', 'netns', 'exec', namespace, *follow, str(dask), 'worker', address, '--nworkers',
+                               '1', '--nthreads', '1', '--no-dashboard', '--host', there],
+                              stdout=logs[1], stderr=subprocess.STDOUT)
+    try:
+        with Client(address, timeout=60) as client:
+            client.wait_for_workers(1, timeout=120)
+            workers = list(client.scheduler_info()['workers'])
+        assert workers and all(w.startswith(f'tcp://{there}:') for w in workers), workers  # on the other host
+        result = _campaign(str(_file(tmp_path)), '--output', str(tmp_path / 'remote'), '--scheduler', address)
+        print(result.stdout)
+        assert result.returncode == 0, result.stderr + (tmp_path / 'worker.log').read_text()[-3000:]
+        assert (tmp_path / 'remote' / 'flights.csv').read_text() == one_worker[1]
+    finally:
+        for process in (worker, scheduler):
+            process.terminate()
+            try:
+                process.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                process.kill()
+                process.wait()
+        for log in logs:
+            log.close()
