@@ -10,6 +10,8 @@
 #   bash scripts/benchmark.sh recovery what a SIGKILLed bench loses of its bag, against rosbags' own writer
 #   bash scripts/benchmark.sh sensors  hover, waypoints and a rotor failure on measured data against the truth;
 #                                      a 60 s hover must find no failed rotor (--update BENCHMARKS.md)
+#   bash scripts/benchmark.sh campaign hexa_campaign's flights per second on 1 and 2 workers, and 1,000 flights
+#                                      of 20 s against #30's 3-minute target (--update BENCHMARKS.md)
 #   bash scripts/benchmark.sh tracking a figure-eight with and without feed-forward; waypoints flown by the
 #                                      example controller beside ours (--update BENCHMARKS.md --figures)
 #   bash scripts/benchmark.sh scale    hexa_suite waypoints for N = 1..16 vehicles in one world; with
@@ -41,6 +43,7 @@ case "${1:-core}" in
   wind) shift; exec python scripts/benchmark_wind.py "$@" ;;
   tracking) shift; exec python scripts/benchmark_tracking.py "$@" ;;
   sensors) shift; exec python scripts/benchmark_sensors.py "$@" ;;
+  campaign) shift; exec python scripts/benchmark_campaign.py "$@" ;;
   all) shift; exec python scripts/benchmark_all.py "$@" ;;
-  *) echo "benchmark.sh: unknown benchmark '$1' (known: core, node, flood, memory, recovery, wind, tracking, sensors, scale, private, all)" >&2; exit 2 ;;
+  *) echo "benchmark.sh: unknown benchmark '$1' (known: core, node, flood, memory, recovery, wind, tracking, sensors, campaign, scale, private, all)" >&2; exit 2 ;;
 esac

@@ -12,7 +12,9 @@ MIL-F-8785C Dryden turbulence on the sample's own seed). Every figure is measure
     held             not crashed, and back within 0.1 m of the altitude and 0.3 m horizontally
                      by the end, staying there
     altitude_loss_m  the largest drop below the hover altitude after the failure
-    recovery_time_s  from the failure to the last entry into that band (NaN if it never holds)
+    recovery_time_s  from the failure to the last entry into that band: 0 when it never left it,
+                     NaN when it does not hold (the failure lands at the first control period
+                     at or after `failure_time`)
     peak_tilt_deg, final_yaw_rate_rad_s (mean over the last second), settled_rms_m (last 3 s)
 """
 
@@ -55,7 +57,9 @@ class FlightPlan:
 def fly(plan: FlightPlan) -> dict[str, Any]:
     """Fly one sample; its row: the index, every axis value, every metric."""
     v, vehicle = plan.values, plan.vehicle
-    rotor, fail_at = int(v['rotor']), float(v['failure_time'])
+    period = PHYSICS_DT * STEPS_PER_CONTROL
+    # The fault lands at the first control period at or after its time: the dynamics change between periods.
+    rotor, fail_at = int(v['rotor']), math.ceil(float(v['failure_time']) / period - 1e-9) * period
     healthy = CompiledQuaternionModel(vehicle)
     broken = healthy
     if rotor:
@@ -77,12 +81,12 @@ def fly(plan: FlightPlan) -> dict[str, Any]:
     offset = float(v['offset'])
     state = healthy.initial_state(position=(offset, offset, -plan.altitude),
                                   rotor_speeds=[vehicle.hover_rotor_speed] * vehicle.rotor_count)
-    periods = round(plan.duration / (PHYSICS_DT * STEPS_PER_CONTROL))
+    periods = round(plan.duration / period)
     crashed, peak_tilt, loss = False, 0.0, 0.0
     entered: float | None = None  # when the vehicle last came into the band after the failure
     yaw_rates, squares = [], []
-    for period in range(periods + 1):
-        t = period * PHYSICS_DT * STEPS_PER_CONTROL
+    for k in range(periods + 1):
+        t = k * period
         model = broken if t >= fail_at else healthy
         attitude = model.quaternion(state)
         peak_tilt = max(peak_tilt, math.degrees(tilt(attitude)))
@@ -99,9 +103,9 @@ def fly(plan: FlightPlan) -> dict[str, Any]:
             yaw_rates.append(state.angular_velocity[2])
         if t >= plan.duration - 3.0:
             squares.append(altitude_error ** 2 + horizontal ** 2)
-        if period == periods:
+        if k == periods:
             break
-        stamp = period * CONTROL_NS
+        stamp = k * CONTROL_NS
         loop.on_rotor_speeds(state.rotor_speeds, stamp)
         output = loop.on_state(FlightState(state.position, state.velocity, attitude, state.angular_velocity), stamp)
         if air is None:
@@ -111,8 +115,8 @@ def fly(plan: FlightPlan) -> dict[str, Any]:
                 break
             continue
         try:
-            for k in range(STEPS_PER_CONTROL):
-                wind = air.step(t + k * PHYSICS_DT, -state.position[2], state.velocity, PHYSICS_DT)
+            for step in range(STEPS_PER_CONTROL):
+                wind = air.step(t + step * PHYSICS_DT, -state.position[2], state.velocity, PHYSICS_DT)
                 state = model.step(state, output.rotor_speeds, PHYSICS_DT, wind)
         except ArithmeticError:  # left the physical bounds, or not finite: nothing flies on from there
             crashed = True

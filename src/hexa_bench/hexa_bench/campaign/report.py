@@ -88,7 +88,9 @@ def write(output: Path, campaign: Campaign, rows: Sequence[Mapping[str, Any]],
              f'{len(rows)} flights of {campaign.duration:g} s (seed {campaign.seed}, {campaign.repeats} per cell), '
              f'in {timing.get("wall_s", 0.0):.1f} s of wall time; every figure from `flights.csv`. Hold: not crashed '
              'and back within 0.1 m of the altitude and 0.3 m horizontally by the end; ACAI: the controllability '
-             'index of the stop at hover (Du et al.; > 0: the linearised hover, yaw included, is controllable).', '',
+             'index of the stop at hover (Du et al.; > 0: the linearised hover, yaw included, is controllable). '
+             'turbulence is W20 in m/s (MIL-F-8785C: light 7.72, moderate 15.4); recovery 0: it never left the band.',
+             '',
              '| ' + ' | '.join(head) + ' |', '|' + '---|' * len(head)]
     for cell in table:
         lines.append('| ' + ' | '.join(_cell_text(cell[name]) for name in head) + ' |')
@@ -118,7 +120,8 @@ def _figures(output: Path, campaign: Campaign, rows: Sequence[Mapping[str, Any]]
     vehicles = list(campaign.grid['vehicle'])
     rotors = sorted({int(c['rotor']) for c in table})
     winds = sorted({(c['wind_speed'], c['turbulence']) for c in table})
-    figure, axes = plt.subplots(1, len(vehicles), figsize=(5 * len(vehicles), 4), squeeze=False)
+    figure, axes = plt.subplots(1, len(vehicles), figsize=(5.5 * len(vehicles), 4), squeeze=False,
+                                constrained_layout=True)
     for axis, vehicle in zip(axes[0], vehicles):
         grid = np.full((len(winds), len(rotors)), np.nan)
         counts: dict[tuple[int, int], list[float]] = {}

@@ -163,7 +163,7 @@ def load(path: Path) -> Campaign:
                         draws, repeats, tuple(metrics), path, tuple(grid['vehicle']))
     if campaign.size > MAX_SAMPLES:
         raise fail(f'{campaign.size} samples: more than {MAX_SAMPLES}')
-    for t in grid['failure_time']:
+    for t in (*grid.get('failure_time', ()), *draws.get('failure_time', ())):
         if t >= duration:
             raise fail(f'axes: failure_time {t:g} s is not within the {duration:g} s flight')
     return campaign
