@@ -17,7 +17,7 @@ from hexa_bench.bringup.probe import RosProbe
 from hexa_bench.bringup.process_table import node_processes, program_of
 from hexa_bench.bringup.processes import executable_path
 from hexa_bench.bringup.session import running_suite
-from hexa_bench.recording.recorder import read_recording
+from hexa_bench.recording.recorder import read_raw, read_recording
 from hexa_common.ros.conversions import ns_from_time
 from hexa_common.ros.domains import ros_environment
 
@@ -172,6 +172,14 @@ def test_on_measured_data_the_controller_flies_the_square_judged_by_the_truth_wi
     gyro = [by_topic['/hexa1/imu'][s].angular_velocity.x - by_topic['/hexa1/ground_truth/imu'][s].angular_velocity.x
             for s in sorted(truth)]
     assert 0.0 < np.std(gyro) < 0.1 and by_topic['/hexa1/imu'][0].orientation_covariance[0] == -1.0
+    assert 'rate_source: imu' in (tmp_path / 'late' / 'logs' / 'hexa1_controller.params.yaml').read_text()
+    # The same seed, the same flight, bit for bit: the noise is seeded and the gyroscope paired by stamp.
+    again = _suite(domain_id, str(scenario), '--output', str(tmp_path / 'again'))
+    assert again.returncode == 0, again.stderr
+    for name in ('odom', 'imu', 'ground_truth/odom', 'command/motor_speed'):
+        topic = f'/hexa1/{name}'
+        first, second = (list(read_raw(tmp_path / run / 'recording' / 'bag', {topic})) for run in ('late', 'again'))
+        assert [bytes(m[2]) for m in first] == [bytes(m[2]) for m in second] and len(first) == states, topic
 
 
 def test_attitude_steps_scenario(domain_id, tmp_path):

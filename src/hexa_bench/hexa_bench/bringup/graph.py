@@ -138,24 +138,28 @@ def bench_launch(recording: Path, flown: Sequence[FlownVehicle], lockstep: bool)
         'draw_divergence': False}})
 
 
-def controller_launch(vehicle: FlownVehicle, mode: str, lockstep: bool, busy_wait: float) -> NodeLaunch:
+def controller_launch(vehicle: FlownVehicle, mode: str, lockstep: bool, busy_wait: float, *,
+                      measured: bool = False) -> NodeLaunch:
+    """One vehicle's controller_node; `measured` (the world measures): its rate loop flies the gyroscope."""
     name = vehicle.namespace.strip('/')
     return NodeLaunch('hexa_control', 'controller_node', f'{name}_controller', (
         '-r', f'__ns:={vehicle.namespace}', '--params-file', str(vehicle_path(vehicle.vehicle_file)),
         '--params-file', str(share('hexa_control', 'config', 'controller.yaml')),
-    ), {'/**': {'mode': mode, 'use_sim_time': lockstep, 'frame_prefix': f'{name}/', 'busy_wait': busy_wait}})
+    ), {'/**': {'mode': mode, 'use_sim_time': lockstep, 'frame_prefix': f'{name}/', 'busy_wait': busy_wait,
+                **({'rate_source': 'imu'} if measured else {})}})
 
 
 def controllers_launch(controlled: Sequence[FlownVehicle], mode: str, lockstep: bool,
-                       busy_wait: float) -> NodeLaunch:
+                       busy_wait: float, *, measured: bool = False) -> NodeLaunch:
     """The controllers of a run: `controller_node` for one vehicle; for more, one `controller_host`
     process with a /<ns>/hexa_controller per vehicle (a process each would pay a wake-up per vehicle
     and period in lockstep), each vehicle's figures in its own section unless they are the first's."""
     if len(controlled) == 1:
-        return controller_launch(controlled[0], mode, lockstep, busy_wait)
+        return controller_launch(controlled[0], mode, lockstep, busy_wait, measured=measured)
     shared = controlled[0].vehicle_file
     sections: dict[str, dict[str, Any]] = {
-        '/**': {'mode': mode, 'use_sim_time': lockstep, 'busy_wait': busy_wait},
+        '/**': {'mode': mode, 'use_sim_time': lockstep, 'busy_wait': busy_wait,
+                **({'rate_source': 'imu'} if measured else {})},
         CONTROLLER_HOST: {'vehicles': [v.namespace for v in controlled]}}
     for vehicle in controlled:
         own = {'frame_prefix': f'{vehicle.namespace.strip("/")}/'}

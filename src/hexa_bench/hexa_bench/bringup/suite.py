@@ -115,7 +115,8 @@ class Suite:
                             callback=lambda msg, ns=namespace: self.latest.__setitem__(ns, msg))
         self._start(bench_launch(self.output / 'recording', self.flown, self.lockstep))
         if self.controlled and not self.external:
-            self._start(controllers_launch(self.controlled, self.scenario.mode, self.lockstep, self.busy_wait))
+            self._start(controllers_launch(self.controlled, self.scenario.mode, self.lockstep, self.busy_wait,
+                                           measured=bool(self.scenario.sensors)))
         publishers = [probe.publisher(f'{v.namespace}/setpoint', PoseStamped, SETPOINT_QOS_DEPTH)
                       for v in self.controlled]
         if self.external:

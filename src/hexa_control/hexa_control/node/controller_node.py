@@ -30,6 +30,7 @@ says which rotors are out and when each was found.
 
 from __future__ import annotations
 
+import math
 import sys
 from typing import Any
 
@@ -39,18 +40,21 @@ from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.node import Node
-from sensor_msgs.msg import JointState
+from sensor_msgs.msg import Imu, JointState
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
+from hexa_common.core.frames import FrameConvention
 from hexa_common.core.vehicle import VehicleParameters
 from hexa_common.ros.cdr.joint_state import SerializedJointState
 from hexa_common.ros.cdr.stamped import serialized_odometry
+from hexa_common.ros.conversions import ns_from_time
 from hexa_common.ros.diagnostics import diagnostics_msg
 from hexa_common.ros.interface import (
     COMMAND,
     COMMAND_POSE,
     COMMAND_TRAJECTORY,
     DIAGNOSTICS,
+    IMU,
     MOTOR_SPEED,
     ODOM,
     SETPOINT,
@@ -60,7 +64,9 @@ from hexa_common.ros.ros_parameters import DataclassParameters
 from hexa_common.ros.throttled_log import ThrottledWarnings
 from hexa_control.control.controller import ControllerGains
 from hexa_control.control.fault_detection import FailureDetection, ReadingRefusal
+from hexa_control.control.interfaces import FlightState
 from hexa_control.control.loop import ControlLoop
+from hexa_control.control.rate_pairing import RatePairing
 from hexa_control.node.conversions import (
     InputBounds,
     InputRefusal,
@@ -107,6 +113,11 @@ class ControllerNode(Node):
         self.create_subscription(Odometry, ODOM.name, self._on_odometry, ODOM.qos, raw=True,
                                  event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False))
         self.create_subscription(PoseStamped, SETPOINT.name, self._on_setpoint, SETPOINT.qos)
+        # rate_source imu: the rate loop flies the gyroscope, each odometry paired with the IMU of its stamp.
+        self._pairing = RatePairing(lambda convention, rate: convention.body_vector_to_core(rate)) \
+            if node_parameters.rate_source == 'imu' else None
+        if self._pairing is not None:
+            self.create_subscription(Imu, IMU.name, self._on_imu, IMU.qos)
         self.create_subscription(PoseStamped, COMMAND_POSE.name, self._on_setpoint, COMMAND_POSE.qos)
         self.create_subscription(MultiDOFJointTrajectory, COMMAND_TRAJECTORY.name, self._on_trajectory,
                                  COMMAND_TRAJECTORY.qos)
@@ -164,6 +175,33 @@ class ControllerNode(Node):
         except RefusedInputError as refusal:
             self._refuse(refusal)
             return
+        if self._pairing is not None:  # rate_source imu: flown once the gyroscope of this stamp is in
+            paired = self._pairing.odometry(state, stamp, convention)
+            if paired is None:
+                return
+            state, stamp, convention = paired
+        self._fly(state, convention, stamp)
+
+    def _on_imu(self, msg: Imu) -> None:
+        w = msg.angular_velocity
+        rate = (w.x, w.y, w.z)
+        try:
+            if not all(math.isfinite(v) for v in rate):
+                raise RefusedInputError(InputRefusal.IMU_NON_FINITE, f'imu angular velocity {rate!r} is not finite')
+            if max(abs(v) for v in rate) > self._inputs.body_rate:
+                raise RefusedInputError(InputRefusal.IMU_OUT_OF_BOUNDS, f'imu angular velocity {rate!r} is beyond '
+                                        f'{self._inputs.body_rate:g} rad/s on an axis; not physical')
+        except RefusedInputError as refusal:
+            self._refuse(refusal)
+            return
+        assert self._pairing is not None
+        paired = self._pairing.imu(ns_from_time(msg.header.stamp), rate)
+        if paired is not None:
+            state, stamp, convention = paired
+            self._fly(state, convention, stamp)
+
+    def _fly(self, state: FlightState, convention: FrameConvention, stamp: int) -> None:
+        """One command for a state (or the last one again for a state already answered)."""
         output = self._loop.on_state(state, stamp)
         if output is None:  # the same state again: the same answer
             self._counters['repeated_odometry'] += 1

@@ -46,6 +46,8 @@ class InputRefusal(Refusal):
     TRAJECTORY_OUT_OF_BOUNDS = 'rejected_trajectory_out_of_bounds'
     TRAJECTORY_MALFORMED = 'rejected_trajectory_malformed'  # not one transform a point, times not increasing, ...
     TRAJECTORY_IN_ATTITUDE_MODE = 'rejected_trajectory_in_attitude_mode'  # trajectories are flown in position mode
+    IMU_NON_FINITE = 'rejected_imu_non_finite'  # rate_source imu: a gyroscope reading that is not finite
+    IMU_OUT_OF_BOUNDS = 'rejected_imu_out_of_bounds'  # ... or beyond input_max_body_rate
 
     @classmethod
     def of(cls, kind: str, problem: str) -> InputRefusal:

@@ -8,6 +8,8 @@ from dataclasses import dataclass
 from hexa_common.core.parameter_spec import check_described, described
 from hexa_control.control.controller import MODES
 
+RATE_SOURCES = ('odometry', 'imu')
+
 
 @dataclass(frozen=True)
 class ControlNodeParameters:
@@ -24,6 +26,10 @@ class ControlNodeParameters:
                                        positive=True, maximum=1e6)  # m/s
     input_max_body_rate: float = described(100.0, 'Odometry turning faster than this about any body axis is refused '
                                            'and counted, rad/s.', positive=True, maximum=1e4)  # rad/s
+    rate_source: str = described(
+        'odometry', "Where the rate loop's body rate comes from: odometry (its twist) or imu (the gyroscope: each "
+        'odometry is flown once the imu of the same stamp is in, so a lockstep run still repeats).',
+        choices=RATE_SOURCES, read_only=True)
 
     def __post_init__(self) -> None:
         check_described(self)
