@@ -11,6 +11,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from nav_msgs.msg import Odometry
+from rclpy.serialization import deserialize_message
 from rosgraph_msgs.msg import Clock
 
 from hexa_bench.bringup.probe import RosProbe
@@ -180,6 +182,25 @@ def test_on_measured_data_the_controller_flies_the_square_judged_by_the_truth_wi
         topic = f'/hexa1/{name}'
         first, second = (list(read_raw(tmp_path / run / 'recording' / 'bag', {topic})) for run in ('late', 'again'))
         assert [bytes(m[2]) for m in first] == [bytes(m[2]) for m in second] and len(first) == states, topic
+
+
+def test_sensors_that_add_no_noise_fly_the_states_of_a_world_without_sensors_bit_for_bit(domain_id, tmp_path):
+    """sensors: {imu: none, odometry: none}: the world measures, the controller's rate loop flies the gyroscope
+    paired by stamp, and the truth, the measurements and the commands are what a world without sensors gives."""
+    plain = 'duration: 3.0\nmode: position\nsetpoints:\n  - {t: 0.0, position: [0.5, 0.0, 1.0]}\n'
+    for name, text in (('plain', plain), ('silent', plain + 'sensors: {imu: none, odometry: none}\n')):
+        (tmp_path / f'{name}.yaml').write_text(text)
+        result = _suite(domain_id, str(tmp_path / f'{name}.yaml'), '--output', str(tmp_path / name))
+        assert result.returncode == 0, result.stderr
+
+    def payloads(run, topic):
+        return [bytes(m[2]) for m in read_raw(tmp_path / run / 'recording' / 'bag', {topic})]
+
+    assert payloads('silent', '/hexa1/ground_truth/odom') == payloads('plain', '/hexa1/odom')
+    assert payloads('silent', '/hexa1/command/motor_speed') == payloads('plain', '/hexa1/command/motor_speed')
+    measured = [deserialize_message(m, Odometry) for m in payloads('silent', '/hexa1/odom')]
+    truth = [deserialize_message(m, Odometry) for m in payloads('plain', '/hexa1/odom')]
+    assert [(m.pose.pose, m.twist.twist) for m in measured] == [(m.pose.pose, m.twist.twist) for m in truth]
 
 
 def test_attitude_steps_scenario(domain_id, tmp_path):
