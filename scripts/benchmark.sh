@@ -16,8 +16,9 @@
 #                                      example controller beside ours (--update BENCHMARKS.md --figures)
 #   bash scripts/benchmark.sh scale    hexa_suite waypoints for N = 1..16 vehicles in one world; with
 #                                      --update BENCHMARKS.md it replaces its section there
-#   bash scripts/benchmark.sh all      everything above but scale, the closed loop, memory growth, the study's wall
-#                                      times; writes BENCHMARKS.md (about half an hour)
+#   bash scripts/benchmark.sh all      core, node, wind and recovery, the closed loop, memory growth and the study's
+#                                      wall times into BENCHMARKS.md, keeping every section the others write with
+#                                      --update (about half an hour; flood and private write none: run them alone)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"

@@ -37,8 +37,6 @@ from benchmark_node import (
     measure_round_trip,
     resident_mb,
 )
-from benchmark_scale import SECTION as SCALE_SECTION
-from benchmark_suite_memory import SECTION as MEMORY_SECTION
 from diagnostic_msgs.msg import DiagnosticArray
 
 from hexa_bench.bringup.probe import RosProbe
@@ -247,10 +245,12 @@ def main() -> int:
              'node loop or message conversion.', '', '## Targets', '', '```', *verdicts, '```', '']
     for title, body in sections:
         lines += [f'## {title}', '', '```', body, '```', '']
-    # The scale and memory benchmarks write their own sections (`benchmark.sh scale|memory --update`); keep them.
+    # The other benchmarks write their own sections (`benchmark.sh scale|memory|tracking|sensors|campaign
+    # --update`): every section this run does not write is kept as it was.
     earlier = args.output.read_text() if args.output.exists() else ''
-    kept = [found.group(0).rstrip() for heading in (MEMORY_SECTION, SCALE_SECTION)
-            if (found := re.search(rf'{re.escape(heading)}\n.*?(?=\n## |\Z)', earlier, re.S))]
+    written = {'Targets', *(title for title, _ in sections)}
+    kept = [found.group(0).rstrip() for found in re.finditer(r'^## (.*?)\n.*?(?=\n## |\Z)', earlier, re.S | re.M)
+            if found.group(1) not in written]
     args.output.write_text('\n'.join(lines) + ''.join(f'\n{section}\n' for section in kept))
     print('\n'.join(verdicts))
     print(f'wrote {args.output}')
