@@ -75,6 +75,24 @@ def test_hover_command_holds_altitude(probe, start_node):
     assert drift < 1e-6
 
 
+def test_ground_truth_is_published_always_and_is_the_state_itself_without_sensors(probe, start_node):
+    """INTERFACE.md: ground_truth/odom, /pose and /imu carry the exact state, always; with the sensors off odom, pose
+    and imu are that state too, so each pair holds the same message."""
+    node = _lockstep(start_node, initial_position=[0.0, 0.0, 2.0])
+    truth = {name: probe.subscribe(f'ground_truth/{name}', kind) for name, kind in
+             (('odom', Odometry), ('pose', PoseStamped), ('imu', Imu))}
+    outputs = {name: probe.subscribe(name, kind) for name, kind in
+               (('pose', PoseStamped), ('imu', Imu))}
+    responder = LockstepResponder(probe, _hover)
+    probe.spin_until(lambda: min(len(m) for m in truth.values()) >= 50, STARTUP, 'ground truth', watch=[node])
+    stamps = {ns_from_time(m.header.stamp): m for m in responder.states}
+    for message in truth['odom'][:50]:
+        assert message == stamps[ns_from_time(message.header.stamp)]
+    for name in ('pose', 'imu'):
+        by_stamp = {ns_from_time(m.header.stamp): m for m in outputs[name]}
+        assert all(m == by_stamp[ns_from_time(m.header.stamp)] for m in truth[name][:40]), name
+
+
 def _rates_after(probe, start_node, command, seconds=0.4):
     node = _lockstep(start_node, initial_position=[0.0, 0.0, 10.0], motor_time_constant=0.0)
     responder = LockstepResponder(probe, lambda _odometry: command)

@@ -33,6 +33,7 @@ GOOD = 'duration: 5.0\nmode: position\nsetpoints:\n  - {t: 0.0, position: [0.0, 
     (GOOD + 'trajectory: {figure_eight: {t: 0.0, half_width: 0.5, speed: 1.0}, feed_forward: 1}\n', 5,
      'feed_forward must be true or false'),
     (GOOD + 'trajectory: {circle: {t: 0.0}}\n', 5, 'trajectory must be a mapping with figure_eight'),
+    (GOOD + 'controller: mine\n', 5, "controller must be one of ['hexa', 'external']"),
     (GOOD + 'sensors: {gps: default}\n', 5, "sensors must be a mapping of ['imu', 'odometry', 'seed']; unknown 'gps'"),
     (GOOD + 'sensors: {imu: {gyro: 1.0}}\n', 5, 'sensors: imu must be default, none or a mapping of'),
     (GOOD + 'sensors: {seed: -1}\n', 5, 'sensors: seed must be a whole number'),
@@ -187,3 +188,13 @@ def test_sensors_become_the_worlds_sensor_parameters_and_none_keeps_the_truth(tm
     plain = tmp_path / 'plain.yaml'
     plain.write_text(GOOD)
     assert load(plain).sensors == {}
+
+
+def test_the_controller_key_takes_hexa_or_external_and_the_old_name_ours(tmp_path):
+    for given, meant in (('hexa', 'hexa'), ('external', 'external'), ('ours', 'hexa')):
+        path = tmp_path / f'{given}.yaml'
+        path.write_text(GOOD + f'controller: {given}\n')
+        assert load(path).controller == meant
+    plain = tmp_path / 'plain.yaml'
+    plain.write_text(GOOD)
+    assert load(plain).controller == 'hexa'

@@ -130,12 +130,14 @@ def flown_vehicles(scenario: Scenario, vehicles: int) -> list[FlownVehicle]:
     return flown
 
 
-def bench_launch(recording: Path, flown: Sequence[FlownVehicle], lockstep: bool) -> NodeLaunch:
+def bench_launch(recording: Path, flown: Sequence[FlownVehicle], lockstep: bool, *,
+                 measured: bool = False) -> NodeLaunch:
+    """The bench; `measured` (the world measures): it records the truth beside the measurements."""
     # The suite draws divergence.png itself, with its report: matplotlib is loaded there anyway, and the
     # bench's own drawing was most of every run's teardown.
     return NodeLaunch('hexa_bench', 'bench_node', 'bench', (), {'/**': {
         'output_dir': str(recording), 'vehicles': [v.namespace for v in flown], 'use_sim_time': lockstep,
-        'draw_divergence': False}})
+        'draw_divergence': False, **({'record_ground_truth': True} if measured else {})}})
 
 
 def controller_launch(vehicle: FlownVehicle, mode: str, lockstep: bool, busy_wait: float, *,

@@ -32,7 +32,7 @@ from hexa_bench.bringup.flight_report import summary_table, write_results
 from hexa_bench.bringup.flight_summary import RunSummary, summarise
 from hexa_bench.bringup.graph import check_flight, share
 from hexa_bench.bringup.layouts import FOXGLOVE_FILE, RVIZ_FILE, shown, write_layouts
-from hexa_bench.bringup.scenario import FlownVehicle, Scenario, ScenarioError, load
+from hexa_bench.bringup.scenario import CONTROLLER_ALIASES, CONTROLLERS, FlownVehicle, Scenario, ScenarioError, load
 from hexa_bench.bringup.suite import Suite
 from hexa_bench.folders import ensure_writable
 from hexa_bench.recording.bag_recovery import recover_recording
@@ -119,8 +119,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument('--domain-id', type=int,
                         help='ROS_DOMAIN_ID to use, 0-101 or 215-232 (default: $ROS_DOMAIN_ID if set, else a free '
                         'one); locked for the run')
-    parser.add_argument('--controller', choices=('ours', 'external'),
-                        help="who flies the vehicles: hexa_control's controller (the default, or the scenario's "
+    parser.add_argument('--controller', choices=(*CONTROLLERS, *CONTROLLER_ALIASES),
+                        help="who flies the vehicles: hexa_control's controller (hexa: the default, or the scenario's "
                              "`controller:`), or your own (external): the suite starts no controller, says what "
                              'each vehicle needs, and waits for it')
     parser.add_argument('--quiet', action='store_true', help='no live status line')
@@ -149,7 +149,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         requested_domain = _requested_domain(args.domain_id)
         scenario = load(resolve(args.scenario))
         if args.controller:
-            scenario = dataclasses.replace(scenario, controller=args.controller)
+            scenario = dataclasses.replace(scenario, controller=CONTROLLER_ALIASES.get(args.controller,
+                                                                                    args.controller))
         vehicles = scenario.vehicle_count(args.vehicles)
         check_flight(scenario, vehicles)  # the vehicle files and the faults against them
         output = args.output or Path('results') / f'{scenario.name}-{time.strftime("%Y%m%d-%H%M%S")}'

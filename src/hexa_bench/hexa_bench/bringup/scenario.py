@@ -5,6 +5,7 @@ A scenario is YAML a user can copy and edit::
     description: Take off to 1 m and hold it.
     duration: 10.0            # s of sim time
     mode: position            # controller mode: position or attitude
+    controller: hexa          # who flies: hexa (hexa_control's controller) or external (yours)
     euler_shadow: false       # also fly an Euler-model copy of vehicle 1, recorded by the bench
     expect_euler_halt: false  # the shadow's gimbal-lock halt is expected (a flip), not a failure
     study: false              # afterwards run the Euler-vs-quaternion study (true, or {max_n: ..})
@@ -40,7 +41,8 @@ MAX_OFFSET = 1e4  # m: setpoint positions and altitudes, relative to the start
 STUDY_RANGES = {'max_n': (100.0, 1e7, float), 'repeats': (1, 50, int), 'count': (2, 50, int)}
 KEYS = {'description', 'duration', 'mode', 'euler_shadow', 'expect_euler_halt', 'study', 'setpoints', 'vehicle',
         'faults', 'wind', 'controller', 'trajectory', 'sensors'}
-CONTROLLERS = ('ours', 'external')  # who flies the vehicles: hexa_control's controller, or the user's own
+CONTROLLERS = ('hexa', 'external')  # who flies the vehicles: hexa_control's controller, or the user's own
+CONTROLLER_ALIASES = {'ours': 'hexa'}  # the name stop 34 shipped, still taken
 VEHICLE_FILE = re.compile(r'[A-Za-z0-9_-]+\.yaml')  # a file name in hexa_common's share/config
 SETPOINT_KEYS = {'t', 'position', 'yaw_deg', 'attitude_deg', 'altitude', 'flip_duration'}
 
@@ -72,7 +74,7 @@ class Scenario:
     vehicles: tuple[str, ...] = ('firefly.yaml',)  # vehicle files in hexa_common's share/config: one, or one each
     faults: tuple[FaultEvent, ...] = ()
     wind: dict[str, Any] = field(default_factory=dict)  # the world's wind_* parameters (`wind`); {}: still air
-    controller: str = 'ours'  # one of CONTROLLERS
+    controller: str = 'hexa'  # one of CONTROLLERS
     trajectory: ScenarioTrajectory | None = None  # a smooth reference from its t (`trajectory`); None: setpoints only
     sensors: dict[str, Any] = field(default_factory=dict)  # the world's sensor parameters (`sensors`); {}: the truth
     source: Path | None = None  # the file it was loaded from; None for one built in code
@@ -163,7 +165,8 @@ def load(path: Path) -> Scenario:
 
     faults = parse_faults(data.get('faults'), float(duration), fault_error)
     wind = parse_wind(data.get('wind'), float(duration), lambda message: fail('wind', message))
-    controller = data.get('controller', 'ours')
+    controller = data.get('controller', 'hexa')
+    controller = CONTROLLER_ALIASES.get(controller, controller) if isinstance(controller, str) else controller
     if controller not in CONTROLLERS:
         raise fail('controller', f'controller must be one of {list(CONTROLLERS)}, got {controller!r}')
     if 'trajectory' in data and mode != 'position':

@@ -8,14 +8,14 @@ import tempfile
 from collections.abc import Iterator
 from pathlib import Path
 
-from hexa_bench.bringup.scenario import Scenario
+from hexa_bench.bringup.scenario import CONTROLLER_ALIASES, Scenario
 from hexa_bench.bringup.suite import Suite
 from hexa_common.ros.domains import private_domain
 
 
 @contextlib.contextmanager
 def running_suite(vehicles: int = 1, mode: str = 'position', output: Path | None = None,
-                  euler_shadow: bool = False, keep: bool = False, *, controller: str = 'ours') -> Iterator[Suite]:
+                  euler_shadow: bool = False, keep: bool = False, *, controller: str = 'hexa') -> Iterator[Suite]:
     """The suite in lockstep on a private ROS domain, for a user's own tests; always torn down.
 
         with running_suite() as suite:
@@ -27,7 +27,8 @@ def running_suite(vehicles: int = 1, mode: str = 'position', output: Path | None
     With controller='external' no controller is started: yours must be running (or start within the
     start-up timeout) and publish each vehicle's commands, as `hexa_suite --controller external` says.
     """
-    scenario = Scenario('session', 'an interactive session', 3600.0, mode, (), euler_shadow, controller=controller)
+    scenario = Scenario('session', 'an interactive session', 3600.0, mode, (), euler_shadow,
+                        controller=CONTROLLER_ALIASES.get(controller, controller))
     folder = output or Path(tempfile.mkdtemp(prefix='hexa_suite-'))
     try:
         with private_domain() as domain, Suite(scenario, domain, folder, vehicles=vehicles,

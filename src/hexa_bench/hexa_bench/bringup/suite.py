@@ -113,7 +113,8 @@ class Suite:
         for namespace in self.latest:
             probe.subscribe(ODOM.under(namespace), Odometry, qos=1, keep=False,
                             callback=lambda msg, ns=namespace: self.latest.__setitem__(ns, msg))
-        self._start(bench_launch(self.output / 'recording', self.flown, self.lockstep))
+        self._start(bench_launch(self.output / 'recording', self.flown, self.lockstep,
+                                 measured=bool(self.scenario.sensors)))
         if self.controlled and not self.external:
             self._start(controllers_launch(self.controlled, self.scenario.mode, self.lockstep, self.busy_wait,
                                            measured=bool(self.scenario.sensors)))

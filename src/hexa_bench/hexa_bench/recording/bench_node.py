@@ -46,6 +46,7 @@ from hexa_bench.recording.recorded_topics import (
     COUNT_PREFIX,
     PUBLISHERS_PREFIX,
     STATE_TOPIC_NAMES,
+    TRUTH_TOPIC_NAMES,
     VEHICLE_TOPICS,
 )
 from hexa_bench.recording.recorder import CHECKPOINT_PERIOD, BagRecorder
@@ -109,6 +110,8 @@ class BenchNode(Node):
         self._recorded_subscriptions: dict[str, Subscription] = {}  # the recorded topics with stamps, by name
         for vehicle in parameters.vehicles:
             for name, type_name in VEHICLE_TOPICS:
+                if name in TRUTH_TOPIC_NAMES and not parameters.record_ground_truth:
+                    continue  # the same bytes as odom, pose and imu unless the world measures
                 topic = topic_in(vehicle, name)
                 pose_of = vehicle if name == ODOM.name else None
                 self._recorded_subscriptions[topic] = self.create_subscription(

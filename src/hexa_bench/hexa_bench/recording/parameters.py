@@ -22,6 +22,9 @@ class BenchParameters:
                                 read_only=True)
     bag_split_seconds: float = described(0.0, 'Start a new bag part after this many wall-clock seconds; 0 = one '
                                          'bag.', minimum=0.0, maximum=3600.0, read_only=True)
+    record_ground_truth: bool = described(
+        False, "Record each vehicle's ground_truth/odom, /pose and /imu too; hexa_suite turns it on when the world "
+        'measures (then odom, pose and imu are the measurements).', read_only=True)
     draw_divergence: bool = described(True, 'Draw divergence.png when stopping (matplotlib, about 2 s); hexa_suite '
                                       'turns it off and draws it itself, with its report.', read_only=True)
 

@@ -80,7 +80,7 @@ TF_STATIC = Topic('/tf_static', 'tf2_msgs/msg/TFMessage', LATCHED_QOS)
 DIAGNOSTICS = Topic('/diagnostics', 'diagnostic_msgs/msg/DiagnosticArray', DIAGNOSTICS_QOS)
 RECORDED = Topic('<recorder>/recorded', 'std_msgs/msg/Header', RECORDED_QOS)  # recorded_topic() names it
 WIND = Topic('wind', 'geometry_msgs/msg/Vector3Stamped', STATE_QOS)  # only while the world models the air
-# Only while the world measures (`sensors`): then odom, pose and imu are the measurements, these the truth.
+# The exact state, always: the same as odom, pose and imu unless the world measures (`sensors`).
 GROUND_TRUTH_ODOM = Topic('ground_truth/odom', 'nav_msgs/msg/Odometry', STATE_QOS)
 GROUND_TRUTH_POSE = Topic('ground_truth/pose', 'geometry_msgs/msg/PoseStamped', STATE_QOS)
 GROUND_TRUTH_IMU = Topic('ground_truth/imu', 'sensor_msgs/msg/Imu', STATE_QOS)

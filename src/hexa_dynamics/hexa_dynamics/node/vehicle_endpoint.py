@@ -48,7 +48,6 @@ class VehicleEndpoint:
         self._lock, self._on_accepted, self._on_geometry = lock, on_accepted, on_geometry
         self.warnings = ThrottledWarnings(node.get_logger())
         self._wind_pub = None  # made once the world models the air
-        self._truth_pubs: list = []  # ground_truth/*: made once the world measures
         self._wind_msg = Vector3Stamped()
         self._parameters = DataclassParameters(node, (VehicleParameters, VehicleSetup), self._reconfigure,
                                                check=self._check_change)
@@ -65,6 +64,10 @@ class VehicleEndpoint:
         # In the order of StateMessages.data; odometry first: send_odometry and send_others split the list there.
         self._publishers = [node.create_publisher(kind, topic.name, topic.qos, event_callbacks=quiet)
                             for kind, topic in zip((Odometry, PoseStamped, Imu, JointState), STATE_TOPICS, strict=True)]
+        # The exact state, always (INTERFACE.md, as RotorS's ground_truth/*): the odom, pose and imu bytes
+        # themselves unless the world measures; sent only to whoever subscribes.
+        self._truth_pubs = [node.create_publisher(kind, topic.name, topic.qos, event_callbacks=quiet)
+                            for kind, topic in zip((Odometry, PoseStamped, Imu), TRUTH_TOPICS, strict=True)]
         # Relative, unless it follows another vehicle's (an Euler shadow).
         command = COMMAND.under(setup.command_source) if setup.command_source else COMMAND.name
         self.command_topic = node.resolve_topic_name(command)
@@ -117,16 +120,12 @@ class VehicleEndpoint:
         self._send(0, 1)
 
     def send_others(self) -> None:
-        """Publish the pose, IMU and rotor speeds, which only recorders and tools read, the truth while the
-        world measures, and the wind felt while it models the air (each publisher made when first needed)."""
+        """Publish the pose, IMU and rotor speeds, which only recorders and tools read, the truth
+        (`ground_truth/*`), and the wind felt while the world models the air (its publisher made then)."""
         self._send(1, len(self._publishers))
-        if self.messages.truth:
-            if not self._truth_pubs:
-                self._truth_pubs = [self.node.create_publisher(kind, topic.name, topic.qos) for kind, topic in
-                                    zip((Odometry, PoseStamped, Imu), TRUTH_TOPICS, strict=True)]
-            for publisher, data in zip(self._truth_pubs, self.messages.truth):
-                if publisher.get_subscription_count():
-                    publisher.publish(data)
+        for publisher, data in zip(self._truth_pubs, self.messages.truth):
+            if publisher.get_subscription_count():
+                publisher.publish(data)
         air = self.sim.air
         if air is not None:
             if self._wind_pub is None:

@@ -4,7 +4,7 @@ The layouts (`hexa_common.ros.cdr`) live as long as the vehicle, so a lockstep
 republish sends exactly what was sent before, with the same stamp. While the world measures
 (`sensors`), `odom`, `pose` and `imu` carry the measurement, with REP-145 covariances (the
 configured variances on the diagonals; an IMU gives no orientation: orientation_covariance[0] is
--1), stamped with the period they go out in, and `truth` holds the truth for `ground_truth/*`.
+-1), stamped with the period they go out in. `truth` always holds the truth, for `ground_truth/*`.
 """
 
 from __future__ import annotations
@@ -37,7 +37,7 @@ class StateMessages:
         self.imu_frame = imu_frame
         self.measured: MeasuredMessages | None = None  # made at the first measured fill
         self._measured_by: VehicleSensors | None = None
-        self.truth: tuple[bytes, ...] = ()  # ground_truth/odom, /pose, /imu while measured; empty otherwise
+        self.truth: tuple[bytes, ...] = ()  # ground_truth/odom, /pose, /imu: the odom, pose, imu unless measured
         self.stamp_ns = -1
         self.position: tuple[float, float, float] = (0.0, 0.0, 0.0)  # of the last fill, in the output frame
         self.orientation_xyzw: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)  # as published
@@ -60,8 +60,9 @@ class StateMessages:
                       (self.IMU_FORCE, frames.body_vector_from_core(model.specific_force(state, wind))))
         speeds = state.rotor_speeds
         motor_speed = self.motor_speed.data(stamp_ns, speeds, [model.params.rotor_thrust(w) for w in speeds])  # N
-        if measured is None:
+        if measured is None:  # the outputs are the truth, and ground_truth/* the same bytes
             self.data = (self.odometry.data, self.pose.data, self.imu.data, motor_speed)
+            self.truth = self.data[:3]
             return
         if self._measured_by is not measured[1]:  # new sensors (or their first fill): their covariances
             self.measured, self._measured_by = MeasuredMessages(frames, self.imu_frame, *measured[1].variances()), \
