@@ -2,6 +2,7 @@
 running after a kill -9, and a bad file refused before anything starts. Under two busy loops."""
 
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -142,6 +143,9 @@ def other_host():
     and 10.213.k.2 there (a veth pair never leaves the machine). Skipped, saying why, where it cannot be made."""
     if os.geteuid() != 0:
         pytest.skip('network namespaces need root (ip netns); not root here')
+    missing = [tool for tool in ('ip', 'setpriv') if shutil.which(tool) is None]
+    if missing:
+        pytest.skip(f'{" and ".join(missing)} not on this machine: no second host can be made')
     k = os.getpid() % 250 + 1
     tag = os.getpid() % 100000
     namespace, here, there = f'hexa_campaign_{os.getpid()}', f'hxc{tag}a', f'hxc{tag}b'
