@@ -175,10 +175,8 @@ def _value(name: str, value: Any, low: float | None, high: float | None, fail: A
             raise fail(f"axes: vehicle takes file names of hexa_common's config, such as 'firefly.yaml', got {value!r}")
         return value
     if name == 'turbulence':
-        level = TURBULENCE_LEVELS.get(value, value) if isinstance(value, str) else value
-        if value == 'none':
-            level = 0.0
-        if isinstance(level, str) or isinstance(level, bool) or not isinstance(level, (int, float)):
+        level = 0.0 if value == 'none' else TURBULENCE_LEVELS.get(value, value) if isinstance(value, str) else value
+        if isinstance(level, (str, bool)) or not isinstance(level, (int, float)):
             raise fail(f'axes: turbulence takes none, light, moderate, severe or W20 in m/s, got {value!r}')
         value = level
     if name == 'rotor':

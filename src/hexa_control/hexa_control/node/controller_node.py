@@ -44,6 +44,7 @@ from sensor_msgs.msg import Imu, JointState
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 from hexa_common.core.frames import FrameConvention
+from hexa_common.core.trajectory import Trajectory
 from hexa_common.core.vehicle import VehicleParameters
 from hexa_common.ros.cdr.joint_state import SerializedJointState
 from hexa_common.ros.cdr.stamped import serialized_odometry
@@ -64,7 +65,7 @@ from hexa_common.ros.ros_parameters import DataclassParameters
 from hexa_common.ros.throttled_log import ThrottledWarnings
 from hexa_control.control.controller import ControllerGains
 from hexa_control.control.fault_detection import FailureDetection, ReadingRefusal
-from hexa_control.control.interfaces import FlightState
+from hexa_control.control.interfaces import FlightState, Setpoint
 from hexa_control.control.loop import ControlLoop
 from hexa_control.control.rate_pairing import RatePairing
 from hexa_control.node.conversions import (
@@ -144,9 +145,7 @@ class ControllerNode(Node):
         except RefusedInputError as refusal:
             self._refuse(refusal)
             return
-        if not self._loop.on_setpoint(setpoint, stamp):
-            self._refuse(RefusedInputError(InputRefusal.SETPOINT_QUEUE_FULL,
-                                           f'{self._loop.setpoints.capacity} setpoints already wait for their time'))
+        self._queue(setpoint, stamp)
 
     def _on_trajectory(self, msg: MultiDOFJointTrajectory) -> None:
         try:
@@ -157,11 +156,16 @@ class ControllerNode(Node):
         except RefusedInputError as refusal:
             self._refuse(refusal)
             return
-        if not self._loop.on_setpoint(trajectory, stamp):
-            self._refuse(RefusedInputError(InputRefusal.SETPOINT_QUEUE_FULL,
-                                           f'{self._loop.setpoints.capacity} setpoints already wait for their time'))
-            return
-        self._counters['trajectories_accepted'] += 1
+        if self._queue(trajectory, stamp):
+            self._counters['trajectories_accepted'] += 1
+
+    def _queue(self, entry: Setpoint | Trajectory, stamp: int) -> bool:
+        """Queue a setpoint or trajectory for its stamp; a full queue refuses it, counted."""
+        if self._loop.on_setpoint(entry, stamp):
+            return True
+        self._refuse(RefusedInputError(InputRefusal.SETPOINT_QUEUE_FULL,
+                                       f'{self._loop.setpoints.capacity} setpoints already wait for their time'))
+        return False
 
     def _on_odometry(self, data: bytes) -> None:
         try:

@@ -11,7 +11,8 @@ when its geometry changes, not when a rotor fails.
 from __future__ import annotations
 
 import threading
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
+from typing import Any
 
 from geometry_msgs.msg import PoseStamped, Vector3Stamped
 from nav_msgs.msg import Odometry
@@ -117,15 +118,13 @@ class VehicleEndpoint:
 
     def send_odometry(self) -> None:
         """Publish the odometry, which a controller answers: the world sends every vehicle's first."""
-        self._send(0, 1)
+        self._send(self._publishers[:1], self.messages.data[:1])
 
     def send_others(self) -> None:
         """Publish the pose, IMU and rotor speeds, which only recorders and tools read, the truth
         (`ground_truth/*`), and the wind felt while the world models the air (its publisher made then)."""
-        self._send(1, len(self._publishers))
-        for publisher, data in zip(self._truth_pubs, self.messages.truth):
-            if publisher.get_subscription_count():
-                publisher.publish(data)
+        self._send(self._publishers[1:], self.messages.data[1:])
+        self._send(self._truth_pubs, self.messages.truth)
         air = self.sim.air
         if air is not None:
             if self._wind_pub is None:
@@ -137,10 +136,11 @@ class VehicleEndpoint:
             self._wind_msg.vector.x, self._wind_msg.vector.y, self._wind_msg.vector.z = x, y, z
             self._wind_pub.publish(self._wind_msg)
 
-    def _send(self, first: int, end: int) -> None:
-        for publisher, data in zip(self._publishers[first:end], self.messages.data[first:end]):
+    @staticmethod
+    def _send(publishers: Sequence[Any], data: Sequence[bytes]) -> None:
+        for publisher, message in zip(publishers, data):
             if publisher.get_subscription_count():  # handing DDS one that nobody subscribes to is wasted time
-                publisher.publish(data)
+                publisher.publish(message)
 
     def status_values(self) -> dict[str, object]:
         """This vehicle's figures for /diagnostics."""

@@ -27,6 +27,7 @@ class Measurement:
     odometry: OdometrySample  # core frames: world NED, body FRD; `step` is the state it measured
     angular_velocity: Vector3  # rad/s, body FRD: the gyroscope
     specific_force: Vector3  # m/s², body FRD: the accelerometer
+    true_specific_force: Vector3  # m/s², body FRD: what it measured, for the truth's imu (computed once)
 
 
 class VehicleSensors:
@@ -49,9 +50,9 @@ class VehicleSensors:
             self._newest = due[-1]
         elif self._newest is None:  # delayed, nothing due yet: the measurement of where it stood at t = 0
             self._newest = taken
-        gyroscope, accelerometer = self.imu.measure(state.angular_velocity, model.specific_force(state, wind),
-                                                    self.period)
-        return Measurement(self._newest, gyroscope, accelerometer)
+        force = model.specific_force(state, wind)
+        gyroscope, accelerometer = self.imu.measure(state.angular_velocity, force, self.period)
+        return Measurement(self._newest, gyroscope, accelerometer, force)
 
     def variances(self) -> tuple[tuple[float, float, float, float], tuple[float, float]]:
         """REP-145's diagonals, per axis: the odometry's (position, attitude, velocity, body rate) and the

@@ -57,7 +57,8 @@ class StateMessages:
         self.odometry.pack(stamp_ns, (0, pose), (self.ODOMETRY_TWIST, (*body_velocity, *body_rate)))
         self.pose.pack(stamp_ns, (0, pose))
         self.imu.pack(stamp_ns, (0, orientation), (self.IMU_RATE, body_rate),
-                      (self.IMU_FORCE, frames.body_vector_from_core(model.specific_force(state, wind))))
+                      (self.IMU_FORCE, frames.body_vector_from_core(
+                          model.specific_force(state, wind) if measured is None else measured[0].true_specific_force)))
         speeds = state.rotor_speeds
         motor_speed = self.motor_speed.data(stamp_ns, speeds, [model.params.rotor_thrust(w) for w in speeds])  # N
         if measured is None:  # the outputs are the truth, and ground_truth/* the same bytes
