@@ -297,6 +297,39 @@ def test_bad_controller_input_is_rejected_and_counted(probe, start_node, kind):
     assert abs(np.mean(commands[-1].velocity) - hover) < 0.2 * hover  # still holding 3 m on good input
 
 
+def test_rate_source_imu_waits_for_the_gyroscope_of_its_stamp_and_refuses_a_forged_one(probe, start_node):
+    """With rate_source imu an odometry is answered only once the imu of its stamp is in; a non-finite or absurd
+    gyroscope reading is refused and counted, and the odometry it would have paired still waits for a good one."""
+    from sensor_msgs.msg import Imu
+
+    controller = start_node('hexa_control', 'controller_node', parameters={'rate_source': 'imu'})
+    commands = probe.subscribe('command/motor_speed', JointState)
+    diagnostics = probe.subscribe('/diagnostics', DiagnosticArray)
+    odometry_pub, imu_pub = probe.publisher('odom', Odometry), probe.publisher('imu', Imu)
+    probe.wait_for_subscribers('odom')
+    probe.wait_for_subscribers('imu')
+    state = Odometry()
+    state.header.frame_id, state.header.stamp = 'odom', time_from_ns(4_000_000)
+    state.pose.pose.position.z, state.pose.pose.orientation.w = 3.0, 1.0
+    odometry_pub.publish(state)
+    for bad in (math.nan, 1e6):  # forged: not finite, then far beyond input_max_body_rate
+        reading = Imu()
+        reading.header.stamp, reading.angular_velocity.x = state.header.stamp, bad
+        imu_pub.publish(reading)
+
+    def counted(name):
+        return any(int(diagnostic_values(m, 'hexa_controller').get(name, 0)) > 0 for m in diagnostics)
+
+    probe.spin_until(lambda: counted('rejected_imu_non_finite') and counted('rejected_imu_out_of_bounds'), 10.0,
+                     'both refusals in /diagnostics', watch=[controller])
+    assert not commands  # nothing answered on a refused gyroscope
+    good = Imu()
+    good.header.stamp = state.header.stamp
+    imu_pub.publish(good)
+    probe.spin_until(lambda: len(commands) == 1, 10.0, 'the command once the good imu is in', watch=[controller])
+    assert ns_from_time(commands[0].header.stamp) == 4_000_000 and controller.poll() is None
+
+
 @pytest.mark.parametrize('parameter, value', [('attitude_kp', -1.0), ('max_tilt', 1.5), ('mode', 'acro'),
                                               ('mass', 0.0), ('busy_wait', -0.002)])
 def test_invalid_controller_parameter_at_start_up_exits_naming_it(start_node, parameter, value):
