@@ -178,8 +178,13 @@ def test_recording_pauses_and_resumes_by_parameter_and_service(probe, start_node
     probe.spin_until(lambda: bench_counts(diagnostics).get('/odom', 0) > 50, STARTUP, 'recording', watch=[bench, node])
     assert probe.set_parameter('/hexa_bench', 'recording', False).successful
     diagnostics.clear()
-    probe.spin_until(lambda: len(diagnostics) >= 2, 10.0, 'two /diagnostics while paused')
-    paused = [bench_counts([m]).get('/odom', 0) for m in diagnostics if diagnostic_values(m, 'hexa_bench')]
+
+    def paused_counts():  # the world publishes /diagnostics too: only the bench's count
+        return [bench_counts([m]).get('/odom', 0) for m in diagnostics if diagnostic_values(m, 'hexa_bench')]
+
+    # Three of the bench's own: the first may have left before the pause took effect.
+    probe.spin_until(lambda: len(paused_counts()) >= 3, 10.0, "three of the bench's /diagnostics while paused")
+    paused = paused_counts()
     assert len(set(paused[-2:])) == 1  # nothing recorded while paused
     assert probe.call(Trigger, '/hexa_bench/start_recording', Trigger.Request(), timeout=10.0).success
     probe.spin_until(lambda: bench_counts(diagnostics).get('/odom', 0) > paused[-1] + 50, 10.0, 'recording again',
