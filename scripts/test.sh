@@ -5,17 +5,24 @@
 #   2. the package tests once more with numpy and OpenBLAS forced onto another CPU code path,
 #   3. pytest over test/, the tests that cross packages (integration over real topics).
 # Exits non-zero when anything fails or when a stage ran no tests at all.
+# Each stage runs its tests on HEXA_TEST_WORKERS pytest-xdist workers (default 2, one per core of
+# the machine this is kept under 10 minutes on; 1 runs them in one process, as before).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 bash scripts/bootstrap.sh
 # shellcheck disable=SC1091
 source scripts/env.sh
+workers="${HEXA_TEST_WORKERS:-2}"
+[[ "$workers" =~ ^[1-9][0-9]*$ ]] || { echo "test.sh: HEXA_TEST_WORKERS must be a whole number >= 1, got '$workers'" >&2; exit 2; }
+parallel=(-n "$workers")
+spread=(--dist loadgroup)  # test/: the tests that read one shared run stay on one worker (test/conftest.py)
+if [ "$workers" -eq 1 ]; then parallel=(-p no:xdist); spread=(); fi
 
 echo "== colcon test (package tests and lint)"
 rm -rf build/*/pytest.xml
 colcon --log-base log/colcon test --base-paths src --build-base build --install-base install \
-  --event-handlers console_direct+ --return-code-on-test-failure --pytest-args -p no:cacheprovider
+  --event-handlers console_direct+ --return-code-on-test-failure --pytest-args -p no:cacheprovider "${parallel[@]}"
 echo "== colcon test-result"
 summary="$(colcon test-result --test-result-base build --verbose)" || { echo "$summary"; exit 1; }
 echo "$summary"
@@ -33,7 +40,7 @@ fi
 echo "== package tests again, numpy and OpenBLAS on another code path"
 for package in hexa_common hexa_dynamics hexa_control hexa_bench; do
   (cd "src/$package" && NPY_DISABLE_CPU_FEATURES="X86_V3 X86_V4 AVX512_ICL AVX512_SPR" OPENBLAS_CORETYPE=Prescott \
-    python -m pytest test -q -p no:cacheprovider --ignore=test/test_lint.py --ignore=test/test_fuzz.py --ignore=test/test_controller_fuzz.py \
+    python -m pytest test -q -p no:cacheprovider "${parallel[@]}" --ignore=test/test_lint.py --ignore=test/test_fuzz.py --ignore=test/test_controller_fuzz.py \
       --ignore=test/test_stop_signals.py --ignore=test/test_lean_executor.py \
       --ignore=test/test_loopback_participant.py) \
     || { echo "test.sh: $package failed on numpy's baseline and OpenBLAS Prescott" >&2; exit 1; }
@@ -41,7 +48,7 @@ done
 
 echo "== pytest test/ (cross-package)"
 status=0
-python -m pytest test -p no:cacheprovider --durations=15 "$@" || status=$?
+python -m pytest test -p no:cacheprovider "${parallel[@]}" "${spread[@]}" --durations=15 "$@" || status=$?
 if [ "$status" -eq 5 ]; then
   echo "test.sh: pytest collected no tests in test/" >&2
 fi

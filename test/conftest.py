@@ -3,6 +3,11 @@
 Each test gets its own ROS_DOMAIN_ID (1-100, held by a lock file for the test's duration),
 a probe node in its own rclpy context on that domain, and a factory for node processes
 that are all stopped, bounded, when the test ends.
+
+scripts/test.sh runs these on two pytest-xdist workers (`--dist loadgroup`): the tests that
+read one module-scoped run (a flight several tests only read) carry
+`pytest.mark.xdist_group(<that fixture>)`, so one worker flies it once, not each worker.
+Domains are held by lock files across processes, so two workers never share one.
 """
 
 import contextlib

@@ -60,6 +60,7 @@ def one_worker(tmp_path_factory):
     return folder, (folder / 'flights.csv').read_text()
 
 
+@pytest.mark.xdist_group('one_worker')
 def test_two_workers_give_the_same_table_row_for_row_as_one(one_worker, tmp_path, busy_cores):
     folder, table = one_worker
     result = _campaign(str(_file(tmp_path)), '--output', str(tmp_path / 'two'), '--workers', '2')
@@ -71,6 +72,7 @@ def test_two_workers_give_the_same_table_row_for_row_as_one(one_worker, tmp_path
     assert '"cells"' in (tmp_path / 'two' / 'summary.json').read_text()
 
 
+@pytest.mark.xdist_group('one_worker')
 def test_ctrl_c_keeps_the_finished_flights_and_resume_flies_only_the_rest(one_worker, tmp_path, busy_cores):
     _folder, table = one_worker
     output = tmp_path / 'cut'
@@ -166,6 +168,7 @@ def other_host():
         subprocess.run(['ip', 'link', 'del', here], capture_output=True, timeout=30, check=False)
 
 
+@pytest.mark.xdist_group('one_worker')
 def test_a_scheduler_here_and_a_worker_on_another_host_fly_the_same_table(one_worker, other_host, tmp_path,
                                                                            busy_cores):
     """#30 point 3: `dask scheduler` in this namespace, `dask worker` in the other, the campaign sent to the

@@ -70,6 +70,7 @@ def _stop(process):
         process.wait()
 
 
+@pytest.mark.xdist_group('built_example')
 def test_the_example_keeps_the_lockstep_contract(built_example, domain_id, tmp_path, busy_cores):
     process = _start(built_example, domain_id, tmp_path)
     try:
@@ -80,6 +81,7 @@ def test_the_example_keeps_the_lockstep_contract(built_example, domain_id, tmp_p
     assert verdict.passed, str(verdict)
 
 
+@pytest.mark.xdist_group('built_example')
 def test_the_example_flies_the_waypoints_to_our_controllers_bounds(built_example, domain_id, tmp_path, busy_cores):
     process = _start(built_example, domain_id, tmp_path)
     try:

@@ -49,6 +49,7 @@ def hover_of_three(tmp_path_factory, shared_run_tools):
     return output, result.stdout
 
 
+@pytest.mark.xdist_group('hover_of_three')
 def test_hover_scenario(hover_of_three):
     output, stdout = hover_of_three
     hexa1 = _summary(output)['/hexa1']
@@ -253,6 +254,7 @@ def test_a_scenario_stops_a_rotor_on_time_and_the_summary_reports_the_flight_aro
     assert '![around the fault](fault.png)' in report and 'Around the first fault, /hexa1, /hexa2' in report
 
 
+@pytest.mark.xdist_group('hover_of_three')
 def test_three_vehicles_fly_and_are_recorded(hover_of_three):
     output, _stdout = hover_of_three
     summary = _summary(output)

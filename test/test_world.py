@@ -115,6 +115,7 @@ def two_runs_of_four(tmp_path_factory, shared_run_tools):
     return folder / 'first', folder / 'second'
 
 
+@pytest.mark.xdist_group('two_runs_of_four')
 def test_four_vehicles_and_a_shadow_fly_one_clock_under_load(two_runs_of_four):
     output = two_runs_of_four[0]
     vehicles = [f'/hexa{k}' for k in (1, 2, 3, 4)]
@@ -128,6 +129,7 @@ def test_four_vehicles_and_a_shadow_fly_one_clock_under_load(two_runs_of_four):
         assert offsets <= set(allowed), f'{topic}: log times off their stamps by {sorted(offsets)} ns'
 
 
+@pytest.mark.xdist_group('two_runs_of_four')
 def test_two_runs_of_four_vehicles_and_a_shadow_record_identical_states(two_runs_of_four):
     recorded = []
     for output in two_runs_of_four:
