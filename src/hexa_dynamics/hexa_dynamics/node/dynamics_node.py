@@ -71,7 +71,7 @@ class DynamicsNode(Node):
         self._stopping = threading.Event()
         self.create_timer(DIAGNOSTICS_PERIOD, self._publish_diagnostics, clock=self._steady)
         self._republish_timer = self.create_timer(settings.lockstep_republish_period, self._republish_if_waiting,
-                                                  clock=self._steady)
+                                                  clock=self._steady)  # its period follows the parameter
         self._pacer: Pacer | None = None
         self._physics_thread: threading.Thread | None = None
         if not settings.lockstep:
@@ -81,13 +81,8 @@ class DynamicsNode(Node):
             self._physics_thread.start()
         with self._lock:
             self._publish_states()
-        mode = 'lockstep' if settings.lockstep else f'free-running x{settings.real_time_factor:g}'
         for endpoint in self._endpoints:
-            sim = endpoint.sim
-            endpoint.node.get_logger().info(
-                f'{sim.setup.attitude_representation} model, {sim.vehicle.rotor_count} rotors, '
-                f'{settings.physics_rate:g} Hz physics, {settings.publish_rate:g} Hz publish, {mode}, '
-                f'frames {sim.frames.world_frame} -> {sim.frames.body_frame}, commands from {endpoint.command_topic}')
+            endpoint.log_started(settings)
 
     # -- input ----------------------------------------------------------------------------
 
@@ -171,15 +166,10 @@ class DynamicsNode(Node):
     def _reconfigure_world(self, values: tuple) -> None:
         settings, _ = values
         with self._lock:
-            period_changed = settings.lockstep_republish_period != self._world.settings.lockstep_republish_period
             self._world.reconfigure(settings)
             if settings.lockstep:
                 self._step_lockstep()  # resumed with the awaited answers already in
-        if period_changed:
-            self._republish_timer.cancel()
-            self.destroy_timer(self._republish_timer)
-            self._republish_timer = self.create_timer(settings.lockstep_republish_period, self._republish_if_waiting,
-                                                      clock=self._steady)
+        self._republish_timer.timer_period_ns = round(settings.lockstep_republish_period * 1e9)
         self.get_logger().info('parameters updated')
 
 

@@ -33,6 +33,7 @@ from hexa_dynamics.description.urdf import robot_description
 from hexa_dynamics.physics.simulation import COUNTER_NAMES, CommandRefusal, Simulator
 from hexa_dynamics.physics.vehicle_setup import VehicleSetup
 from hexa_dynamics.physics.world import World
+from hexa_dynamics.physics.world_parameters import WorldParameters
 from hexa_dynamics.ros.state_messages import StateMessages
 from hexa_dynamics.ros.transforms import VehicleTransforms
 
@@ -141,6 +142,15 @@ class VehicleEndpoint:
         for publisher, message in zip(publishers, data):
             if publisher.get_subscription_count():  # handing DDS one that nobody subscribes to is wasted time
                 publisher.publish(message)
+
+    def log_started(self, settings: WorldParameters) -> None:
+        """One line on what this vehicle is and how the world flies it."""
+        sim = self.sim
+        mode = 'lockstep' if settings.lockstep else f'free-running x{settings.real_time_factor:g}'
+        self.node.get_logger().info(
+            f'{sim.setup.attitude_representation} model, {sim.vehicle.rotor_count} rotors, '
+            f'{settings.physics_rate:g} Hz physics, {settings.publish_rate:g} Hz publish, {mode}, '
+            f'frames {sim.frames.world_frame} -> {sim.frames.body_frame}, commands from {self.command_topic}')
 
     def status_values(self) -> dict[str, object]:
         """This vehicle's figures for /diagnostics."""
