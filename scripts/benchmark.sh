@@ -14,6 +14,8 @@
 #                                      of 20 s against #30's 3-minute target (--update BENCHMARKS.md)
 #   bash scripts/benchmark.sh tracking a figure-eight with and without feed-forward; waypoints flown by the
 #                                      example controller beside ours (--update BENCHMARKS.md --figures)
+#   bash scripts/benchmark.sh floor    one vehicle's lockstep period against a raw-byte ping-pong on the suite's
+#                                      executor, the least a Python node can do (--update BENCHMARKS.md)
 #   bash scripts/benchmark.sh scale    hexa_suite waypoints for N = 1..16 vehicles in one world; with
 #                                      --update BENCHMARKS.md it replaces its section there
 #   bash scripts/benchmark.sh all      core, node, wind and recovery, the closed loop, memory growth and the study's
@@ -38,6 +40,7 @@ case "${1:-core}" in
   node) shift; exec python scripts/benchmark_node.py "$@" ;;
   flood) shift; exec python scripts/benchmark_flood.py "$@" ;;
   scale) shift; exec python scripts/benchmark_scale.py "$@" ;;
+  floor) shift; exec python scripts/benchmark_floor.py "$@" ;;
   private) shift; exec python scripts/benchmark_private_api.py "$@" ;;
   memory) shift; exec python scripts/benchmark_suite_memory.py "$@" ;;
   recovery) shift; exec python scripts/benchmark_bag_recovery.py "$@" ;;
@@ -46,5 +49,5 @@ case "${1:-core}" in
   sensors) shift; exec python scripts/benchmark_sensors.py "$@" ;;
   campaign) shift; exec python scripts/benchmark_campaign.py "$@" ;;
   all) shift; exec python scripts/benchmark_all.py "$@" ;;
-  *) echo "benchmark.sh: unknown benchmark '$1' (known: core, node, flood, memory, recovery, wind, tracking, sensors, campaign, scale, private, all)" >&2; exit 2 ;;
+  *) echo "benchmark.sh: unknown benchmark '$1' (known: core, node, flood, floor, memory, recovery, wind, tracking, sensors, campaign, scale, private, all)" >&2; exit 2 ;;
 esac

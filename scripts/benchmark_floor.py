@@ -1,0 +1,201 @@
+#!/usr/bin/env python3
+"""The lockstep period of one vehicle against the least any Python node can do here: a raw-byte ping-pong.
+
+The floor: two processes, each one rclpy node on the suite's own `LeanExecutor` with the busy
+wait hexa_suite gives a one-vehicle run on this machine (`lockstep_busy_wait`), pass the
+suite's own messages back and forth as raw bytes, the way the world and the controller do:
+a serialized nav_msgs/Odometry on `odom` with the world's QoS, answered at once by a
+serialized sensor_msgs/JointState on `command/motor_speed` carrying its stamp, with the
+command's QoS. Nothing is computed or deserialized on either side, so no Python node on this
+machine can close one loop faster.
+
+The loop: `hexa_suite waypoints` with one vehicle, as a user runs it (world, controller and
+the bench recording every state; `benchmark_scale.fly`). Its period is 4 ms of sim time over
+its real-time factor. Both are timed in alternating blocks, so both see the same machine, and
+judged by their medians against #31's target: at most 1.5x the floor.
+
+    bash scripts/benchmark.sh floor                          # print
+    bash scripts/benchmark.sh floor --update BENCHMARKS.md   # and replace its section there
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import struct
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from benchmark_scale import fly, update
+from benchmark_tracking import cpu_model
+
+from hexa_bench.bringup.graph import lockstep_busy_wait
+from hexa_common.ros.domains import private_domain, ros_environment
+
+SECTION = '## The lockstep floor (`benchmark.sh floor`)'
+SUITE_NODES = 3  # a one-vehicle hexa_suite run: the world, one controller, the bench
+TARGET = 1.5  # #31: the one-vehicle lockstep period at most this many times the floor
+STAMP = struct.Struct('<iI')  # a Header's stamp right after the 4-byte CDR encapsulation (little-endian)
+
+
+def _messages() -> tuple[bytearray, bytearray]:
+    """A serialized Odometry and a six-rotor JointState command, as the suite's nodes send them."""
+    from nav_msgs.msg import Odometry
+    from rclpy.serialization import serialize_message
+    from sensor_msgs.msg import JointState
+
+    odometry = Odometry()
+    odometry.header.frame_id, odometry.child_frame_id = 'world', 'base_link'
+    command = JointState(name=[f'rotor_{i + 1}' for i in range(6)], velocity=[500.0] * 6)
+    return bytearray(serialize_message(odometry)), bytearray(serialize_message(command))
+
+
+def _node(role: str, busy_wait: float):
+    import rclpy
+    from rclpy.node import Node
+
+    from hexa_common.ros.lean_executor import LeanExecutor
+
+    rclpy.init()
+    node = Node(f'floor_{role}')
+    executor = LeanExecutor(busy_wait=busy_wait)
+    executor.add_node(node)
+    return rclpy, node, executor
+
+
+def echo(busy_wait: float) -> None:
+    """The controller's side: each odometry answered at once with a command of its stamp."""
+    from nav_msgs.msg import Odometry
+    from sensor_msgs.msg import JointState
+
+    from hexa_common.ros.interface import COMMAND, ODOM
+
+    rclpy, node, executor = _node('echo', busy_wait)
+    _, command = _messages()
+    publisher = node.create_publisher(JointState, COMMAND.name, COMMAND.qos)
+
+    def answer(data: bytes) -> None:
+        command[4:12] = data[4:12]
+        publisher.publish(bytes(command))
+
+    node.create_subscription(Odometry, ODOM.name, answer, ODOM.qos, raw=True)
+    try:
+        while rclpy.ok():
+            executor.spin_once(timeout_sec=0.1)
+    except (KeyboardInterrupt, Exception):
+        pass
+
+
+def ping(busy_wait: float, count: int) -> None:
+    """The world's side: send odometry stamped n, wait for command n, time it; print the round trips, µs."""
+    from nav_msgs.msg import Odometry
+    from sensor_msgs.msg import JointState
+
+    from hexa_common.ros.interface import COMMAND, ODOM
+
+    rclpy, node, executor = _node('ping', busy_wait)
+    odometry, _ = _messages()
+    publisher = node.create_publisher(Odometry, ODOM.name, ODOM.qos)
+    answered = [-1]
+    subscription = node.create_subscription(
+        JointState, COMMAND.name, lambda data: answered.__setitem__(0, STAMP.unpack_from(data, 4)[1]),
+        COMMAND.reader_qos, raw=True)
+    deadline = time.monotonic() + 30.0
+    while publisher.get_subscription_count() == 0 or subscription.get_publisher_count() == 0:
+        if time.monotonic() > deadline:
+            raise SystemExit('benchmark_floor: the echo never matched')
+        executor.spin_once(timeout_sec=0.05)
+    samples = []
+    for n in range(count + 50):  # the first 50 warm the caches and the discovery up
+        STAMP.pack_into(odometry, 4, 0, n)
+        sent = time.perf_counter()
+        publisher.publish(bytes(odometry))
+        while answered[0] != n:
+            executor.spin_once(timeout_sec=1.0)
+            if time.perf_counter() - sent > 5.0:
+                raise SystemExit(f'benchmark_floor: no answer to ping {n} in 5 s')
+        if n >= 50:
+            samples.append((time.perf_counter() - sent) * 1e6)
+    print(' '.join(f'{s:.1f}' for s in samples), flush=True)
+    rclpy.shutdown()
+
+
+def floor(busy_wait: float, count: int) -> float:
+    """The median round trip of the raw ping-pong, µs."""
+    script = [sys.executable, __file__, '--busy-wait', str(busy_wait)]
+    with private_domain() as domain:
+        environment = ros_environment(domain)
+        responder = subprocess.Popen([*script, '--role', 'echo'], env=environment, stdout=subprocess.DEVNULL,
+                                     stderr=subprocess.DEVNULL)
+        try:
+            result = subprocess.run([*script, '--role', 'ping', '--count', str(count)], env=environment,
+                                    capture_output=True, text=True, timeout=120, check=False)
+        finally:
+            responder.terminate()
+            try:
+                responder.wait(timeout=5.0)
+            except subprocess.TimeoutExpired:
+                responder.kill()
+                responder.wait()
+    if result.returncode != 0:
+        raise SystemExit(result.stderr.strip() or 'benchmark_floor: the ping failed')
+    return statistics.median(float(s) for s in result.stdout.split())
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('--update', type=Path, help="replace this benchmark's section in a Markdown file")
+    parser.add_argument('--blocks', type=int, default=3, help='alternating blocks of floor and flight (default 3)')
+    parser.add_argument('--count', type=int, default=2000, help='round trips per floor block')
+    parser.add_argument('--role', choices=('echo', 'ping'), help=argparse.SUPPRESS)
+    parser.add_argument('--busy-wait', type=float, default=None, help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    if args.role == 'echo':
+        echo(args.busy_wait)
+        return 0
+    if args.role == 'ping':
+        ping(args.busy_wait, args.count)
+        return 0
+    busy_wait = lockstep_busy_wait(True, SUITE_NODES)
+    floors, periods, rtfs = [], [], []
+    with tempfile.TemporaryDirectory() as folder:
+        for block in range(args.blocks):
+            floors.append(floor(busy_wait, args.count))
+            run = fly(1, Path(folder) / f'block{block}')
+            if run['exit'] != 0 or run['problems']:
+                raise SystemExit(f'benchmark_floor: the flight failed (exit {run["exit"]}): {run["problems"]}\n'
+                                 f'{run["log_tail"]}')
+            rtfs.append(run['rtf'])
+            periods.append(4000.0 / run['rtf'])
+            print(f'block {block + 1}: floor {floors[-1]:.0f} µs, one vehicle {periods[-1]:.0f} µs per period',
+                  file=sys.stderr, flush=True)
+    floor_us, period_us = statistics.median(floors), statistics.median(periods)
+    ratio = period_us / floor_us
+    commit = subprocess.run(['git', 'rev-parse', '--short', 'HEAD'], capture_output=True, text=True,
+                            check=False).stdout.strip() or 'unknown'
+    lines = [
+        f'Written by `bash scripts/benchmark.sh floor` at {commit} on {time.strftime("%Y-%m-%d")}, '
+        f'{cpu_model()}, {os.cpu_count()} CPUs; {args.blocks} alternating blocks.',
+        f'The floor: a raw-byte ping-pong of the suite\'s Odometry and JointState between two processes on '
+        f'LeanExecutor, busy_wait {busy_wait:g} s (what hexa_suite gives {SUITE_NODES} nodes on '
+        f'{os.cpu_count()} cores), {args.count} round trips a block:',
+        f'  median {floor_us:.0f} µs (block medians {", ".join(f"{f:.0f}" for f in floors)})',
+        'The loop: hexa_suite waypoints, one vehicle, lockstep, the bench recording every state:',
+        f'  {period_us:.0f} µs per 4 ms period, real-time factor {statistics.median(rtfs):.2f}x '
+        f'(block periods {", ".join(f"{p:.0f}" for p in periods)} µs)',
+        f'{"PASS" if ratio <= TARGET else "FAIL"}: the one-vehicle lockstep period is {ratio:.2f}x the floor '
+        f'({period_us:.0f} vs {floor_us:.0f} µs; target <= {TARGET:g}x)',
+    ]
+    body = '\n'.join(['```', *lines, '```'])
+    print(body)
+    if args.update:
+        update(args.update, SECTION, body)
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
