@@ -92,7 +92,10 @@ def lockstep_against_ping_pong(blocks: int = 3, seconds: float = 6.0) -> tuple[l
     """The wall time of one 4 ms control period of the closed loop against a bare rclpy ping-pong between two
     processes, timed in alternating blocks: as hexa_suite runs it (its busy-wait policy) and with every node
     parameter at its default."""
-    policies = {'lean_busy_wait': 'as hexa_suite runs it (busy_wait 0.002)', 'lean': 'every parameter at its default'}
+    # Not hexa_suite's loop: no bench, and hexa_suite gives no busy wait to 3 nodes on 2 cores (`benchmark.sh
+    # floor` times the loop hexa_suite runs, against a ping-pong on this executor).
+    policies = {'lean_busy_wait': 'controller and world alone, busy_wait 0.002',
+                'lean': 'controller and world alone, every parameter at its default'}
     targets = {'lean_busy_wait': 1.0, 'lean': 1.3}
     pings: list[float] = []
     found: dict[str, list[dict]] = {name: [] for name in policies}
