@@ -37,6 +37,7 @@ from benchmark_node import (
     measure_round_trip,
     resident_mb,
 )
+from benchmark_tracking import cpu_model
 from diagnostic_msgs.msg import DiagnosticArray
 
 from hexa_bench.bringup.probe import RosProbe
@@ -241,9 +242,8 @@ def main() -> int:
 
     machine = (f'{platform.machine()}, {platform.processor() or "cpu"}, Python {platform.python_version()}, '
                f'numpy {np.__version__}, scipy {scipy.__version__}, rclpy {version("ros-jazzy-rclpy")}')
-    cpu = re.search(r'model name\s*:\s*(.*)', Path('/proc/cpuinfo').read_text())
     lines = ['# Benchmarks', '', f'Written by `bash scripts/benchmark.sh all` on {time.strftime("%Y-%m-%d")}: '
-             f'{cpu.group(1) if cpu else platform.machine()}, {machine}. Each figure is a median over repeats, with '
+             f'{cpu_model()}, {machine}. Each figure is a median over repeats, with '
              'its spread; each ratio comes from the same run. Rerun it after any change to the physics step, the '
              'node loop or message conversion.', '', '## Targets', '', '```', *verdicts, '```', '']
     for title, body in sections:
