@@ -16,6 +16,8 @@
 #                                      example controller beside ours (--update BENCHMARKS.md --figures)
 #   bash scripts/benchmark.sh floor    one vehicle's lockstep period against a raw-byte ping-pong on the suite's
 #                                      executor, the least a Python node can do (--update BENCHMARKS.md)
+#   bash scripts/benchmark.sh two-hosts  the world on another host (a network namespace, root only) against
+#                                      one host, hexa_suite waypoints --vehicles 2 (--update BENCHMARKS.md)
 #   bash scripts/benchmark.sh scale    hexa_suite waypoints for N = 1..16 vehicles in one world; with
 #                                      --update BENCHMARKS.md it replaces its section there
 #   bash scripts/benchmark.sh all      core, node, wind and recovery, the closed loop, memory growth and the study's
@@ -41,6 +43,7 @@ case "${1:-core}" in
   flood) shift; exec python scripts/benchmark_flood.py "$@" ;;
   scale) shift; exec python scripts/benchmark_scale.py "$@" ;;
   floor) shift; exec python scripts/benchmark_floor.py "$@" ;;
+  two-hosts) shift; exec python scripts/benchmark_two_hosts.py "$@" ;;
   private) shift; exec python scripts/benchmark_private_api.py "$@" ;;
   memory) shift; exec python scripts/benchmark_suite_memory.py "$@" ;;
   recovery) shift; exec python scripts/benchmark_bag_recovery.py "$@" ;;
@@ -49,5 +52,5 @@ case "${1:-core}" in
   sensors) shift; exec python scripts/benchmark_sensors.py "$@" ;;
   campaign) shift; exec python scripts/benchmark_campaign.py "$@" ;;
   all) shift; exec python scripts/benchmark_all.py "$@" ;;
-  *) echo "benchmark.sh: unknown benchmark '$1' (known: core, node, flood, floor, memory, recovery, wind, tracking, sensors, campaign, scale, private, all)" >&2; exit 2 ;;
+  *) echo "benchmark.sh: unknown benchmark '$1' (known: core, node, flood, floor, two-hosts, memory, recovery, wind, tracking, sensors, campaign, scale, private, all)" >&2; exit 2 ;;
 esac

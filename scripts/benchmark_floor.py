@@ -30,7 +30,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from benchmark_scale import fly, update
+from benchmark_scale import fly, head_commit, publish
 from benchmark_tracking import cpu_model
 
 from hexa_bench.bringup.graph import lockstep_busy_wait
@@ -175,8 +175,7 @@ def main() -> int:
                   file=sys.stderr, flush=True)
     floor_us, period_us = statistics.median(floors), statistics.median(periods)
     ratio = period_us / floor_us
-    commit = subprocess.run(['git', 'rev-parse', '--short', 'HEAD'], capture_output=True, text=True,
-                            check=False).stdout.strip() or 'unknown'
+    commit = head_commit()
     lines = [
         f'Written by `bash scripts/benchmark.sh floor` at {commit} on {time.strftime("%Y-%m-%d")}, '
         f'{cpu_model()}, {os.cpu_count()} CPUs; {args.blocks} alternating blocks.',
@@ -190,11 +189,7 @@ def main() -> int:
         f'{"PASS" if ratio <= TARGET else "FAIL"}: the one-vehicle lockstep period is {ratio:.2f}x the floor '
         f'({period_us:.0f} vs {floor_us:.0f} µs; target <= {TARGET:g}x)',
     ]
-    body = '\n'.join(['```', *lines, '```'])
-    print(body)
-    if args.update:
-        update(args.update, SECTION, body)
-    return 0
+    return publish(lines, SECTION, args.update)
 
 
 if __name__ == '__main__':

@@ -174,6 +174,21 @@ def update(path: Path, heading: str, body: str) -> None:
     path.write_text(text if text.endswith('\n') else text + '\n')
 
 
+def head_commit() -> str:
+    """The commit the figures come from (the work tree's HEAD), short."""
+    return subprocess.run(['git', 'rev-parse', '--short', 'HEAD'], capture_output=True, text=True,
+                          check=False).stdout.strip() or 'unknown'
+
+
+def publish(lines: list[str], heading: str, path: Path | None) -> int:
+    """Print a benchmark's lines as one block and, given a Markdown file, replace its section there."""
+    body = '\n'.join(['```', *lines, '```'])
+    print(body)
+    if path is not None:
+        update(path, heading, body)
+    return 0
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--vehicles', type=int, nargs='+', default=list(COUNTS))

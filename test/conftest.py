@@ -24,6 +24,8 @@ os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
 from hexa_bench.bringup.probe import RosProbe  # noqa: E402
 from hexa_bench.bringup.process_table import node_processes  # noqa: E402
 from hexa_bench.bringup.processes import NodeProcess  # noqa: E402
+from hexa_bench.testing.other_host import OtherHostError  # noqa: E402
+from hexa_bench.testing.other_host import other_host as other_host_made  # noqa: E402
 from hexa_common.ros.domains import private_domain  # noqa: E402
 
 
@@ -115,3 +117,14 @@ def quick_demo(tmp_path):
     path = tmp_path / 'demo.yaml'
     path.write_text(demo.replace(full, 'study: {max_n: 2000, repeats: 1, count: 3}'))
     return path
+
+
+@pytest.fixture
+def other_host():
+    """A second host on this machine (hexa_bench.testing.other_host): a network namespace joined to this one by
+    a veth pair. Skipped, saying why, where it cannot be made."""
+    try:
+        with other_host_made('setpriv') as host:
+            yield host
+    except OtherHostError as reason:
+        pytest.skip(str(reason))

@@ -2,7 +2,6 @@
 running after a kill -9, and a bad file refused before anything starts. Under two busy loops."""
 
 import os
-import shutil
 import signal
 import subprocess
 import sys
@@ -139,35 +138,6 @@ def _free_port(host: str) -> int:
         return probe.getsockname()[1]
 
 
-@pytest.fixture
-def other_host():
-    """A second host on this machine: a network namespace joined to this one by a veth pair, 10.213.k.1 here
-    and 10.213.k.2 there (a veth pair never leaves the machine). Skipped, saying why, where it cannot be made."""
-    if os.geteuid() != 0:
-        pytest.skip('network namespaces need root (ip netns); not root here')
-    missing = [tool for tool in ('ip', 'setpriv') if shutil.which(tool) is None]
-    if missing:
-        pytest.skip(f'{" and ".join(missing)} not on this machine: no second host can be made')
-    k = os.getpid() % 250 + 1
-    tag = os.getpid() % 100000
-    namespace, here, there = f'hexa_campaign_{os.getpid()}', f'hxc{tag}a', f'hxc{tag}b'
-    steps = [['ip', 'netns', 'add', namespace], ['ip', 'link', 'add', here, 'type', 'veth', 'peer', 'name', there],
-             ['ip', 'link', 'set', there, 'netns', namespace], ['ip', 'addr', 'add', f'10.213.{k}.1/30', 'dev', here],
-             ['ip', 'link', 'set', here, 'up'],
-             ['ip', 'netns', 'exec', namespace, 'ip', 'addr', 'add', f'10.213.{k}.2/30', 'dev', there],
-             ['ip', 'netns', 'exec', namespace, 'ip', 'link', 'set', there, 'up'],
-             ['ip', 'netns', 'exec', namespace, 'ip', 'link', 'set', 'lo', 'up']]
-    try:
-        for step in steps:
-            made = subprocess.run(step, capture_output=True, text=True, timeout=30, check=False)
-            if made.returncode != 0:
-                pytest.skip(f'cannot make a network namespace here: {" ".join(step)}: {made.stderr.strip()}')
-        yield namespace, f'10.213.{k}.1', f'10.213.{k}.2'
-    finally:
-        subprocess.run(['ip', 'netns', 'del', namespace], capture_output=True, timeout=30, check=False)
-        subprocess.run(['ip', 'link', 'del', here], capture_output=True, timeout=30, check=False)
-
-
 @pytest.mark.xdist_group('one_worker')
 def test_a_scheduler_here_and_a_worker_on_another_host_fly_the_same_table(one_worker, other_host, tmp_path,
                                                                            busy_cores):
@@ -175,7 +145,7 @@ def test_a_scheduler_here_and_a_worker_on_another_host_fly_the_same_table(one_wo
     scheduler: the flights run over the veth link, on the other host, and the table is the embedded one's."""
     from distributed import Client
 
-    namespace, here, there = other_host
+    namespace, here, there = other_host.namespace, other_host.here, other_host.there
     dask = Path(sys.executable).parent / 'dask'  # the venv's: distributed's command line
     address = f'tcp://{here}:{_free_port(here)}'
     follow = ['setpriv', '--pdeathsig', 'TERM', '--']  # Linux ends them with this test's process, even a killed one

@@ -23,6 +23,8 @@ import argparse
 import contextlib
 import dataclasses
 import os
+import shlex
+import shutil
 import sys
 import time
 from collections.abc import Sequence
@@ -109,6 +111,19 @@ def _add_figures(output: Path, scenario: Scenario, flown: Sequence[FlownVehicle]
         report.write('\n'.join(captions))
 
 
+def _world_prefix(text: str | None) -> list[str]:
+    """--world-prefix as a command line; ScenarioError when it is none or names no program here."""
+    if text is None:
+        return []
+    try:
+        words = shlex.split(text)
+    except ValueError as error:
+        raise ScenarioError(f'--world-prefix {text!r}: {error}') from None
+    if not words or shutil.which(words[0]) is None:
+        raise ScenarioError(f'--world-prefix {text!r}: no program {words[0] if words else "(empty)"!r} here')
+    return words
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog='hexa_suite', description=__doc__.splitlines()[0])
     parser.add_argument('scenario', nargs='?', help='installed scenario name or path to a scenario YAML')
@@ -129,10 +144,21 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument('--no-figures', action='store_true',
                         help='skip flight.png, fault.png and divergence.png (about 2 s of matplotlib): for scripts and '
                         'tests that read summary.json and the bag')
+    parser.add_argument('--world-prefix', metavar='COMMAND',
+                        help="run the world on another host through COMMAND, which must exec the node in place and "
+                             "keep the environment ('ip netns exec NAME', with 'env VAR=value' for what differs "
+                             'there); the DDS settings of this environment then serve every process here, the '
+                             "suite's own too: give each host a profile that reaches the other (README: two hosts)")
     parser.add_argument('--list', action='store_true', help='list the installed scenarios')
     args = parser.parse_args(argv)
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-    receive_over_loopback_udp()  # before the probe's rclpy.init: a SIGKILLed suite must not hold up its nodes
+    try:
+        world_prefix = _world_prefix(args.world_prefix)
+    except ScenarioError as error:
+        print(f'hexa_suite: {error}', file=sys.stderr)
+        return 2
+    if not world_prefix:  # split across hosts, the suite must reach the other one: the environment's DDS settings
+        receive_over_loopback_udp()  # before the probe's rclpy.init: a SIGKILLed suite must not hold up its nodes
     if args.list:
         for name, path in installed_scenarios().items():
             try:
@@ -175,7 +201,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             return 2
         print(f'hexa_suite: ROS_DOMAIN_ID={domain_id} (export it to watch: ros2 topic echo /hexa1/odom)', flush=True)
         suite = held.enter_context(Suite(scenario, domain_id, output, vehicles=vehicles,
-                                         lockstep=not args.real_time))
+                                         lockstep=not args.real_time, world_prefix=world_prefix))
         try:
             suite.start()
             marks.append(time.monotonic())

@@ -43,8 +43,11 @@ class NodeProcess:
         parameters: dict[str, Any] | None = None,
         log_path: Path | None = None,
         environment: dict[str, str] | None = None,
+        prefix: Sequence[str] = (),
     ) -> None:
-        arguments = [executable_path(package, executable), '--ros-args', *ros_args]
+        # prefix: a command that runs the node in its place (it must exec it, keeping the environment, as
+        # `ip netns exec NAME` and `env` do), so that the child is the node and its signals reach it.
+        arguments = [*prefix, executable_path(package, executable), '--ros-args', *ros_args]
         for name, value in (parameters or {}).items():
             arguments += ['-p', f'{name}:={_parameter_text(value)}']
         self.name = f'{package}/{executable}'

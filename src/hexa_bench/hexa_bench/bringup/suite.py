@@ -20,6 +20,7 @@ from __future__ import annotations
 import signal
 import sys
 import time
+from collections.abc import Sequence
 from pathlib import Path
 
 import yaml
@@ -58,8 +59,9 @@ class Suite:
     """The processes and the probe of one run; a context manager that always tears down."""
 
     def __init__(self, scenario: Scenario, domain_id: int, output: Path, *, vehicles: int = 1,
-                 lockstep: bool = True, follow_every_vehicle: bool = False) -> None:
+                 lockstep: bool = True, follow_every_vehicle: bool = False, world_prefix: Sequence[str] = ()) -> None:
         self.scenario, self.domain_id, self.output, self.lockstep = scenario, domain_id, output, lockstep
+        self.world_prefix = tuple(world_prefix)  # runs the world on another host (hexa_suite --world-prefix)
         self.external = scenario.controller == 'external'  # the user's controller flies the vehicles, not ours
         self.flown = flown_vehicles(scenario, vehicles)
         self.controlled = [v for v in self.flown if v.own_commands]
@@ -85,7 +87,7 @@ class Suite:
 
     # -- processes ------------------------------------------------------------------------
 
-    def _start(self, launch: NodeLaunch) -> NodeProcess:
+    def _start(self, launch: NodeLaunch, prefix: Sequence[str] = ()) -> NodeProcess:
         # Each process's own parameters go to a file of its own, after the shared files, so a
         # run's configuration can be read, and replayed with `ros2 run ... --params-file`.
         own = self.logs / f'{launch.label}.params.yaml'
@@ -93,7 +95,7 @@ class Suite:
                                       sort_keys=False))
         process = NodeProcess(launch.package, launch.executable, self.domain_id,
                               ros_args=[*launch.ros_args, '--params-file', str(own)],
-                              log_path=self.logs / f'{launch.label}.log')
+                              log_path=self.logs / f'{launch.label}.log', prefix=prefix)
         process.name = launch.label
         self.processes.append(process)
         return process
@@ -144,7 +146,7 @@ class Suite:
         self.waits.until(lambda: [f'bench, for {topic}' for topic in self.watch.unheard_controllers()],
                           'to match a reliable publisher of the commands')
         self._start(world_launch(self.flown, self.lockstep, self.busy_wait, self._hold_times()[0],
-                                 wind=self.scenario.wind, sensors=self.scenario.sensors))
+                                 wind=self.scenario.wind, sensors=self.scenario.sensors), self.world_prefix)
         if not self.lockstep:
             # Free-running time does not wait for anyone: let the bench hear every vehicle first.
             topics = [topic_in(v.namespace, name) for v in self.flown for name in STATE_TOPIC_NAMES]
