@@ -1,6 +1,6 @@
 """The two-host DDS profile: UDP on the two given addresses only, no shared memory, bad addresses refused."""
 
-import xml.etree.ElementTree as ElementTree
+from xml.etree import ElementTree
 
 import pytest
 
