@@ -6,7 +6,8 @@ First the world's physics alone, in this process (no ROS): the cost per vehicle-
 exponent of the world's cost against N fitted over them (1.0 = linear). Then, for each N,
 the suite as a user runs it, in lockstep with the bench recording: the wall time of the
 flight, its real-time factor (the 8-vehicle world's has a target: at least 1x), the total
-memory of every process of the run (PSS, sampled every 0.5 s, the peak; RSS beside it),
+memory of every process of the run (PSS, sampled every 0.5 s, the peak; RSS beside it; the count of
+processes it summed, hexa_suite and each node, is printed beside them),
 the share of every vehicle's states the bag holds, the worst settled RMS position error and
 the teardown time. N = 1 is the baseline of the same run; N = 8, the target's, is flown three
 times and judged by its median. Timings are noisy: this is a
@@ -68,13 +69,14 @@ def fly(vehicles: int, folder: Path) -> dict:
                                     str(vehicles), '--quiet', '--domain-id', str(domain), '--output', str(output)],
                                    env=ros_environment(domain), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                                    text=True)
-        peak = [0.0, 0.0]
+        peak = [0.0, 0.0, 0]  # PSS, RSS, the processes they were summed over
 
         def sample() -> None:
             while process.poll() is None:
-                pss, rss = memory_mb(descendants(process.pid))
+                sampled = descendants(process.pid)
+                pss, rss = memory_mb(sampled)
                 if pss > peak[0]:
-                    peak[:] = [pss, rss]
+                    peak[:] = [pss, rss, len(sampled)]
                 time.sleep(0.5)  # sampling interval, not synchronisation
 
         sampler = threading.Thread(target=sample, daemon=True)
@@ -88,7 +90,7 @@ def fly(vehicles: int, folder: Path) -> dict:
     timing = summary['timing_s']
     return {'vehicles': vehicles, 'exit': process.returncode, 'wall': wall, 'flight': timing['flight'],
             'teardown': timing['teardown'], 'rtf': summary['duration_s'] / timing['flight'],
-            'pss': peak[0], 'rss': peak[1], 'kept_min': min(kept) if kept else 0.0,
+            'pss': peak[0], 'rss': peak[1], 'processes': peak[2], 'kept_min': min(kept) if kept else 0.0,
             'rms_max': max(r['settled_rms_error_m'] for r in summary['vehicles'].values()),
             'problems': summary['problems'], 'log_tail': log[-600:]}
 
@@ -132,11 +134,11 @@ def physics_scale(periods: int = 250) -> list[str]:
 
 def report(runs: list[dict]) -> tuple[list[str], list[str]]:
     lines = [f'{"N":>3} {"exit":>4} {"wall s":>7} {"flight s":>8} {"RTF":>6} {"PSS MB":>7} {"RSS MB":>7} '
-             f'{"states kept":>11} {"worst RMS m":>11} {"teardown s":>10}']
+             f'{"states kept":>11} {"worst RMS m":>11} {"teardown s":>10} {"processes":>9}']
     for r in runs:
         lines.append(f'{r["vehicles"]:3d} {r["exit"]:4d} {r["wall"]:7.1f} {r["flight"]:8.1f} {r["rtf"]:5.2f}x '
                      f'{r["pss"]:7.0f} {r["rss"]:7.0f} {100 * r["kept_min"]:10.1f}% {r["rms_max"]:11.4f} '
-                     f'{r["teardown"]:10.1f}')
+                     f'{r["teardown"]:10.1f} {r["processes"]:9d}')
         lines += [f'    FAILED: {p}' for p in r['problems']]
     by_n = {r['vehicles']: r for r in runs}
     verdicts = []
