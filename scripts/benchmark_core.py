@@ -3,7 +3,9 @@
 
 Targets, each against a baseline timed in the same run, in alternating blocks:
 - against RotorPy 3.0's `Multirotor.step` on the same hexacopter (aero off), the Python step
-  (`model.step` as users call it) at least 30x cheaper, the compiled step at least 300x;
+  (`model.step` as users call it) at least 30x cheaper, the compiled step at least 300x, judged
+  in a manoeuvre (RK45 adapts its steps to the state: at exact hover it takes two a millisecond,
+  so hover, printed beside it, flatters the ratio);
 - against the CPython limit, a plain-float RK4 of the same equations written inline here,
   the Python step within 1.3x;
 - the controller update under 50 µs.
@@ -18,6 +20,7 @@ abstractions than rotor speeds) is worked around here. Not a test.
 from __future__ import annotations
 
 import argparse
+import math
 import platform
 import statistics
 import sys
@@ -133,8 +136,27 @@ def chained(model, state, command) -> Chain:
     return Chain(lambda s: model.step(s, command, DT), state)
 
 
+# A manoeuvre, in our frames (NED, FRD, scalar-first): moving, turning, tilted 0.2 rad about a horizontal
+# axis, rotors at unequal speeds commanded to others. At exact hover scipy's first-step heuristic makes
+# RotorPy take two RK45 steps per millisecond, which flatters the ratio: #31 asks for both conditions.
+MANOEUVRE_VELOCITY = (1.0, -0.5, 0.3)  # m/s
+MANOEUVRE_RATES = (0.3, -0.2, 0.1)  # rad/s
+MANOEUVRE_TILT = (math.cos(0.1), math.sin(0.1) / math.sqrt(2.0), math.sin(0.1) / math.sqrt(2.0), 0.0)
+
+
+def _rotorpy_state(position, quaternion, velocity, rates, rotor_speeds) -> dict[str, np.ndarray]:
+    """Our state in RotorPy's frames: x, y, z with y and z flipped (a half turn about x), both for the world
+    and the body; the quaternion conjugated by that half turn, scalar last."""
+    w, x, y, z = quaternion
+    return {'x': np.array([position[0], -position[1], -position[2]]),
+            'v': np.array([velocity[0], -velocity[1], -velocity[2]]),
+            'q': np.array([x, -y, -z, w]), 'w': np.array([rates[0], -rates[1], -rates[2]]),
+            'wind': np.zeros(3), 'rotor_speeds': np.array(rotor_speeds, dtype=float)}
+
+
 def against_rotorpy(params: VehicleParameters, repeats: int) -> tuple[list[str], list[tuple[bool, str]]]:
-    """The Python and the compiled step against RotorPy's Multirotor.step, in alternating blocks."""
+    """The Python and the compiled step against RotorPy's Multirotor.step, in alternating blocks: at exact
+    hover and in a manoeuvre; the targets are judged on the manoeuvre."""
     baseline = rotorpy_hexacopter(params)
     if baseline is None:
         return [], [(False, f'RotorPy is not installed in {ROTORPY_PACKAGES}: run `bash scripts/benchmark.sh core`, '
@@ -144,35 +166,59 @@ def against_rotorpy(params: VehicleParameters, repeats: int) -> tuple[list[str],
     python, compiled = QuaternionModel(params), CompiledQuaternionModel(params)
     start = python.initial_state(position=(0.0, 0.0, -10.0), rotor_speeds=[hover] * params.rotor_count)
     command = (hover,) * params.rotor_count
-    # The same vehicle: from hover, 0.1 s at 2 % more speed on every rotor climbs alike in both.
+    spread = [math.sin(1.0 + i) for i in range(params.rotor_count)]
+    speeds = [hover * (1.0 + 0.03 * v) for v in spread]
+    manoeuvre_command = tuple(hover * (1.0 - 0.05 * v) for v in spread)
+    moving = python.initial_state(position=(0.0, 0.0, -10.0), quaternion=MANOEUVRE_TILT,
+                                  velocity=MANOEUVRE_VELOCITY, angular_velocity=MANOEUVRE_RATES, rotor_speeds=speeds)
+    moving_theirs = _rotorpy_state(moving.position, MANOEUVRE_TILT, MANOEUVRE_VELOCITY, MANOEUVRE_RATES, speeds)
+    moving_control = {'cmd_motor_speeds': np.array(manoeuvre_command)}
+    # The same vehicle: from hover, 0.1 s at 2 % more speed on every rotor climbs alike in both; and 0.1 s of
+    # the manoeuvre ends at the same body rates.
     climb = tuple(1.02 * hover for _ in command)
-    ours = start
-    theirs = {k: np.copy(v) for k, v in rotorpy_state.items()}
+    ours, theirs = start, {k: np.copy(v) for k, v in rotorpy_state.items()}
+    ours_moving, theirs_moving = moving, {k: np.copy(v) for k, v in moving_theirs.items()}
     for _ in range(100):
         ours = python.step(ours, climb, DT)
         theirs = vehicle.step(theirs, {'cmd_motor_speeds': np.array(climb)}, DT)
+        ours_moving = python.step(ours_moving, manoeuvre_command, DT)
+        theirs_moving = vehicle.step(theirs_moving, moving_control, DT)
     climb_rate = (-ours.velocity[2], float(theirs['v'][2]))
     assert abs(climb_rate[0] - climb_rate[1]) < 1e-4 * abs(climb_rate[0]), climb_rate
+    p, q, r = ours_moving.angular_velocity
+    rates = ((p, q, r), (float(theirs_moving['w'][0]), -float(theirs_moving['w'][1]), -float(theirs_moving['w'][2])))
+    # Roll and pitch alike; yaw not quite (about 1 %): ours also turns the body against the rotors' own
+    # angular acceleration (rotor_inertia, as RotorS), which RotorPy leaves out.
+    assert max(abs(a - b) for a, b in zip(rates[0][:2], rates[1][:2])) < 1e-4 * max(map(abs, rates[0][:2])), rates
     times = blocks_us({
         'rotorpy': (lambda: vehicle.step(rotorpy_state, control, DT), 20),
         'python': (chained(python, start, command), 400),
         'compiled': (chained(compiled, start, command), 4000),
+        'rotorpy_moving': (lambda: vehicle.step(moving_theirs, moving_control, DT), 20),
+        'python_moving': (chained(python, moving, manoeuvre_command), 400),
+        'compiled_moving': (chained(compiled, moving, manoeuvre_command), 4000),
     }, repeats)
-    rotorpy, ours_py, ours_c = times['rotorpy'], times['python'], times['compiled']
     lines = [f'Against RotorPy 3.0 Multirotor.step (solve_ivp RK45 per step, aero off), the same hexacopter (climb '
-             f'rate after 0.1 s at 102 % hover speed: {climb_rate[0]:.6f} m/s here, {climb_rate[1]:.6f} there), '
-             f'{repeats} alternating blocks:',
-             f'  RotorPy Multirotor.step   {rotorpy[0]:9.1f} µs ({rotorpy[1]:.1f}-{rotorpy[2]:.1f})',
-             f'  model.step, Python        {ours_py[0]:9.2f} µs ({ours_py[1]:.2f}-{ours_py[2]:.2f}), '
-             f'{rotorpy[0] / ours_py[0]:.0f}x cheaper',
-             f'  model.step, compiled      {ours_c[0]:9.2f} µs ({ours_c[1]:.2f}-{ours_c[2]:.2f}), '
-             f'{rotorpy[0] / ours_c[0]:.0f}x cheaper']
+             f'rate after 0.1 s at 102 % hover speed: {climb_rate[0]:.6f} m/s here, {climb_rate[1]:.6f} there; '
+             f'pitch rate after 0.1 s of the manoeuvre: {rates[0][1]:.6f} rad/s here, {rates[1][1]:.6f} there), '
+             f'{repeats} alternating blocks:']
+    checks = []
+    for label, suffix in (('at exact hover', ''), ('in a manoeuvre (moving, turning, tilted, rotors unequal)',
+                                                    '_moving')):
+        rotorpy, ours_py, ours_c = times[f'rotorpy{suffix}'], times[f'python{suffix}'], times[f'compiled{suffix}']
+        lines += [f' {label}:',
+                  f'  RotorPy Multirotor.step   {rotorpy[0]:9.1f} µs ({rotorpy[1]:.1f}-{rotorpy[2]:.1f})',
+                  f'  model.step, Python        {ours_py[0]:9.2f} µs ({ours_py[1]:.2f}-{ours_py[2]:.2f}), '
+                  f'{rotorpy[0] / ours_py[0]:.0f}x cheaper',
+                  f'  model.step, compiled      {ours_c[0]:9.2f} µs ({ours_c[1]:.2f}-{ours_c[2]:.2f}), '
+                  f'{rotorpy[0] / ours_c[0]:.0f}x cheaper']
+    rotorpy, ours_py, ours_c = times['rotorpy_moving'], times['python_moving'], times['compiled_moving']
     checks = [(rotorpy[0] / ours_py[0] >= 30.0, f'Python step {rotorpy[0] / ours_py[0]:.0f}x cheaper than RotorPy\'s '
-                                                f'Multirotor.step ({ours_py[0]:.1f} vs {rotorpy[0]:.0f} µs; target '
-                                                '>= 30x)'),
+                                                f'Multirotor.step in a manoeuvre ({ours_py[0]:.1f} vs {rotorpy[0]:.0f} '
+                                                'µs; target >= 30x)'),
               (rotorpy[0] / ours_c[0] >= 300.0, f'compiled step {rotorpy[0] / ours_c[0]:.0f}x cheaper than RotorPy\'s '
-                                                f'Multirotor.step ({ours_c[0]:.2f} vs {rotorpy[0]:.0f} µs; target '
-                                                '>= 300x)')]
+                                                f'Multirotor.step in a manoeuvre ({ours_c[0]:.2f} vs {rotorpy[0]:.0f} '
+                                                'µs; target >= 300x)')]
     return lines, checks
 
 
