@@ -20,9 +20,10 @@
 #                                      one host, hexa_suite waypoints --vehicles 2 (--update BENCHMARKS.md)
 #   bash scripts/benchmark.sh scale    hexa_suite waypoints for N = 1..16 vehicles in one world; with
 #                                      --update BENCHMARKS.md it replaces its section there
-#   bash scripts/benchmark.sh all      core, node, wind and recovery, the closed loop, memory growth and the study's
-#                                      wall times into BENCHMARKS.md, keeping every section the others write with
-#                                      --update (about half an hour; flood and private write none: run them alone)
+#   bash scripts/benchmark.sh all      every benchmark above, in one run, into BENCHMARKS.md (each section, and
+#                                      every PASS/FAIL line under Targets; about two hours)
+#   bash scripts/benchmark.sh check    fails when BENCHMARKS.md's run is older than the last change to the
+#                                      physics step, the node loop or message conversion
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
@@ -38,6 +39,7 @@ if [ "$(cat .venv-benchmark/.stamp 2>/dev/null)" != "$benchmark_stamp" ]; then
   echo "$benchmark_stamp" >.venv-benchmark/.stamp
 fi
 case "${1:-core}" in
+  help|-h|--help) sed -n '2,/^set -euo/p' "${BASH_SOURCE[0]}" | sed '$d;s/^# \{0,1\}//'; exit 0 ;;
   core) shift || true; exec python scripts/benchmark_core.py "$@" ;;
   node) shift; exec python scripts/benchmark_node.py "$@" ;;
   flood) shift; exec python scripts/benchmark_flood.py "$@" ;;
@@ -52,5 +54,6 @@ case "${1:-core}" in
   sensors) shift; exec python scripts/benchmark_sensors.py "$@" ;;
   campaign) shift; exec python scripts/benchmark_campaign.py "$@" ;;
   all) shift; exec python scripts/benchmark_all.py "$@" ;;
-  *) echo "benchmark.sh: unknown benchmark '$1' (known: core, node, flood, floor, two-hosts, memory, recovery, wind, tracking, sensors, campaign, scale, private, all)" >&2; exit 2 ;;
+  check) shift; exec python scripts/check_benchmarks.py "$@" ;;
+  *) echo "benchmark.sh: unknown benchmark '$1' (known: core, node, flood, floor, two-hosts, check, memory, recovery, wind, tracking, sensors, campaign, scale, private, all)" >&2; exit 2 ;;
 esac

@@ -1,15 +1,17 @@
 #!/usr/bin/env python3
 """Every speed and memory figure of the suite, with PASS/FAIL per target, into BENCHMARKS.md.
 
-Runs, in one go: the core benchmark (RK4 step against solve_ivp and numpy, controller
-update), the dynamics node benchmark (free-running pace, CPU, lateness; lockstep with a
-trivial controller against an rclpy round trip), the closed loop in lockstep with the real
-controller (speed and the period broken down), each node's memory after 60 s of sim time,
-a long free-running run for memory growth, the wall time of the `demo` scenario and of
-the N = 1e6 study. Timings are medians with their spread; ratios come from this run.
-Run it through `bash scripts/benchmark.sh all`; it takes about half an hour and is not a
-test. Refresh BENCHMARKS.md with it whenever the physics step, the node loop or message
-conversion changes.
+Runs every benchmark script, in one go: first those that replace their own section (scale,
+memory, tracking, sensors, campaign, floor, two-hosts: `UPDATING`), then those whose output
+becomes a section here (core, node, flood, private, wind, recovery: `CAPTURED`), then its
+own: the closed loop in lockstep with the real controller (speed and the period broken
+down), each node's memory after 60 s of sim time, a long free-running run for memory
+growth, the wall time of the `demo` scenario and of the N = 1e6 study. The header names the
+commit and the machine, and Targets holds every PASS/FAIL line of the run. Timings are
+medians with their spread; ratios come from this run. Run it through
+`bash scripts/benchmark.sh all`; it takes about two hours here and is not a test. Refresh
+BENCHMARKS.md with it whenever the physics step, the node loop or message conversion
+changes (`benchmark.sh check` says when).
 """
 
 from __future__ import annotations
@@ -37,6 +39,7 @@ from benchmark_node import (
     measure_round_trip,
     resident_mb,
 )
+from benchmark_scale import head_commit
 from benchmark_tracking import cpu_model
 from diagnostic_msgs.msg import DiagnosticArray
 
@@ -46,6 +49,18 @@ from hexa_common.ros.domains import private_domain
 
 ROOT = Path(__file__).resolve().parents[1]
 SCRIPTS = ROOT / 'scripts'
+
+
+# Every benchmark script: those that replace their own section of BENCHMARKS.md, and those whose output this
+# script writes as a section.
+UPDATING = ('benchmark_scale.py', 'benchmark_suite_memory.py', 'benchmark_tracking.py', 'benchmark_sensors.py',
+            'benchmark_campaign.py', 'benchmark_floor.py', 'benchmark_two_hosts.py')
+CAPTURED = (('benchmark_core.py', 'Core step and controller update (`benchmark.sh core`)'),
+            ('benchmark_node.py', 'Dynamics node (`benchmark.sh node`)'),
+            ('benchmark_flood.py', 'A flood of stale commands (`benchmark.sh flood`)'),
+            ('benchmark_private_api.py', "What rclpy's private API buys (`benchmark.sh private`)"),
+            ('benchmark_wind.py', 'In moving air (`benchmark.sh wind`)'),
+            ('benchmark_bag_recovery.py', 'Bag recovery (`benchmark.sh recovery`)'))
 
 
 def run_script(name: str, *args: str) -> tuple[str, list[str]]:
@@ -176,10 +191,14 @@ def main() -> int:
     args = parser.parse_args()
     sections, verdicts = [], []
 
-    for script, title in (('benchmark_core.py', 'Core step and controller update (`benchmark.sh core`)'),
-                          ('benchmark_node.py', 'Dynamics node (`benchmark.sh node`)'),
-                          ('benchmark_wind.py', 'In moving air (`benchmark.sh wind`)'),
-                          ('benchmark_bag_recovery.py', 'Bag recovery (`benchmark.sh recovery`)')):
+    # The benchmarks that write their own section (--update) go first, into the file; the sections of this
+    # script are written last, around them, with every verdict of the run in Targets.
+    for script in UPDATING:
+        print(f'benchmark_all: {script}', file=sys.stderr, flush=True)
+        _, found = run_script(script, '--update', str(args.output))
+        verdicts += found
+    for script, title in CAPTURED:
+        print(f'benchmark_all: {script}', file=sys.stderr, flush=True)
         text, found = run_script(script)
         sections.append((title, text))
         verdicts += found
@@ -242,14 +261,14 @@ def main() -> int:
 
     machine = (f'{platform.machine()}, {platform.processor() or "cpu"}, Python {platform.python_version()}, '
                f'numpy {np.__version__}, scipy {scipy.__version__}, rclpy {version("ros-jazzy-rclpy")}')
-    lines = ['# Benchmarks', '', f'Written by `bash scripts/benchmark.sh all` on {time.strftime("%Y-%m-%d")}: '
-             f'{cpu_model()}, {machine}. Each figure is a median over repeats, with '
+    lines = ['# Benchmarks', '', f'Written by `bash scripts/benchmark.sh all` at {head_commit()} on '
+             f'{time.strftime("%Y-%m-%d")}: {cpu_model()}, {machine}. Each figure is a median over repeats, with '
              'its spread; each ratio comes from the same run. Rerun it after any change to the physics step, the '
-             'node loop or message conversion.', '', '## Targets', '', '```', *verdicts, '```', '']
+             'node loop or message conversion: `bash scripts/benchmark.sh check` fails until then.', '',
+             '## Targets', '', '```', *verdicts, '```', '']
     for title, body in sections:
         lines += [f'## {title}', '', '```', body, '```', '']
-    # The other benchmarks write their own sections (`benchmark.sh scale|memory|tracking|sensors|campaign
-    # --update`): every section this run does not write is kept as it was.
+    # The UPDATING benchmarks wrote their own sections above: every section this script does not write is kept.
     earlier = args.output.read_text() if args.output.exists() else ''
     written = {'Targets', *(title for title, _ in sections)}
     kept = [found.group(0).rstrip() for found in re.finditer(r'^## (.*?)\n.*?(?=\n## |\Z)', earlier, re.S | re.M)
