@@ -18,6 +18,8 @@
 #                                      executor, the least a Python node can do (--update BENCHMARKS.md)
 #   bash scripts/benchmark.sh two-hosts  the world on another host (a network namespace, root only) against
 #                                      one host, hexa_suite waypoints --vehicles 2 (--update BENCHMARKS.md)
+#   bash scripts/benchmark.sh where    CPU per process and thread (main, Fast DDS) per sim second, period and
+#                                      vehicle, for N = 1, 8, 16 (--update BENCHMARKS.md)
 #   bash scripts/benchmark.sh scale    hexa_suite waypoints for N = 1..16 vehicles in one world; with
 #                                      --update BENCHMARKS.md it replaces its section there
 #   bash scripts/benchmark.sh all      every benchmark above, in one run, into BENCHMARKS.md (each section, and
@@ -45,6 +47,7 @@ case "${1:-core}" in
   flood) shift; exec python scripts/benchmark_flood.py "$@" ;;
   scale) shift; exec python scripts/benchmark_scale.py "$@" ;;
   floor) shift; exec python scripts/benchmark_floor.py "$@" ;;
+  where) shift; exec python scripts/benchmark_where.py "$@" ;;
   two-hosts) shift; exec python scripts/benchmark_two_hosts.py "$@" ;;
   private) shift; exec python scripts/benchmark_private_api.py "$@" ;;
   memory) shift; exec python scripts/benchmark_suite_memory.py "$@" ;;
@@ -55,5 +58,5 @@ case "${1:-core}" in
   campaign) shift; exec python scripts/benchmark_campaign.py "$@" ;;
   all) shift; exec python scripts/benchmark_all.py "$@" ;;
   check) shift; exec python scripts/check_benchmarks.py "$@" ;;
-  *) echo "benchmark.sh: unknown benchmark '$1' (known: core, node, flood, floor, two-hosts, check, memory, recovery, wind, tracking, sensors, campaign, scale, private, all)" >&2; exit 2 ;;
+  *) echo "benchmark.sh: unknown benchmark '$1' (known: core, node, flood, floor, two-hosts, where, check, memory, recovery, wind, tracking, sensors, campaign, scale, private, all)" >&2; exit 2 ;;
 esac

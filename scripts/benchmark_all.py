@@ -2,7 +2,7 @@
 """Every speed and memory figure of the suite, with PASS/FAIL per target, into BENCHMARKS.md.
 
 Runs every benchmark script, in one go: first those that replace their own section (scale,
-memory, tracking, sensors, campaign, floor, two-hosts: `UPDATING`), then those whose output
+memory, tracking, sensors, campaign, floor, two-hosts, where: `UPDATING`), then those whose output
 becomes a section here (core, node, flood, private, wind, recovery: `CAPTURED`), then its
 own: the closed loop in lockstep with the real controller (speed and the period broken
 down), each node's memory after 60 s of sim time, a long free-running run for memory
@@ -54,7 +54,7 @@ SCRIPTS = ROOT / 'scripts'
 # Every benchmark script: those that replace their own section of BENCHMARKS.md, and those whose output this
 # script writes as a section.
 UPDATING = ('benchmark_scale.py', 'benchmark_suite_memory.py', 'benchmark_tracking.py', 'benchmark_sensors.py',
-            'benchmark_campaign.py', 'benchmark_floor.py', 'benchmark_two_hosts.py')
+            'benchmark_campaign.py', 'benchmark_floor.py', 'benchmark_two_hosts.py', 'benchmark_where.py')
 CAPTURED = (('benchmark_core.py', 'Core step and controller update (`benchmark.sh core`)'),
             ('benchmark_node.py', 'Dynamics node (`benchmark.sh node`)'),
             ('benchmark_flood.py', 'A flood of stale commands (`benchmark.sh flood`)'),
