@@ -30,6 +30,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from benchmark_node import stop_process
 from benchmark_scale import fly, head_commit, publish
 from benchmark_tracking import cpu_model
 
@@ -135,12 +136,7 @@ def floor(busy_wait: float, count: int) -> float:
             result = subprocess.run([*script, '--role', 'ping', '--count', str(count)], env=environment,
                                     capture_output=True, text=True, timeout=120, check=False)
         finally:
-            responder.terminate()
-            try:
-                responder.wait(timeout=5.0)
-            except subprocess.TimeoutExpired:
-                responder.kill()
-                responder.wait()
+            stop_process(responder)
     if result.returncode != 0:
         raise SystemExit(result.stderr.strip() or 'benchmark_floor: the ping failed')
     return statistics.median(float(s) for s in result.stdout.split())
