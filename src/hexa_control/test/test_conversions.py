@@ -7,9 +7,11 @@ from geometry_msgs.msg import PoseStamped
 
 from hexa_control.node.conversions import (
     UNIT_TOLERANCE,
+    InputBounds,
     InputRefusal,
     RefusedInputError,
     WorldFrames,
+    gyroscope_rate,
     setpoint_from_pose,
 )
 
@@ -36,3 +38,18 @@ def test_an_orientation_within_the_tolerance_is_taken_and_made_unit():
     half = math.sqrt(0.5) * (1.0 + 0.5 * UNIT_TOLERANCE)  # a float32 source's norm is far closer than this
     setpoint, _stamp = setpoint_from_pose(_setpoint(0.0, 0.0, half, half), FRAMES, None, attitude_mode=True)
     assert math.fsum(c * c for c in setpoint.attitude) == pytest.approx(1.0, abs=1e-15)
+
+
+def test_a_gyroscope_reading_is_taken_as_given_or_refused_with_its_counter():
+    from sensor_msgs.msg import Imu
+
+    msg = Imu()
+    msg.header.stamp.sec, msg.header.stamp.nanosec = 2, 4_000_000
+    msg.angular_velocity.x, msg.angular_velocity.y, msg.angular_velocity.z = 0.1, -0.2, 0.3
+    assert gyroscope_rate(msg) == ((0.1, -0.2, 0.3), 2_004_000_000)
+    for value, counter in ((math.nan, InputRefusal.IMU_NON_FINITE), (math.inf, InputRefusal.IMU_NON_FINITE),
+                           (101.0, InputRefusal.IMU_OUT_OF_BOUNDS)):
+        msg.angular_velocity.y = value
+        with pytest.raises(RefusedInputError) as refused:
+            gyroscope_rate(msg, InputBounds(body_rate=100.0))
+        assert refused.value.counter is counter and str(refused.value).startswith('imu ')

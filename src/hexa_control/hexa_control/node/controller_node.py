@@ -30,7 +30,6 @@ says which rotors are out and when each was found.
 
 from __future__ import annotations
 
-import math
 import sys
 from typing import Any
 
@@ -48,7 +47,6 @@ from hexa_common.core.trajectory import Trajectory
 from hexa_common.core.vehicle import VehicleParameters
 from hexa_common.ros.cdr.joint_state import SerializedJointState
 from hexa_common.ros.cdr.stamped import serialized_odometry
-from hexa_common.ros.conversions import ns_from_time
 from hexa_common.ros.diagnostics import diagnostics_msg
 from hexa_common.ros.interface import (
     COMMAND,
@@ -74,6 +72,7 @@ from hexa_control.node.conversions import (
     RefusedInputError,
     WorldFrames,
     flight_state_from_odometry,
+    gyroscope_rate,
     motor_speed_reading,
     setpoint_from_pose,
     trajectory_from_msg,
@@ -187,19 +186,13 @@ class ControllerNode(Node):
         self._fly(state, convention, stamp)
 
     def _on_imu(self, msg: Imu) -> None:
-        w = msg.angular_velocity
-        rate = (w.x, w.y, w.z)
         try:
-            if not all(math.isfinite(v) for v in rate):
-                raise RefusedInputError(InputRefusal.IMU_NON_FINITE, f'imu angular velocity {rate!r} is not finite')
-            if max(abs(v) for v in rate) > self._inputs.body_rate:
-                raise RefusedInputError(InputRefusal.IMU_OUT_OF_BOUNDS, f'imu angular velocity {rate!r} is beyond '
-                                        f'{self._inputs.body_rate:g} rad/s on an axis; not physical')
+            rate, stamp = gyroscope_rate(msg, self._inputs)
         except RefusedInputError as refusal:
             self._refuse(refusal)
             return
         assert self._pairing is not None
-        paired = self._pairing.imu(ns_from_time(msg.header.stamp), rate)
+        paired = self._pairing.imu(stamp, rate)
         if paired is not None:
             state, stamp, convention = paired
             self._fly(state, convention, stamp)

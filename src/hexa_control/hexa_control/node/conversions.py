@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from geometry_msgs.msg import PoseStamped
+from sensor_msgs.msg import Imu
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 from hexa_common.core.frames import FrameConvention, frame_convention
@@ -135,6 +136,15 @@ def flight_state_from_odometry(odometry: OdometryFields, frames: WorldFrames,
     velocity = rotate(quaternion_to_rotation_matrix(q), convention.body_vector_to_core(linear))
     state = FlightState(convention.position_to_core(position), velocity, q, convention.body_vector_to_core(angular))
     return state, convention, odometry.stamp_ns
+
+
+def gyroscope_rate(msg: Imu, bounds: InputBounds = InputBounds()) -> tuple[Vector3, int]:
+    """An IMU message's angular velocity, as the message gives it (its body axes), and its stamp in ns."""
+    w = msg.angular_velocity
+    rate = (w.x, w.y, w.z)
+    _finite('imu', rate)
+    _within('imu', 'angular velocity', rate, bounds.body_rate, 'rad/s')
+    return rate, ns_from_time(msg.header.stamp)
 
 
 def setpoint_from_pose(msg: PoseStamped, frames: WorldFrames, fallback: FrameConvention | None,
