@@ -140,6 +140,11 @@ def bench_launch(recording: Path, flown: Sequence[FlownVehicle], lockstep: bool,
         'draw_divergence': False, **({'record_ground_truth': True} if measured else {})}})
 
 
+def _rate_source(measured: bool) -> dict[str, str]:
+    """The controllers' parameter when the world measures: the rate loop flies the gyroscope."""
+    return {'rate_source': 'imu'} if measured else {}
+
+
 def controller_launch(vehicle: FlownVehicle, mode: str, lockstep: bool, busy_wait: float, *,
                       measured: bool = False) -> NodeLaunch:
     """One vehicle's controller_node; `measured` (the world measures): its rate loop flies the gyroscope."""
@@ -148,7 +153,7 @@ def controller_launch(vehicle: FlownVehicle, mode: str, lockstep: bool, busy_wai
         '-r', f'__ns:={vehicle.namespace}', '--params-file', str(vehicle_path(vehicle.vehicle_file)),
         '--params-file', str(share('hexa_control', 'config', 'controller.yaml')),
     ), {'/**': {'mode': mode, 'use_sim_time': lockstep, 'frame_prefix': f'{name}/', 'busy_wait': busy_wait,
-                **({'rate_source': 'imu'} if measured else {})}})
+                **_rate_source(measured)}})
 
 
 def controllers_launch(controlled: Sequence[FlownVehicle], mode: str, lockstep: bool,
@@ -161,7 +166,7 @@ def controllers_launch(controlled: Sequence[FlownVehicle], mode: str, lockstep: 
     shared = controlled[0].vehicle_file
     sections: dict[str, dict[str, Any]] = {
         '/**': {'mode': mode, 'use_sim_time': lockstep, 'busy_wait': busy_wait,
-                **({'rate_source': 'imu'} if measured else {})},
+                **_rate_source(measured)},
         CONTROLLER_HOST: {'vehicles': [v.namespace for v in controlled]}}
     for vehicle in controlled:
         own = {'frame_prefix': f'{vehicle.namespace.strip("/")}/'}
