@@ -28,6 +28,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from benchmark_scale import head_commit
+
 ROOT = Path(__file__).resolve().parents[1]
 WRITER = '''
 import sys, time
@@ -81,8 +83,7 @@ def main() -> int:
     parser.add_argument('--kills', type=int, default=5, help='kills per writer and rate')
     parser.add_argument('--seed', type=int, default=7)
     args = parser.parse_args()
-    commit = subprocess.run(['git', 'rev-parse', '--short', 'HEAD'], cwd=ROOT, capture_output=True, text=True,
-                            check=False).stdout.strip() or 'unknown'
+    commit = head_commit()
     moments = random.Random(args.seed)
     print(f'Written by `bash scripts/benchmark.sh recovery` at {commit} on {time.strftime("%Y-%m-%d")}, '
           f'{platform.machine()} with {os.cpu_count()} CPUs: a writer of 700-byte messages SIGKILLed at a random '

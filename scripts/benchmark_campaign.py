@@ -19,7 +19,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from benchmark_scale import update
+from benchmark_scale import head_commit, update
 from benchmark_tracking import cpu_model
 
 from hexa_bench.bringup.processes import executable_path
@@ -56,8 +56,7 @@ def main() -> int:
     parser.add_argument('--update', type=Path, help='replace this benchmark\'s section in a Markdown file')
     parser.add_argument('--flights', type=int, default=120, help='flights of the 1- and 2-worker runs (default 120)')
     args = parser.parse_args()
-    commit = subprocess.run(['git', 'rev-parse', '--short', 'HEAD'], cwd=ROOT, capture_output=True, text=True,
-                            check=False).stdout.strip() or 'unknown'
+    commit = head_commit()
     lines = [f'Written by `bash scripts/benchmark.sh campaign` at {commit} on {time.strftime("%Y-%m-%d")}, '
              f'{cpu_model()}, {os.cpu_count()} CPUs. 20 s flights, half in still air, half in light turbulence.',
              '| workers | flights | wall s (start-up included) | flights/s | sim s per wall s |',

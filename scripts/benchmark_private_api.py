@@ -22,13 +22,12 @@ import argparse
 import os
 import platform
 import statistics
-import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
 
-from benchmark_scale import fly
+from benchmark_scale import fly, head_commit
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIGURATIONS = {
@@ -58,8 +57,7 @@ def main() -> int:
     parser.add_argument('--vehicles', type=int, default=8)
     parser.add_argument('--repeats', type=int, default=3)
     args = parser.parse_args()
-    commit = subprocess.run(['git', 'rev-parse', '--short', 'HEAD'], cwd=ROOT, capture_output=True, text=True,
-                            check=False).stdout.strip() or 'unknown'
+    commit = head_commit()
     factors: dict[str, list[float]] = {name: [] for name in CONFIGURATIONS}
     failures = []
     with tempfile.TemporaryDirectory() as folder:

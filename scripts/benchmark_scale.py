@@ -178,8 +178,8 @@ def update(path: Path, heading: str, body: str) -> None:
 
 def head_commit() -> str:
     """The commit the figures come from (the work tree's HEAD), short."""
-    return subprocess.run(['git', 'rev-parse', '--short', 'HEAD'], capture_output=True, text=True,
-                          check=False).stdout.strip() or 'unknown'
+    return subprocess.run(['git', 'rev-parse', '--short', 'HEAD'], cwd=Path(__file__).resolve().parent,
+                          capture_output=True, text=True, check=False).stdout.strip() or 'unknown'
 
 
 def publish(lines: list[str], heading: str, path: Path | None) -> int:

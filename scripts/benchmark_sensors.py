@@ -29,7 +29,7 @@ import time
 from pathlib import Path
 
 import yaml
-from benchmark_scale import update
+from benchmark_scale import head_commit, update
 from benchmark_tracking import cpu_model
 
 from hexa_bench.bringup.graph import share
@@ -68,8 +68,7 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--update', type=Path, help='replace this benchmark\'s section in a Markdown file')
     args = parser.parse_args()
-    commit = subprocess.run(['git', 'rev-parse', '--short', 'HEAD'], cwd=ROOT, capture_output=True, text=True,
-                            check=False).stdout.strip() or 'unknown'
+    commit = head_commit()
     lines = [f'Written by `bash scripts/benchmark.sh sensors` at {commit} on {time.strftime("%Y-%m-%d")}, '
              f'{cpu_model()}, {os.cpu_count()} CPUs. hexa_suite in lockstep; errors against the truth.',
              '| layout | sensors | hover settled RMS, cm | waypoints settled RMS, cm |', '|---|---|---|---|']

@@ -25,7 +25,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from benchmark_scale import update
+from benchmark_scale import head_commit, update
 
 from hexa_common.ros.domains import private_domain, ros_environment
 
@@ -111,8 +111,7 @@ def main() -> int:
     parser.add_argument('--seconds', type=float, default=60.0)
     parser.add_argument('--update', type=Path, help="replace this benchmark's section in a Markdown file")
     args = parser.parse_args()
-    commit = subprocess.run(['git', 'rev-parse', '--short', 'HEAD'], capture_output=True, text=True,
-                            check=False).stdout.strip()
+    commit = head_commit()
     with tempfile.TemporaryDirectory() as folder:
         runs = [fly(Path(folder), 1, 10.0), fly(Path(folder), args.vehicles, 10.0),
                 fly(Path(folder), args.vehicles, args.seconds)]

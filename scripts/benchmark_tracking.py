@@ -30,7 +30,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from benchmark_scale import update
+from benchmark_scale import head_commit, update
 
 from hexa_bench.bringup.graph import vehicle_path
 from hexa_bench.bringup.processes import executable_path
@@ -101,8 +101,7 @@ def main() -> int:
     parser.add_argument('--update', type=Path, help='replace this benchmark\'s section in a Markdown file')
     parser.add_argument('--figures', action='store_true', help=f'copy the flights\' flight.png into {FIGURES}')
     args = parser.parse_args()
-    commit = subprocess.run(['git', 'rev-parse', '--short', 'HEAD'], cwd=ROOT, capture_output=True, text=True,
-                            check=False).stdout.strip() or 'unknown'
+    commit = head_commit()
     with tempfile.TemporaryDirectory() as folder:
         runs = Path(folder)
         fed = suite('figure-eight', runs / 'fed')

@@ -23,12 +23,12 @@ import math
 import os
 import platform
 import statistics
-import subprocess
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
+from benchmark_scale import head_commit
 
 from hexa_bench.bringup.graph import vehicle_path
 from hexa_bench.study.closed_loop import fly
@@ -129,8 +129,7 @@ def step_costs(repeats: int = 7, calls: int = 3000) -> dict[str, float]:
 
 
 def main() -> int:
-    commit = subprocess.run(['git', 'rev-parse', '--short', 'HEAD'], cwd=ROOT, capture_output=True, text=True,
-                            check=False).stdout.strip() or 'unknown'
+    commit = head_commit()
     print(f'Written by `bash scripts/benchmark.sh wind` at {commit} on {time.strftime("%Y-%m-%d")}, '
           f'{platform.machine()} with {os.cpu_count()} CPUs. Pure closed loop, compiled physics, 1 kHz physics, '
           f'250 Hz control, mean wind 3 m/s; seeded: the flight figures reproduce exactly.')
