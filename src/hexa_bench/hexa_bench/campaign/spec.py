@@ -38,6 +38,7 @@ import yaml
 from hexa_bench.bringup.values import number
 from hexa_bench.campaign.flight import METRIC_COLUMNS
 from hexa_dynamics.physics.turbulence import TURBULENCE_LEVELS
+from hexa_dynamics.physics.wind import turbulence_level
 
 KEYS = {'description', 'seed', 'duration', 'altitude', 'axes', 'metrics', 'crash_tilt_deg'}
 AXES = {  # name: (default, smallest, largest); a string axis has no range
@@ -174,11 +175,13 @@ def _value(name: str, value: Any, low: float | None, high: float | None, fail: A
         if not isinstance(value, str) or not value.endswith('.yaml') or '/' in value:
             raise fail(f"axes: vehicle takes file names of hexa_common's config, such as 'firefly.yaml', got {value!r}")
         return value
-    if name == 'turbulence':
-        level = 0.0 if value == 'none' else TURBULENCE_LEVELS.get(value, value) if isinstance(value, str) else value
-        if isinstance(level, (str, bool)) or not isinstance(level, (int, float)):
-            raise fail(f'axes: turbulence takes none, light, moderate, severe or W20 in m/s, got {value!r}')
-        value = level
+    if name == 'turbulence':  # a level's name as the scenario's wind: reads it, none for still air, else W20 in m/s
+        try:
+            if isinstance(value, bool) or not isinstance(value, (str, int, float)):
+                raise TypeError
+            value = 0.0 if value == 'none' else turbulence_level(value)
+        except (TypeError, ValueError):
+            raise fail(f'axes: turbulence takes none, light, moderate, severe or W20 in m/s, got {value!r}') from None
     if name == 'rotor':
         if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
             raise fail(f'axes: rotor takes rotor numbers from 1 (0: none fails), got {value!r}')
