@@ -26,9 +26,11 @@ import contextlib
 import importlib
 import os
 import signal
+import sys
 import threading
 from collections.abc import Iterator
 from types import FrameType
+from typing import NoReturn
 
 STOP_SIGNALS = frozenset({signal.SIGINT, signal.SIGTERM})
 PARENT_GONE = signal.SIGHUP  # a node's stop signal when the process that started it has died
@@ -184,13 +186,24 @@ def deferred() -> Iterator[None]:
         _immediate[0] = before
 
 
-def launch(module: str) -> int:
-    """A node's entry: catch the stop signals, then import `module` and return what its `main()` returns."""
+def launch(module: str) -> NoReturn:
+    """A node's entry: catch the stop signals, import `module`, run its `main()`, and end the process
+    with what it returns.
+
+    The process ends there, without the interpreter's finalization: `main()` has destroyed its
+    nodes and shut rclpy down, and what finalization would still do is collect rclpy's and Fast
+    DDS's C++ objects, which once aborted a cleanly stopped bench (SIGABRT, 'Fatal Python error:
+    Aborted' while garbage-collecting, exit -6) and can take a second (node_main._leave_now).
+    An exception still unwinds as ever.
+    """
     catch_stop_signals(hangup=True)
     try:
-        return importlib.import_module(module).main()
+        code = importlib.import_module(module).main()
     finally:
         ignore_stop_signals()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code if isinstance(code, int) else 0)
 
 
 def ignore_stop_signals() -> None:
