@@ -90,3 +90,17 @@ def test_the_world_waits_for_the_bench_to_be_matched_to_each_controller():
     watch.on_diagnostics(diagnostics_msg(0, '/hexa_bench: recorder', '/', b'\x00', 'recording', values=values))
     assert watch.unheard_controllers() == ['/hexa2/command/motor_speed']  # the shadow has no controller of its own
     assert watch.bench_counts == {'/hexa1/odom': 3}
+
+
+def test_the_worlds_status_moves_the_sim_time_on_when_its_last_clock_is_missed():
+    """A world holding still sends its last /clock once; its twice-a-second status says the same time."""
+    from hexa_bench.bringup.scenario import FlownVehicle
+    from hexa_bench.bringup.watch import WORLD_STATUS, RunWatch
+    from hexa_common.ros.diagnostics import diagnostics_msg
+
+    watch = RunWatch([FlownVehicle('/hexa1', (0.0, 0.0, 0.0))], 4.0)
+    assert watch.sim_time == 0.0
+    watch.on_diagnostics(diagnostics_msg(0, WORLD_STATUS, '/', b'\x00', 'stepping', values={'sim_time': '2.000000000'}))
+    assert watch.sim_time == 2.0
+    watch.on_diagnostics(diagnostics_msg(0, WORLD_STATUS, '/', b'\x00', 'stepping', values={'sim_time': '1.000000000'}))
+    assert watch.sim_time == 2.0  # never back

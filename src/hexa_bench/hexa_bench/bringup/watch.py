@@ -54,6 +54,11 @@ class RunWatch:
                 self.world_counts[status.hardware_id] = values
             elif status.name == WORLD_STATUS:
                 self.world_status = values
+                # The world's status says its sim time twice a second: a world holding still (at a fault's
+                # time, or finished) sends its last /clock once, and a run that missed that one over the
+                # suite's loopback UDP waited for ever (seen about one run in eight with wind and a fault).
+                if 'sim_time' in values:
+                    self.clock_ns = max(self.clock_ns, round(float(values['sim_time']) * 1e9))
             elif 'hexa_controller' in status.name:
                 self.queued_setpoints[status.hardware_id] = int(values.get('queued_setpoints', 0))
                 self.trajectories_accepted[status.hardware_id] = int(values.get('trajectories_accepted', 0))
@@ -65,7 +70,7 @@ class RunWatch:
 
     @property
     def sim_time(self) -> float:
-        """The world's newest sim time, s (from /clock)."""
+        """The world's newest sim time, s (from /clock, and from its status)."""
         return max(self.clock_ns, 0) * 1e-9
 
     def world_done(self) -> bool:
