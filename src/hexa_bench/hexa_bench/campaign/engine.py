@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import csv
 import ctypes
+import logging
 import math
 import os
 import signal
@@ -116,8 +117,11 @@ def run(plans: Sequence[FlightPlan], output: Path, *, workers: int | None = None
         stops = {signal.SIGINT, signal.SIGTERM}
         before = signal.pthread_sigmask(signal.SIG_BLOCK, stops)
         try:
+            # Logs below CRITICAL stay in the workers: a flight that fails reaches the campaign through its
+            # future, and a worker's heartbeat that meets a scheduler closing after Ctrl-C logs an ERROR with a
+            # traceback that says nothing to a user.
             cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
-                                   dashboard_address=None, silence_logs=40)
+                                   dashboard_address=None, silence_logs=logging.CRITICAL)
         finally:
             signal.pthread_sigmask(signal.SIG_SETMASK, before)
     client = Client(scheduler if scheduler is not None else cluster)
