@@ -157,18 +157,22 @@ def test_a_declared_rotor_is_probed_and_taken_back_when_it_turns_again():
     state = model.initial_state(position=(0.0, 0.0, -2.0), rotor_speeds=[FIREFLY.hover_rotor_speed] * 6)
     hover = FlightState(state.position, state.velocity, model.quaternion(state), state.angular_velocity)
     probe = FailureDetection().failure_min_command
-    events = []
+    events, mixed_out = [], []
     for period in range(300):
         stamp = period * PERIOD_NS
         command = loop.on_state(hover, stamp).rotor_speeds
+        mixed_out.append(loop.mixed_out)
         stopped = 50 <= period < 100  # rotor 1 reads 0 for 0.2 s, then follows its command again
         measured = [0.0 if stopped and i == 0 else c for i, c in enumerate(command)]
         judgement = loop.on_rotor_speeds(measured, stamp)
         events += [('found', stamp, f.rotor) for f in judgement.found]
         events += [('back', stamp, rotor) for rotor in judgement.restored]
-        if 0 in loop.detector.detected:
+        if 0 in loop.mixed_out:
             assert command[0] >= probe and loop.controller.allocator.failed == (0,)
     found_at, back_at = events[0][1], events[1][1]
+    # The mix changes from the second state after the reading that found it (whichever a node takes first).
+    changes = [k for k in range(1, 300) if mixed_out[k] != mixed_out[k - 1]]
+    assert changes == [found_at // PERIOD_NS + 2, back_at // PERIOD_NS + 2] and mixed_out[changes[0]] == (0,)
     assert [e[0] for e in events] == ['found', 'back'] and {e[2] for e in events} == {0}
     assert found_at == 75 * PERIOD_NS  # 0.1 s of readings after the first low one at period 50
     assert back_at == 100 * PERIOD_NS + 500_000_000  # turning with the probe from period 100, for 0.5 s
@@ -230,3 +234,39 @@ def test_sixty_seconds_of_hover_on_measured_data_find_no_failed_rotor(vehicle):
         worst = max(worst, math.dist(state.position, (0.0, 0.0, -2.0)) if period * 0.004 > 5.0 else 0.0)
     print(f'{vehicle.rotor_directions}: largest distance from the hover point after 5 s {worst * 100:.2f} cm')
     assert not loop.detector.detected and worst < 0.05
+
+
+def test_the_commands_do_not_depend_on_the_order_a_node_takes_a_periods_odometry_and_rotor_speeds():
+    """A node may take a period's motor_speed before its odometry, after it, or (on a loaded CPU) only after the
+    next odometry: each order flies the same commands, bit for bit, through a rotor stop and its detection."""
+    model = QuaternionModel(FIREFLY)
+    fail_at = 100  # period
+
+    def fly(order):
+        loop = ControlLoop(FIREFLY, ControllerGains(), 'position')
+        loop.on_setpoint(Setpoint((0.0, 0.0, -2.0)), 0)
+        state = model.initial_state(position=(0.1, 0.0, -2.0), rotor_speeds=[FIREFLY.hover_rotor_speed] * 6)
+        broken = QuaternionModel(dataclasses.replace(FIREFLY, rotor_failed=(True,) + (False,) * 5))
+        commands, late = [], None
+        for period in range(200):
+            stamp = period * PERIOD_NS
+            flying = broken if period >= fail_at else model
+            flown = FlightState(state.position, state.velocity, flying.quaternion(state), state.angular_velocity)
+            reading = (state.rotor_speeds, stamp)
+            if order == 'speeds first':
+                loop.on_rotor_speeds(*reading)
+            output = loop.on_state(flown, stamp)
+            if order == 'odometry first':
+                loop.on_rotor_speeds(*reading)
+            elif order == 'a period late':
+                if late is not None:
+                    loop.on_rotor_speeds(*late)
+                late = reading
+            commands.append(output.rotor_speeds)
+            for _ in range(4):
+                state = flying.step(state, output.rotor_speeds, PERIOD_NS * 1e-9 / 4)
+        assert 0 in loop.detector.detected and loop.mixed_out == (0,)
+        return commands
+
+    first = fly('odometry first')
+    assert fly('speeds first') == first and fly('a period late') == first

@@ -163,9 +163,11 @@ class RotorFailureDetector:
             if since is not None and stamp_ns >= since and contradicts:
                 streak[rotor] = None
 
-    def probed(self, speeds: Sequence[float]) -> tuple[float, ...]:
-        """The command with every declared rotor at the probe speed (failure_min_command), at least."""
-        if not self.detected:
+    def probed(self, speeds: Sequence[float], rotors: Sequence[int] | None = None) -> tuple[float, ...]:
+        """The command with each of `rotors` (default: every declared rotor) at the probe speed
+        (failure_min_command), at least."""
+        probed = self.detected if rotors is None else rotors
+        if not probed:
             return tuple(speeds)
         probe = self.settings.failure_min_command
-        return tuple(max(speed, probe) if rotor in self.detected else speed for rotor, speed in enumerate(speeds))
+        return tuple(max(speed, probe) if rotor in probed else speed for rotor, speed in enumerate(speeds))
