@@ -11,3 +11,8 @@ def ensure_writable(folder: Path) -> None:
     probe = folder / '.write-test'
     probe.write_text('')
     probe.unlink()
+
+
+def run_bag(results: Path) -> Path:
+    """The bag of a hexa_suite run whose results folder is `results` (the bench records into recording/)."""
+    return results / 'recording' / 'bag'

@@ -1,6 +1,8 @@
 """Scenario files are checked, every field typed and in range, before anything starts; each
 error names the file, the line and the key."""
 
+import math
+
 import pytest
 
 from hexa_bench.bringup.scenario import ScenarioError, load
@@ -51,6 +53,10 @@ GOOD = 'duration: 5.0\nmode: position\nsetpoints:\n  - {t: 0.0, position: [0.0, 
     (GOOD + 'wind: {gusts: [{t: 1.0, amplitude: [1.0, 0.0, 0.0]}]}\n', 5, 'with t, amplitude and length'),
     (GOOD + 'wind: {gusts: [{t: 1.0, amplitude: [1.0, 0.0, 0.0], length: 0.0}]}\n', 5, 'a gust length'),
     (GOOD + 'wind: {airspeed_floor: 0.0}\n', 5, 'wind_airspeed_floor'),
+    (GOOD + 'start: {position: [0.0, 0.0, -1.0]}\n', 5, 'start: position z must be 0 (on the ground) or above'),
+    (GOOD + 'start: {position: [0.0, .inf, 1.0]}\n', 5, 'start: position must be a finite number'),
+    (GOOD + 'start: {height: 2.0}\n', 5, "start must be a mapping of ['position', 'yaw_deg']"),
+    (GOOD + 'start: {yaw_deg: 400.0}\n', 5, 'start: yaw_deg must be within ±360 deg'),
 ])
 def test_a_bad_field_is_named_with_its_file_and_line(tmp_path, content, line, words):
     path = tmp_path / 'bad.yaml'
@@ -198,3 +204,21 @@ def test_the_controller_key_takes_hexa_or_external_and_the_old_name_ours(tmp_pat
     plain = tmp_path / 'plain.yaml'
     plain.write_text(GOOD)
     assert load(plain).controller == 'hexa'
+
+
+def test_a_start_puts_vehicle_one_there_the_others_in_a_row_from_it_facing_its_heading(tmp_path):
+    from hexa_bench.bringup.graph import SPACING, flown_vehicles, world_launch
+
+    path = tmp_path / 'start.yaml'
+    path.write_text(GOOD + 'start: {position: [1.5, -2.0, 3.0], yaw_deg: 90.0}\n')
+    scenario = load(path)
+    flown = flown_vehicles(scenario, 2)
+    assert [v.start for v in flown] == [(1.5, -2.0, 3.0), (1.5 + SPACING, -2.0, 3.0)]
+    assert [v.yaw for v in flown] == [math.radians(90.0)] * 2
+    sections = world_launch(flown, True, 0.0, 5.0).sections
+    assert sections['/hexa2/hexa_dynamics']['initial_position'] == [1.5 + SPACING, -2.0, 3.0]
+    assert sections['/hexa2/hexa_dynamics']['initial_yaw'] == math.radians(90.0)
+    path.write_text(GOOD)  # without the key: on the ground in a row from the origin, facing east, as ever
+    flown = flown_vehicles(load(path), 2)
+    assert [v.start for v in flown] == [(0.0, 0.0, 0.0), (SPACING, 0.0, 0.0)]
+    assert 'initial_yaw' not in world_launch(flown, True, 0.0, 5.0).sections['/hexa1/hexa_dynamics']

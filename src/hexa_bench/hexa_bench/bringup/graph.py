@@ -20,7 +20,7 @@ import yaml
 from ament_index_python.packages import get_package_share_directory
 
 from hexa_bench.bringup.faults import check_rotors
-from hexa_bench.bringup.scenario import FlownVehicle, Scenario
+from hexa_bench.bringup.scenario import FlownVehicle, Scenario, vehicle_namespace
 from hexa_common.core.vehicle import VehicleParameters
 from hexa_dynamics.physics.simulation import Simulator
 from hexa_dynamics.physics.world_parameters import WorldParameters
@@ -120,13 +120,15 @@ def lockstep_busy_wait(lockstep: bool, nodes: int) -> float:
 
 
 def flown_vehicles(scenario: Scenario, vehicles: int) -> list[FlownVehicle]:
-    """/hexa1 ... /hexaN in a row along ENU x, each on its vehicle file, and the first one's Euler shadow if asked."""
-    flown = [FlownVehicle(f'/hexa{k + 1}', (SPACING * k, 0.0, 0.0), vehicle_file=scenario.vehicle_file(k))
-             for k in range(vehicles)]
+    """/hexa1 ... /hexaN in a row along ENU x from the scenario's start, each on its vehicle file, and the first
+    one's Euler shadow if asked."""
+    x, y, z = scenario.start
+    flown = [FlownVehicle(vehicle_namespace(k), (x + SPACING * k, y, z), vehicle_file=scenario.vehicle_file(k),
+                          yaw=scenario.start_yaw) for k in range(vehicles)]
     if scenario.euler_shadow:
         first = flown[0]
         flown.append(FlownVehicle(f'{first.namespace}_euler', first.start, own_commands=False, shadow=True,
-                                  vehicle_file=first.vehicle_file))
+                                  vehicle_file=first.vehicle_file, yaw=first.yaw))
     return flown
 
 
@@ -189,6 +191,8 @@ def world_launch(flown: Sequence[FlownVehicle], lockstep: bool, busy_wait: float
     shared = flown[0].vehicle_file
     for vehicle in flown:
         setup = {'initial_position': list(vehicle.start), 'frame_prefix': f'{vehicle.namespace.strip("/")}/'}
+        if vehicle.yaw:
+            setup['initial_yaw'] = vehicle.yaw
         if vehicle.vehicle_file != shared:
             setup = vehicle_figures(vehicle.vehicle_file) | setup
         if vehicle.shadow:

@@ -36,7 +36,7 @@ from hexa_bench.bringup.graph import check_flight, share
 from hexa_bench.bringup.layouts import FOXGLOVE_FILE, RVIZ_FILE, shown, write_layouts
 from hexa_bench.bringup.scenario import CONTROLLER_ALIASES, CONTROLLERS, FlownVehicle, Scenario, ScenarioError, load
 from hexa_bench.bringup.suite import Suite
-from hexa_bench.folders import ensure_writable
+from hexa_bench.folders import ensure_writable, run_bag
 from hexa_bench.recording.bag_recovery import recover_recording
 from hexa_common.ros import stop_signals
 from hexa_common.ros.domains import VALID_DOMAIN_IDS, VALID_DOMAIN_TEXT, DomainBusyError, private_domain
@@ -89,7 +89,7 @@ def _add_figures(output: Path, scenario: Scenario, flown: Sequence[FlownVehicle]
     from hexa_bench.bringup.flight_figure import plot_flight
     from hexa_bench.recording.divergence import draw_divergence
 
-    bag, captions = output / 'recording' / 'bag', []
+    bag, captions = run_bag(output), []
     try:
         if vehicles and (output / 'recording' / 'divergence.csv').exists():  # the bench leaves the drawing to us
             draw_divergence(output / 'recording', [v.namespace for v in flown], reference_end)
@@ -214,13 +214,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         flown, world_counts, detections = suite.flown, suite.watch.world_counts, suite.watch.failures_detected
     stop_signals.raise_if_stopped()  # a signal during the stop: every node is down now
     try:
-        for recovery in recover_recording(output / 'recording' / 'bag'):  # a bench that could not close its bag
+        for recovery in recover_recording(run_bag(output)):  # a bench that could not close its bag
             print(f'hexa_suite: the bench did not close {recovery.path.parent.name}: kept its {recovery.messages} '
                   f'whole messages and made it a whole bag again (the cut file is {recovery.kept.name})',
                   file=sys.stderr)
     except (OSError, ValueError) as error:  # the summary below says what the bag lacks
         print(f'hexa_suite: could not recover the bag: {error}', file=sys.stderr)
-    summary = summarise(scenario, flown, output / 'recording' / 'bag', world_counts, lockstep=not args.real_time,
+    summary = summarise(scenario, flown, run_bag(output), world_counts, lockstep=not args.real_time,
                         strict=args.strict, stop_codes=codes, detections=detections)
     if failure:
         head, _, detail = failure.partition('\n')

@@ -12,6 +12,8 @@ A scenario is YAML a user can copy and edit::
     vehicle: firefly.yaml     # the vehicle file, from hexa_common's share/config; a list
                               # gives one per vehicle and flies that many
     faults: []                # timed rotor faults, {t, rotor, kind: stop | efficiency, value} (`faults`)
+    start: {position: [0.0, 0.0, 0.0], yaw_deg: 0.0}  # vehicle 1's start, ENU (the others in a row
+                              # along x from it); above the ground it starts in a trimmed hover
     setpoints:                # each holds until the next; positions relative to the start, ENU
       - {t: 0.0, position: [0.0, 0.0, 1.0], yaw_deg: 0.0}
 
@@ -24,6 +26,7 @@ from __future__ import annotations
 
 import math
 import re
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -40,11 +43,12 @@ MAX_OFFSET = 1e4  # m: setpoint positions and altitudes, relative to the start
 # The study's settings: (smallest, largest, type)
 STUDY_RANGES = {'max_n': (100.0, 1e7, float), 'repeats': (1, 50, int), 'count': (2, 50, int)}
 KEYS = {'description', 'duration', 'mode', 'euler_shadow', 'expect_euler_halt', 'study', 'setpoints', 'vehicle',
-        'faults', 'wind', 'controller', 'trajectory', 'sensors'}
+        'faults', 'wind', 'controller', 'trajectory', 'sensors', 'start'}
 CONTROLLERS = ('hexa', 'external')  # who flies the vehicles: hexa_control's controller, or the user's own
 CONTROLLER_ALIASES = {'ours': 'hexa'}  # the name stop 34 shipped, still taken
 VEHICLE_FILE = re.compile(r'[A-Za-z0-9_-]+\.yaml')  # a file name in hexa_common's share/config
 SETPOINT_KEYS = {'t', 'position', 'yaw_deg', 'attitude_deg', 'altitude', 'flip_duration'}
+START_KEYS = {'position', 'yaw_deg'}
 
 
 class ScenarioError(ValueError):
@@ -77,6 +81,8 @@ class Scenario:
     controller: str = 'hexa'  # one of CONTROLLERS
     trajectory: ScenarioTrajectory | None = None  # a smooth reference from its t (`trajectory`); None: setpoints only
     sensors: dict[str, Any] = field(default_factory=dict)  # the world's sensor parameters (`sensors`); {}: the truth
+    start: tuple[float, float, float] = (0.0, 0.0, 0.0)  # m, ENU: where vehicle 1 starts (`start`)
+    start_yaw: float = 0.0  # rad, ENU heading of every vehicle at the start
     source: Path | None = None  # the file it was loaded from; None for one built in code
     key_lines: dict[str, int] = field(default_factory=dict, compare=False)  # 1-based line of each key ('faults.0')
 
@@ -179,10 +185,21 @@ def load(path: Path) -> Scenario:
     trajectory = parse_trajectory(data.get('trajectory'), float(duration), held_at,
                                   lambda message: fail('trajectory', message))
     sensors = parse_sensors(data.get('sensors'), lambda message: fail('sensors', message))
+    start, start_yaw = _start(data.get('start', {}), lambda message: fail('start', message))
     return Scenario(path.stem, str(data.get('description', '')), float(duration), mode, tuple(setpoints),
                     flags['euler_shadow'], {'enabled': study is not None, **(study or {})},
-                    flags['expect_euler_halt'], tuple(vehicles), faults, wind, controller, trajectory, sensors, path,
-                    lines)
+                    flags['expect_euler_halt'], tuple(vehicles), faults, wind, controller, trajectory, sensors,
+                    start, start_yaw, path, lines)
+
+
+def _start(entry: Any, fail: Callable[[str], ScenarioError]) -> tuple[tuple[float, float, float], float]:
+    """(position m ENU, yaw rad ENU) of a `start:` mapping; on the ground, facing east, when it is left out."""
+    if not isinstance(entry, dict) or set(entry) - START_KEYS:
+        raise fail(f'start must be a mapping of {sorted(START_KEYS)}, got {entry!r}')
+    position = vector(entry.get('position', [0.0, 0.0, 0.0]), 'start: position', fail, MAX_OFFSET, ' m')
+    if position[2] < 0.0:
+        raise fail(f'start: position z must be 0 (on the ground) or above it, got {position[2]!r}')
+    return position, math.radians(number(entry.get('yaw_deg', 0.0), 'start: yaw_deg', fail, 360.0, ' deg'))
 
 
 def _setpoint(path: Path, line: int, entry: Any, mode: str, *, previous_t: float,
@@ -245,6 +262,11 @@ def _line_numbers(node: Any) -> dict[str, int]:
     return lines
 
 
+def vehicle_namespace(index: int) -> str:
+    """The namespace of vehicle `index` (from 0) of a run: /hexa1, /hexa2, ..."""
+    return f'/hexa{index + 1}'
+
+
 @dataclass(frozen=True)
 class FlownVehicle:
     """One vehicle of the run as the suite set it up."""
@@ -254,3 +276,4 @@ class FlownVehicle:
     own_commands: bool = True  # False for a shadow flying another vehicle's commands
     shadow: bool = False
     vehicle_file: str = 'firefly.yaml'  # in hexa_common's share/config
+    yaw: float = 0.0  # rad, ENU heading at the start
