@@ -4,6 +4,7 @@
     hexa_campaign my.yaml --output results/mine --workers 2
     hexa_campaign my.yaml --scheduler tcp://10.0.0.1:8786   # on a running Dask cluster
     hexa_campaign my.yaml --output results/mine --resume    # complete an interrupted one
+    hexa_campaign replay my.yaml 17                         # fly sample 17 through the ROS suite, and compare
 
 The results folder holds `campaign.yaml` (the file flown), `flights.csv` (one row per flight:
 index, every axis value, the seed, every metric), `summary.json`, `report.md`, `heatmap.png` and
@@ -58,7 +59,14 @@ def plans(campaign: Campaign, vehicles: dict[str, VehicleParameters]) -> list[Fl
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog='hexa_campaign', description=__doc__.splitlines()[0])
+    arguments = sys.argv[1:] if argv is None else argv
+    if arguments[:1] == ['replay']:
+        from hexa_bench.campaign.replay import main as replay
+
+        return replay(arguments[1:])
+    parser = argparse.ArgumentParser(prog='hexa_campaign', description=__doc__.splitlines()[0],
+                                     epilog='hexa_campaign replay <campaign> <index> flies one sample through the '
+                                            'ROS suite and compares it with the pure loop (see its --help).')
     parser.add_argument('campaign', help='installed campaign name or path to a campaign YAML')
     parser.add_argument('--output', type=Path, help='results folder (default results/<campaign>-<time>)')
     parser.add_argument('--workers', type=int, help='worker processes of the embedded cluster (default: one a core)')
@@ -66,7 +74,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--resume', action='store_true', help='complete the campaign in --output')
     parser.add_argument('--no-figures', action='store_true', help='skip heatmap.png and distributions.png')
     parser.add_argument('--quiet', action='store_true', help='no live progress line')
-    args = parser.parse_args(argv)
+    args = parser.parse_args(arguments)
     try:
         path = installed(args.campaign)
         campaign = load(path)

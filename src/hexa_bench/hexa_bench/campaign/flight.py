@@ -8,6 +8,10 @@ start `offset` m off the hover point on each horizontal axis; at `failure_time` 
 all but `efficiency` of its thrust (the dynamics only), in the wind of the sample (a mean and
 MIL-F-8785C Dryden turbulence on the sample's own seed). Every figure is measured on the truth.
 
+It flies what the world would: the steps, the wind's time and the fault's period as the world
+counts them, and the air of the first vehicle of a run (its stream is drawn from the seed and the
+namespace /hexa1), so `hexa_campaign replay` can fly the very same sample through the suite.
+
     crashed          the ground was touched, or the tilt passed `crash_tilt_deg`
     held             not crashed, and back within 0.1 m of the altitude and 0.3 m horizontally
                      by the end, staying there
@@ -24,19 +28,23 @@ import dataclasses
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
-from hexa_common.core.rotations import tilt
+from hexa_bench.bringup.scenario import vehicle_namespace
+from hexa_common.core.rotations import Quaternion, Vector3, tilt
 from hexa_common.core.vehicle import VehicleParameters
 from hexa_control.control.controller import ControllerGains
 from hexa_control.control.interfaces import FlightState, Setpoint
 from hexa_control.control.loop import ControlLoop
 from hexa_dynamics.physics.compiled_model import CompiledQuaternionModel
+from hexa_dynamics.physics.cores import advance
 from hexa_dynamics.physics.wind import WindField, WindSettings
 
 PHYSICS_DT, STEPS_PER_CONTROL = 1e-3, 4  # s, and physics steps per control period: the world's defaults
 ALTITUDE_BAND, HORIZONTAL_BAND = 0.1, 0.3  # m: held means back within these, and staying
-CONTROL_NS = round(PHYSICS_DT * STEPS_PER_CONTROL * 1e9)
+PHYSICS_NS = round(PHYSICS_DT * 1e9)
+CONTROL_NS = PHYSICS_NS * STEPS_PER_CONTROL
+AIR_STREAM = vehicle_namespace(0)  # whose turbulence stream a sample draws from its seed: a run's first vehicle's
 METRIC_COLUMNS = ('held', 'crashed', 'altitude_loss_m', 'recovery_time_s', 'peak_tilt_deg', 'final_yaw_rate_rad_s',
                   'settled_rms_m')  # each flight's, in the table's order
 
@@ -54,12 +62,36 @@ class FlightPlan:
     crash_tilt_deg: float
 
 
-def fly(plan: FlightPlan) -> dict[str, Any]:
-    """Fly one sample; its row: the index, every axis value, every metric."""
+def failure_period(plan: FlightPlan) -> int:
+    """The control period the fault lands at: the first at or after its time (the dynamics change between periods)."""
+    return math.ceil(float(plan.values['failure_time']) / (PHYSICS_DT * STEPS_PER_CONTROL) - 1e-9)
+
+
+def wind_settings(plan: FlightPlan) -> WindSettings | None:
+    """The sample's air (NED); None in still air."""
+    v = plan.values
+    direction = math.radians(float(v['wind_direction']))
+    east, north = float(v['wind_speed']) * math.cos(direction), float(v['wind_speed']) * math.sin(direction)
+    if east == north == 0.0 and float(v['turbulence']) == 0.0:
+        return None
+    return WindSettings(mean=(north, east, 0.0), turbulence=float(v['turbulence']), seed=plan.seed)
+
+
+class TracedState(NamedTuple):
+    """The truth at one control period of a flight, NED, as the world would publish it."""
+
+    stamp_ns: int
+    position: Vector3  # m
+    quaternion: Quaternion  # scalar-first, body FRD to NED
+
+
+def fly(plan: FlightPlan, trace: list[TracedState] | None = None) -> dict[str, Any]:
+    """Fly one sample; its row: the index, every axis value, every metric. `trace`, if given, receives the
+    truth of every control period flown."""
     v, vehicle = plan.values, plan.vehicle
     period = PHYSICS_DT * STEPS_PER_CONTROL
-    # The fault lands at the first control period at or after its time: the dynamics change between periods.
-    rotor, fail_at = int(v['rotor']), math.ceil(float(v['failure_time']) / period - 1e-9) * period
+    failing = failure_period(plan)
+    rotor, fail_at = int(v['rotor']), failing * period
     healthy = CompiledQuaternionModel(vehicle)
     broken = healthy
     if rotor:
@@ -70,11 +102,8 @@ def fly(plan: FlightPlan) -> dict[str, Any]:
         failed = tuple(k == rotor - 1 and kept == 0.0 for k in range(vehicle.rotor_count))
         broken = CompiledQuaternionModel(dataclasses.replace(vehicle, rotor_efficiency=efficiency,
                                                              rotor_failed=failed))
-    direction = math.radians(float(v['wind_direction']))
-    east, north = float(v['wind_speed']) * math.cos(direction), float(v['wind_speed']) * math.sin(direction)
-    still = east == north == 0.0 and float(v['turbulence']) == 0.0
-    air = None if still else WindField(WindSettings(mean=(north, east, 0.0), turbulence=float(v['turbulence']),
-                                                    seed=plan.seed), '/campaign', height=plan.altitude)
+    settings = wind_settings(plan)
+    air = None if settings is None else WindField(settings, AIR_STREAM, height=plan.altitude)
     loop = ControlLoop(vehicle, ControllerGains(), 'position')
     target = (0.0, 0.0, -plan.altitude)  # NED
     loop.on_setpoint(Setpoint(target), 0)
@@ -87,12 +116,14 @@ def fly(plan: FlightPlan) -> dict[str, Any]:
     yaw_rates, squares = [], []
     for k in range(periods + 1):
         t = k * period
-        model = broken if t >= fail_at else healthy
+        model = broken if k >= failing else healthy
         attitude = model.quaternion(state)
+        if trace is not None:
+            trace.append(TracedState(k * CONTROL_NS, state.position, attitude))
         peak_tilt = max(peak_tilt, math.degrees(tilt(attitude)))
         altitude_error = -state.position[2] - plan.altitude
         horizontal = math.hypot(state.position[0], state.position[1])
-        if t >= fail_at:
+        if k >= failing:
             loss = max(loss, -altitude_error)
             inside = abs(altitude_error) <= ALTITUDE_BAND and horizontal <= HORIZONTAL_BAND
             entered = (entered if entered is not None else t) if inside else None
@@ -106,19 +137,19 @@ def fly(plan: FlightPlan) -> dict[str, Any]:
         if k == periods:
             break
         stamp = k * CONTROL_NS
-        loop.on_rotor_speeds(state.rotor_speeds, stamp)
+        # In the node's order: the world sends each state's odometry first, and the controller answers it
+        # before it judges the rotor speeds of the same stamp (a rotor found stopped is mixed around from the next).
         output = loop.on_state(FlightState(state.position, state.velocity, attitude, state.angular_velocity), stamp)
+        loop.on_rotor_speeds(state.rotor_speeds, stamp)
         if air is None:
-            state, _taken, error = model.advance(state, output.rotor_speeds, PHYSICS_DT, STEPS_PER_CONTROL)
-            if error is not None:
-                crashed = True
-                break
-            continue
-        try:
+            state, _taken, error = advance(model, state, output.rotor_speeds, PHYSICS_DT, STEPS_PER_CONTROL)
+        else:  # as the world does in moving air: one step at a time, each in the wind of its start
             for step in range(STEPS_PER_CONTROL):
-                wind = air.step(t + step * PHYSICS_DT, -state.position[2], state.velocity, PHYSICS_DT)
-                state = model.step(state, output.rotor_speeds, PHYSICS_DT, wind)
-        except ArithmeticError:  # left the physical bounds, or not finite: nothing flies on from there
+                wind = air.step((stamp + step * PHYSICS_NS) * 1e-9, -state.position[2], state.velocity, PHYSICS_DT)
+                state, _taken, error = advance(model, state, output.rotor_speeds, PHYSICS_DT, 1, wind=wind)
+                if error is not None:
+                    break
+        if error is not None:  # left the physical bounds, or not finite: nothing flies on from there
             crashed = True
             break
     held = not crashed and entered is not None
