@@ -45,6 +45,7 @@ from hexa_bench.bringup.processes import executable_path
 from hexa_bench.bringup.scenario import vehicle_namespace
 from hexa_bench.campaign.engine import PR_SET_PDEATHSIG
 from hexa_bench.campaign.flight import CONTROL_NS, FlightPlan, TracedState, failure_period, fly, wind_settings
+from hexa_bench.campaign.plans import installed, plans, vehicles_of
 from hexa_bench.campaign.spec import CampaignError, load
 from hexa_bench.folders import run_bag
 from hexa_bench.recording.recorder import read_raw, recording_parts
@@ -182,8 +183,6 @@ def fly_suite(scenario_file: Path, output: Path) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from hexa_bench.campaign.cli import installed, plans, vehicles_of
-
     parser = argparse.ArgumentParser(prog='hexa_campaign replay', description=__doc__.splitlines()[0])
     parser.add_argument('campaign', help='installed campaign name or path to a campaign YAML')
     parser.add_argument('index', type=int, help='the sample to replay (its index in the table)')
