@@ -1,5 +1,6 @@
 """The bench node recording live lockstep flights of a quaternion vehicle and its Euler shadow."""
 
+import os
 import signal
 import time
 from collections import Counter
@@ -70,6 +71,22 @@ def test_lockstep_flight_is_recorded_whole(probe, start_node, tmp_path):
     probe.spin_until(lambda: min(bench_counts(diagnostics).get(f'{ns}/{t}', 0) for ns in ('', '/euler')
                                  for t in STATE_TOPICS) >= expected, STARTUP, 'the bench recording every state',
                      watch=[bench, *nodes])
+    # With every state in and none coming (the worlds stopped: no republish either), the bench says how far it
+    # holds twice a second all the same: a world that missed the word hears it again.
+    from std_msgs.msg import Header
+
+    from hexa_common.ros.interface import RECORDED_QOS, recorded_topic
+    words = []
+    for node in nodes:
+        os.kill(node.process.pid, signal.SIGSTOP)
+    try:
+        probe.subscribe(recorded_topic('/hexa_bench'), Header, qos=RECORDED_QOS,
+                        callback=lambda msg: words.append(ns_from_time(msg.stamp)), keep=False)
+        probe.spin_until(lambda: len(words) >= 3, 5.0, 'the word said again without new states', watch=[bench])
+    finally:
+        for node in nodes:
+            os.kill(node.process.pid, signal.SIGCONT)
+    assert set(words) == {answers * PERIOD_NS}
     assert bench.stop(signal.SIGINT) == 0
     recorded = {}
     for topic, _time, message in read_recording(output / 'bag'):

@@ -187,6 +187,10 @@ class BenchNode(Node):
         return response
 
     def _publish_diagnostics(self) -> None:
+        # The word again, twice a second: a world that missed the last one (it once waited for ever, the
+        # bench holding every state and the world withholding the republishes that would have woken it)
+        # hears it now; a word it had changes nothing.
+        self._say_recorded = self._say_recorded or self._ledger.recorded_ns >= 0
         values = {'recording': self._settings.recording, 'bag': str(self._output / 'bag'),
                   'recorded_stamp_ns': self._ledger.recorded_ns,
                   **{f'{COUNT_PREFIX}{topic}': count for topic, count in sorted(self._recorder.counts.items())},
