@@ -1,16 +1,17 @@
 #!/usr/bin/env python3
-"""Many vehicles in one world: its physics for 1 to 100 vehicles, and `hexa_suite waypoints` for N = 1 to 16.
+"""Many vehicles in one world: its physics for 1 to 100 vehicles, and `hexa_suite waypoints` for N = 1 to 32.
 
 First the world's physics alone, in this process (no ROS): the cost per vehicle-step of
 `World.advance` for 1 to 100 vehicles on each core (compiled and Python), and the growth
 exponent of the world's cost against N fitted over them (1.0 = linear). Then, for each N,
 the suite as a user runs it, in lockstep with the bench recording: the wall time of the
-flight, its real-time factor (the 8-vehicle world's has a target: at least 1x), the total
+flight, its real-time factor (the 8- and 16-vehicle worlds have a target: at least 1x), the total
 memory of every process of the run (PSS, sampled every 0.5 s, the peak; RSS beside it; the count of
 processes it summed, hexa_suite and each node, is printed beside them),
 the share of every vehicle's states the bag holds, the worst settled RMS position error and
-the teardown time. N = 1 is the baseline of the same run; N = 8, the target's, is flown three
-times and judged by its median. Timings are noisy: this is a
+the teardown time. N = 1 is the baseline of the same run; N = 8 and N = 16, the targets', are flown
+three times each and judged by their medians (#31: 16 vehicles at real time); N = 32 is flown once, for
+the curve. Timings are noisy: this is a
 benchmark, not a test.
 
     bash scripts/benchmark.sh scale                     # print
@@ -41,8 +42,8 @@ from hexa_dynamics.physics.vehicle_setup import VehicleSetup
 from hexa_dynamics.physics.world import World
 from hexa_dynamics.physics.world_parameters import CORES, WorldParameters
 
-COUNTS = (1, 2, 4, 8, 16)
-TARGET_N = 8  # the vehicles of the real-time target, flown --repeats times: its verdict takes the median
+COUNTS = (1, 2, 4, 8, 16, 32)
+TARGET_NS = (8, 16)  # the worlds with a real-time target, flown --repeats times each: the verdict takes the median
 SECTION = '## Many vehicles in one world (`benchmark.sh scale`)'
 
 
@@ -142,14 +143,15 @@ def report(runs: list[dict]) -> tuple[list[str], list[str]]:
         lines += [f'    FAILED: {p}' for p in r['problems']]
     by_n = {r['vehicles']: r for r in runs}
     verdicts = []
-    targeted = [r['rtf'] for r in runs if r['vehicles'] == TARGET_N]
-    if targeted:
-        median = statistics.median(targeted)
-        verdicts.append(f'{"PASS" if median >= 1.0 else "FAIL"}: the world of {TARGET_N} vehicles, lockstep with the '
-                        f'bench recording: real-time factor {median:.2f}x, the median of {len(targeted)} runs '
-                        f'({min(targeted):.2f}-{max(targeted):.2f}x; target >= 1x; same run, N = 1: '
-                        f'{by_n[1]["rtf"] if 1 in by_n else float("nan"):.2f}x)')
-    for n in (TARGET_N, 16):
+    for target in TARGET_NS:
+        targeted = [r['rtf'] for r in runs if r['vehicles'] == target]
+        if targeted:
+            median = statistics.median(targeted)
+            verdicts.append(f'{"PASS" if median >= 1.0 else "FAIL"}: the world of {target} vehicles, lockstep with '
+                            f'the bench recording: real-time factor {median:.2f}x, the median of {len(targeted)} runs '
+                            f'({min(targeted):.2f}-{max(targeted):.2f}x; target >= 1x; same run, N = 1: '
+                            f'{by_n[1]["rtf"] if 1 in by_n else float("nan"):.2f}x)')
+    for n in sorted({*TARGET_NS, *(n for n in by_n if n > max(TARGET_NS))}):
         flown = [r for r in runs if r['vehicles'] == n]
         if flown:
             worst = max(flown, key=lambda r: (r['exit'] != 0, -r['kept_min'], r['rms_max']))
@@ -195,14 +197,14 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--vehicles', type=int, nargs='+', default=list(COUNTS))
     parser.add_argument('--update', type=Path, help='replace this benchmark\'s section in a Markdown file')
-    parser.add_argument('--repeats', type=int, default=3, help=f'runs of N = {TARGET_N} (default 3)')
+    parser.add_argument('--repeats', type=int, default=3, help=f'runs of each N in {TARGET_NS} (default 3)')
     args = parser.parse_args()
     physics = physics_scale()
     print('\n'.join(physics), flush=True)
     with tempfile.TemporaryDirectory() as folder:
         runs = []
         for n in args.vehicles:
-            for repeat in range(args.repeats if n == TARGET_N else 1):
+            for repeat in range(args.repeats if n in TARGET_NS else 1):
                 runs.append(fly(n, Path(folder) / f'run{repeat}'))
                 print(f'N = {n}: done in {runs[-1]["wall"]:.1f} s', file=sys.stderr, flush=True)
     lines, verdicts = report(runs)
