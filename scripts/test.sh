@@ -3,7 +3,9 @@
 #   1. `colcon test` of each package (its unit tests and its ruff lint), then
 #      `colcon test-result --verbose`, which fails on any failed test,
 #   2. the package tests once more with numpy and OpenBLAS forced onto another CPU code path,
-#   3. pytest over test/, the tests that cross packages (integration over real topics).
+#   3. pytest over test/, the tests that cross packages (integration over real topics),
+#   4. `benchmark.sh check`: BENCHMARKS.md is no older than the physics step, the node loop and the
+#      message conversion it measures (a change there needs `bash scripts/benchmark.sh all` again).
 # Exits non-zero when anything fails or when a stage ran no tests at all.
 # Each stage runs its tests on HEXA_TEST_WORKERS pytest-xdist workers (default 2, one per core of
 # the machine this is kept under 10 minutes on; 1 runs them in one process, as before).
@@ -51,5 +53,11 @@ status=0
 python -m pytest test -p no:cacheprovider "${parallel[@]}" "${spread[@]}" --durations=15 "$@" || status=$?
 if [ "$status" -eq 5 ]; then
   echo "test.sh: pytest collected no tests in test/" >&2
+fi
+
+echo "== BENCHMARKS.md against the code it measures"
+if ! python scripts/check_benchmarks.py; then
+  echo "test.sh: BENCHMARKS.md is stale: run 'bash scripts/benchmark.sh all' and commit it" >&2
+  [ "$status" -ne 0 ] || status=1
 fi
 exit "$status"
