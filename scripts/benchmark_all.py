@@ -41,6 +41,7 @@ from benchmark_node import (
 )
 from benchmark_scale import head_commit
 from benchmark_tracking import cpu_model
+from check_benchmarks import fingerprint
 from diagnostic_msgs.msg import DiagnosticArray
 
 from hexa_bench.bringup.probe import RosProbe
@@ -189,6 +190,7 @@ def main() -> int:
     parser.add_argument('--output', type=Path, default=ROOT / 'BENCHMARKS.md')
     parser.add_argument('--growth-minutes', type=float, default=10.0)
     args = parser.parse_args()
+    measured = fingerprint()  # the code as the run starts: what it measures (check_benchmarks compares it)
     sections, verdicts = [], []
 
     # The benchmarks that write their own section (--update) go first, into the file; the sections of this
@@ -261,7 +263,8 @@ def main() -> int:
 
     machine = (f'{platform.machine()}, {platform.processor() or "cpu"}, Python {platform.python_version()}, '
                f'numpy {np.__version__}, scipy {scipy.__version__}, rclpy {version("ros-jazzy-rclpy")}')
-    lines = ['# Benchmarks', '', f'Written by `bash scripts/benchmark.sh all` at {head_commit()} on '
+    lines = ['# Benchmarks', '', f'Written by `bash scripts/benchmark.sh all` at {head_commit()} '
+             f'(measured code {measured}) on '
              f'{time.strftime("%Y-%m-%d")}: {cpu_model()}, {machine}. Each figure is a median over repeats, with '
              'its spread; each ratio comes from the same run. Rerun it after any change to the physics step, the '
              'node loop or message conversion: `bash scripts/benchmark.sh check` fails until then.', '',

@@ -1,17 +1,20 @@
 #!/usr/bin/env python3
 """Is BENCHMARKS.md older than the code it measures? Exit 0 when not, 1 (naming the files) when it is.
 
-BENCHMARKS.md's header names the commit its `benchmark.sh all` run was made at. The figures
-stand for the physics step, the node loop and message conversion (`MEASURED`): when any file
-there differs between that commit and the work tree, the figures are stale and this says
-which files changed. A header that names no commit (a run from before the header did) is
-stale too. Needs the repository's history (a clone, not an export).
+BENCHMARKS.md's header names the commit its `benchmark.sh all` run was made at and a fingerprint
+of the code it measured: the physics step, the node loop and message conversion (`MEASURED`),
+every source file there, path and bytes (`fingerprint`). When the work tree's fingerprint differs,
+the figures are stale, and this names the files that changed since the commit where the
+history holds it. The fingerprint needs no history, so a shallow clone or an export is checked
+as well as a full clone. A header with no fingerprint is judged by the commit alone (git diff);
+one with neither (a run from before the header did) is stale.
 
     bash scripts/benchmark.sh check
 """
 
 from __future__ import annotations
 
+import hashlib
 import re
 import subprocess
 import sys
@@ -36,6 +39,29 @@ MEASURED = (
     'src/hexa_dynamics/hexa_dynamics/ros', 'src/hexa_control/hexa_control/node/conversions.py',
 )
 HEADER = re.compile(r'Written by `bash scripts/benchmark.sh all` at ([0-9a-f]{7,40}) ')
+FINGERPRINT = re.compile(r'\(measured code ([0-9a-f]{16})\)')
+SOURCES = ('.py', '.c', '.h')  # what a watched folder holds of the code (not __pycache__, not build output)
+
+
+def measured_files(root: Path = ROOT) -> list[str]:
+    """Every watched source file, relative to root, sorted: the watched files, and each watched folder's sources."""
+    files = []
+    for path in MEASURED:
+        target = root / path
+        if target.is_dir():
+            files += [f.relative_to(root).as_posix() for f in target.rglob('*')
+                      if f.is_file() and f.suffix in SOURCES and '__pycache__' not in f.parts]
+        elif target.exists():
+            files.append(path)
+    return sorted(files)
+
+
+def fingerprint(root: Path = ROOT) -> str:
+    """The first 16 hex digits of a sha256 over every measured source file's path and bytes."""
+    digest = hashlib.sha256()
+    for name in measured_files(root):
+        digest.update(name.encode() + b'\0' + (root / name).read_bytes() + b'\0')
+    return digest.hexdigest()[:16]
 
 
 def stale(benchmarks: Path, root: Path = ROOT) -> list[str]:
@@ -52,11 +78,21 @@ def stale(benchmarks: Path, root: Path = ROOT) -> list[str]:
     gone = [p for p in MEASURED if not (root / p).exists()]
     if gone:  # a move must move the check with it, not leave a path it silently stops watching
         return [f'check_benchmarks.py watches {p}, which is gone: say where it went in MEASURED' for p in gone]
+    recorded = FINGERPRINT.search(header)
+    if recorded is not None and recorded.group(1) == fingerprint(root):
+        return []  # the very code the run measured, whatever history this clone holds
     diff = subprocess.run(['git', 'diff', '--name-only', commit, '--', *MEASURED], cwd=root, capture_output=True,
                           text=True, check=False)
     if diff.returncode != 0:
+        if recorded is not None:
+            return [f'the code {benchmarks.name} measured at {commit} (fingerprint {recorded.group(1)}) has changed '
+                    f'(now {fingerprint(root)}); this clone does not hold {commit} to say where']
         return [f'{benchmarks.name} was made at {commit}, which this clone does not hold: {diff.stderr.strip()}']
-    return [f'{name} changed since {benchmarks.name} was made at {commit}' for name in diff.stdout.split()]
+    changed = [f'{name} changed since {benchmarks.name} was made at {commit}' for name in diff.stdout.split()]
+    if recorded is not None and not changed:  # the same files at the commit, yet other bytes: untracked sources
+        return [f'the code {benchmarks.name} measured (fingerprint {recorded.group(1)}) differs from this tree\'s '
+                f'({fingerprint(root)}), though git sees no change since {commit}: files it does not track?']
+    return changed
 
 
 def main() -> int:

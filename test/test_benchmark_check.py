@@ -12,7 +12,7 @@ import pytest
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / 'scripts'))
 
-from check_benchmarks import MEASURED, stale  # noqa: E402
+from check_benchmarks import MEASURED, fingerprint, stale  # noqa: E402
 
 NODE = 'src/hexa_dynamics/hexa_dynamics/node/dynamics_node.py'
 
@@ -43,10 +43,11 @@ def history(tmp_path):
     return root, first, _git(root, 'rev-parse', '--short', 'HEAD')
 
 
-def _benchmarks(root, commit):
+def _benchmarks(root, commit, measured=None):
     path = root / 'BENCHMARKS.md'
-    path.write_text(f'# Benchmarks\n\nWritten by `bash scripts/benchmark.sh all` at {commit} on 2026-12-24: a CPU.\n'
-                    '\n## Targets\n\n```\nPASS: something\n```\n')
+    code = f' (measured code {measured})' if measured else ''
+    path.write_text(f'# Benchmarks\n\nWritten by `bash scripts/benchmark.sh all` at {commit}{code} on 2026-12-24: a '
+                    'CPU.\n\n## Targets\n\n```\nPASS: something\n```\n')
     return path
 
 
@@ -81,3 +82,36 @@ def test_a_watched_path_that_is_gone_is_named_not_skipped(history):
 
 def test_every_watched_path_exists_in_this_tree():
     assert [p for p in MEASURED if not (ROOT / p).exists()] == []
+
+
+def test_the_fingerprint_judges_a_clone_without_the_runs_commit(history):
+    """A shallow clone or an export holds no history: the fingerprint of the measured code still decides."""
+    root, _, _ = history
+    measured = fingerprint(root)
+    assert stale(_benchmarks(root, '0123456789abcdef', measured), root) == []
+    (root / NODE).write_text('three\n')
+    (reason,) = stale(_benchmarks(root, '0123456789abcdef', measured), root)
+    assert reason.startswith('the code BENCHMARKS.md measured at 0123456789abcdef (fingerprint ')
+    assert 'has changed' in reason and fingerprint(root) in reason
+
+
+def test_the_fingerprint_is_of_the_sources_only_and_names_the_changed_files_where_history_allows(history):
+    root, first, second = history
+    measured = fingerprint(root)
+    (root / NODE).parent.joinpath('__pycache__').mkdir()
+    (root / NODE).parent.joinpath('__pycache__', 'dynamics_node.cpython-311.pyc').write_bytes(b'\x00')
+    (root / NODE).parent.joinpath('notes.txt').write_text('not code\n')
+    assert fingerprint(root) == measured
+    assert stale(_benchmarks(root, second, measured), root) == []
+    # A run at the first commit measured other code: git names the file.
+    assert stale(_benchmarks(root, first, '0' * 16), root) == [
+        f'{NODE} changed since BENCHMARKS.md was made at {first}']
+    (root / NODE).parent.joinpath('extra.py').write_text('untracked\n')
+    (reason,) = stale(_benchmarks(root, second, measured), root)
+    assert 'files it does not track?' in reason
+
+
+def test_this_trees_benchmarks_name_the_code_they_measured():
+    """The committed BENCHMARKS.md carries the fingerprint check_benchmarks compares, from benchmark_all."""
+    header = (ROOT / 'BENCHMARKS.md').read_text().split('\n## ', 1)[0]
+    assert '(measured code ' in header
