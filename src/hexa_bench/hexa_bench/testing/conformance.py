@@ -98,8 +98,11 @@ def check_controller(namespace: str, domain_id: int, seconds: float = 3.0, *, st
         # The world node's settings, and the vehicle's frames prefixed as hexa_suite names them, one section each.
         params = folder / 'world.params.yaml'
         params.write_text(yaml.safe_dump({
+            # Paused until this probe has heard its /clock: a world that flew the whole check before this
+            # process had discovered it (a loaded machine, a controller quicker to match) was taken for one that
+            # never started.
             '/hexa_dynamics': {'ros__parameters': {'vehicles': [namespace], 'lockstep': True, 'end_time': seconds,
-                                                   'lockstep_warn_after': 1.0}},
+                                                   'lockstep_warn_after': 1.0, 'paused': True}},
             f'{namespace}/hexa_dynamics': {'ros__parameters': {'frame_prefix': f'{namespace.strip("/")}/'}}}))
         world = NodeProcess('hexa_dynamics', 'dynamics_node', domain_id, log_path=folder / 'world.log',
                             ros_args=['--params-file', str(params)])
@@ -111,6 +114,13 @@ def check_controller(namespace: str, domain_id: int, seconds: float = 3.0, *, st
         pose.header.frame_id = f'{namespace.strip("/")}/odom'
         pose.pose.position.z, pose.pose.orientation.w = 1.0, 1.0
         setpoint.publish(pose)
+        try:
+            resumed = probe.set_parameter('/hexa_dynamics', 'paused', False, timeout=wait)
+        except TimeoutError:
+            return Verdict(2, f'the world did not answer to resume within {wait:g} s (see {folder / "world.log"})')
+        if not resumed.successful:
+            return Verdict(2, f'the world would not resume: {resumed.reason} (see {folder / "world.log"})')
+        moved[0] = time.monotonic()  # the stall clock starts with the flight
         end_ns = round(seconds * 1e9)
 
         def now_ns() -> int:
