@@ -141,6 +141,35 @@ def test_a_second_signal_before_the_retry_still_stops_with_the_first(monkeypatch
     assert stop_signals.STOP.first == signal.SIGTERM and stop_signals.STOP.count == 2
 
 
+def test_a_stop_raised_at_a_safe_point_is_the_only_one_the_retry_of_its_signal_cannot_raise_again(monkeypatch):
+    """SIGINT inside the import machinery schedules its retry; the program meets a safe point first
+    (raise_if_stopped, as the suite's study does) and is handling that Interrupted when the retry lands: the
+    retry is noted, not raised into the handler (seen in the twelve-signals test: a traceback after the
+    one line 'interrupted by SIGINT')."""
+    from hexa_common.ros import stop_signals
+
+    importing = {}
+    exec(compile('import sys\nframe = sys._getframe()', '<frozen importlib._bootstrap>', 'exec'), importing)
+    monkeypatch.setattr(stop_signals, 'STOP', stop_signals.StopRequest())
+    monkeypatch.setattr(stop_signals, '_immediate', [True])
+    monkeypatch.setattr(stop_signals, '_raised', [False])
+    monkeypatch.setattr(stop_signals, '_retry', [0])
+    monkeypatch.setattr(stop_signals, '_arrivals', [-1, -1])  # no wakeup pipe: each handler notes its own signal
+    monkeypatch.setattr(stop_signals.os, 'kill', lambda pid, signum: None)  # the retry lands below, by hand
+    stop_signals._request_stop(signal.SIGINT, importing['frame'])
+    try:
+        stop_signals.raise_if_stopped()
+    except stop_signals.Interrupted as interrupted:
+        assert interrupted.signum == signal.SIGINT
+        try:
+            stop_signals._request_stop(signal.SIGINT, sys._getframe())  # the retry, while the stop is handled
+        except stop_signals.Interrupted:
+            raise AssertionError('the retry raised a second Interrupted into the handling of the first') from None
+    else:
+        raise AssertionError('the safe point did not stop')
+    assert stop_signals.STOP.first == signal.SIGINT and stop_signals.STOP.count == 1
+
+
 def test_two_signals_that_land_during_one_call_in_c_keep_their_order_of_arrival():
     """SIGTERM, then SIGINT 50 ms later, both while the main thread is inside one C call: Python then runs
     their handlers by signal number, SIGINT first; the wakeup fd tells the order they came in."""

@@ -171,8 +171,11 @@ def blocked_while_starting() -> Iterator[None]:
 
 
 def raise_if_stopped() -> None:
-    """Raise Interrupted for the first signal received, if one was; a safe point to stop at."""
+    """Raise Interrupted for the first signal received, if one was; a safe point to stop at. It counts as
+    the stop's one Interrupted: a handler that runs later (a second signal, or the retry of one that came
+    inside an import) only notes its signal, and cannot raise again while the command handles this one."""
     if STOP.first:
+        _raised[0] = True
         raise Interrupted(STOP.first)
 
 
