@@ -32,6 +32,7 @@ from hexa_common.core.vehicle import VehicleParameters
 from hexa_common.ros.conversions import command_to_msg, ns_from_time
 from hexa_common.ros.diagnostics import diagnostic_values
 from hexa_common.ros.domains import private_domain, ros_environment
+from hexa_common.ros.processes import stop_child
 
 TICKS = os.sysconf('SC_CLK_TCK')
 # How the nodes wait, per variant: the executor (HEXA_EXECUTOR) and the busy wait, s.
@@ -136,13 +137,8 @@ def stop_process(process: subprocess.Popen, grace: float = 5.0) -> None:
     """SIGTERM, and SIGKILL after `grace` s: a plain rclpy script's own signal handler can hang in
     shutdown (it did, once, in a ping-pong echo), and a benchmark must neither wait for ever nor
     leave it running."""
-    process.terminate()
-    try:
-        process.wait(timeout=grace)
-    except subprocess.TimeoutExpired:
+    if stop_child(process, signal.SIGTERM, grace) == -signal.SIGKILL:
         print(f'benchmark: pid {process.pid} ignored SIGTERM for {grace:g} s; killed', file=sys.stderr)
-        process.kill()
-        process.wait()
 
 
 def _sim_seconds(values: dict[str, str]) -> float:

@@ -16,6 +16,7 @@ from test_suite import _suite, _summary
 from hexa_bench.bringup.graph import vehicle_path
 from hexa_bench.testing.conformance import check_controller
 from hexa_common.ros.domains import ros_environment
+from hexa_common.ros.processes import stop_child
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / 'examples' / 'hexa_geometric_controller'
@@ -62,12 +63,7 @@ def _start(built_example, domain_id, tmp_path):
 
 
 def _stop(process):
-    process.send_signal(signal.SIGINT)
-    try:
-        process.wait(timeout=10)
-    except subprocess.TimeoutExpired:
-        process.kill()
-        process.wait()
+    stop_child(process, signal.SIGINT, grace=10.0)
 
 
 @pytest.mark.xdist_group('built_example')

@@ -87,21 +87,30 @@ def _alive(pid: int) -> bool:
         return False
 
 
+def _fresh_handler(monkeypatch, kill=lambda pid, signum: None):
+    """The handler's state as a command starts (immediate mode, nothing noted, raised or retried, no wakeup pipe:
+    each handler notes its own signal), with os.kill replaced by `kill`; a frame inside the import machinery."""
+    from hexa_common.ros import stop_signals
+
+    monkeypatch.setattr(stop_signals, 'STOP', stop_signals.StopRequest())
+    monkeypatch.setattr(stop_signals, '_immediate', [True])
+    monkeypatch.setattr(stop_signals, '_raised', [False])
+    monkeypatch.setattr(stop_signals, '_retry', [0])
+    monkeypatch.setattr(stop_signals, '_arrivals', [-1, -1])
+    monkeypatch.setattr(stop_signals.os, 'kill', kill)
+    importing = {}
+    exec(compile('import sys\nframe = sys._getframe()', '<frozen importlib._bootstrap>', 'exec'), importing)
+    return importing['frame']
+
+
 def test_a_signal_inside_the_import_machinery_is_raised_a_moment_later_not_lost(monkeypatch):
     """A handler that raises inside importlib's callbacks has its exception reported and dropped
     ('Exception ignored in ... _get_module_lock'); the handler sends it again instead."""
     from hexa_common.ros import stop_signals
 
-    importing = {}
-    exec(compile('import sys\nframe = sys._getframe()', '<frozen importlib._bootstrap>', 'exec'), importing)
     sent = []
-    monkeypatch.setattr(stop_signals, 'STOP', stop_signals.StopRequest())
-    monkeypatch.setattr(stop_signals, '_immediate', [True])
-    monkeypatch.setattr(stop_signals, '_raised', [False])
-    monkeypatch.setattr(stop_signals, '_retry', [0])
-    monkeypatch.setattr(stop_signals, '_arrivals', [-1, -1])  # no wakeup pipe: each handler notes its own signal
-    monkeypatch.setattr(stop_signals.os, 'kill', lambda pid, signum: sent.append((pid, signum)))
-    stop_signals._request_stop(signal.SIGINT, importing['frame'])  # no exception there
+    importing = _fresh_handler(monkeypatch, lambda pid, signum: sent.append((pid, signum)))
+    stop_signals._request_stop(signal.SIGINT, importing)  # no exception there
     deadline = time.monotonic() + 5.0
     while not sent and time.monotonic() < deadline:
         time.sleep(0.005)  # polling for the retry's thread
@@ -122,15 +131,8 @@ def test_a_second_signal_before_the_retry_still_stops_with_the_first(monkeypatch
     SIGTERM asked (143), the SIGINT is counted when the retry comes (seen in the twenty-signals test)."""
     from hexa_common.ros import stop_signals
 
-    importing = {}
-    exec(compile('import sys\nframe = sys._getframe()', '<frozen importlib._bootstrap>', 'exec'), importing)
-    monkeypatch.setattr(stop_signals, 'STOP', stop_signals.StopRequest())
-    monkeypatch.setattr(stop_signals, '_immediate', [True])
-    monkeypatch.setattr(stop_signals, '_raised', [False])
-    monkeypatch.setattr(stop_signals, '_retry', [0])
-    monkeypatch.setattr(stop_signals, '_arrivals', [-1, -1])  # no wakeup pipe: each handler notes its own signal
-    monkeypatch.setattr(stop_signals.os, 'kill', lambda pid, signum: None)  # the retry lands below, by hand
-    stop_signals._request_stop(signal.SIGTERM, importing['frame'])
+    importing = _fresh_handler(monkeypatch)  # the retry lands below, by hand
+    stop_signals._request_stop(signal.SIGTERM, importing)
     try:
         stop_signals._request_stop(signal.SIGINT, sys._getframe())  # the user's second signal comes first
     except stop_signals.Interrupted as interrupted:
@@ -148,15 +150,8 @@ def test_a_stop_raised_at_a_safe_point_is_the_only_one_the_retry_of_its_signal_c
     one line 'interrupted by SIGINT')."""
     from hexa_common.ros import stop_signals
 
-    importing = {}
-    exec(compile('import sys\nframe = sys._getframe()', '<frozen importlib._bootstrap>', 'exec'), importing)
-    monkeypatch.setattr(stop_signals, 'STOP', stop_signals.StopRequest())
-    monkeypatch.setattr(stop_signals, '_immediate', [True])
-    monkeypatch.setattr(stop_signals, '_raised', [False])
-    monkeypatch.setattr(stop_signals, '_retry', [0])
-    monkeypatch.setattr(stop_signals, '_arrivals', [-1, -1])  # no wakeup pipe: each handler notes its own signal
-    monkeypatch.setattr(stop_signals.os, 'kill', lambda pid, signum: None)  # the retry lands below, by hand
-    stop_signals._request_stop(signal.SIGINT, importing['frame'])
+    importing = _fresh_handler(monkeypatch)  # the retry lands below, by hand
+    stop_signals._request_stop(signal.SIGINT, importing)
     try:
         stop_signals.raise_if_stopped()
     except stop_signals.Interrupted as interrupted:

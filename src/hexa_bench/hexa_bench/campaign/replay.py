@@ -53,6 +53,7 @@ from hexa_common.core.frames import frame_convention
 from hexa_common.core.rotations import quaternion_angle_between
 from hexa_common.ros.cdr.stamped import serialized_odometry
 from hexa_common.ros.interface import ODOM
+from hexa_common.ros.processes import stop_child
 from hexa_common.ros.stop_signals import blocked_while_starting
 
 AGREEMENT_M = 1e-6  # m: the largest position difference a replay may show between the suite and the pure loop
@@ -167,12 +168,7 @@ def fly_suite(scenario_file: Path, output: Path) -> str:
         try:
             code = suite.wait()
         except BaseException:
-            suite.send_signal(signal.SIGINT)
-            try:
-                suite.wait(timeout=60.0)
-            except subprocess.TimeoutExpired:
-                suite.kill()
-                suite.wait()
+            stop_child(suite, signal.SIGINT, grace=60.0)  # the suite stops its nodes and closes its bag
             raise
     summary = output / 'summary.json'
     status = json.loads(summary.read_text()).get('status', '?') if summary.exists() else 'no summary'

@@ -9,9 +9,23 @@ skipped, never an error.
 from __future__ import annotations
 
 import os
+import signal
+import subprocess
 from pathlib import Path
 
 PROC = Path('/proc')
+
+
+def stop_child(process: subprocess.Popen, sig: int = signal.SIGINT, grace: float = 5.0) -> int:
+    """Send `sig` to a child this process started, wait up to `grace` s, then SIGKILL it: its exit status
+    (-SIGKILL when it had to be killed). Nothing waits for ever, and nothing is left running."""
+    if process.poll() is None:
+        process.send_signal(sig)
+    try:
+        return process.wait(timeout=grace)
+    except subprocess.TimeoutExpired:
+        process.kill()
+        return process.wait()
 
 
 def parent_of(pid: int) -> int | None:
