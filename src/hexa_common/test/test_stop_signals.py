@@ -165,6 +165,36 @@ def test_a_stop_raised_at_a_safe_point_is_the_only_one_the_retry_of_its_signal_c
     assert stop_signals.STOP.first == signal.SIGINT and stop_signals.STOP.count == 1
 
 
+def test_a_signal_inside_a_weakref_callback_or_a_del_is_raised_a_moment_later_not_lost(monkeypatch):
+    """The garbage collector runs weak dictionaries' callbacks and __del__ inside any line; an exception there
+    is reported ('Exception ignored in ... WeakKeyDictionary.__init__.<locals>.remove') and dropped, so the
+    handler sends the signal again instead, as inside an import."""
+    import weakref
+
+    from hexa_common.ros import stop_signals
+
+    for filename, name in ((weakref.__file__, 'remove'), ('anything.py', '__del__')):
+        sent = []
+        _fresh_handler(monkeypatch, lambda pid, signum, sent=sent: sent.append(signum))
+        where = {}
+        exec(compile(f'import sys\ndef {name}():\n    return sys._getframe()\nframe = {name}()', filename, 'exec'),
+             where)
+        try:
+            stop_signals._request_stop(signal.SIGTERM, where['frame'])  # no exception there
+        except stop_signals.Interrupted:
+            raise AssertionError(f'raised inside {name} of {filename}, where it would be dropped') from None
+        deadline = time.monotonic() + 5.0
+        while not sent and time.monotonic() < deadline:
+            time.sleep(0.005)  # polling for the retry's thread
+        assert sent == [signal.SIGTERM], filename
+        try:
+            stop_signals._request_stop(signal.SIGTERM, sys._getframe())  # the retry, outside it
+        except stop_signals.Interrupted as interrupted:
+            assert interrupted.signum == signal.SIGTERM
+        else:
+            raise AssertionError(f'the retried signal was not raised ({filename})')
+
+
 def test_two_signals_that_land_during_one_call_in_c_keep_their_order_of_arrival():
     """SIGTERM, then SIGINT 50 ms later, both while the main thread is inside one C call: Python then runs
     their handlers by signal number, SIGINT first; the wakeup fd tells the order they came in."""

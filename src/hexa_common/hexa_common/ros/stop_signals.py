@@ -28,6 +28,7 @@ import os
 import signal
 import sys
 import threading
+import weakref
 from collections.abc import Iterator
 from types import FrameType
 from typing import NoReturn
@@ -37,6 +38,7 @@ PARENT_GONE = signal.SIGHUP  # a node's stop signal when the process that starte
 _STARTING_BLOCKED = STOP_SIGNALS | {PARENT_GONE}
 _immediate = [False]  # raise from the handler itself
 _raised = [False]  # immediate: the first signal's Interrupted has been raised
+_WEAKREF_FILE = weakref.__file__  # where the weak dictionaries' callbacks run
 _retry = [0]  # the signal the handler sent again, to raise outside the import machinery; 0 = none pending
 _arrivals = [-1, -1]  # the wakeup pipe (read, write): signal numbers in the order they arrived; -1 = none
 _noting = [False]  # a handler is reading the arrivals: one nested in it returns at once (a flood nests deep)
@@ -115,9 +117,10 @@ def _request_stop(signum: int, frame: FrameType | None) -> None:
         _noting[0] = False
     if not _immediate[0] or _raised[0] or not STOP.first:
         return
-    if _in_import_machinery(frame):
+    if _in_import_machinery(frame) or _in_a_callback_python_only_reports(frame):
         # There an exception may land in a callback Python can only report ('Exception ignored in
-        # ... _get_module_lock'), and the stop would be lost: try again 20 ms later, elsewhere.
+        # ... _get_module_lock', '... WeakKeyDictionary.__init__.<locals>.remove'), and the stop would
+        # be lost: try again 20 ms later, elsewhere.
         if not _retry[0]:
             _retry[0] = STOP.first
             retry = threading.Timer(IMPORT_RETRY, os.kill, (os.getpid(), STOP.first))
@@ -126,6 +129,18 @@ def _request_stop(signum: int, frame: FrameType | None) -> None:
         return
     _raised[0] = True
     raise Interrupted(STOP.first)  # the first signal, whichever handler runs first
+
+
+def _in_a_callback_python_only_reports(frame: FrameType | None) -> bool:
+    """Whether frame runs in a callback whose exception Python reports and drops: a weakref callback (the
+    weak dictionaries' `remove`, `weakref.finalize`) or an object's `__del__`, which the garbage collector
+    may run inside any line (seen in the twelve-signals test: a SIGTERM lost in WeakKeyDictionary's remove)."""
+    while frame is not None:
+        code = frame.f_code
+        if code.co_name == '__del__' or code.co_filename == _WEAKREF_FILE:
+            return True
+        frame = frame.f_back
+    return False
 
 
 def _in_import_machinery(frame: FrameType | None) -> bool:
