@@ -126,12 +126,36 @@ def test_advance_stops_at_the_error_with_the_last_good_state():
 @pytest.mark.parametrize(('python', 'kernel'), PAIRS, ids=['quaternion', 'euler'])
 def test_landing_settles_on_the_ground_as_the_python_model(python, kernel):
     reference, compiled = python(), kernel()
-    a = b = reference.initial_state(position=(0.0, 0.0, -0.05), velocity=(0.5, 0.0, 1.0), rotor_speeds=[HOVER] * 6)
+    a = b = c = reference.initial_state(position=(0.0, 0.0, -0.05), velocity=(0.5, 0.0, 1.0),
+                                        rotor_speeds=[HOVER] * 6)
     for _ in range(100):
         a = reference.step(a, [0.8 * HOVER] * 6, DT)
+        c = compiled.step(c, [0.8 * HOVER] * 6, DT)  # its one-call path in the air, advance's once it lands
     b, taken, _ = compiled.advance(b, [0.8 * HOVER] * 6, DT, 100)
-    assert taken == 100 and a.on_ground and b.on_ground
+    assert taken == 100 and a.on_ground and b.on_ground and c.on_ground
     _assert_close(reference, compiled, a, b)
+    _assert_close(reference, compiled, a, c)
+
+
+def test_state_parts_are_the_flat_state_and_step_parts_leaves_a_failed_step_unkept():
+    model = CompiledQuaternionModel()
+    state = model.step(model.initial_state(position=(0.0, 0.0, -5.0), rotor_speeds=[HOVER] * 6), [1.1 * HOVER] * 6,
+                       DT)
+    work = model._work
+    # A copy of the doubles, no arithmetic: equal bit for bit on every machine.
+    assert model.from_flat(work[compiled.Y].tolist()) == state
+    assert compiled.state_parts(work, compiled.Y, 4) == (state.position, state.velocity, state.attitude,
+                                                         state.angular_velocity, state.rotor_speeds)
+    before = work[compiled.Y].copy()
+    work[compiled.U, :6] = math.nan
+    assert compiled.step_parts(compiled.QUATERNION, DT, model._constants, model._rotors, True, work) is None
+    np.testing.assert_array_equal(work[compiled.Y], before)
+    for arguments, message in (((work, compiled.WORK_ROWS, 4), 'row must be in'), ((work, compiled.Y, 5), '3 or 4'),
+                               ((work[:, :13].copy(), compiled.Y, 4), 'hold no state')):
+        with pytest.raises(ValueError, match=message):
+            compiled.state_parts(*arguments)
+    with pytest.raises(TypeError, match='takes 6 arguments'):
+        compiled.step_parts(compiled.QUATERNION, DT)
 
 
 def test_a_list_command_changed_in_place_is_read_again():

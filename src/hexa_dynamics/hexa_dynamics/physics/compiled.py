@@ -26,6 +26,8 @@ multiply-adds, so its results are the reference's IEEE results on every run.
     steps(kind, dt, count, constants, rotors, ground, work) -> (taken, status)
     scheduled_steps(kind, dt, count, base, gains, frequencies, phases, constants, rotors, work)
         -> (taken, status)
+    state_parts(work, row, attitude) -> (position, velocity, attitude, angular_velocity, rotor_speeds)
+    step_parts(kind, dt, constants, rotors, ground, work) -> state_parts(work, Y, ...) after one OK step, or None
 """
 
 from __future__ import annotations
@@ -54,6 +56,8 @@ from hexa_dynamics_rk4 import (  # noqa: F401 - re-exported: the kernels and the
     load_command,
     load_state,
     scheduled_steps,
+    state_parts,
+    step_parts,
     steps,
 )
 

@@ -28,6 +28,7 @@ from hexa_dynamics.physics.state import (
     GimbalLockError,
     NonFiniteStateError,
     VehicleState,
+    state_from_parts,
 )
 
 
@@ -68,13 +69,26 @@ class CompiledStep(MultirotorModel):
             compiled.load_state(state.position, state.velocity, state.attitude, state.angular_velocity,
                                 state.rotor_speeds, self._work)
 
-    def _kept(self, flat: list[float]) -> VehicleState:
-        self._loaded_state = state = self.from_flat(flat)
+    def _kept(self) -> VehicleState:
+        """The state in work[Y], remembered as the one loaded there. Built from the kernel's tuples
+        (`state_parts`): a third of a compiled step went to `tolist()` and `from_flat`'s slices."""
+        self._loaded_state = state = self._state_in_work()
         return state
+
+    def _state_in_work(self) -> VehicleState:
+        return state_from_parts(*compiled.state_parts(self._work, compiled.Y, self.attitude_size))
 
     def step(self, state: VehicleState, command: Sequence[float], dt: float,
              wind: Vector3 | None = None) -> VehicleState:
         """One RK4 step of dt seconds under a constant rotor speed command, in compiled code."""
+        # The usual step, in flight and OK, without `advance`'s loop: a user's `state = model.step(...)`
+        # loop pays for every call here. Any other end is `advance`'s (work[Y] still holds `state`).
+        self._load_air(wind)
+        self._load(state, command, dt)
+        parts = compiled.step_parts(self.kind, dt, self._constants, self._rotors, self.ground, self._work)
+        if parts is not None:
+            self._loaded_state = state = state_from_parts(*parts)
+            return state
         current, _, error = self.advance(state, command, dt, 1, wind)
         if error is not None:
             raise error
@@ -102,7 +116,7 @@ class CompiledStep(MultirotorModel):
             done, status = compiled.steps(self.kind, dt, steps - taken, self._constants, self._rotors, self.ground,
                                           self._work)
             if done:
-                current, taken = self._kept(self._work[compiled.Y].tolist()), taken + done
+                current, taken = self._kept(), taken + done
             if status == compiled.OK:
                 break
             self._loaded_state = None
@@ -130,7 +144,7 @@ class CompiledStep(MultirotorModel):
         self._load_air(None)
         taken, status = compiled.scheduled_steps(self.kind, dt, steps, *schedule, self._constants, self._rotors,
                                                  self._work)
-        last = self.from_flat(self._work[compiled.Y].tolist())
+        last = self._state_in_work()
         if status == compiled.OK:
             return last, taken, None
         n = self.rotor_count

@@ -238,11 +238,96 @@ fail:
     return NULL;
 }
 
+PyDoc_STRVAR(state_parts_doc, "state_parts(work, row, attitude) -> (position, velocity, attitude, angular_velocity, "
+             "rotor_speeds)\n--\n\n"
+             "work[row] in the flat layout, `attitude` coordinates wide (3 or 4), as the five tuples of a VehicleState:\n"
+             "what `from_flat(work[row].tolist())` makes, the same floats, without the list and its slices.");
+
+static PyObject *tuple_of(const double *values, Py_ssize_t count) {
+    PyObject *tuple = PyTuple_New(count);
+    for (Py_ssize_t i = 0; tuple && i < count; i++) {
+        PyObject *value = PyFloat_FromDouble(values[i]);
+        if (!value) {
+            Py_DECREF(tuple);
+            return NULL;
+        }
+        PyTuple_SET_ITEM(tuple, i, value);
+    }
+    return tuple;
+}
+
+/* The five tuples of the flat state y (size values, `attitude` of them attitude coordinates). */
+static PyObject *parts_of(const double *y, Py_ssize_t size, Py_ssize_t attitude) {
+    const Py_ssize_t at[] = {0, 3, 6, 6 + attitude, 9 + attitude, size};
+    PyObject *parts = PyTuple_New(5);
+    for (int part = 0; parts && part < 5; part++) {
+        PyObject *tuple = tuple_of(y + at[part], at[part + 1] - at[part]);
+        if (!tuple) Py_CLEAR(parts);
+        else PyTuple_SET_ITEM(parts, part, tuple);
+    }
+    return parts;
+}
+
+static int attitude_size(PyObject *obj, Py_ssize_t *attitude) {
+    *attitude = PyLong_AsSsize_t(obj);
+    if (*attitude == -1 && PyErr_Occurred()) return -1;
+    if (*attitude != 3 && *attitude != 4) {
+        PyErr_Format(PyExc_ValueError, "attitude must be 3 or 4 coordinates, got %zd", *attitude);
+        return -1;
+    }
+    return 0;
+}
+
+static PyObject *state_parts(PyObject *module, PyObject *const *args, Py_ssize_t nargs) {
+    (void)module;
+    if (arguments("state_parts", nargs, 3) < 0) return NULL;
+    Py_ssize_t attitude;
+    const Py_ssize_t row = PyLong_AsSsize_t(args[1]);
+    if ((row == -1 && PyErr_Occurred()) || attitude_size(args[2], &attitude) < 0) return NULL;
+    if (row < 0 || row >= WORK_ROWS) {
+        PyErr_Format(PyExc_ValueError, "row must be in [0, %d), got %zd", WORK_ROWS, row);
+        return NULL;
+    }
+    Buffers b = {.held = 0};
+    const double *work = doubles(&b, args[0], "work", 2, WORK_ROWS, -1, 0);
+    const Py_ssize_t size = work ? b.views[0].shape[1] : 0;
+    if (work && size < 9 + attitude + 1)
+        PyErr_Format(PyExc_ValueError, "work rows of %zd values hold no state with %zd attitude coordinates", size,
+                     attitude);
+    PyObject *parts = PyErr_Occurred() ? NULL : parts_of(work + row * size, size, attitude);
+    release(&b);
+    return parts;
+}
+
+PyDoc_STRVAR(step_parts_doc, "step_parts(kind, dt, constants, rotors, ground, work) -> parts or None\n--\n\n"
+             "One step as `steps` takes it; when it ends OK, the state after it as `state_parts(work, Y, attitude)`\n"
+             "gives it, else None (work[Y] still the state before). `model.step`'s usual case in one call.");
+
+static PyObject *step_parts(PyObject *module, PyObject *const *args, Py_ssize_t nargs) {
+    (void)module;
+    if (arguments("step_parts", nargs, 6) < 0) return NULL;
+    Buffers b = {.held = 0};
+    Vehicle v;
+    const int ground = vehicle_of(&b, args[0], args[2], args[3], args[5], &v) < 0 ? -1 : PyObject_IsTrue(args[4]);
+    const double dt = ground < 0 ? 0.0 : PyFloat_AsDouble(args[1]);
+    if (ground < 0 || (dt == -1.0 && PyErr_Occurred())) {
+        release(&b);
+        return NULL;
+    }
+    int status;
+    hexa_steps(&v, dt, 1, ground, &status);
+    PyObject *parts = status == OK ? parts_of(v.work + Y * v.size, v.size, v.size - 9 - v.rotors) : Py_NewRef(Py_None);
+    release(&b);
+    return parts;
+}
+
 static PyMethodDef methods[] = {
     {"load_state", (PyCFunction)(void (*)(void))load_state, METH_FASTCALL, load_state_doc},
     {"load_command", (PyCFunction)(void (*)(void))load_command, METH_FASTCALL, load_command_doc},
     {"steps", (PyCFunction)(void (*)(void))steps, METH_FASTCALL, steps_doc},
     {"scheduled_steps", (PyCFunction)(void (*)(void))scheduled_steps, METH_FASTCALL, scheduled_steps_doc},
+    {"state_parts", (PyCFunction)(void (*)(void))state_parts, METH_FASTCALL, state_parts_doc},
+    {"step_parts", (PyCFunction)(void (*)(void))step_parts, METH_FASTCALL, step_parts_doc},
     {NULL, NULL, 0, NULL},
 };
 
