@@ -9,10 +9,14 @@ flight, its real-time factor (the 8- and 16-vehicle worlds have a target: at lea
 memory of every process of the run (PSS, sampled every 0.5 s, the peak; RSS beside it; the count of
 processes it summed, hexa_suite and each node, is printed beside them),
 the share of every vehicle's states the bag holds, the worst settled RMS position error and
-the teardown time. N = 1 is the baseline of the same run; N = 8 and N = 16, the targets', are flown
-three times each and judged by their medians (#31: 16 vehicles at real time); N = 32 is flown once, for
-the curve. Timings are noisy: this is a
-benchmark, not a test.
+the teardown time. The real-time factor is the world's while it steps: sim time over wall time
+between hexa_suite's 2 Hz status lines from 1 s of sim time to the last before the end, as a
+simulator's real-time factor is read. The flight phase (from the last node launched, the world,
+to the bench holding the end) also pays for the world's start-up and discovery, about a second,
+and the end's reports: its sim time over its wall time is printed beside it. N = 1 is the
+baseline of the same run; N = 8 and N = 16, the targets', are flown three times each and judged
+by their medians (#31: 16 vehicles at real time); N = 32 is flown once, for the curve. Timings
+are noisy: this is a benchmark, not a test.
 
     bash scripts/benchmark.sh scale                     # print
     bash scripts/benchmark.sh scale --update BENCHMARKS.md   # and replace its section there
@@ -60,6 +64,32 @@ def memory_mb(pids: list[int]) -> tuple[float, float]:
     return pss / 1024, rss / 1024
 
 
+STATUS_TIME = re.compile(r't = +([0-9.]+) s')
+STEADY_FROM = 1.0  # s of sim time: the world has been stepping for a while
+
+
+def _follow(process: subprocess.Popen) -> tuple[str, list[tuple[float, float]]]:
+    """hexa_suite's output until it exits, and (wall, sim time) of each status line as it came."""
+    assert process.stdout is not None
+    pieces, status = [], []
+    while chunk := process.stdout.read1(4096):
+        now = time.monotonic()
+        text = chunk.decode(errors='replace')
+        pieces.append(text)
+        status += [(now, float(t)) for t in STATUS_TIME.findall(text)]
+    process.wait()
+    return ''.join(pieces), status
+
+
+def stepping_rtf(status: list[tuple[float, float]], duration: float) -> float:
+    """Sim time over wall time between the status lines from STEADY_FROM to the last before the end; NaN
+    when fewer than two lie there (a flight too short for a 2 Hz line to time it)."""
+    steady = [(wall, sim) for wall, sim in status if STEADY_FROM <= sim < duration - 1e-6]
+    if len(steady) < 2 or steady[-1][0] <= steady[0][0]:
+        return float('nan')
+    return (steady[-1][1] - steady[0][1]) / (steady[-1][0] - steady[0][0])
+
+
 def fly(vehicles: int, folder: Path) -> dict:
     """One run of waypoints with this many vehicles; its figures."""
     folder.mkdir(parents=True, exist_ok=True)
@@ -67,9 +97,9 @@ def fly(vehicles: int, folder: Path) -> dict:
     with private_domain() as domain:
         started = time.monotonic()
         process = subprocess.Popen([executable_path('hexa_bench', 'hexa_suite'), 'waypoints', '--vehicles',
-                                    str(vehicles), '--quiet', '--domain-id', str(domain), '--output', str(output)],
-                                   env=ros_environment(domain), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                                   text=True)
+                                    str(vehicles), '--no-figures', '--domain-id', str(domain), '--output',
+                                    str(output)],
+                                   env=ros_environment(domain), stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
         peak = [0.0, 0.0, 0]  # PSS, RSS, the processes they were summed over
 
         def sample() -> None:
@@ -82,7 +112,7 @@ def fly(vehicles: int, folder: Path) -> dict:
 
         sampler = threading.Thread(target=sample, daemon=True)
         sampler.start()
-        log, _ = process.communicate()
+        log, status = _follow(process)
         sampler.join()
         wall = time.monotonic() - started
     summary = json.loads((output / 'summary.json').read_text())
@@ -90,7 +120,8 @@ def fly(vehicles: int, folder: Path) -> dict:
             for name in r['recorded'] if r['published'].get(name)]
     timing = summary['timing_s']
     return {'vehicles': vehicles, 'exit': process.returncode, 'wall': wall, 'flight': timing['flight'],
-            'teardown': timing['teardown'], 'rtf': summary['duration_s'] / timing['flight'],
+            'teardown': timing['teardown'], 'rtf': stepping_rtf(status, summary['duration_s']),
+            'rtf_flight': summary['duration_s'] / timing['flight'],
             'pss': peak[0], 'rss': peak[1], 'processes': peak[2], 'kept_min': min(kept) if kept else 0.0,
             'rms_max': max(r['settled_rms_error_m'] for r in summary['vehicles'].values()),
             'problems': summary['problems'], 'log_tail': log[-600:]}
@@ -134,10 +165,11 @@ def physics_scale(periods: int = 250) -> list[str]:
 
 
 def report(runs: list[dict]) -> tuple[list[str], list[str]]:
-    lines = [f'{"N":>3} {"exit":>4} {"wall s":>7} {"flight s":>8} {"RTF":>6} {"PSS MB":>7} {"RSS MB":>7} '
-             f'{"states kept":>11} {"worst RMS m":>11} {"teardown s":>10} {"processes":>9}']
+    lines = [f'{"N":>3} {"exit":>4} {"wall s":>7} {"flight s":>8} {"flight RTF":>10} {"RTF":>6} {"PSS MB":>7} '
+             f'{"RSS MB":>7} {"states kept":>11} {"worst RMS m":>11} {"teardown s":>10} {"processes":>9}']
     for r in runs:
-        lines.append(f'{r["vehicles"]:3d} {r["exit"]:4d} {r["wall"]:7.1f} {r["flight"]:8.1f} {r["rtf"]:5.2f}x '
+        lines.append(f'{r["vehicles"]:3d} {r["exit"]:4d} {r["wall"]:7.1f} {r["flight"]:8.1f} '
+                     f'{r["rtf_flight"]:9.2f}x {r["rtf"]:5.2f}x '
                      f'{r["pss"]:7.0f} {r["rss"]:7.0f} {100 * r["kept_min"]:10.1f}% {r["rms_max"]:11.4f} '
                      f'{r["teardown"]:10.1f} {r["processes"]:9d}')
         lines += [f'    FAILED: {p}' for p in r['problems']]
@@ -147,9 +179,11 @@ def report(runs: list[dict]) -> tuple[list[str], list[str]]:
         targeted = [r['rtf'] for r in runs if r['vehicles'] == target]
         if targeted:
             median = statistics.median(targeted)
+            flight = statistics.median(r['rtf_flight'] for r in runs if r['vehicles'] == target)
             verdicts.append(f'{"PASS" if median >= 1.0 else "FAIL"}: the world of {target} vehicles, lockstep with '
-                            f'the bench recording: real-time factor {median:.2f}x, the median of {len(targeted)} runs '
-                            f'({min(targeted):.2f}-{max(targeted):.2f}x; target >= 1x; same run, N = 1: '
+                            f'the bench recording: real-time factor {median:.2f}x while it steps, the median of '
+                            f'{len(targeted)} runs ({min(targeted):.2f}-{max(targeted):.2f}x; target >= 1x; its '
+                            f'flight phase, start-up and end included: {flight:.2f}x; same run, N = 1: '
                             f'{by_n[1]["rtf"] if 1 in by_n else float("nan"):.2f}x)')
     for n in sorted({*TARGET_NS, *(n for n in by_n if n > max(TARGET_NS))}):
         flown = [r for r in runs if r['vehicles'] == n]
@@ -212,7 +246,11 @@ def main() -> int:
                       'physics alone, in one process, hovering vehicles:', '', '```', *physics, '```', '',
                       '`hexa_suite waypoints --vehicles N` in lockstep (22 s of sim time): one dynamics world, '
                       'one bench, and the controllers (a controller_node for N = 1, one controller_host with a '
-                      'node per vehicle from N = 2). Memory is the peak total over every process of the run.', '',
+                      'node per vehicle from N = 2). RTF is the world\'s real-time factor while it steps (sim '
+                      'time over wall time between hexa_suite\'s status lines from 1 s of sim time to the last '
+                      'before the end); flight RTF is the whole flight phase\'s, which also pays for the world\'s '
+                      'start-up and discovery and the end\'s reports. Memory is the peak total over every process '
+                      'of the run.', '',
                       '```', *lines, *verdicts, '```'])
     print(body)
     if args.update:
