@@ -11,8 +11,16 @@ machine can close one loop faster.
 
 The loop: `hexa_suite waypoints` with one vehicle, as a user runs it (world, controller and
 the bench recording every state; `benchmark_scale.fly`). Its period is 4 ms of sim time over
-its real-time factor. Both are timed in alternating blocks, so both see the same machine, and
+its real-time factor while the world steps (the flight phase's, printed beside it, also pays for
+the world's start-up and the end's reports). Both are timed in alternating blocks, so both see the same machine, and
 judged by their medians against #31's target: at most 1.5x the floor.
+
+Why the two differ, in CPU: the ping side reads its own process's CPU time (every thread) over
+its timed round trips, and the echo does the same work mirrored (one take, one publish), so a
+round trip of the floor costs about twice that. The loop's CPU per period, every process and
+thread of the flight, comes from one more flight read from /proc (`benchmark_where.where`). On
+C cores a period cannot be shorter than its CPU over C: that bound, against the floor, says how
+much of the gap is work rather than waiting.
 
     bash scripts/benchmark.sh floor                          # print
     bash scripts/benchmark.sh floor --update BENCHMARKS.md   # and replace its section there
@@ -33,6 +41,7 @@ from pathlib import Path
 from benchmark_node import stop_process
 from benchmark_scale import fly, head_commit, publish
 from benchmark_tracking import cpu_model
+from benchmark_where import PERIODS_PER_SIM_SECOND, where
 
 from hexa_bench.bringup.graph import lockstep_busy_wait
 from hexa_common.ros.domains import private_domain, ros_environment
@@ -110,8 +119,10 @@ def ping(busy_wait: float, count: int) -> None:
         if time.monotonic() > deadline:
             raise SystemExit('benchmark_floor: the echo never matched')
         executor.spin_once(timeout_sec=0.05)
-    samples = []
+    samples, cpu_start = [], 0.0
     for n in range(count + 50):  # the first 50 warm the caches and the discovery up
+        if n == 50:
+            cpu_start = time.process_time()  # this process, every thread: the node's and Fast DDS's
         STAMP.pack_into(odometry, 4, 0, n)
         sent = time.perf_counter()
         publisher.publish(bytes(odometry))
@@ -121,12 +132,13 @@ def ping(busy_wait: float, count: int) -> None:
                 raise SystemExit(f'benchmark_floor: no answer to ping {n} in 5 s')
         if n >= 50:
             samples.append((time.perf_counter() - sent) * 1e6)
-    print(' '.join(f'{s:.1f}' for s in samples), flush=True)
+    cpu_us = (time.process_time() - cpu_start) / count * 1e6
+    print(f'{cpu_us:.2f}', ' '.join(f'{s:.1f}' for s in samples), flush=True)
     rclpy.shutdown()
 
 
-def floor(busy_wait: float, count: int) -> float:
-    """The median round trip of the raw ping-pong, µs."""
+def floor(busy_wait: float, count: int) -> tuple[float, float]:
+    """The median round trip of the raw ping-pong and the ping process's CPU per round trip, µs."""
     script = [sys.executable, __file__, '--busy-wait', str(busy_wait)]
     with private_domain() as domain:
         environment = ros_environment(domain)
@@ -139,7 +151,8 @@ def floor(busy_wait: float, count: int) -> float:
             stop_process(responder)
     if result.returncode != 0:
         raise SystemExit(result.stderr.strip() or 'benchmark_floor: the ping failed')
-    return statistics.median(float(s) for s in result.stdout.split())
+    cpu_us, *round_trips = (float(s) for s in result.stdout.split())
+    return statistics.median(round_trips), cpu_us
 
 
 def main() -> int:
@@ -157,21 +170,32 @@ def main() -> int:
         ping(args.busy_wait, args.count)
         return 0
     busy_wait = lockstep_busy_wait(True, SUITE_NODES)
-    floors, periods, rtfs = [], [], []
+    floors, floor_cpus, periods, rtfs, flight_rtfs = [], [], [], [], []
     with tempfile.TemporaryDirectory() as folder:
         for block in range(args.blocks):
-            floors.append(floor(busy_wait, args.count))
+            round_trip, ping_cpu = floor(busy_wait, args.count)
+            floors.append(round_trip)
+            floor_cpus.append(2.0 * ping_cpu)
             run = fly(1, Path(folder) / f'block{block}')
             if run['exit'] != 0 or run['problems']:
                 raise SystemExit(f'benchmark_floor: the flight failed (exit {run["exit"]}): {run["problems"]}\n'
                                  f'{run["log_tail"]}')
             rtfs.append(run['rtf'])
+            flight_rtfs.append(run['rtf_flight'])
             periods.append(4000.0 / run['rtf'])
             print(f'block {block + 1}: floor {floors[-1]:.0f} µs, one vehicle {periods[-1]:.0f} µs per period',
                   file=sys.stderr, flush=True)
+        loop_cpu = where(1, Path(folder) / 'cpu', 8.0)
     floor_us, period_us = statistics.median(floors), statistics.median(periods)
     ratio = period_us / floor_us
     commit = head_commit()
+    cores = os.cpu_count() or 1
+    floor_cpu_us = statistics.median(floor_cpus)
+    by_role: dict[str, float] = {}
+    for (role, _), ms in loop_cpu['ms'].items():
+        by_role[role] = by_role.get(role, 0.0) + 1000.0 * ms / PERIODS_PER_SIM_SECOND
+    loop_cpu_us = sum(by_role.values())
+    bound_us = loop_cpu_us / cores
     lines = [
         f'Written by `bash scripts/benchmark.sh floor` at {commit} on {time.strftime("%Y-%m-%d")}, '
         f'{cpu_model()}, {os.cpu_count()} CPUs; {args.blocks} alternating blocks.',
@@ -180,8 +204,19 @@ def main() -> int:
         f'{os.cpu_count()} cores), {args.count} round trips a block:',
         f'  median {floor_us:.0f} µs (block medians {", ".join(f"{f:.0f}" for f in floors)})',
         'The loop: hexa_suite waypoints, one vehicle, lockstep, the bench recording every state:',
-        f'  {period_us:.0f} µs per 4 ms period, real-time factor {statistics.median(rtfs):.2f}x '
-        f'(block periods {", ".join(f"{p:.0f}" for p in periods)} µs)',
+        f'  {period_us:.0f} µs per 4 ms period, real-time factor {statistics.median(rtfs):.2f}x while the world '
+        f'steps (block periods {", ".join(f"{p:.0f}" for p in periods)} µs; the whole flight phase, start-up and '
+        f'end included: {statistics.median(flight_rtfs):.2f}x)',
+        'CPU, every process and thread:',
+        f'  the floor {floor_cpu_us:.0f} µs a round trip (the ping process {floor_cpu_us / 2:.0f}, the echo the '
+        'same work mirrored)',
+        f'  the loop {loop_cpu_us:.0f} µs a period ('
+        + ', '.join(f'{role} {us:.0f}' for role, us in sorted(by_role.items(), key=lambda item: -item[1]))
+        + f'; one more flight, real-time factor {loop_cpu["rtf"]:.2f}x), {loop_cpu_us / floor_cpu_us:.1f}x the '
+        'floor\'s work',
+        f'  so on {cores} cores no period of this loop is shorter than {bound_us:.0f} µs, {bound_us / floor_us:.1f}x '
+        'the floor\'s round trip' + (f': the loop\'s work alone is more than {TARGET:g} floors, waiting aside'
+                                     if bound_us > TARGET * floor_us else ''),
         f'{"PASS" if ratio <= TARGET else "FAIL"}: the one-vehicle lockstep period is {ratio:.2f}x the floor '
         f'({period_us:.0f} vs {floor_us:.0f} µs; target <= {TARGET:g}x)',
     ]
