@@ -68,6 +68,14 @@ def run_script(name: str, *args: str) -> tuple[str, list[str]]:
     result = subprocess.run([sys.executable, str(SCRIPTS / name), *args], capture_output=True, text=True,
                             check=False)
     verdicts = [line for line in result.stdout.splitlines() if line.startswith(('PASS', 'FAIL'))]
+    if result.returncode != 0 and (not verdicts or 'Traceback' in result.stderr):
+        # It stopped short (a FAIL alone exits 1 too, with its verdicts): what it would have written is not in
+        # BENCHMARKS.md, and an UPDATING script's section there is still the last run's. Say so, in Targets.
+        last = (result.stderr.strip().splitlines() or ['no output'])[-1][:200]
+        print(f'benchmark_all: {name} did not finish (exit {result.returncode}):\n{result.stderr[-4000:]}',
+              file=sys.stderr, flush=True)
+        verdicts.append(f'FAIL: {name} did not finish (exit {result.returncode}: {last}); its section is not from '
+                        'this run')
     return result.stdout.strip(), verdicts
 
 

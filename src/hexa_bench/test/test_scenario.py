@@ -5,7 +5,7 @@ import math
 
 import pytest
 
-from hexa_bench.bringup.scenario import ScenarioError, load
+from hexa_bench.bringup.scenario import MAX_VEHICLES, ScenarioError, load
 
 GOOD = 'duration: 5.0\nmode: position\nsetpoints:\n  - {t: 0.0, position: [0.0, 0.0, 1.0]}\n'
 
@@ -119,6 +119,13 @@ def test_a_list_of_vehicle_files_flies_one_vehicle_each(tmp_path):
     assert single.vehicle_count(None) == 1 and single.vehicle_count(4) == 4 and single.vehicle_file(3) == 'firefly.yaml'
     path.write_text(GOOD + 'vehicle: []\n')
     with pytest.raises(ScenarioError, match='or a list of them'):
+        load(path)
+    for absurd in (0, MAX_VEHICLES + 1, 10**9):
+        with pytest.raises(ScenarioError, match=f'--vehicles must be between 1 and {MAX_VEHICLES}, got {absurd}'):
+            single.vehicle_count(absurd)
+    assert single.vehicle_count(MAX_VEHICLES) == MAX_VEHICLES
+    path.write_text(GOOD + f'vehicle: [{", ".join(["firefly.yaml"] * (MAX_VEHICLES + 1))}]\n')
+    with pytest.raises(ScenarioError, match=f'lists {MAX_VEHICLES + 1} vehicle files; a run flies {MAX_VEHICLES}'):
         load(path)
 
 

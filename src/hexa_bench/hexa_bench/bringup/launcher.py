@@ -170,8 +170,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         if not args.scenario:
             raise ScenarioError('name a scenario (hexa_suite --list shows the installed ones)')
-        if args.vehicles is not None and not 1 <= args.vehicles <= 20:
-            raise ScenarioError(f'--vehicles must be between 1 and 20, got {args.vehicles}')
         requested_domain = _requested_domain(args.domain_id)
         scenario = load(resolve(args.scenario))
         if args.controller:

@@ -40,6 +40,11 @@ from hexa_bench.bringup.values import number, vector
 from hexa_bench.bringup.wind import parse_wind
 
 MAX_OFFSET = 1e4  # m: setpoint positions and altitudes, relative to the start
+# Vehicles in one run at most: BENCHMARKS.md flies 32 in one world (its scale curve), and 64 flew
+# waypoints once here (22 s of sim time in 126 s, every state recorded). The limit refuses an absurd
+# count (each vehicle costs ~8 MB and a share of the cores) with a clear error, not a graph that
+# cannot start.
+MAX_VEHICLES = 64
 # The study's settings: (smallest, largest, type)
 STUDY_RANGES = {'max_n': (100.0, 1e7, float), 'repeats': (1, 50, int), 'count': (2, 50, int)}
 KEYS = {'description', 'duration', 'mode', 'euler_shadow', 'expect_euler_halt', 'study', 'setpoints', 'vehicle',
@@ -99,6 +104,8 @@ class Scenario:
 
     def vehicle_count(self, asked: int | None) -> int:
         """How many vehicles to fly: `asked` (--vehicles), which a list of files must agree with."""
+        if asked is not None and not 1 <= asked <= MAX_VEHICLES:
+            raise ScenarioError(f'--vehicles must be between 1 and {MAX_VEHICLES}, got {asked}')
         if len(self.vehicles) > 1 and asked not in (None, len(self.vehicles)):
             raise ScenarioError(f'{self.name}: vehicle lists {len(self.vehicles)} vehicle files, one per vehicle, '
                                 f'so it flies {len(self.vehicles)} vehicles, not --vehicles {asked}')
@@ -165,6 +172,8 @@ def load(path: Path) -> Scenario:
     if not all(isinstance(name, str) and VEHICLE_FILE.fullmatch(name) for name in vehicles):
         raise fail('vehicle', f"vehicle must be a file name of hexa_common's config, such as 'firefly.yaml', "
                               f'or a list of them, one per vehicle; got {vehicle!r}')
+    if len(vehicles) > MAX_VEHICLES:
+        raise fail('vehicle', f'vehicle lists {len(vehicles)} vehicle files; a run flies {MAX_VEHICLES} at most')
 
     def fault_error(index: int, message: str) -> ScenarioError:
         return fail(f'faults.{index}' if index >= 0 else 'faults', message)
