@@ -53,7 +53,7 @@ if way == 'streamed':
 else:  # what the summary did at 39f2c2f: every odometry deserialised and held, a set of every stamp
     from rosbags.highlevel import AnyReader
     from hexa_bench.recording.recorder import TYPESTORE, recording_parts
-    from hexa_common.ros.conversions import serialized_stamp_ns
+    from hexa_common.ros.cdr.layout import serialized_stamp_ns
     counts, odometry = {}, {}
     with AnyReader(recording_parts(output / 'recording' / 'bag'), default_typestore=TYPESTORE) as reader:
         for connection, _time, data in reader.messages():
