@@ -48,3 +48,20 @@ def test_a_vehicle_whose_states_stop_early_is_marked_where_they_stop():
                for axis in marked.axes)
     whole = divergence_figure(rows, ['/hexa1', '/hexa1_euler'], 0.396)
     assert len(whole.axes[0].texts) == 0 and len(whole.axes[0].get_lines()) == 1
+
+
+def test_a_long_divergence_file_is_drawn_from_a_bounded_copy_that_keeps_its_last_state(tmp_path, monkeypatch):
+    from hexa_bench.recording import divergence
+    from hexa_bench.thinning import MAX_POINTS
+
+    with (tmp_path / 'divergence.csv').open('w') as stream:
+        stream.write('vehicle,stamp_s,position_m,attitude_rad\n')
+        for k in range(50_000):  # 200 s at 250 Hz
+            stream.write(f'/b,{0.004 * k:.3f},{1e-6 * k},0.0\n')
+    drawn = {}
+    monkeypatch.setattr(divergence, 'divergence_figure', lambda rows, vehicles, end: drawn.setdefault('rows', rows))
+    monkeypatch.setattr(divergence, '_save', lambda figure, path: None)
+    divergence.draw_divergence(tmp_path, ['/a', '/b'], 200.0)
+    rows = drawn['rows']
+    assert len(rows) <= 2 * MAX_POINTS + 1 and rows[0] == ('/b', 0.0, 0.0, 0.0)
+    assert rows[-1] == ('/b', 199.996, 1e-6 * 49_999, 0.0)

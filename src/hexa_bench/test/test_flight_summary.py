@@ -142,7 +142,7 @@ def test_a_stamp_written_behind_a_later_one_is_named_not_miscounted(tmp_path):
 
 
 def test_the_flight_figure_keeps_a_bounded_evenly_spaced_track_and_its_end():
-    from hexa_bench.bringup.flight_figure import Thinned
+    from hexa_bench.thinning import Thinned
 
     thinned = Thinned(limit=10)
     for k in range(1000):

@@ -12,6 +12,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from hexa_bench.thinning import Thinned
 from hexa_common.core.rotations import Quaternion, Vector3, quaternion_angle_between
 
 PoseSample = tuple[int, Vector3, Quaternion]
@@ -62,9 +63,14 @@ def write_divergence(folder: Path, poses: Mapping[str, Sequence[PoseSample]], ve
 def draw_divergence(folder: Path, vehicles: Sequence[str], reference_end_s: float) -> Path:
     """divergence.png from the divergence.csv in folder: what the bench draws when it stops, drawn later
     by a process that has matplotlib loaded anyway (hexa_suite, for its report)."""
+    # Read a row at a time, each vehicle's thinned: the file grows with vehicles x flight length, and held
+    # whole it was most of hexa_suite's memory at the end of a long flight of many vehicles.
+    kept: dict[str, Thinned] = {}
     with (folder / 'divergence.csv').open(newline='') as stream:
-        rows = [(row['vehicle'], float(row['stamp_s']), float(row['position_m']), float(row['attitude_rad']))
-                for row in csv.DictReader(stream)]
+        for row in csv.DictReader(stream):
+            kept.setdefault(row['vehicle'], Thinned()).add(
+                (float(row['stamp_s']), float(row['position_m']), float(row['attitude_rad'])))
+    rows = [(vehicle, *point) for vehicle, points in kept.items() for point in points.points]
     _save(divergence_figure(rows, vehicles, reference_end_s), folder / 'divergence.png')
     return folder / 'divergence.png'
 
