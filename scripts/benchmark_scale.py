@@ -242,8 +242,9 @@ def main() -> int:
                 runs.append(fly(n, Path(folder) / f'run{repeat}'))
                 print(f'N = {n}: done in {runs[-1]["wall"]:.1f} s', file=sys.stderr, flush=True)
     lines, verdicts = report(runs)
-    body = '\n'.join([f'Written by `bash scripts/benchmark.sh scale` on {time.strftime("%Y-%m-%d")}. The world\'s '
-                      'physics alone, in one process, hovering vehicles:', '', '```', *physics, '```', '',
+    body = '\n'.join([f'Written by `bash scripts/benchmark.sh scale` at {head_commit()} on '
+                      f'{time.strftime("%Y-%m-%d")}. The world\'s physics alone, in one process, hovering vehicles:',
+                      '', '```', *physics, '```', '',
                       '`hexa_suite waypoints --vehicles N` in lockstep (22 s of sim time): one dynamics world, '
                       'one bench, and the controllers (a controller_node for N = 1, one controller_host with a '
                       'node per vehicle from N = 2). RTF is the world\'s real-time factor while it steps (sim '
