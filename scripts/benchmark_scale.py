@@ -71,12 +71,14 @@ STEADY_FROM = 1.0  # s of sim time: the world has been stepping for a while
 def _follow(process: subprocess.Popen) -> tuple[str, list[tuple[float, float]]]:
     """hexa_suite's output until it exits, and (wall, sim time) of each status line as it came."""
     assert process.stdout is not None
-    pieces, status = [], []
+    pieces, status, carry = [], [], ''
     while chunk := process.stdout.read1(4096):
         now = time.monotonic()
         text = chunk.decode(errors='replace')
         pieces.append(text)
-        status += [(now, float(t)) for t in STATUS_TIME.findall(text)]
+        found = list(STATUS_TIME.finditer(carry + text))  # a line cut between two reads is read whole
+        status += [(now, float(match.group(1))) for match in found]
+        carry = (carry + text)[found[-1].end():] if found else (carry + text)[-200:]
     process.wait()
     return ''.join(pieces), status
 

@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import re
 import subprocess
 import sys
 import tempfile
@@ -26,7 +25,7 @@ import time
 from collections import defaultdict
 from pathlib import Path
 
-from benchmark_scale import head_commit, publish
+from benchmark_scale import STATUS_TIME, head_commit, publish
 from benchmark_tracking import cpu_model
 
 from hexa_bench.bringup.processes import executable_path
@@ -37,7 +36,6 @@ SECTION = '## Where the time goes (`benchmark.sh where`)'
 TICK = os.sysconf('SC_CLK_TCK')  # /proc's CPU time unit, per second
 PERIODS_PER_SIM_SECOND = 250  # the default control and publish rate
 WINDOW_START, WINDOW_END = 2.0, 16.0  # s of waypoints' 22 s of sim time: past take-off, before the end
-STATUS_TIME = re.compile(r't = +([0-9.]+) s')
 ROLES = (('dynamics_node', 'world'), ('controller_host', 'controllers'), ('controller_node', 'controllers'),
          ('bench_node', 'bench'), ('hexa_suite', 'hexa_suite'))
 
