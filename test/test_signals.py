@@ -2,6 +2,7 @@
 traceback, the domain stays locked until the nodes are gone, and the bag opens as it is."""
 
 import contextlib
+import json
 import os
 import random
 import signal
@@ -224,3 +225,79 @@ def test_a_bench_killed_at_random_moments_leaves_a_bag_that_opens_with_every_old
         assert stamps[-1] >= older, f'seed {seed}, kill {attempt}: lost states older than 1 s'
         print(f'kill {attempt}: the bag holds {len(stamps)} states; the newest heard 1 s before the kill was '
               f'{older / 1e9:.3f} s, the bag reaches {stamps[-1] / 1e9:.3f} s')
+
+
+# A script that starts hexa_suite with its output piped to itself (or to a file, as nohup does), says the
+# suite's PID, and waits.
+_SCRIPT = '''
+import subprocess, sys
+log = open(sys.argv[1], 'w') if sys.argv[1] != '-' else subprocess.PIPE
+suite = subprocess.Popen(sys.argv[2:], stdout=log, stderr=log)
+print(suite.pid, flush=True)
+suite.wait()
+'''
+SHORT = '''description: a short flight, whose parent dies in it
+duration: 3.0
+mode: position
+setpoints:
+  - {t: 0.0, position: [0.0, 0.0, 1.0]}
+'''
+
+
+def _suite_of_a_killed_script(tmp_path, domain_id, environment, log='-'):
+    """A script starts hexa_suite on SHORT, and is killed with -9 once the flight has flown 1 s: the suite's
+    PID, results folder and the newest odometry stamp heard before the kill (ns)."""
+    scenario = tmp_path / 'short.yaml'
+    scenario.write_text(SHORT)
+    output = tmp_path / f'run-{len(environment)}'
+    script = subprocess.Popen([sys.executable, '-c', _SCRIPT, str(log), SUITE, str(scenario), '--domain-id',
+                               str(domain_id), '--no-figures', '--output', str(output)],
+                              env=ros_environment(domain_id) | environment, stdout=subprocess.PIPE, text=True)
+    suite = int(script.stdout.readline())
+    from nav_msgs.msg import Odometry
+
+    probe = RosProbe(domain_id, 'parent_kill_watch')
+    heard = []
+    probe.subscribe('/hexa1/odom', Odometry, qos=10, callback=lambda msg: heard.append(ns_from_time(msg.header.stamp)))
+    try:
+        probe.spin_until(lambda: heard and heard[-1] >= 10**9, 60.0, '1 s of flight')
+    finally:
+        probe.close()
+    script.kill()
+    script.wait(timeout=10)
+    return suite, output, heard[-1]
+
+
+def _running(pid):
+    try:
+        return b'State:\tZ' not in open(f'/proc/{pid}/status', 'rb').read()
+    except FileNotFoundError:
+        return False
+
+
+def test_a_script_killed_with_sigkill_takes_the_suite_and_its_nodes_with_it(tmp_path, test_domain):
+    with test_domain() as domain_id:
+        suite, output, newest = _suite_of_a_killed_script(tmp_path, domain_id, {})
+        deadline = time.monotonic() + 10.0  # the suite stops its nodes as on SIGTERM, then closes
+        while _running(suite) and time.monotonic() < deadline:
+            time.sleep(0.05)  # polling /proc
+        assert not _running(suite), 'hexa_suite outlived the script that started it by 10 s'
+        assert _gone(domain_id) == []
+    logs = [path.read_text(errors='replace') for path in (output / 'logs').glob('*.log')]
+    assert len(logs) == 3 and not _tracebacks(*logs), _tracebacks(*logs)
+    stamps = sorted({m.header.stamp.sec * 10**9 + m.header.stamp.nanosec
+                     for topic, _t, m in read_recording(output / 'recording' / 'bag') if topic == '/hexa1/odom'})
+    assert stamps == [k * 4_000_000 for k in range(len(stamps))] and stamps[-1] >= newest  # whole up to the kill
+    assert not (output / 'summary.json').exists()  # stopped, not flown to its end
+
+
+def test_a_detached_suite_flies_on_when_its_script_is_killed(tmp_path, test_domain):
+    with test_domain() as domain_id:
+        suite, output, _ = _suite_of_a_killed_script(tmp_path, domain_id, {'HEXA_DETACH': '1'},
+                                                     log=tmp_path / 'suite.log')
+        deadline = time.monotonic() + 120.0
+        while _running(suite) and time.monotonic() < deadline:
+            time.sleep(0.1)  # polling /proc
+        assert not _running(suite) and _gone(domain_id) == []
+    summary = json.loads((output / 'summary.json').read_text())
+    assert summary['status'] == 'ok', summary

@@ -1,27 +1,54 @@
 """Console-script entries of hexa_bench, each catching SIGINT and SIGTERM from its first instruction.
 
-`bench_node` stops at a callback boundary, like every node (`stop_signals.launch`). The two
-commands, `hexa_suite` and `bench_study`, end on the first signal with one line and status
+`bench_node` stops at a callback boundary, like every node (`stop_signals.launch`). The
+commands, `hexa_suite`, `hexa_campaign` and `bench_study`, end on the first signal with one line and status
 128 + the signal (130 for SIGINT, 143 for SIGTERM), never a traceback, after stopping
 whatever they started (see `stop_signals` for where the signal becomes `Interrupted`). An
 error of the program itself ends it with one line and status 1; `HEXA_TRACEBACK=1` shows the
 traceback instead.
 Both signals are caught even when the parent shell ignores SIGINT (a script's `hexa_suite &`).
+A command whose parent dies (a script killed with -9) stops as on SIGTERM, unless HEXA_DETACH=1
+(`parent_watch`); its output then goes to /dev/null where the parent was its only reader.
 """
 
 from __future__ import annotations
 
 import importlib
 import os
+import select
 import signal
 import sys
 
+from hexa_common.ros.parent_watch import followed_parent, watch_parent
 from hexa_common.ros.stop_signals import STOP, Interrupted, catch_stop_signals, ignore_stop_signals, launch
+
+_orphaned = [0]  # the PID of the parent whose death stopped the command; 0 = none died
+
+
+def _readerless_outputs_to_devnull() -> None:
+    """stdout and stderr that were pipes to the dead parent alone: to /dev/null, so that the stop's own
+    lines do not fail with BrokenPipeError half way (a pipe nobody reads polls as POLLERR)."""
+    poller = select.poll()
+    for fd in (1, 2):
+        poller.register(fd, select.POLLOUT)  # a closed fd polls as POLLNVAL, and stays as it is
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    for fd, events in poller.poll(0):
+        if events & select.POLLERR:
+            os.dup2(devnull, fd)
+    os.close(devnull)
+
+
+def _parent_gone(parent: int) -> None:
+    """From the watch's thread: stop as on SIGTERM, which the command's safe points turn into its stop."""
+    _orphaned[0] = parent
+    _readerless_outputs_to_devnull()
+    os.kill(os.getpid(), signal.SIGTERM)
 
 
 def _command(label: str, module: str) -> int:
     catch_stop_signals(immediate=True)
     try:
+        watch_parent(followed_parent(named=False), _parent_gone)  # inside: a parent gone already is a stop
         return importlib.import_module(module).main()
     except BrokenPipeError:
         # The reader went away (`hexa_suite --list | head`): stop quietly, as a shell tool does;
@@ -40,8 +67,9 @@ def _command(label: str, module: str) -> int:
             print(f'{label}: internal error: {type(error).__name__}: {error} (HEXA_TRACEBACK=1 {label} ... shows '
                   'where; please report it)', file=sys.stderr)
             return 1
-        print(f'\n{label}: interrupted by {signal.Signals(signum).name}; everything it started has stopped',
-              file=sys.stderr)
+        cause = f'the process that started it (PID {_orphaned[0]}) died' if _orphaned[0] and \
+            signum == signal.SIGTERM else f'interrupted by {signal.Signals(signum).name}'
+        print(f'\n{label}: {cause}; everything it started has stopped', file=sys.stderr)
         return 128 + signum
     finally:
         ignore_stop_signals()  # done: a late signal must not kill the interpreter as it exits

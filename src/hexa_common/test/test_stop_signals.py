@@ -48,36 +48,80 @@ def test_a_flood_of_sigterm_is_noted_and_never_hangs_the_handler():
     assert child.returncode == 0 and output.startswith(f'stopped by {int(signal.SIGTERM)} after '), output
 
 
+def _orphan_of_a_killed_parent(environment: dict[str, str], threads: int = 16) -> tuple[int, str]:
+    """A parent with `threads` busy threads starts the catcher with `environment` added, and is killed with -9:
+    the child's PID and what the parent's stdout then holds (the child shares it)."""
+    parent = subprocess.Popen([sys.executable, '-c', textwrap.dedent(f'''
+        import os, subprocess, sys, threading, time
+        def tick():
+            while True:
+                time.sleep(0.0001)
+        for _ in range({threads}):
+            threading.Thread(target=tick, daemon=True).start()
+        child = subprocess.Popen([sys.executable, '-c', {_CATCHER!r}, '0.5'],
+                                 env=os.environ | {{k: v.replace('PARENT', str(os.getpid()))
+                                                    for k, v in {environment!r}.items()}})
+        print(child.pid, flush=True)
+        child.wait()
+    ''')], stdout=subprocess.PIPE, text=True)
+    child_pid = int(parent.stdout.readline())
+    assert parent.stdout.readline() == 'ready\n'  # the child shares the parent's stdout
+    parent.kill()
+    parent.wait(timeout=10)
+    deadline = time.monotonic() + 2.0
+    while _alive(child_pid) and time.monotonic() < deadline:
+        time.sleep(0.02)  # polling /proc
+    return child_pid, parent.stdout.read() if not _alive(child_pid) else ''
+
+
 def test_a_many_threaded_parent_killed_with_sigkill_stops_its_child_within_2_s():
-    # Linux hands the orphan from one dying thread of the parent to the next, with the
-    # PR_SET_PDEATHSIG signal each time: here 1 to 5 land almost at once (a SIGKILLed
-    # hexa_suite sent a controller 3, and the old handler hung on them).
-    counts = []
-    for _ in range(5):
-        parent = subprocess.Popen([sys.executable, '-c', textwrap.dedent(f'''
-            import os, subprocess, sys, threading, time
-            def tick():
-                while True:
-                    time.sleep(0.0001)
-            for _ in range(16):
-                threading.Thread(target=tick, daemon=True).start()
-            child = subprocess.Popen([sys.executable, '-c', {_CATCHER!r}, '0.5'],
-                                     env=os.environ | {{'HEXA_PARENT_PID': str(os.getpid())}})
-            print(child.pid, flush=True)
-            child.wait()
-        ''')], stdout=subprocess.PIPE, text=True)
-        child_pid = int(parent.stdout.readline())
-        assert parent.stdout.readline() == 'ready\n'  # the child shares the parent's stdout
-        parent.kill()
-        parent.wait(timeout=10)
-        deadline = time.monotonic() + 2.0
-        while _alive(child_pid) and time.monotonic() < deadline:
-            time.sleep(0.02)  # polling /proc
-        assert not _alive(child_pid), f'child {child_pid} outlived its SIGKILLed parent by 2 s'
-        last_words = parent.stdout.read()
-        assert last_words.startswith(f'stopped by {int(signal.SIGHUP)} after '), last_words  # PARENT_GONE
-        counts.append(int(last_words.split()[-2]))
-    print(f'SIGHUPs per orphan: {counts}')
+    # PR_SET_PDEATHSIG, used before parent_watch, came once per dying thread of the parent (a
+    # SIGKILLed hexa_suite sent a controller 3, and the old handler hung on them); a pidfd, once.
+    for environment in ({'HEXA_PARENT_PID': 'PARENT'}, {}):  # named, as hexa_suite does; or as `ros2 run` starts it
+        for _ in range(3):
+            child_pid, last_words = _orphan_of_a_killed_parent(environment)
+            assert last_words, f'child {child_pid} ({environment}) outlived its SIGKILLed parent by 2 s'
+            assert last_words.startswith(f'stopped by {int(signal.SIGHUP)} after 1 signals'), last_words
+
+
+def test_a_detached_child_outlives_its_parent_unless_the_parent_named_itself():
+    child_pid, last_words = _orphan_of_a_killed_parent({'HEXA_DETACH': '1'}, threads=0)
+    try:
+        assert not last_words and _alive(child_pid), 'HEXA_DETACH=1: the child stopped with its parent'
+    finally:
+        os.kill(child_pid, signal.SIGKILL)
+    child_pid, last_words = _orphan_of_a_killed_parent({'HEXA_DETACH': '1', 'HEXA_PARENT_PID': 'PARENT'}, threads=0)
+    assert last_words.startswith(f'stopped by {int(signal.SIGHUP)} after '), last_words
+
+
+def test_a_named_parent_that_died_before_the_watch_began_is_a_stop_at_once(monkeypatch):
+    from hexa_common.ros import parent_watch
+
+    gone = []
+    monkeypatch.setenv('HEXA_PARENT_PID', str(os.getppid() + 10**6))  # not the parent: it has gone (or never was)
+    parent_watch.watch_parent(parent_watch.followed_parent(named=True), gone.append)
+    assert gone == [os.getppid() + 10**6]
+    monkeypatch.delenv('HEXA_PARENT_PID')
+    monkeypatch.setenv('HEXA_DETACH', '1')
+    assert parent_watch.followed_parent(named=False) is None
+
+
+def test_without_a_pidfd_the_watch_polls(monkeypatch):
+    from hexa_common.ros import parent_watch
+
+    def refused(pid: int) -> int:
+        raise OSError(38, 'Function not implemented')
+
+    monkeypatch.setattr(parent_watch.os, 'pidfd_open', refused)
+    parents = iter([os.getppid()] * 3 + [1] * 100)  # the parent dies after the watch has begun
+    monkeypatch.setattr(parent_watch.os, 'getppid', lambda: next(parents))
+    monkeypatch.setattr(parent_watch, 'POLL', 0.001)
+    gone = []
+    parent_watch.watch_parent(os.getppid(), gone.append)
+    deadline = time.monotonic() + 5.0
+    while not gone and time.monotonic() < deadline:
+        time.sleep(0.005)  # polling for the watch's thread
+    assert gone, 'the polling watch never saw its parent go'
 
 
 def _alive(pid: int) -> bool:

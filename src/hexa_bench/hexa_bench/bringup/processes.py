@@ -1,6 +1,6 @@
 """Installed node executables run as child processes, the way `ros2 run` starts them.
 
-Each `NodeProcess` is its own process group on one ROS domain, asks Linux to end it when its
+Each `NodeProcess` is its own process group on one ROS domain, stops when its
 parent dies (HEXA_PARENT_PID), logs to a file and stops with a signal, bounded.
 """
 
@@ -17,6 +17,7 @@ from typing import Any
 from ament_index_python.packages import get_package_prefix
 
 from hexa_common.ros.domains import held_lock_fds, ros_environment
+from hexa_common.ros.parent_watch import PARENT_PID_ENV
 from hexa_common.ros.stop_signals import blocked_while_starting
 
 ABORT_GRACE = 2.0  # s a hung node has to write its stacks after SIGABRT, before SIGKILL
@@ -54,10 +55,11 @@ class NodeProcess:
         self.arguments = arguments
         self.log_path = log_path or Path(tempfile.mkstemp(prefix=f'{executable}-', suffix='.log')[1])
         self._log = open(self.log_path, 'w')  # noqa: SIM115 - closed in stop()
-        # HEXA_PARENT_PID: the node asks Linux to end it when this process dies, even by SIGKILL.
+        # HEXA_PARENT_PID: the node stops when this process dies, even by SIGKILL, and even when this one
+        # is detached (HEXA_DETACH=1) or its parent dies before the node starts watching (parent_watch).
         with blocked_while_starting():
             self.process = subprocess.Popen(
-                arguments, env=ros_environment(domain_id) | {'HEXA_PARENT_PID': str(os.getpid())} | (environment or {}),
+                arguments, env=ros_environment(domain_id) | {PARENT_PID_ENV: str(os.getpid())} | (environment or {}),
                 stdout=self._log, stderr=subprocess.STDOUT, start_new_session=True,
                 pass_fds=held_lock_fds(),  # the domain stays locked until this node is gone, whatever happens to us
             )

@@ -27,14 +27,13 @@ Exit status: 0 they agree, 1 they do not (or the suite failed), 2 a sample that 
 from __future__ import annotations
 
 import argparse
-import ctypes
 import json
 import math
 import signal
 import subprocess
 import sys
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
@@ -43,7 +42,6 @@ import yaml
 
 from hexa_bench.bringup.processes import executable_path
 from hexa_bench.bringup.scenario import vehicle_namespace
-from hexa_bench.campaign.engine import PR_SET_PDEATHSIG
 from hexa_bench.campaign.flight import CONTROL_NS, FlightPlan, TracedState, failure_period, fly, wind_settings
 from hexa_bench.campaign.plans import installed, plans, vehicles_of
 from hexa_bench.campaign.spec import CampaignError, load
@@ -141,19 +139,6 @@ def compare(trace: Sequence[TracedState], recorded: dict[int, tuple[Sequence[flo
                      largest_attitude, first_part, pure_row, suite_status)
 
 
-def _stopped_with_parent() -> Callable[[], None] | None:
-    """What the suite's process runs before hexa_suite: a replay killed with -9 stops it (SIGTERM: it closes its
-    bag). prctl is looked up here, in the parent, so the child between fork and exec only calls it."""
-    if not sys.platform.startswith('linux'):
-        return None
-    prctl = ctypes.CDLL(None, use_errno=True).prctl
-
-    def stop_with_parent() -> None:
-        prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
-
-    return stop_with_parent
-
-
 def fly_suite(scenario_file: Path, output: Path) -> str:
     """hexa_suite on the scenario in lockstep; its summary's status, or what went wrong. A stop of the replay
     (Ctrl-C, SIGTERM) is passed on to the suite, which is waited for."""
@@ -161,10 +146,10 @@ def fly_suite(scenario_file: Path, output: Path) -> str:
     with (output.parent / 'suite.log').open('w') as log:
         command = [str(executable_path('hexa_bench', 'hexa_suite')), str(scenario_file), '--output', str(output),
                    '--quiet', '--no-figures']
-        with blocked_while_starting():  # a stop now waits for the suite to take it, not a traceback in its start
-            # preexec_fn: the only threads here are numpy's idle BLAS pool, and the hook calls prctl alone.
-            suite = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT,
-                                     preexec_fn=_stopped_with_parent())  # noqa: PLW1509
+        # A stop now waits for the suite to take it, not a traceback in its start; a replay killed with -9
+        # stops the suite all the same, as hexa_suite follows its parent (parent_watch).
+        with blocked_while_starting():
+            suite = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT)
         try:
             code = suite.wait()
         except BaseException:

@@ -15,7 +15,7 @@ import sys
 from collections.abc import Sequence
 
 from hexa_common.ros.domains import ros_environment
-from hexa_common.ros.node_main import PARENT_PID_ENV
+from hexa_common.ros.parent_watch import PARENT_PID_ENV
 
 _FLOODER = '''
 import sys, time, rclpy

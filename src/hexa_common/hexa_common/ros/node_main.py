@@ -17,7 +17,6 @@ and so does `HEXA_RCLPY=stock`, which keeps every node on rclpy's public API (`r
 
 from __future__ import annotations
 
-import ctypes
 import faulthandler
 import os
 import re
@@ -34,13 +33,12 @@ from rclpy.signals import SignalHandlerOptions
 from hexa_common.core.parameter_spec import check_described, described
 from hexa_common.ros.lean_executor import LeanExecutor
 from hexa_common.ros.params_files import addressed_but_undeclared, params_file_paths, where_set
+from hexa_common.ros.parent_watch import followed_parent, watch_parent
 from hexa_common.ros.rclpy_private import stock_rclpy
 from hexa_common.ros.ros_parameters import ParameterError, UnknownParametersError
 from hexa_common.ros.stop_signals import PARENT_GONE, STOP, catch_stop_signals
 
 EXECUTORS = {'lean': LeanExecutor, 'single_threaded': SingleThreadedExecutor}
-PARENT_PID_ENV = 'HEXA_PARENT_PID'  # set by whoever starts the node and wants it to die with it
-_PR_SET_PDEATHSIG = 1  # linux/prctl.h
 STOP_POLL = 0.1  # s: the longest a wait may last before the loop looks at a stop request
 
 
@@ -78,17 +76,12 @@ def _follow_busy_wait(node: Node, executor: LeanExecutor) -> None:
 
 
 def follow_parent() -> None:
-    """Have Linux send this process SIGHUP (PARENT_GONE) when its parent dies, if the parent asked for it.
+    """Stop this node (PARENT_GONE, SIGHUP) when the process that started it dies, even by SIGKILL.
 
-    hexa_suite and the test harness set HEXA_PARENT_PID to their own PID, so that a suite
-    killed with SIGKILL takes its nodes with it; `ros2 run` sets nothing and changes nothing.
+    The parent is the one HEXA_PARENT_PID names (hexa_suite and the test harness set it), else
+    whoever started the node (`ros2 run`, a user's script) unless HEXA_DETACH=1 (`parent_watch`).
     """
-    expected = os.environ.get(PARENT_PID_ENV)
-    if not expected or not sys.platform.startswith('linux'):
-        return
-    ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, PARENT_GONE)
-    if os.getppid() != int(expected):  # the parent died before the request took effect
-        os.kill(os.getpid(), PARENT_GONE)
+    watch_parent(followed_parent(named=True), lambda _parent: os.kill(os.getpid(), PARENT_GONE))
 
 
 def _refuse_addressed_strangers(nodes: tuple[Node, ...], arguments: list[str]) -> None:

@@ -15,8 +15,8 @@ that lands inside the import machinery is sent again 20 ms later and raised then
 first is the order of arrival, read from the interpreter's wakeup fd, not the order in which
 Python runs the handlers (by signal number).
 
-Nodes also stop on SIGHUP, `PARENT_GONE`: the signal Linux sends them when the process that
-started them dies (`node_main.follow_parent`), so that a node can tell that stop from one a
+Nodes also stop on SIGHUP, `PARENT_GONE`: the signal a node sends itself when the process that
+started it dies (`node_main.follow_parent`, `parent_watch`), so that a node can tell that stop from one a
 user asked for (the bench then skips its derived files to be gone in time).
 """
 
