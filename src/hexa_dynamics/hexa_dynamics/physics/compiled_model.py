@@ -69,10 +69,12 @@ class CompiledStep(MultirotorModel):
             compiled.load_state(state.position, state.velocity, state.attitude, state.angular_velocity,
                                 state.rotor_speeds, self._work)
 
-    def _kept(self) -> VehicleState:
+    def _kept(self, parts: tuple[tuple[float, ...], ...] | None = None) -> VehicleState:
         """The state in work[Y], remembered as the one loaded there. Built from the kernel's tuples
-        (`state_parts`): a third of a compiled step went to `tolist()` and `from_flat`'s slices."""
-        self._loaded_state = state = self._state_in_work()
+        (`parts`, else `state_parts`): a third of a compiled step went to `tolist()` and `from_flat`'s slices."""
+        if parts is None:
+            parts = compiled.state_parts(self._work, compiled.Y, self.attitude_size)
+        self._loaded_state = state = state_from_parts(*parts)
         return state
 
     def _state_in_work(self) -> VehicleState:
@@ -87,8 +89,7 @@ class CompiledStep(MultirotorModel):
         self._load(state, command, dt)
         parts = compiled.step_parts(self.kind, dt, self._constants, self._rotors, self.ground, self._work)
         if parts is not None:
-            self._loaded_state = state = state_from_parts(*parts)
-            return state
+            return self._kept(parts)
         current, _, error = self.advance(state, command, dt, 1, wind)
         if error is not None:
             raise error

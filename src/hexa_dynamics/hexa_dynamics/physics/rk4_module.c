@@ -181,6 +181,15 @@ PyDoc_STRVAR(steps_doc, "steps(kind, dt, count, constants, rotors, ground, work)
              "`count` steps from work[Y] under the constant command work[U], the result in work[Y]. Stops before a\n"
              "step that does not end OK, leaving work[Y] at the last good state.");
 
+/* The vehicle of `steps` and `step_parts` (kind, constants, rotors, work) and their ground flag: 0 or 1, or -1
+   with the error set and b released. */
+static int grounded_vehicle(Buffers *b, PyObject *kind, PyObject *constants, PyObject *rotors, PyObject *ground,
+                            PyObject *work, Vehicle *v) {
+    const int on_ground = vehicle_of(b, kind, constants, rotors, work, v) < 0 ? -1 : PyObject_IsTrue(ground);
+    if (on_ground < 0) release(b);
+    return on_ground;
+}
+
 static PyObject *steps(PyObject *module, PyObject *const *args, Py_ssize_t nargs) {
     (void)module;
     if (arguments("steps", nargs, 7) < 0) return NULL;
@@ -188,8 +197,9 @@ static PyObject *steps(PyObject *module, PyObject *const *args, Py_ssize_t nargs
     Vehicle v;
     double dt;
     ptrdiff_t count;
-    const int ground = vehicle_of(&b, args[0], args[3], args[4], args[6], &v) < 0 ? -1 : PyObject_IsTrue(args[5]);
-    if (ground < 0 || step_scalars(args[1], args[2], &dt, &count) < 0) {
+    const int ground = grounded_vehicle(&b, args[0], args[3], args[4], args[5], args[6], &v);
+    if (ground < 0) return NULL;
+    if (step_scalars(args[1], args[2], &dt, &count) < 0) {
         release(&b);
         return NULL;
     }
@@ -308,9 +318,10 @@ static PyObject *step_parts(PyObject *module, PyObject *const *args, Py_ssize_t 
     if (arguments("step_parts", nargs, 6) < 0) return NULL;
     Buffers b = {.held = 0};
     Vehicle v;
-    const int ground = vehicle_of(&b, args[0], args[2], args[3], args[5], &v) < 0 ? -1 : PyObject_IsTrue(args[4]);
-    const double dt = ground < 0 ? 0.0 : PyFloat_AsDouble(args[1]);
-    if (ground < 0 || (dt == -1.0 && PyErr_Occurred())) {
+    const int ground = grounded_vehicle(&b, args[0], args[2], args[3], args[4], args[5], &v);
+    if (ground < 0) return NULL;
+    const double dt = PyFloat_AsDouble(args[1]);
+    if (dt == -1.0 && PyErr_Occurred()) {
         release(&b);
         return NULL;
     }
