@@ -15,6 +15,14 @@ its real-time factor while the world steps (the flight phase's, printed beside i
 the world's start-up and the end's reports). Both are timed in alternating blocks, so both see the same machine, and
 judged by their medians against #31's target: at most 1.5x the floor.
 
+The period's traffic: the same ping-pong, but each round carries what a one-vehicle period puts
+on the wire, taken from the block's own flight's bag: every topic the bench recorded once per
+period, as raw bytes of the flight's last message (odom first, then pose, imu, motor_speed, /tf,
+/clock), the echo answering the odometry with the flight's own command, and a third process,
+the recorder, taking all of them with the bench's QoS and saying `recorded` after each pass, as
+the bench does. Still nothing is computed: the loop against it says how much of the loop is the
+messages themselves. It has no target; #31's is against the floor.
+
 Why the two differ, in CPU: the ping side reads its own process's CPU time (every thread) over
 its timed round trips, and the echo does the same work mirrored (one take, one publish), so a
 round trip of the floor costs about twice that. The loop's CPU per period, every process and
@@ -29,6 +37,9 @@ much of the gap is work rather than waiting.
 from __future__ import annotations
 
 import argparse
+import base64
+import importlib
+import json
 import os
 import statistics
 import struct
@@ -44,6 +55,8 @@ from benchmark_tracking import cpu_model
 from benchmark_where import PERIODS_PER_SIM_SECOND, where
 
 from hexa_bench.bringup.graph import lockstep_busy_wait
+from hexa_bench.folders import run_bag
+from hexa_bench.recording.recorder import read_raw
 from hexa_common.ros.domains import private_domain, ros_environment
 
 SECTION = '## The lockstep floor (`benchmark.sh floor`)'
@@ -93,11 +106,7 @@ def echo(busy_wait: float) -> None:
         publisher.publish(bytes(command))
 
     node.create_subscription(Odometry, ODOM.name, answer, ODOM.qos, raw=True)
-    try:
-        while rclpy.ok():
-            executor.spin_once(timeout_sec=0.1)
-    except (KeyboardInterrupt, Exception):
-        pass
+    _spin_until_stopped(rclpy, executor)
 
 
 def ping(busy_wait: float, count: int) -> None:
@@ -119,13 +128,118 @@ def ping(busy_wait: float, count: int) -> None:
         if time.monotonic() > deadline:
             raise SystemExit('benchmark_floor: the echo never matched')
         executor.spin_once(timeout_sec=0.05)
+
+    def send(n: int) -> None:
+        STAMP.pack_into(odometry, 4, 0, n)
+        publisher.publish(bytes(odometry))
+
+    _time_round_trips(count, executor, answered, send)
+    rclpy.shutdown()
+
+
+def _interface_topic(name: str):
+    """The interface's topic that a recorded name is (the longest match: ground_truth/odom, not odom)."""
+    from hexa_common.ros.interface import TOPICS
+
+    matches = [t for t in TOPICS if name == t.name or name.endswith('/' + t.name.lstrip('/'))]
+    if not matches:
+        raise SystemExit(f'benchmark_floor: {name} is no topic of the interface')
+    return max(matches, key=lambda t: len(t.name))
+
+
+def period_traffic(bag: Path) -> list[dict[str, str]]:
+    """What a one-vehicle flight put on the wire once per period, from its bag: [{topic, type, data (base64)}],
+    odometry first, the controller's command last; topics recorded less often than the odometry
+    (robot_description, /tf_static) left out."""
+    from hexa_common.ros.interface import COMMAND, ODOM
+
+    counts: dict[str, int] = {}
+    last: dict[str, bytes] = {}
+    for topic, _stamp, data in read_raw(bag):
+        counts[topic] = counts.get(topic, 0) + 1
+        last[topic] = data
+    first = [t for t in counts if _interface_topic(t) is ODOM]
+    if len(first) != 1:
+        raise SystemExit(f'benchmark_floor: the bag has not one odometry topic: {counts}')
+    every = [topic for topic, count in counts.items() if count >= counts[first[0]]]
+    answer = [t for t in every if _interface_topic(t) is COMMAND]
+    if len(answer) != 1:
+        raise SystemExit(f'benchmark_floor: the bag has not one command a period: {counts}')
+    ordered = first + sorted(set(every) - {*first, *answer}) + answer
+    return [{'topic': t, 'type': _interface_topic(t).type_name, 'data': base64.b64encode(last[t]).decode()}
+            for t in ordered]
+
+
+def _traffic(path: str) -> list[tuple[str, type, bytearray, object]]:
+    """The period's messages from the file period_traffic wrote: (topic, class, bytes, the interface's Topic)."""
+    entries = []
+    for entry in json.loads(Path(path).read_text()):
+        package, _, name = entry['type'].split('/')
+        kind = getattr(importlib.import_module(f'{package}.msg'), name)
+        entries.append((entry['topic'], kind, bytearray(base64.b64decode(entry['data'])),
+                        _interface_topic(entry['topic'])))
+    return entries
+
+
+def traffic_echo(busy_wait: float, path: str) -> None:
+    """The controller's side of the traffic floor: the odometry answered at once with the flight's command."""
+    traffic = _traffic(path)
+    (odometry_topic, odometry_kind, _, odom), (command_topic, command_kind, command, command_spec) = \
+        traffic[0], traffic[-1]
+    rclpy, node, executor = _node('echo', busy_wait)
+    publisher = node.create_publisher(command_kind, command_topic, command_spec.qos)
+
+    def answer(data: bytes) -> None:
+        command[4:12] = data[4:12]
+        publisher.publish(bytes(command))
+
+    node.create_subscription(odometry_kind, odometry_topic, answer, odom.qos, raw=True)
+    _spin_until_stopped(rclpy, executor)
+
+
+RECORDED_WORD = '/floor_recorder/recorded'
+
+
+def traffic_recorder(busy_wait: float, path: str) -> None:
+    """The bench's side: every message of the period taken with the bench's QoS, and `recorded` said after each
+    pass that took an odometry, as the bench says it."""
+    from std_msgs.msg import Header
+
+    from hexa_common.ros.interface import RECORD_QOS, RECORDED_QOS
+
+    rclpy, node, executor = _node('recorder', busy_wait)
+    said = node.create_publisher(Header, RECORDED_WORD, RECORDED_QOS)
+    word, due = Header(frame_id='/floor_recorder'), [False]
+    for index, (topic, kind, _, _) in enumerate(_traffic(path)):
+        node.create_subscription(kind, topic, (lambda _data: due.__setitem__(0, True)) if index == 0 else
+                                 (lambda _data: None), RECORD_QOS, raw=True)
+    try:
+        while rclpy.ok():
+            executor.spin_once(timeout_sec=0.1)
+            if due[0]:
+                due[0] = False
+                said.publish(word)
+    except (KeyboardInterrupt, Exception):
+        pass
+
+
+def _spin_until_stopped(rclpy, executor) -> None:
+    try:
+        while rclpy.ok():
+            executor.spin_once(timeout_sec=0.1)
+    except (KeyboardInterrupt, Exception):
+        pass
+
+
+def _time_round_trips(count: int, executor, answered: list[int], send) -> None:
+    """send(n), then spin until answered[0] is n, count + 50 times; print this process's CPU per timed round
+    trip and the timed round trips, µs (the first 50 warm the caches and the discovery up)."""
     samples, cpu_start = [], 0.0
-    for n in range(count + 50):  # the first 50 warm the caches and the discovery up
+    for n in range(count + 50):
         if n == 50:
             cpu_start = time.process_time()  # this process, every thread: the node's and Fast DDS's
-        STAMP.pack_into(odometry, 4, 0, n)
         sent = time.perf_counter()
-        publisher.publish(bytes(odometry))
+        send(n)
         while answered[0] != n:
             executor.spin_once(timeout_sec=1.0)
             if time.perf_counter() - sent > 5.0:
@@ -134,21 +248,59 @@ def ping(busy_wait: float, count: int) -> None:
             samples.append((time.perf_counter() - sent) * 1e6)
     cpu_us = (time.process_time() - cpu_start) / count * 1e6
     print(f'{cpu_us:.2f}', ' '.join(f'{s:.1f}' for s in samples), flush=True)
+
+
+def traffic_ping(busy_wait: float, count: int, path: str) -> None:
+    """The world's side: the period's messages, odometry (stamped n) first; wait for command n, taking the
+    recorder's word as it comes."""
+    from std_msgs.msg import Header
+
+    from hexa_common.ros.interface import RECORDED_QOS
+
+    traffic = _traffic(path)
+    sent, (command_topic, command_kind, _, command_spec) = traffic[:-1], traffic[-1]
+    rclpy, node, executor = _node('ping', busy_wait)
+    publishers = [node.create_publisher(kind, topic, spec.qos) for topic, kind, _, spec in sent]
+    answered = [-1]
+    subscription = node.create_subscription(
+        command_kind, command_topic, lambda data: answered.__setitem__(0, STAMP.unpack_from(data, 4)[1]),
+        command_spec.reader_qos, raw=True)
+    node.create_subscription(Header, RECORDED_WORD, lambda _data: None, RECORDED_QOS, raw=True)
+    odometry = sent[0][2]
+    others = [(publisher, bytes(data)) for publisher, (_, _, data, _) in zip(publishers[1:], sent[1:])]
+    deadline = time.monotonic() + 30.0
+    while publishers[0].get_subscription_count() < 2 or subscription.get_publisher_count() == 0:
+        if time.monotonic() > deadline:
+            raise SystemExit('benchmark_floor: the echo and the recorder never matched')
+        executor.spin_once(timeout_sec=0.05)
+
+    def send(n: int) -> None:
+        STAMP.pack_into(odometry, 4, 0, n)
+        publishers[0].publish(bytes(odometry))
+        for publisher, data in others:
+            publisher.publish(data)
+
+    _time_round_trips(count, executor, answered, send)
     rclpy.shutdown()
 
 
-def floor(busy_wait: float, count: int) -> tuple[float, float]:
-    """The median round trip of the raw ping-pong and the ping process's CPU per round trip, µs."""
+def floor(busy_wait: float, count: int, traffic: Path | None = None) -> tuple[float, float]:
+    """The median round trip of the raw ping-pong and the ping process's CPU per round trip, µs; with the
+    file of a period's `traffic`, of the traffic floor (its echo and recorder beside the ping)."""
     script = [sys.executable, __file__, '--busy-wait', str(busy_wait)]
+    prefix = [] if traffic is None else ['--traffic', str(traffic)]
+    sides = ['echo'] if traffic is None else ['traffic-echo', 'traffic-recorder']
     with private_domain() as domain:
         environment = ros_environment(domain)
-        responder = subprocess.Popen([*script, '--role', 'echo'], env=environment, stdout=subprocess.DEVNULL,
-                                     stderr=subprocess.DEVNULL)
+        responders = [subprocess.Popen([*script, *prefix, '--role', side], env=environment,
+                                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL) for side in sides]
         try:
-            result = subprocess.run([*script, '--role', 'ping', '--count', str(count)], env=environment,
-                                    capture_output=True, text=True, timeout=120, check=False)
+            result = subprocess.run([*script, *prefix, '--role', 'ping' if traffic is None else 'traffic-ping',
+                                     '--count', str(count)], env=environment, capture_output=True, text=True,
+                                    timeout=120, check=False)
         finally:
-            stop_process(responder)
+            for responder in responders:
+                stop_process(responder)
     if result.returncode != 0:
         raise SystemExit(result.stderr.strip() or 'benchmark_floor: the ping failed')
     cpu_us, *round_trips = (float(s) for s in result.stdout.split())
@@ -160,17 +312,20 @@ def main() -> int:
     parser.add_argument('--update', type=Path, help="replace this benchmark's section in a Markdown file")
     parser.add_argument('--blocks', type=int, default=3, help='alternating blocks of floor and flight (default 3)')
     parser.add_argument('--count', type=int, default=2000, help='round trips per floor block')
-    parser.add_argument('--role', choices=('echo', 'ping'), help=argparse.SUPPRESS)
+    parser.add_argument('--role', choices=('echo', 'ping', 'traffic-echo', 'traffic-recorder', 'traffic-ping'),
+                        help=argparse.SUPPRESS)
     parser.add_argument('--busy-wait', type=float, default=None, help=argparse.SUPPRESS)
+    parser.add_argument('--traffic', help=argparse.SUPPRESS)
     args = parser.parse_args()
-    if args.role == 'echo':
-        echo(args.busy_wait)
-        return 0
-    if args.role == 'ping':
-        ping(args.busy_wait, args.count)
+    roles = {'echo': lambda: echo(args.busy_wait), 'ping': lambda: ping(args.busy_wait, args.count),
+             'traffic-echo': lambda: traffic_echo(args.busy_wait, args.traffic),
+             'traffic-recorder': lambda: traffic_recorder(args.busy_wait, args.traffic),
+             'traffic-ping': lambda: traffic_ping(args.busy_wait, args.count, args.traffic)}
+    if args.role:
+        roles[args.role]()
         return 0
     busy_wait = lockstep_busy_wait(True, SUITE_NODES)
-    floors, floor_cpus, periods, rtfs, flight_rtfs = [], [], [], [], []
+    floors, floor_cpus, periods, rtfs, flight_rtfs, traffic_floors = [], [], [], [], [], []
     with tempfile.TemporaryDirectory() as folder:
         for block in range(args.blocks):
             round_trip, ping_cpu = floor(busy_wait, args.count)
@@ -183,10 +338,15 @@ def main() -> int:
             rtfs.append(run['rtf'])
             flight_rtfs.append(run['rtf_flight'])
             periods.append(4000.0 / run['rtf'])
-            print(f'block {block + 1}: floor {floors[-1]:.0f} µs, one vehicle {periods[-1]:.0f} µs per period',
-                  file=sys.stderr, flush=True)
+            traffic = Path(folder) / f'traffic{block}.json'
+            traffic.write_text(json.dumps(period_traffic(run_bag(Path(folder) / f'block{block}' / 'n1'))))
+            traffic_floors.append(floor(busy_wait, args.count, traffic)[0])
+            print(f'block {block + 1}: floor {floors[-1]:.0f} µs, one vehicle {periods[-1]:.0f} µs per period, '
+                  f'its traffic alone {traffic_floors[-1]:.0f} µs', file=sys.stderr, flush=True)
+        topics = [entry['topic'] for entry in json.loads(traffic.read_text())]
         loop_cpu = where(1, Path(folder) / 'cpu', 8.0)
     floor_us, period_us = statistics.median(floors), statistics.median(periods)
+    traffic_us = statistics.median(traffic_floors)
     ratio = period_us / floor_us
     commit = head_commit()
     cores = os.cpu_count() or 1
@@ -217,6 +377,10 @@ def main() -> int:
         f'  so on {cores} cores no period of this loop is shorter than {bound_us:.0f} µs, {bound_us / floor_us:.1f}x '
         'the floor\'s round trip' + (f': the loop\'s work alone is more than {TARGET:g} floors, waiting aside'
                                      if bound_us > TARGET * floor_us else ''),
+        f'The period\'s traffic alone: {len(topics) - 1} messages out ({", ".join(topics[:-1])}), the command back, '
+        f'a recorder taking them all and saying `recorded`, nothing computed; {args.count} round trips a block:',
+        f'  median {traffic_us:.0f} µs, {traffic_us / floor_us:.1f}x the floor (block medians '
+        f'{", ".join(f"{f:.0f}" for f in traffic_floors)}); the loop is {period_us / traffic_us:.2f}x it',
         f'{"PASS" if ratio <= TARGET else "FAIL"}: the one-vehicle lockstep period is {ratio:.2f}x the floor '
         f'({period_us:.0f} vs {floor_us:.0f} µs; target <= {TARGET:g}x)',
     ]
