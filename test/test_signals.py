@@ -5,6 +5,7 @@ import contextlib
 import json
 import os
 import random
+import shutil
 import signal
 import subprocess
 import sys
@@ -276,19 +277,23 @@ def _running(pid):
 
 
 def test_a_script_killed_with_sigkill_takes_the_suite_and_its_nodes_with_it(tmp_path, test_domain):
-    with test_domain() as domain_id:
-        suite, output, newest = _suite_of_a_killed_script(tmp_path, domain_id, {})
-        deadline = time.monotonic() + 10.0  # the suite stops its nodes as on SIGTERM, then closes
-        while _running(suite) and time.monotonic() < deadline:
-            time.sleep(0.05)  # polling /proc
-        assert not _running(suite), 'hexa_suite outlived the script that started it by 10 s'
-        assert _gone(domain_id) == []
-    logs = [path.read_text(errors='replace') for path in (output / 'logs').glob('*.log')]
-    assert len(logs) == 3 and not _tracebacks(*logs), _tracebacks(*logs)
-    stamps = sorted({m.header.stamp.sec * 10**9 + m.header.stamp.nanosec
-                     for topic, _t, m in read_recording(output / 'recording' / 'bag') if topic == '/hexa1/odom'})
-    assert stamps == [k * 4_000_000 for k in range(len(stamps))] and stamps[-1] >= newest  # whole up to the kill
-    assert not (output / 'summary.json').exists()  # stopped, not flown to its end
+    for log in ('-', tmp_path / 'suite.log'):  # its output piped to the script alone, then to a file
+        with test_domain() as domain_id:
+            suite, output, newest = _suite_of_a_killed_script(tmp_path, domain_id, {}, log=log)
+            deadline = time.monotonic() + 10.0  # the suite stops its nodes as on SIGTERM, then closes
+            while _running(suite) and time.monotonic() < deadline:
+                time.sleep(0.05)  # polling /proc
+            assert not _running(suite), f'hexa_suite ({log}) outlived the script that started it by 10 s'
+            assert _gone(domain_id) == []
+        logs = [path.read_text(errors='replace') for path in (output / 'logs').glob('*.log')]
+        assert len(logs) == 3 and not _tracebacks(*logs), _tracebacks(*logs)
+        stamps = sorted({m.header.stamp.sec * 10**9 + m.header.stamp.nanosec
+                         for topic, _t, m in read_recording(output / 'recording' / 'bag') if topic == '/hexa1/odom'})
+        assert stamps == [k * 4_000_000 for k in range(len(stamps))] and stamps[-1] >= newest  # whole up to the kill
+        assert not (output / 'summary.json').exists()  # stopped, not flown to its end
+        shutil.rmtree(output)
+    said = log.read_text()
+    assert not _tracebacks(said) and 'the process that started it (PID' in said and 'HEXA_DETACH=1' in said, said
 
 
 def test_a_detached_suite_flies_on_when_its_script_is_killed(tmp_path, test_domain):

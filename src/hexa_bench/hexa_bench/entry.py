@@ -19,7 +19,7 @@ import select
 import signal
 import sys
 
-from hexa_common.ros.parent_watch import followed_parent, watch_parent
+from hexa_common.ros.parent_watch import DETACH_ENV, followed_parent, watch_parent
 from hexa_common.ros.stop_signals import STOP, Interrupted, catch_stop_signals, ignore_stop_signals, launch
 
 _orphaned = [0]  # the PID of the parent whose death stopped the command; 0 = none died
@@ -67,9 +67,12 @@ def _command(label: str, module: str) -> int:
             print(f'{label}: internal error: {type(error).__name__}: {error} (HEXA_TRACEBACK=1 {label} ... shows '
                   'where; please report it)', file=sys.stderr)
             return 1
-        cause = f'the process that started it (PID {_orphaned[0]}) died' if _orphaned[0] and \
-            signum == signal.SIGTERM else f'interrupted by {signal.Signals(signum).name}'
-        print(f'\n{label}: {cause}; everything it started has stopped', file=sys.stderr)
+        if _orphaned[0] and signum == signal.SIGTERM:
+            print(f'\n{label}: the process that started it (PID {_orphaned[0]}) died; everything it started has '
+                  f'stopped ({DETACH_ENV}=1 {label} ... keeps a run going without it)', file=sys.stderr)
+        else:
+            print(f'\n{label}: interrupted by {signal.Signals(signum).name}; everything it started has stopped',
+                  file=sys.stderr)
         return 128 + signum
     finally:
         ignore_stop_signals()  # done: a late signal must not kill the interpreter as it exits
