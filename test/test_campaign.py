@@ -1,5 +1,6 @@
 """`hexa_campaign` over Dask: the same table on one worker or two, nothing lost to Ctrl-C, nothing left
-running after a kill -9, and a bad file refused before anything starts. Under two busy loops."""
+running after a kill -9 of it or of the script that started it, and a bad file refused before anything starts.
+Under two busy loops."""
 
 import os
 import signal
@@ -118,6 +119,36 @@ def test_a_campaign_killed_with_sigkill_leaves_no_worker_running(tmp_path, busy_
     while _marked(marker) and time.monotonic() < deadline:
         time.sleep(0.05)
     assert _marked(marker) == []
+
+
+@pytest.mark.xdist_group('one_worker')
+def test_a_script_killed_with_sigkill_takes_its_campaign_along_and_resume_completes_it(one_worker, tmp_path,
+                                                                                     busy_cores):
+    _folder, table = one_worker
+    output = tmp_path / 'orphaned'
+    marker = f'{uuid.uuid4()}'
+    log = tmp_path / 'campaign.log'  # a file, not a pipe: a dead pipe would stop the campaign by itself
+    script = subprocess.Popen(  # a script that starts the campaign and waits for it
+        [sys.executable, '-c', 'import subprocess, sys\nwith open(sys.argv[1], "w") as log:\n'
+         '    subprocess.run(sys.argv[2:], stdout=log, stderr=log)', str(log),
+         str(CAMPAIGN), str(_file(tmp_path)), '--output', str(output), '--workers', '2', '--no-figures'],
+        env={**os.environ, 'HEXA_CAMPAIGN_TEST': marker})
+    deadline = time.monotonic() + TIMEOUT
+    while len(_rows(output)) < 2 and script.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.05)  # polling the table: the first flights are in
+    script.kill()
+    script.wait()
+    deadline = time.monotonic() + 20.0
+    while [pid for pid in _marked(marker) if pid != script.pid] and time.monotonic() < deadline:
+        time.sleep(0.05)  # polling /proc
+    assert _marked(marker) == [], 'the campaign or a worker outlived the script that started it by 20 s'
+    said = log.read_text()
+    assert 'the process that started it, PID' in said and 'Traceback' not in said, said
+    kept = len(_rows(output))
+    assert 2 <= kept < FLIGHTS, f'{kept} rows: the campaign finished before the kill, or kept nothing'
+    resumed = _campaign(str(_file(tmp_path)), '--output', str(output), '--resume')
+    assert resumed.returncode == 0, resumed.stderr
+    assert (output / 'flights.csv').read_text() == table
 
 
 def test_a_bad_campaign_stops_before_anything_runs_with_one_line(tmp_path):

@@ -293,7 +293,7 @@ def test_a_script_killed_with_sigkill_takes_the_suite_and_its_nodes_with_it(tmp_
         assert not (output / 'summary.json').exists()  # stopped, not flown to its end
         shutil.rmtree(output)
     said = log.read_text()
-    assert not _tracebacks(said) and 'the process that started it (PID' in said and 'HEXA_DETACH=1' in said, said
+    assert not _tracebacks(said) and 'the process that started it, PID' in said and 'HEXA_DETACH=1' in said, said
 
 
 def test_a_detached_suite_flies_on_when_its_script_is_killed(tmp_path, test_domain):

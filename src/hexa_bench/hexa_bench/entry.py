@@ -19,10 +19,8 @@ import select
 import signal
 import sys
 
-from hexa_common.ros.parent_watch import DETACH_ENV, followed_parent, watch_parent
+from hexa_common.ros.parent_watch import followed_parent, gone_parent, orphaned_by, watch_parent
 from hexa_common.ros.stop_signals import STOP, Interrupted, catch_stop_signals, ignore_stop_signals, launch
-
-_orphaned = [0]  # the PID of the parent whose death stopped the command; 0 = none died
 
 
 def _readerless_outputs_to_devnull() -> None:
@@ -38,9 +36,8 @@ def _readerless_outputs_to_devnull() -> None:
     os.close(devnull)
 
 
-def _parent_gone(parent: int) -> None:
+def _parent_gone(_parent: int) -> None:
     """From the watch's thread: stop as on SIGTERM, which the command's safe points turn into its stop."""
-    _orphaned[0] = parent
     _readerless_outputs_to_devnull()
     os.kill(os.getpid(), signal.SIGTERM)
 
@@ -67,9 +64,8 @@ def _command(label: str, module: str) -> int:
             print(f'{label}: internal error: {type(error).__name__}: {error} (HEXA_TRACEBACK=1 {label} ... shows '
                   'where; please report it)', file=sys.stderr)
             return 1
-        if _orphaned[0] and signum == signal.SIGTERM:
-            print(f'\n{label}: the process that started it (PID {_orphaned[0]}) died; everything it started has '
-                  f'stopped ({DETACH_ENV}=1 {label} ... keeps a run going without it)', file=sys.stderr)
+        if gone_parent() and signum == signal.SIGTERM:
+            print(f'\n{label}: {orphaned_by()}; everything it started has stopped', file=sys.stderr)
         else:
             print(f'\n{label}: interrupted by {signal.Signals(signum).name}; everything it started has stopped',
                   file=sys.stderr)

@@ -98,9 +98,11 @@ def test_a_named_parent_that_died_before_the_watch_began_is_a_stop_at_once(monke
     from hexa_common.ros import parent_watch
 
     gone = []
+    monkeypatch.setattr(parent_watch, '_gone', [0])
     monkeypatch.setenv('HEXA_PARENT_PID', str(os.getppid() + 10**6))  # not the parent: it has gone (or never was)
     parent_watch.watch_parent(parent_watch.followed_parent(named=True), gone.append)
-    assert gone == [os.getppid() + 10**6]
+    assert gone == [os.getppid() + 10**6] == [parent_watch.gone_parent()]
+    assert f'PID {os.getppid() + 10**6}, died; HEXA_DETACH=1' in parent_watch.orphaned_by()
     monkeypatch.delenv('HEXA_PARENT_PID')
     monkeypatch.setenv('HEXA_DETACH', '1')
     assert parent_watch.followed_parent(named=False) is None
@@ -116,6 +118,7 @@ def test_without_a_pidfd_the_watch_polls(monkeypatch):
     parents = iter([os.getppid()] * 3 + [1] * 100)  # the parent dies after the watch has begun
     monkeypatch.setattr(parent_watch.os, 'getppid', lambda: next(parents))
     monkeypatch.setattr(parent_watch, 'POLL', 0.001)
+    monkeypatch.setattr(parent_watch, '_gone', [0])
     gone = []
     parent_watch.watch_parent(os.getppid(), gone.append)
     deadline = time.monotonic() + 5.0

@@ -16,6 +16,7 @@ when interrupted (130 for Ctrl-C).
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 import time
 from pathlib import Path
@@ -23,6 +24,7 @@ from pathlib import Path
 from hexa_bench.campaign import engine, report
 from hexa_bench.campaign.plans import installed, plans, vehicles_of
 from hexa_bench.campaign.spec import CampaignError, load
+from hexa_common.ros.parent_watch import gone_parent, orphaned_by
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -67,8 +69,10 @@ def main(argv: list[str] | None = None) -> int:
     if not args.quiet:
         print(file=sys.stderr)
     if outcome.interrupted or outcome.kept < outcome.total:
-        print(f'hexa_campaign: interrupted: {outcome.kept} of {outcome.total} flights in {output / engine.TABLE}; '
-              f'hexa_campaign {args.campaign} --output {output} --resume completes it', file=sys.stderr)
+        cause = f' ({orphaned_by()})' if gone_parent() and outcome.interrupted == signal.SIGTERM else ''
+        print(f'hexa_campaign: interrupted{cause}: {outcome.kept} of {outcome.total} flights in '
+              f'{output / engine.TABLE}; hexa_campaign {args.campaign} --output {output} --resume completes it',
+              file=sys.stderr)
         return 128 + outcome.interrupted if outcome.interrupted else 1
     rows = [report.parsed(row) for row in engine.read_table(output / engine.TABLE)]
     cells = report.write(output, campaign, rows, vehicles, {'wall_s': outcome.wall_s, 'flown': outcome.flown},

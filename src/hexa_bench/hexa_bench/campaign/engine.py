@@ -10,7 +10,8 @@ campaign gives the same table, row for row, whatever the workers and their order
 
 Worker processes of the embedded cluster start with SIGINT and SIGTERM blocked (the campaign
 handles Ctrl-C and closes them) and die with their parent (PR_SET_PDEATHSIG), so none outlives a
-campaign killed with -9.
+campaign killed with -9. The campaign itself stops as on SIGTERM when whoever started it dies
+(`hexa_common.ros.parent_watch`).
 """
 
 from __future__ import annotations
@@ -46,19 +47,16 @@ class Outcome:
 
 
 def _follow_parent() -> None:
-    """In a Dask nanny or worker: die with the process that started it (per process, from any thread)."""
+    """In a Dask worker process: die with the process that started it (per process, from any thread)."""
     if sys.platform.startswith('linux'):
         ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
 
 
-def _plugins() -> tuple[Any, Any]:
-    from distributed.diagnostics.plugin import NannyPlugin, WorkerPlugin
-
-    class FollowParentNanny(NannyPlugin):
-        name = 'hexa-follow-parent-nanny'
-
-        def setup(self, nanny: Any) -> None:
-            _follow_parent()
+def _worker_plugin() -> Any:
+    """The embedded cluster's workers die with the campaign. Only the workers: its nannies run in the
+    campaign's own process, which would then die by SIGKILL with *its* parent instead of stopping as on
+    SIGTERM, keeping its table whole and saying how to resume (`parent_watch`, `hexa_bench.entry`)."""
+    from distributed.diagnostics.plugin import WorkerPlugin
 
     class FollowParentWorker(WorkerPlugin):
         name = 'hexa-follow-parent-worker'
@@ -66,7 +64,7 @@ def _plugins() -> tuple[Any, Any]:
         def setup(self, worker: Any) -> None:
             _follow_parent()
 
-    return FollowParentNanny(), FollowParentWorker()
+    return FollowParentWorker()
 
 
 def columns(plans: Sequence[FlightPlan]) -> list[str]:
@@ -127,9 +125,7 @@ def run(plans: Sequence[FlightPlan], output: Path, *, workers: int | None = None
     client = Client(scheduler if scheduler is not None else cluster)
     try:
         if cluster is not None:
-            nanny, worker = _plugins()
-            client.register_plugin(nanny)
-            client.register_plugin(worker)
+            client.register_plugin(_worker_plugin())
         _trim_partial(table)
         fresh = not table.exists() or table.stat().st_size == 0
         with table.open('a', newline='') as stream:

@@ -27,6 +27,17 @@ from collections.abc import Callable
 DETACH_ENV = 'HEXA_DETACH'  # '1': follow no parent (a node still follows one HEXA_PARENT_PID names)
 PARENT_PID_ENV = 'HEXA_PARENT_PID'  # set by whoever starts a node, to its own PID
 POLL = 0.1  # s: how often the fallback looks at the parent's PID
+_gone = [0]  # the PID of the followed parent once it has died; 0 = it has not (or none is followed)
+
+
+def gone_parent() -> int:
+    """The PID of the followed parent if it has died (its death is then what stops this process), else 0."""
+    return _gone[0]
+
+
+def orphaned_by() -> str:
+    """For a command's last line: why it stopped, once gone_parent(), and how to keep a run going without it."""
+    return f'the process that started it, PID {gone_parent()}, died; {DETACH_ENV}=1 keeps a run going without it'
 
 
 def followed_parent(*, named: bool) -> int | None:
@@ -54,6 +65,7 @@ def watch_parent(parent: int | None, on_gone: Callable[[int], None]) -> None:
     if os.getppid() != parent:  # gone before the watch began (and pidfd, if any, is a stranger's)
         if pidfd is not None:
             os.close(pidfd)
+        _gone[0] = parent
         on_gone(parent)
         return
     threading.Thread(target=_wait_then_call, args=(parent, pidfd, on_gone), name='hexa-parent-watch',
@@ -67,4 +79,5 @@ def _wait_then_call(parent: int, pidfd: int | None, on_gone: Callable[[int], Non
     else:
         while os.getppid() == parent:
             time.sleep(POLL)  # the fallback's poll: no pidfd to block on
+    _gone[0] = parent
     on_gone(parent)
