@@ -122,8 +122,8 @@ def test_a_campaign_killed_with_sigkill_leaves_no_worker_running(tmp_path, busy_
 
 
 @pytest.mark.xdist_group('one_worker')
-def test_a_script_killed_with_sigkill_takes_its_campaign_along_and_resume_completes_it(one_worker, tmp_path,
-                                                                                     busy_cores):
+def test_a_script_killed_with_sigkill_takes_its_campaign_along_with_its_rows_whole(one_worker, tmp_path,
+                                                                                   busy_cores):
     _folder, table = one_worker
     output = tmp_path / 'orphaned'
     marker = f'{uuid.uuid4()}'
@@ -144,11 +144,9 @@ def test_a_script_killed_with_sigkill_takes_its_campaign_along_and_resume_comple
     assert _marked(marker) == [], 'the campaign or a worker outlived the script that started it by 20 s'
     said = log.read_text()
     assert 'the process that started it, PID' in said and 'Traceback' not in said, said
-    kept = len(_rows(output))
-    assert 2 <= kept < FLIGHTS, f'{kept} rows: the campaign finished before the kill, or kept nothing'
-    resumed = _campaign(str(_file(tmp_path)), '--output', str(output), '--resume')
-    assert resumed.returncode == 0, resumed.stderr
-    assert (output / 'flights.csv').read_text() == table
+    kept = _rows(output)
+    assert 2 <= len(kept) < FLIGHTS, f'{len(kept)} rows: the campaign finished before the kill, or kept nothing'
+    assert set(kept) <= set(table.splitlines()[1:])  # each row whole, as one worker flew it (resume: the Ctrl-C test)
 
 
 def test_a_bad_campaign_stops_before_anything_runs_with_one_line(tmp_path):
