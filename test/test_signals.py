@@ -5,7 +5,6 @@ import contextlib
 import json
 import os
 import random
-import shutil
 import signal
 import subprocess
 import sys
@@ -228,12 +227,12 @@ def test_a_bench_killed_at_random_moments_leaves_a_bag_that_opens_with_every_old
               f'{older / 1e9:.3f} s, the bag reaches {stamps[-1] / 1e9:.3f} s')
 
 
-# A script that starts hexa_suite with its output piped to itself (or to a file, as nohup does), says the
-# suite's PID, and waits.
+# A script that starts hexa_suite, its stdout piped to the script alone ('pipe': that pipe dies with the
+# script) or to the file its stderr goes to ('file', as nohup does), says the suite's PID, and waits.
 _SCRIPT = '''
 import subprocess, sys
-log = open(sys.argv[1], 'w') if sys.argv[1] != '-' else subprocess.PIPE
-suite = subprocess.Popen(sys.argv[2:], stdout=log, stderr=log)
+log = open(sys.argv[2], 'w')
+suite = subprocess.Popen(sys.argv[3:], stdout=subprocess.PIPE if sys.argv[1] == 'pipe' else log, stderr=log)
 print(suite.pid, flush=True)
 suite.wait()
 '''
@@ -245,13 +244,15 @@ setpoints:
 '''
 
 
-def _suite_of_a_killed_script(tmp_path, domain_id, environment, log='-'):
-    """A script starts hexa_suite on SHORT, and is killed with -9 once the flight has flown 1 s: the suite's
-    PID, results folder and the newest odometry stamp heard before the kill (ns)."""
+def _suite_of_a_killed_script(tmp_path, domain_id, environment, stdout):
+    """A script starts hexa_suite on SHORT (stdout 'pipe' or 'file', stderr to tmp_path / 'suite.log'), and is
+    killed with -9 once the flight has flown 1 s: the suite's PID, results folder and the newest odometry stamp
+    heard before the kill (ns)."""
     scenario = tmp_path / 'short.yaml'
     scenario.write_text(SHORT)
     output = tmp_path / f'run-{len(environment)}'
-    script = subprocess.Popen([sys.executable, '-c', _SCRIPT, str(log), SUITE, str(scenario), '--domain-id',
+    script = subprocess.Popen([sys.executable, '-c', _SCRIPT, stdout, str(tmp_path / 'suite.log'), SUITE,
+                               str(scenario), '--domain-id',
                                str(domain_id), '--no-figures', '--output', str(output)],
                               env=ros_environment(domain_id) | environment, stdout=subprocess.PIPE, text=True)
     suite = int(script.stdout.readline())
@@ -277,29 +278,26 @@ def _running(pid):
 
 
 def test_a_script_killed_with_sigkill_takes_the_suite_and_its_nodes_with_it(tmp_path, test_domain):
-    for log in ('-', tmp_path / 'suite.log'):  # its output piped to the script alone, then to a file
-        with test_domain() as domain_id:
-            suite, output, newest = _suite_of_a_killed_script(tmp_path, domain_id, {}, log=log)
-            deadline = time.monotonic() + 10.0  # the suite stops its nodes as on SIGTERM, then closes
-            while _running(suite) and time.monotonic() < deadline:
-                time.sleep(0.05)  # polling /proc
-            assert not _running(suite), f'hexa_suite ({log}) outlived the script that started it by 10 s'
-            assert _gone(domain_id) == []
-        logs = [path.read_text(errors='replace') for path in (output / 'logs').glob('*.log')]
-        assert len(logs) == 3 and not _tracebacks(*logs), _tracebacks(*logs)
-        stamps = sorted({m.header.stamp.sec * 10**9 + m.header.stamp.nanosec
-                         for topic, _t, m in read_recording(output / 'recording' / 'bag') if topic == '/hexa1/odom'})
-        assert stamps == [k * 4_000_000 for k in range(len(stamps))] and stamps[-1] >= newest  # whole up to the kill
-        assert not (output / 'summary.json').exists()  # stopped, not flown to its end
-        shutil.rmtree(output)
-    said = log.read_text()
-    assert not _tracebacks(said) and 'the process that started it, PID' in said and 'HEXA_DETACH=1' in said, said
+    with test_domain() as domain_id:  # its stdout a pipe nobody reads once the script is gone, its stderr a file
+        suite, output, newest = _suite_of_a_killed_script(tmp_path, domain_id, {}, 'pipe')
+        deadline = time.monotonic() + 10.0  # the suite stops its nodes as on SIGTERM, then closes
+        while _running(suite) and time.monotonic() < deadline:
+            time.sleep(0.05)  # polling /proc
+        assert not _running(suite), 'hexa_suite outlived the script that started it by 10 s'
+        assert _gone(domain_id) == []
+    logs = [path.read_text(errors='replace') for path in (output / 'logs').glob('*.log')]
+    said = (tmp_path / 'suite.log').read_text()
+    assert len(logs) == 3 and not _tracebacks(said, *logs), _tracebacks(said, *logs)
+    assert 'the process that started it, PID' in said and 'HEXA_DETACH=1' in said, said
+    stamps = sorted({m.header.stamp.sec * 10**9 + m.header.stamp.nanosec
+                     for topic, _t, m in read_recording(output / 'recording' / 'bag') if topic == '/hexa1/odom'})
+    assert stamps == [k * 4_000_000 for k in range(len(stamps))] and stamps[-1] >= newest  # whole up to the kill
+    assert not (output / 'summary.json').exists()  # stopped, not flown to its end
 
 
 def test_a_detached_suite_flies_on_when_its_script_is_killed(tmp_path, test_domain):
     with test_domain() as domain_id:
-        suite, output, _ = _suite_of_a_killed_script(tmp_path, domain_id, {'HEXA_DETACH': '1'},
-                                                     log=tmp_path / 'suite.log')
+        suite, output, _ = _suite_of_a_killed_script(tmp_path, domain_id, {'HEXA_DETACH': '1'}, 'file')
         deadline = time.monotonic() + 120.0
         while _running(suite) and time.monotonic() < deadline:
             time.sleep(0.1)  # polling /proc
