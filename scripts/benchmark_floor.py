@@ -65,16 +65,20 @@ TARGET = 1.5  # #31: the one-vehicle lockstep period at most this many times the
 STAMP = struct.Struct('<iI')  # a Header's stamp right after the 4-byte CDR encapsulation (little-endian)
 
 
-def _messages() -> tuple[bytearray, bytearray]:
-    """A serialized Odometry and a six-rotor JointState command, as the suite's nodes send them."""
+def bare_traffic() -> list[dict[str, str]]:
+    """The floor's traffic, in period_traffic's form: a serialized Odometry and a six-rotor JointState command,
+    as the suite's nodes send them, with nothing else."""
     from nav_msgs.msg import Odometry
     from rclpy.serialization import serialize_message
     from sensor_msgs.msg import JointState
 
+    from hexa_common.ros.interface import COMMAND, ODOM
+
     odometry = Odometry()
     odometry.header.frame_id, odometry.child_frame_id = 'world', 'base_link'
     command = JointState(name=[f'rotor_{i + 1}' for i in range(6)], velocity=[500.0] * 6)
-    return bytearray(serialize_message(odometry)), bytearray(serialize_message(command))
+    return [{'topic': topic.name, 'type': topic.type_name, 'data': base64.b64encode(serialize_message(m)).decode()}
+            for topic, m in ((ODOM, odometry), (COMMAND, command))]
 
 
 def _node(role: str, busy_wait: float):
@@ -88,53 +92,6 @@ def _node(role: str, busy_wait: float):
     executor = LeanExecutor(busy_wait=busy_wait)
     executor.add_node(node)
     return rclpy, node, executor
-
-
-def echo(busy_wait: float) -> None:
-    """The controller's side: each odometry answered at once with a command of its stamp."""
-    from nav_msgs.msg import Odometry
-    from sensor_msgs.msg import JointState
-
-    from hexa_common.ros.interface import COMMAND, ODOM
-
-    rclpy, node, executor = _node('echo', busy_wait)
-    _, command = _messages()
-    publisher = node.create_publisher(JointState, COMMAND.name, COMMAND.qos)
-
-    def answer(data: bytes) -> None:
-        command[4:12] = data[4:12]
-        publisher.publish(bytes(command))
-
-    node.create_subscription(Odometry, ODOM.name, answer, ODOM.qos, raw=True)
-    _spin_until_stopped(rclpy, executor)
-
-
-def ping(busy_wait: float, count: int) -> None:
-    """The world's side: send odometry stamped n, wait for command n, time it; print the round trips, µs."""
-    from nav_msgs.msg import Odometry
-    from sensor_msgs.msg import JointState
-
-    from hexa_common.ros.interface import COMMAND, ODOM
-
-    rclpy, node, executor = _node('ping', busy_wait)
-    odometry, _ = _messages()
-    publisher = node.create_publisher(Odometry, ODOM.name, ODOM.qos)
-    answered = [-1]
-    subscription = node.create_subscription(
-        JointState, COMMAND.name, lambda data: answered.__setitem__(0, STAMP.unpack_from(data, 4)[1]),
-        COMMAND.reader_qos, raw=True)
-    deadline = time.monotonic() + 30.0
-    while publisher.get_subscription_count() == 0 or subscription.get_publisher_count() == 0:
-        if time.monotonic() > deadline:
-            raise SystemExit('benchmark_floor: the echo never matched')
-        executor.spin_once(timeout_sec=0.05)
-
-    def send(n: int) -> None:
-        STAMP.pack_into(odometry, 4, 0, n)
-        publisher.publish(bytes(odometry))
-
-    _time_round_trips(count, executor, answered, send)
-    rclpy.shutdown()
 
 
 def _interface_topic(name: str):
@@ -181,8 +138,8 @@ def _traffic(path: str) -> list[tuple[str, type, bytearray, object]]:
     return entries
 
 
-def traffic_echo(busy_wait: float, path: str) -> None:
-    """The controller's side of the traffic floor: the odometry answered at once with the flight's command."""
+def echo(busy_wait: float, path: str) -> None:
+    """The controller's side: each odometry answered at once with the traffic's command, stamped as it."""
     traffic = _traffic(path)
     (odometry_topic, odometry_kind, _, odom), (command_topic, command_kind, command, command_spec) = \
         traffic[0], traffic[-1]
@@ -200,7 +157,7 @@ def traffic_echo(busy_wait: float, path: str) -> None:
 RECORDED_WORD = '/floor_recorder/recorded'
 
 
-def traffic_recorder(busy_wait: float, path: str) -> None:
+def recorder(busy_wait: float, path: str) -> None:
     """The bench's side: every message of the period taken with the bench's QoS, and `recorded` said after each
     pass that took an odometry, as the bench says it."""
     from std_msgs.msg import Header
@@ -213,20 +170,19 @@ def traffic_recorder(busy_wait: float, path: str) -> None:
     for index, (topic, kind, _, _) in enumerate(_traffic(path)):
         node.create_subscription(kind, topic, (lambda _data: due.__setitem__(0, True)) if index == 0 else
                                  (lambda _data: None), RECORD_QOS, raw=True)
+    def say_recorded() -> None:
+        if due[0]:
+            due[0] = False
+            said.publish(word)
+
+    _spin_until_stopped(rclpy, executor, say_recorded)
+
+
+def _spin_until_stopped(rclpy, executor, after_each_pass=lambda: None) -> None:
     try:
         while rclpy.ok():
             executor.spin_once(timeout_sec=0.1)
-            if due[0]:
-                due[0] = False
-                said.publish(word)
-    except (KeyboardInterrupt, Exception):
-        pass
-
-
-def _spin_until_stopped(rclpy, executor) -> None:
-    try:
-        while rclpy.ok():
-            executor.spin_once(timeout_sec=0.1)
+            after_each_pass()
     except (KeyboardInterrupt, Exception):
         pass
 
@@ -250,9 +206,9 @@ def _time_round_trips(count: int, executor, answered: list[int], send) -> None:
     print(f'{cpu_us:.2f}', ' '.join(f'{s:.1f}' for s in samples), flush=True)
 
 
-def traffic_ping(busy_wait: float, count: int, path: str) -> None:
-    """The world's side: the period's messages, odometry (stamped n) first; wait for command n, taking the
-    recorder's word as it comes."""
+def ping(busy_wait: float, count: int, path: str, recorders: int) -> None:
+    """The world's side: the traffic's messages, odometry (stamped n) first; wait for command n, taking the
+    recorders' word as it comes; print the round trips (`_time_round_trips`)."""
     from std_msgs.msg import Header
 
     from hexa_common.ros.interface import RECORDED_QOS
@@ -265,13 +221,14 @@ def traffic_ping(busy_wait: float, count: int, path: str) -> None:
     subscription = node.create_subscription(
         command_kind, command_topic, lambda data: answered.__setitem__(0, STAMP.unpack_from(data, 4)[1]),
         command_spec.reader_qos, raw=True)
-    node.create_subscription(Header, RECORDED_WORD, lambda _data: None, RECORDED_QOS, raw=True)
+    if recorders:
+        node.create_subscription(Header, RECORDED_WORD, lambda _data: None, RECORDED_QOS, raw=True)
     odometry = sent[0][2]
     others = [(publisher, bytes(data)) for publisher, (_, _, data, _) in zip(publishers[1:], sent[1:])]
     deadline = time.monotonic() + 30.0
-    while publishers[0].get_subscription_count() < 2 or subscription.get_publisher_count() == 0:
+    while publishers[0].get_subscription_count() < 1 + recorders or subscription.get_publisher_count() == 0:
         if time.monotonic() > deadline:
-            raise SystemExit('benchmark_floor: the echo and the recorder never matched')
+            raise SystemExit('benchmark_floor: the echo (and recorder) never matched')
         executor.spin_once(timeout_sec=0.05)
 
     def send(n: int) -> None:
@@ -284,19 +241,17 @@ def traffic_ping(busy_wait: float, count: int, path: str) -> None:
     rclpy.shutdown()
 
 
-def floor(busy_wait: float, count: int, traffic: Path | None = None) -> tuple[float, float]:
-    """The median round trip of the raw ping-pong and the ping process's CPU per round trip, µs; with the
-    file of a period's `traffic`, of the traffic floor (its echo and recorder beside the ping)."""
-    script = [sys.executable, __file__, '--busy-wait', str(busy_wait)]
-    prefix = [] if traffic is None else ['--traffic', str(traffic)]
-    sides = ['echo'] if traffic is None else ['traffic-echo', 'traffic-recorder']
+def floor(busy_wait: float, count: int, traffic: Path, recorder: bool) -> tuple[float, float]:
+    """The median round trip of a raw ping-pong of the `traffic` file's messages, with a recorder of them all
+    beside it or not, and the ping process's CPU per round trip, µs."""
+    script = [sys.executable, __file__, '--busy-wait', str(busy_wait), '--traffic', str(traffic)]
     with private_domain() as domain:
         environment = ros_environment(domain)
-        responders = [subprocess.Popen([*script, *prefix, '--role', side], env=environment,
-                                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL) for side in sides]
+        responders = [subprocess.Popen([*script, '--role', side], env=environment, stdout=subprocess.DEVNULL,
+                                       stderr=subprocess.DEVNULL) for side in ['echo', *['recorder'] * recorder]]
         try:
-            result = subprocess.run([*script, *prefix, '--role', 'ping' if traffic is None else 'traffic-ping',
-                                     '--count', str(count)], env=environment, capture_output=True, text=True,
+            result = subprocess.run([*script, '--role', 'ping', '--count', str(count), '--recorders',
+                                     str(int(recorder))], env=environment, capture_output=True, text=True,
                                     timeout=120, check=False)
         finally:
             for responder in responders:
@@ -312,23 +267,24 @@ def main() -> int:
     parser.add_argument('--update', type=Path, help="replace this benchmark's section in a Markdown file")
     parser.add_argument('--blocks', type=int, default=3, help='alternating blocks of floor and flight (default 3)')
     parser.add_argument('--count', type=int, default=2000, help='round trips per floor block')
-    parser.add_argument('--role', choices=('echo', 'ping', 'traffic-echo', 'traffic-recorder', 'traffic-ping'),
-                        help=argparse.SUPPRESS)
+    parser.add_argument('--role', choices=('echo', 'recorder', 'ping'), help=argparse.SUPPRESS)
     parser.add_argument('--busy-wait', type=float, default=None, help=argparse.SUPPRESS)
     parser.add_argument('--traffic', help=argparse.SUPPRESS)
+    parser.add_argument('--recorders', type=int, default=0, help=argparse.SUPPRESS)
     args = parser.parse_args()
-    roles = {'echo': lambda: echo(args.busy_wait), 'ping': lambda: ping(args.busy_wait, args.count),
-             'traffic-echo': lambda: traffic_echo(args.busy_wait, args.traffic),
-             'traffic-recorder': lambda: traffic_recorder(args.busy_wait, args.traffic),
-             'traffic-ping': lambda: traffic_ping(args.busy_wait, args.count, args.traffic)}
+    roles = {'echo': lambda: echo(args.busy_wait, args.traffic),
+             'recorder': lambda: recorder(args.busy_wait, args.traffic),
+             'ping': lambda: ping(args.busy_wait, args.count, args.traffic, args.recorders)}
     if args.role:
         roles[args.role]()
         return 0
     busy_wait = lockstep_busy_wait(True, SUITE_NODES)
     floors, floor_cpus, periods, rtfs, flight_rtfs, traffic_floors = [], [], [], [], [], []
     with tempfile.TemporaryDirectory() as folder:
+        bare = Path(folder) / 'bare.json'
+        bare.write_text(json.dumps(bare_traffic()))
         for block in range(args.blocks):
-            round_trip, ping_cpu = floor(busy_wait, args.count)
+            round_trip, ping_cpu = floor(busy_wait, args.count, bare, recorder=False)
             floors.append(round_trip)
             floor_cpus.append(2.0 * ping_cpu)
             run = fly(1, Path(folder) / f'block{block}')
@@ -340,7 +296,7 @@ def main() -> int:
             periods.append(4000.0 / run['rtf'])
             traffic = Path(folder) / f'traffic{block}.json'
             traffic.write_text(json.dumps(period_traffic(run_bag(Path(folder) / f'block{block}' / 'n1'))))
-            traffic_floors.append(floor(busy_wait, args.count, traffic)[0])
+            traffic_floors.append(floor(busy_wait, args.count, traffic, recorder=True)[0])
             print(f'block {block + 1}: floor {floors[-1]:.0f} µs, one vehicle {periods[-1]:.0f} µs per period, '
                   f'its traffic alone {traffic_floors[-1]:.0f} µs', file=sys.stderr, flush=True)
         topics = [entry['topic'] for entry in json.loads(traffic.read_text())]
