@@ -94,7 +94,7 @@ def test_a_detached_child_outlives_its_parent_unless_the_parent_named_itself():
     assert last_words.startswith(f'stopped by {int(signal.SIGHUP)} after '), last_words
 
 
-def test_a_named_parent_that_died_before_the_watch_began_is_a_stop_at_once(monkeypatch):
+def test_a_named_parent_that_died_before_the_watch_began_is_a_stop_at_once(monkeypatch, capsys):
     from hexa_common.ros import parent_watch
 
     gone = []
@@ -102,6 +102,7 @@ def test_a_named_parent_that_died_before_the_watch_began_is_a_stop_at_once(monke
     monkeypatch.setenv('HEXA_PARENT_PID', str(os.getppid() + 10**6))  # not the parent: it has gone (or never was)
     parent_watch.watch_parent(parent_watch.followed_parent(named=True), gone.append)
     assert gone == [os.getppid() + 10**6] == [parent_watch.gone_parent()]
+    assert f'(PID {os.getppid() + 10**6}) is not its parent, so it has died: stopping' in capsys.readouterr().err
     assert f'PID {os.getppid() + 10**6}, died; HEXA_DETACH=1' in parent_watch.orphaned_by()
     monkeypatch.delenv('HEXA_PARENT_PID')
     monkeypatch.setenv('HEXA_DETACH', '1')
@@ -290,3 +291,14 @@ def test_a_signal_during_a_modules_body_is_raised_once_the_import_is_done(tmp_pa
                             timeout=60, check=False)
     assert result.stdout.splitlines() == [f'interrupted by {int(signal.SIGINT)} module whole: True'], \
         result.stdout + result.stderr
+
+
+def test_a_hexa_parent_pid_that_is_no_pid_is_said_in_one_line_and_the_parent_followed(monkeypatch, capsys):
+    from hexa_common.ros import parent_watch
+
+    monkeypatch.delenv('HEXA_DETACH', raising=False)
+    for value in ('abc', '0', '-5', '1.5', ' '):
+        monkeypatch.setenv('HEXA_PARENT_PID', value)
+        assert parent_watch.followed_parent(named=True) == os.getppid()
+        assert f"HEXA_PARENT_PID={value!r} is no process ID; following the parent process instead" in \
+            capsys.readouterr().err

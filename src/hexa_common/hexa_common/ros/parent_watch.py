@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import os
 import select
+import sys
 import threading
 import time
 from collections.abc import Callable
@@ -43,8 +44,11 @@ def orphaned_by() -> str:
 def followed_parent(*, named: bool) -> int | None:
     """The PID to follow: HEXA_PARENT_PID if `named` and set, else the parent now unless detached;
     None when there is nothing to follow (detached, or started by init: a container's entry point)."""
-    if named and os.environ.get(PARENT_PID_ENV, '').isdigit():
-        return int(os.environ[PARENT_PID_ENV])
+    named_pid = os.environ.get(PARENT_PID_ENV, '') if named else ''
+    if named_pid.isdigit() and int(named_pid) > 0:
+        return int(named_pid)
+    if named_pid:  # set, but to no PID: a typo, or an export gone wrong; the real parent is followed instead
+        _say(f'{PARENT_PID_ENV}={named_pid!r} is no process ID; following the parent process instead')
     if os.environ.get(DETACH_ENV) == '1':
         return None
     parent = os.getppid()
@@ -65,11 +69,21 @@ def watch_parent(parent: int | None, on_gone: Callable[[int], None]) -> None:
     if os.getppid() != parent:  # gone before the watch began (and pidfd, if any, is a stranger's)
         if pidfd is not None:
             os.close(pidfd)
+        # Said here, as the stop that follows is silent: a stale HEXA_PARENT_PID exported in a shell lands here.
+        _say(f'the process it follows (PID {parent}) is not its parent, so it has died: stopping')
         _gone[0] = parent
         on_gone(parent)
         return
     threading.Thread(target=_wait_then_call, args=(parent, pidfd, on_gone), name='hexa-parent-watch',
                      daemon=True).start()
+
+
+def _say(line: str) -> None:
+    """One line on stderr, named after the program; nothing if stderr is gone (a dead parent's pipe)."""
+    try:
+        print(f'{os.path.basename(sys.argv[0]) or "python"}: {line}', file=sys.stderr, flush=True)
+    except (OSError, ValueError):
+        pass
 
 
 def _wait_then_call(parent: int, pidfd: int | None, on_gone: Callable[[int], None]) -> None:
