@@ -16,7 +16,7 @@ from hexa_bench.bringup.processes import executable_path
 from hexa_bench.recording.recorder import read_recording
 from hexa_common.ros.conversions import ns_from_time
 from hexa_common.ros.domains import ros_environment
-from hexa_common.ros.processes import catches
+from hexa_common.ros.processes import catches, running
 
 SUITE = executable_path('hexa_bench', 'hexa_suite')
 # Start-up, a short lockstep flight and a small study: a random moment of 0-6 s falls in any of them.
@@ -270,20 +270,13 @@ def _suite_of_a_killed_script(tmp_path, domain_id, environment, stdout):
     return suite, output, heard[-1]
 
 
-def _running(pid):
-    try:
-        return b'State:\tZ' not in open(f'/proc/{pid}/status', 'rb').read()
-    except FileNotFoundError:
-        return False
-
-
 def test_a_script_killed_with_sigkill_takes_the_suite_and_its_nodes_with_it(tmp_path, test_domain):
     with test_domain() as domain_id:  # its stdout a pipe nobody reads once the script is gone, its stderr a file
         suite, output, newest = _suite_of_a_killed_script(tmp_path, domain_id, {}, 'pipe')
         deadline = time.monotonic() + 10.0  # the suite stops its nodes as on SIGTERM, then closes
-        while _running(suite) and time.monotonic() < deadline:
+        while running(suite) and time.monotonic() < deadline:
             time.sleep(0.05)  # polling /proc
-        assert not _running(suite), 'hexa_suite outlived the script that started it by 10 s'
+        assert not running(suite), 'hexa_suite outlived the script that started it by 10 s'
         assert _gone(domain_id) == []
     logs = [path.read_text(errors='replace') for path in (output / 'logs').glob('*.log')]
     said = (tmp_path / 'suite.log').read_text()
@@ -299,8 +292,8 @@ def test_a_detached_suite_flies_on_when_its_script_is_killed(tmp_path, test_doma
     with test_domain() as domain_id:
         suite, output, _ = _suite_of_a_killed_script(tmp_path, domain_id, {'HEXA_DETACH': '1'}, 'file')
         deadline = time.monotonic() + 120.0
-        while _running(suite) and time.monotonic() < deadline:
+        while running(suite) and time.monotonic() < deadline:
             time.sleep(0.1)  # polling /proc
-        assert not _running(suite) and _gone(domain_id) == []
+        assert not running(suite) and _gone(domain_id) == []
     summary = json.loads((output / 'summary.json').read_text())
     assert summary['status'] == 'ok', summary

@@ -8,6 +8,8 @@ import sys
 import textwrap
 import time
 
+from hexa_common.ros.processes import running
+
 # The child spins in Python (so handlers run between its bytecodes, nested in one another),
 # notes that a stop came, and keeps spinning for a while under whatever still arrives.
 _CATCHER = textwrap.dedent('''
@@ -69,9 +71,9 @@ def _orphan_of_a_killed_parent(environment: dict[str, str], threads: int = 16) -
     parent.kill()
     parent.wait(timeout=10)
     deadline = time.monotonic() + 2.0
-    while _alive(child_pid) and time.monotonic() < deadline:
+    while running(child_pid) and time.monotonic() < deadline:
         time.sleep(0.02)  # polling /proc
-    return child_pid, parent.stdout.read() if not _alive(child_pid) else ''
+    return child_pid, parent.stdout.read() if not running(child_pid) else ''
 
 
 def test_a_many_threaded_parent_killed_with_sigkill_stops_its_child_within_2_s():
@@ -87,7 +89,7 @@ def test_a_many_threaded_parent_killed_with_sigkill_stops_its_child_within_2_s()
 def test_a_detached_child_outlives_its_parent_unless_the_parent_named_itself():
     child_pid, last_words = _orphan_of_a_killed_parent({'HEXA_DETACH': '1'}, threads=0)
     try:
-        assert not last_words and _alive(child_pid), 'HEXA_DETACH=1: the child stopped with its parent'
+        assert not last_words and running(child_pid), 'HEXA_DETACH=1: the child stopped with its parent'
     finally:
         os.kill(child_pid, signal.SIGKILL)
     child_pid, last_words = _orphan_of_a_killed_parent({'HEXA_DETACH': '1', 'HEXA_PARENT_PID': 'PARENT'}, threads=0)
@@ -126,13 +128,6 @@ def test_without_a_pidfd_the_watch_polls(monkeypatch):
     while not gone and time.monotonic() < deadline:
         time.sleep(0.005)  # polling for the watch's thread
     assert gone, 'the polling watch never saw its parent go'
-
-
-def _alive(pid: int) -> bool:
-    try:
-        return b'State:\tZ' not in open(f'/proc/{pid}/status', 'rb').read()
-    except FileNotFoundError:
-        return False
 
 
 def _fresh_handler(monkeypatch, kill=lambda pid, signum: None):

@@ -66,6 +66,14 @@ def descendants(pid: int) -> list[int]:
     return found
 
 
+def running(pid: int) -> bool:
+    """Whether pid is a process that has not ended: a zombie, ended but not yet reaped, is not running."""
+    try:
+        return b'State:\tZ' not in (PROC / str(pid) / 'status').read_bytes()
+    except OSError:
+        return False
+
+
 def child_running(pid: int, program: str) -> int:
     """The PID of a child of pid whose command line names program."""
     for child in pids():
