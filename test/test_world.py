@@ -181,7 +181,8 @@ def _fly_with_a_stalled_bench(domain_id, tmp_path, name, *extra):
 def test_a_slow_recorder_free_running_is_reported_and_fails_strict(domain_id, tmp_path):
     code, stderr, summary = _fly_with_a_stalled_bench(domain_id, tmp_path, 'lenient')
     assert code == 0, stderr
-    assert summary['status'] == 'warn' and any('/hexa1/odom: the bag holds' in w for w in summary['warnings'])
+    assert summary['status'] == 'warn' and any('/hexa1/odom: the bag holds' in w for w in summary['warnings']), \
+        summary['warnings']  # what the run warned of instead, should it not be the stall's loss
     odom = summary['vehicles']['/hexa1']
     assert odom['recorded']['odom'] < odom['published']['odom']
     print(f"lenient: {summary['warnings']}")
