@@ -82,6 +82,19 @@ def test_halts_stops_and_short_runs_are_named(tmp_path):
                                 'bench did not stop cleanly (status -9)',
                                 "hexa1_controller did not stop cleanly: it hung and was aborted (its threads' stacks "
                                 'are at the end of logs/hexa1_controller.log)']
+    site = 'destroy_node (rclpy/node.py:1720) < run (ros/node_main.py:152)'
+    named = summarise(SCENARIO, VEHICLES, bag, world, lockstep=True, strict=False,
+                      stop_codes=[('hexa1_controller', -6)], hang_sites={'hexa1_controller': site})
+    assert named.problems[-1] == (f"hexa1_controller did not stop cleanly: it hung in {site} and was aborted (its "
+                                  "threads' stacks are at the end of logs/hexa1_controller.log)")
+    # A node whose own work was done, and whose middleware teardown it cut at its limit: a warning unless strict.
+    cut = ("hexa1_controller: its middleware teardown ran past its limit in " + site + ", so it left without it, its "
+           "own work done (its threads' stacks are at the end of logs/hexa1_controller.log)")
+    for strict in (False, True):
+        ran_over = summarise(SCENARIO, VEHICLES, bag, _world(), lockstep=True, strict=strict,
+                             stop_codes=[('bench', 0), ('hexa1_controller', 1)],
+                             hang_sites={'hexa1_controller': site}, cut_teardowns=['hexa1_controller'])
+        assert (ran_over.problems, ran_over.warnings) == (([cut], []) if strict else ([], [cut]))
     expected = Scenario(**{**SCENARIO.__dict__, 'expect_euler_halt': True})
     summary = summarise(expected, VEHICLES, bag, _world(halted='gimbal lock'), lockstep=True, strict=False)
     assert summary.problems == []

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 import signal
-from collections.abc import Mapping, Sequence
+from collections.abc import Collection, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -184,8 +184,14 @@ def _read_flight(bag: Path, vehicles: Sequence[FlownVehicle], tracks: Mapping[st
 
 def summarise(scenario: Scenario, vehicles: Sequence[FlownVehicle], bag: Path,
               world_counts: Mapping[str, Mapping[str, str]], *, lockstep: bool, strict: bool,
-              stop_codes: Sequence[tuple[str, int]] = (), detections: Mapping[str, float] | None = None) -> RunSummary:
-    """Results and verdicts of a run from its bag and the world's last per-vehicle counters."""
+              stop_codes: Sequence[tuple[str, int]] = (), detections: Mapping[str, float] | None = None,
+              hang_sites: Mapping[str, str] | None = None, cut_teardowns: Collection[str] = ()) -> RunSummary:
+    """Results and verdicts of a run from its bag and the world's last per-vehicle counters.
+
+    stop_codes are the nodes' exit statuses; hang_sites says where a node that hung was, and cut_teardowns
+    names the nodes whose middleware teardown ran past its limit after their own work was done
+    (`NodeProcess.teardown_ran_over`): a warning, which fails only a strict run.
+    """
     judged = flown_odometry(bool(scenario.sensors))  # the truth
     tracks = {judged.under(v.namespace): FlightTrack(
         scenario, v, float(world_counts.get(v.namespace, {}).get('sim_time', scenario.duration)),
@@ -242,9 +248,14 @@ def summarise(scenario: Scenario, vehicles: Sequence[FlownVehicle], bag: Path,
             summary.problems.append(f'{namespace}: its controller declared a rotor failed at {found:.3f} s, before '
                                     'any rotor of the scenario stopped')
     for name, code in stop_codes:
+        site = (hang_sites or {}).get(name)
         if code == -signal.SIGABRT:
-            summary.problems.append(f'{name} did not stop cleanly: it hung and was aborted (its threads\' stacks '
-                                    f'are at the end of logs/{name}.log)')
+            summary.problems.append(f'{name} did not stop cleanly: it hung{f" in {site}" if site else ""} and was '
+                                    f'aborted (its threads\' stacks are at the end of logs/{name}.log)')
+        elif name in cut_teardowns:
+            (summary.problems if strict else summary.warnings).append(
+                f'{name}: its middleware teardown ran past its limit{f" in {site}" if site else ""}, so it left '
+                f'without it, its own work done (its threads\' stacks are at the end of logs/{name}.log)')
         elif code != 0:
             summary.problems.append(f'{name} did not stop cleanly (status {code})')
     return summary

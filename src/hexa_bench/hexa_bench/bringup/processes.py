@@ -7,6 +7,7 @@ parent dies (HEXA_PARENT_PID), logs to a file and stops with a signal, bounded.
 from __future__ import annotations
 
 import os
+import re
 import signal
 import subprocess
 import tempfile
@@ -21,6 +22,10 @@ from hexa_common.ros.parent_watch import PARENT_PID_ENV
 from hexa_common.ros.stop_signals import blocked_while_starting
 
 ABORT_GRACE = 2.0  # s a hung node has to write its stacks after SIGABRT, before SIGKILL
+TEARDOWN_RAN_OVER = 1  # the status faulthandler ends a node with when its teardown passes its limit
+HANG_FRAMES = 4  # innermost Python frames of a hung node's main thread named in its summary line
+_DUMPED_FRAME = re.compile(r'File "([^"]+)", line (\d+) in (\S+)')
+_LAST_DUMP = re.compile(r'^(Fatal Python error: Aborted|Timeout \([\d:.]+\)!)$', re.MULTILINE)  # faulthandler's
 
 
 def executable_path(package: str, executable: str) -> str:
@@ -52,6 +57,8 @@ class NodeProcess:
         for name, value in (parameters or {}).items():
             arguments += ['-p', f'{name}:={_parameter_text(value)}']
         self.name = f'{package}/{executable}'
+        self.hang_site = ''  # where its main thread was, if it hung at its stop (reap)
+        self.teardown_ran_over = False  # its own work done, its middleware teardown passed its limit (reap)
         self.arguments = arguments
         self.log_path = log_path or Path(tempfile.mkstemp(prefix=f'{executable}-', suffix='.log')[1])
         self._log = open(self.log_path, 'w')  # noqa: SIM115 - closed in stop()
@@ -106,8 +113,37 @@ class NodeProcess:
             except ProcessLookupError:
                 pass  # the abort ended the whole group
             self.process.wait(timeout=5.0)
+        if self.process.returncode in (-signal.SIGABRT, TEARDOWN_RAN_OVER):  # aborted, or its teardown was cut
+            self._log.flush()
+            log = self.log_path.read_text(errors='replace')
+            self.hang_site = hang_site(log)
+            self.teardown_ran_over = self.process.returncode == TEARDOWN_RAN_OVER and teardown_ran_over(log)
         self._log.close()
         return self.process.returncode
+
+
+def hang_site(log: str) -> str:
+    """Where a node's main thread was when it hung, from the stacks its faulthandler wrote last into its log:
+    'destroy_node (rclpy/node.py:1720) < run (ros/node_main.py:152) < ...', innermost first; '' without them.
+
+    Two dumps end a hung node: 'Fatal Python error: Aborted' when the suite aborted it, and 'Timeout (...)!'
+    when its own teardown ran past its limit (`node_main.bounded_teardown`). The main thread is the one whose
+    stack starts in the script's `<module>`: an abort may land on any thread, and faulthandler names only the
+    one it landed on ('Current thread').
+    """
+    dump = _LAST_DUMP.split(log)[-1] if _LAST_DUMP.search(log) else ''
+    for block in re.split(r'\n(?=(?:Current thread|Thread) 0x)', dump):
+        frames = _DUMPED_FRAME.findall(block)
+        if frames and frames[-1][2] == '<module>':
+            return ' < '.join(f'{function} ({"/".join(Path(path).parts[-2:])}:{line})'
+                              for path, line, function in frames[:HANG_FRAMES])
+    return ''
+
+
+def teardown_ran_over(log: str) -> bool:
+    """Whether the last dump in the log is the one a node writes when its teardown runs past its limit."""
+    found = _LAST_DUMP.findall(log)
+    return bool(found) and found[-1].startswith('Timeout')
 
 
 def _parameter_text(value: Any) -> str:

@@ -67,6 +67,8 @@ class Suite:
         self.controlled = [v for v in self.flown if v.own_commands]
         self.timeout = startup_timeout(len(self.flown))
         self.processes: list[NodeProcess] = []
+        self.hang_sites: dict[str, str] = {}  # node name -> where it hung at its stop (NodeProcess.hang_site)
+        self.cut_teardowns: list[str] = []  # nodes whose middleware teardown ran past its limit
         self.busy_wait = 0.0  # s each lockstep node polls before it sleeps; chosen in start()
         self.rotor_counts: dict[str, int] = {}  # per vehicle namespace, from its vehicle file; read in start()
         self.probe: RosProbe | None = None
@@ -293,6 +295,8 @@ class Suite:
             # The bench closes the bag and writes its pose and divergence files: it may take longer.
             allowed = (20.0 + len(self.flown)) if process.name == 'bench' else 10.0
             codes.append((process.name, process.reap(allowed - (time.monotonic() - started))))
+        self.hang_sites.update((process.name, process.hang_site) for process in self.processes if process.hang_site)
+        self.cut_teardowns.extend(process.name for process in self.processes if process.teardown_ran_over)
         self.processes.clear()
         if self.probe is not None:
             self.probe.close()

@@ -5,7 +5,9 @@ end it cleanly with status 0, between two callbacks; a parameter the node refuse
 with status 1 and the message; finally the node is destroyed and rclpy shut down. A node may host others in the same
 process (`hosted_nodes`, as the dynamics world hosts one node per vehicle): they spin on
 the same executor, and are destroyed with it. A node's `after_spin_once()`, if it has one, runs
-after every pass of the executor (the controller host publishes there what the pass computed).
+after every pass of the executor (the controller host publishes there what the pass computed), and
+its `finish()`, if it has one, once the spinning stops (the world stops its physics thread, the bench
+closes its bag and writes its files); the middleware's teardown after that is bounded (`bounded_teardown`).
 
 Every node declares `SpinParameters` (one `busy_wait` parameter, the same name and range on
 every node), and `run` hands its value to the executor, at start and on every change.
@@ -17,11 +19,12 @@ and so does `HEXA_RCLPY=stock`, which keeps every node on rclpy's public API (`r
 
 from __future__ import annotations
 
+import contextlib
 import faulthandler
 import os
 import re
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 
 import rclpy
@@ -40,6 +43,7 @@ from hexa_common.ros.stop_signals import PARENT_GONE, STOP, catch_stop_signals
 
 EXECUTORS = {'lean': LeanExecutor, 'single_threaded': SingleThreadedExecutor}
 STOP_POLL = 0.1  # s: the longest a wait may last before the loop looks at a stop request
+TEARDOWN_LIMIT = 5.0  # s the middleware's teardown may take once the node's own work is done (bounded_teardown)
 
 
 @dataclass(frozen=True)
@@ -146,17 +150,36 @@ def run(make_node: Callable[[], Node], label: str, args: list[str] | None = None
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
-        if node is not None and hasattr(node, 'stop_physics'):
-            node.stop_physics()  # no thread may publish once the context is going
-        executor.shutdown()
-        if node is not None:
-            for hosted in getattr(node, 'hosted_nodes', ()):  # after the host's stop_physics, before the host
-                hosted.destroy_node()
-            node.destroy_node()
-        rclpy.try_shutdown()
+        if node is not None and hasattr(node, 'finish'):
+            node.finish()  # its own work ends: no thread may publish once the context is going
+        with bounded_teardown():
+            executor.shutdown()
+            if node is not None:
+                for hosted in getattr(node, 'hosted_nodes', ()):  # after the host's finish, before the host
+                    hosted.destroy_node()
+                node.destroy_node()
+            rclpy.try_shutdown()
         if stop.first == PARENT_GONE:
             _leave_now()
     return 0
+
+
+@contextlib.contextmanager
+def bounded_teardown() -> Iterator[None]:
+    """Destroy the executor, the nodes and the context within TEARDOWN_LIMIT, or leave without them.
+
+    The node's own work is done by then (a bench has closed its bag), so what is left is the
+    middleware's: Fast DDS joins its threads and closes its shared-memory ports, and a port whose
+    lock a SIGKILLed process still holds can keep that waiting. Past the limit faulthandler's own
+    thread, which needs no GIL (a C++ call may hold it), writes every thread's stack into the log
+    after the line `Timeout (...)!` and ends the process with status 1; hexa_suite names the node
+    and where it hung (`processes.hang_site`) as a warning of the run.
+    """
+    faulthandler.dump_traceback_later(TEARDOWN_LIMIT, exit=True)
+    try:
+        yield
+    finally:
+        faulthandler.cancel_dump_traceback_later()
 
 
 def _leave_now() -> None:

@@ -114,14 +114,14 @@ class DynamicsNode(Node):
             self._publish_states()
             self._report.period(wait, stepped - started, time.monotonic() - stepped)
 
-    def stop_physics(self) -> None:
-        """Stop the physics thread; done before the nodes and the rclpy context go."""
+    def finish(self) -> None:
+        """Stop the physics thread: the world's own work ends; done before the nodes and the rclpy context go."""
         self._stopping.set()
         if self._physics_thread is not None:
             self._physics_thread.join(timeout=2.0)
 
     def destroy_node(self) -> None:
-        self.stop_physics()
+        self.finish()
         super().destroy_node()
 
     def _republish_if_waiting(self) -> None:
