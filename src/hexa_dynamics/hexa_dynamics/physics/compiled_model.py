@@ -72,9 +72,7 @@ class CompiledStep(MultirotorModel):
     def _kept(self, parts: tuple[tuple[float, ...], ...] | None = None) -> VehicleState:
         """The state in work[Y], remembered as the one loaded there. Built from the kernel's tuples
         (`parts`, else `state_parts`): a third of a compiled step went to `tolist()` and `from_flat`'s slices."""
-        if parts is None:
-            parts = compiled.state_parts(self._work, compiled.Y, self.attitude_size)
-        self._loaded_state = state = state_from_parts(*parts)
+        self._loaded_state = state = self._state_in_work() if parts is None else state_from_parts(*parts)
         return state
 
     def _state_in_work(self) -> VehicleState:
