@@ -38,6 +38,7 @@ from hexa_control.control.controller import CascadedController, ControllerGains
 from hexa_control.control.interfaces import FlightState, Setpoint
 from hexa_control.control.loop import ControlLoop
 from hexa_dynamics.physics.compiled_model import CompiledQuaternionModel
+from hexa_dynamics.physics.compiled_turbulence import CompiledDrydenTurbulence
 from hexa_dynamics.physics.model import QuaternionModel
 from hexa_dynamics.physics.turbulence import DrydenTurbulence
 from hexa_dynamics.physics.wind import WindField, WindSettings, turbulence_level
@@ -117,14 +118,16 @@ def step_costs(repeats: int = 7, calls: int = 3000) -> dict[str, float]:
                     model.step(state, command, 1e-3, wind)
                 samples.append((time.perf_counter() - start) / calls * 1e6)
             costs[f'{name} RK4 step, {label}'] = statistics.median(samples)
-    turbulence = DrydenTurbulence(turbulence_level('moderate'), 1.0, np.random.default_rng(0), ALTITUDE)
-    samples = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        for _ in range(calls):
-            turbulence.step(ALTITUDE, 3.0, 1e-3)
-        samples.append((time.perf_counter() - start) / calls * 1e6)
-    costs['Dryden turbulence sample (three axes)'] = statistics.median(samples)
+    for name, turbulence_class in (('turbulence.py, the reference', DrydenTurbulence),
+                                   ('compiled, as the world and campaigns step it', CompiledDrydenTurbulence)):
+        turbulence = turbulence_class(turbulence_level('moderate'), 1.0, np.random.default_rng(0), ALTITUDE)
+        samples = []
+        for _ in range(repeats):
+            start = time.perf_counter()
+            for _ in range(calls):
+                turbulence.step(ALTITUDE, 3.0, 1e-3)
+            samples.append((time.perf_counter() - start) / calls * 1e6)
+        costs[f'Dryden turbulence sample (three axes), {name}'] = statistics.median(samples)
     return costs
 
 

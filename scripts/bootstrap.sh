@@ -72,6 +72,7 @@ if [ "$(cat "$root/install/.build-stamp" 2>/dev/null)" != "$build_stamp" ] || [ 
     # shellcheck disable=SC1091
     source "$root/install/setup.bash"
     python -m hexa_dynamics.physics.compiled_model
+    python -m hexa_dynamics.physics.compiled_turbulence
   ) >"$root/log/bootstrap-kernels.log" 2>&1 || fail "the compiled physics kernels do not load" "$root/log/bootstrap-kernels.log"
   echo "$build_stamp" >"$root/install/.build-stamp"
 fi

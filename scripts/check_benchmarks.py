@@ -29,6 +29,10 @@ MEASURED = (
     'src/hexa_dynamics/hexa_dynamics/physics/rk4_kernels.c', 'src/hexa_dynamics/hexa_dynamics/physics/rk4_kernels.h',
     'src/hexa_dynamics/hexa_dynamics/physics/rk4_module.c', 'src/hexa_dynamics/hexa_dynamics/physics/state.py',
     'src/hexa_dynamics/hexa_dynamics/physics/aerodynamics.py',
+    # the air: the turbulence kernel and its wrapper (the campaign and wind benchmarks fly it)
+    'src/hexa_dynamics/hexa_dynamics/physics/dryden_module.c',
+    'src/hexa_dynamics/hexa_dynamics/physics/compiled_turbulence.py',
+    'src/hexa_dynamics/hexa_dynamics/physics/turbulence.py', 'src/hexa_dynamics/hexa_dynamics/physics/wind.py',
     # the node loop: the world, its endpoints and output, the executor and main() every node runs on
     'src/hexa_dynamics/hexa_dynamics/node', 'src/hexa_dynamics/hexa_dynamics/physics/world.py',
     'src/hexa_dynamics/hexa_dynamics/physics/simulation.py', 'src/hexa_dynamics/hexa_dynamics/physics/lockstep.py',

@@ -9,13 +9,23 @@ RK4_KERNELS = Extension(
     extra_compile_args=['-std=c11', '-O2', '-ffp-contract=off', '-fno-fast-math', '-Wall', '-Wextra'],
 )
 
+# The Dryden turbulence's step (hexa_dynamics.physics.compiled_turbulence), built the same way: bit for bit
+# the reference's (turbulence.py).
+DRYDEN_KERNEL = Extension(
+    'hexa_dynamics_dryden',
+    sources=['hexa_dynamics/physics/dryden_module.c'],
+    # -fno-builtin too: gcc would otherwise turn pow(x, 2.0) into x * x, which libm's pow (what Python's **
+    # calls) does not always round the same way.
+    extra_compile_args=[*RK4_KERNELS.extra_compile_args, '-fno-builtin'],
+)
+
 package_name = 'hexa_dynamics'
 
 setup(
     name=package_name,
     version='0.1.0',
     packages=find_packages(exclude=['test']),
-    ext_modules=[RK4_KERNELS],
+    ext_modules=[RK4_KERNELS, DRYDEN_KERNEL],
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         # Which parameters its nodes declare (names only): see hexa_common.ros.params_files.

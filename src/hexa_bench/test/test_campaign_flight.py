@@ -80,3 +80,14 @@ def test_a_tilt_past_the_limit_is_a_crash_and_nothing_after_it_is_measured():
                          5, 8.0, 2.0, 1.0))
     assert row['crashed'] and not row['held'] and math.isnan(row['recovery_time_s'])
     assert math.isnan(row['settled_rms_m']) and row['peak_tilt_deg'] > 1.0
+
+
+def test_a_turbulent_flight_flies_as_it_did_on_the_reference_turbulence(monkeypatch):
+    """The campaign's air steps in C (compiled_turbulence): its rows are those of turbulence.py's, bit for bit."""
+    from hexa_dynamics.physics import wind
+    from hexa_dynamics.physics.turbulence import TURBULENCE_LEVELS, DrydenTurbulence
+
+    air = {'turbulence': TURBULENCE_LEVELS['moderate'], 'wind_speed': 4.0, 'wind_direction': 30.0, 'offset': 0.1}
+    compiled = _flight(PPNNPN, 2, **air)
+    monkeypatch.setattr(wind, 'CompiledDrydenTurbulence', DrydenTurbulence)
+    assert _flight(PPNNPN, 2, **air) == compiled and compiled['altitude_loss_m'] > 0.0

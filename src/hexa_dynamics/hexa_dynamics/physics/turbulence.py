@@ -43,6 +43,7 @@ MAX_HEIGHT_FT = 1000.0
 TURBULENCE_LEVELS = {'light': 15.0 * KNOT, 'moderate': 30.0 * KNOT, 'severe': 45.0 * KNOT}
 _SERIES_BELOW = 0.5  # 2 dt / T under which the Q integrals are summed as series
 _SERIES_TERMS = 18  # enough for full double precision at 2 dt / T < 0.5
+DRAWS = 5  # normal draws a step: one for the longitudinal filter, two for each lateral one
 
 
 @dataclass(frozen=True)
@@ -131,6 +132,11 @@ class LateralFilter:
         self.x2 = float(rng.standard_normal()) / math.sqrt(4.0 * a)
         self._time_constant = time_constant
 
+    @property
+    def time_constant(self) -> float:
+        """T, s, of the last step (or of the start)."""
+        return self._time_constant
+
     def output(self) -> float:
         """The current output, σ = 1, without a step."""
         a = 1.0 / self._time_constant
@@ -160,10 +166,11 @@ class DrydenTurbulence:
     """The three turbulence velocities (m/s, along the turbulence axes u, v, w) one step at a time.
 
     `rng` is this vehicle's own stream; five normal draws a step, taken in blocks so that the
-    same seed gives the same samples however the steps are grouped.
+    same seed gives the same samples however the steps are grouped. This is the reference;
+    `compiled_turbulence.CompiledDrydenTurbulence` steps the same filters in C, bit for bit.
     """
 
-    _BLOCK = 5 * 512
+    _BLOCK = DRAWS * 512
 
     def __init__(self, wind_at_20ft: float, airspeed_floor: float, rng: np.random.Generator,
                  height: float = 0.0) -> None:
@@ -181,12 +188,17 @@ class DrydenTurbulence:
         self._v = LateralFilter(scales.length_v / airspeed_floor, rng)
         self._w = LateralFilter(scales.length_w / airspeed_floor, rng)
 
-    def _draws(self) -> list[float]:
-        if self._next + 5 > self._noise.size:
+    def _draw_at(self) -> int:
+        """Where the step's DRAWS normal draws start in `_noise`, a new block drawn when this one is spent."""
+        if self._next + DRAWS > self._noise.size:
             self._noise, self._next = self._rng.standard_normal(self._BLOCK), 0
-        draws = self._noise[self._next:self._next + 5].tolist()
-        self._next += 5
-        return draws
+        at = self._next
+        self._next = at + DRAWS
+        return at
+
+    def _draws(self) -> list[float]:
+        at = self._draw_at()
+        return self._noise[at:at + DRAWS].tolist()
 
     def current(self, height: float) -> tuple[float, float, float]:
         """The (u, v, w) velocities, m/s, where the filters stand now (at the start: a stationary draw)."""

@@ -31,7 +31,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from hexa_common.core.rotations import Vector3
-from hexa_dynamics.physics.turbulence import TURBULENCE_LEVELS, DrydenTurbulence
+from hexa_dynamics.physics.compiled_turbulence import CompiledDrydenTurbulence
+from hexa_dynamics.physics.turbulence import TURBULENCE_LEVELS
 
 _ZERO3: Vector3 = (0.0, 0.0, 0.0)
 MAX_WIND = 60.0  # m/s, per component of the mean and of a gust amplitude: beyond a hurricane's
@@ -113,8 +114,9 @@ class WindField:
 
     def __init__(self, settings: WindSettings, namespace: str, height: float = 0.0) -> None:
         self.settings = settings
-        self._turbulence = (DrydenTurbulence(settings.turbulence, settings.airspeed_floor,
-                                             vehicle_stream(settings.seed, namespace), height)
+        # Stepped in C: the reference DrydenTurbulence's numbers bit for bit, a tenth of its time.
+        self._turbulence = (CompiledDrydenTurbulence(settings.turbulence, settings.airspeed_floor,
+                                                     vehicle_stream(settings.seed, namespace), height)
                             if settings.turbulence > 0.0 else None)
         north, east, _ = settings.mean
         heading = math.atan2(east, north) if (north or east) else 0.0
