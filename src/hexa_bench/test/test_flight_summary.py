@@ -8,6 +8,7 @@ from sensor_msgs.msg import Imu, JointState
 
 from hexa_bench.bringup.flight_report import conditions_line, summary_table
 from hexa_bench.bringup.flight_summary import summarise
+from hexa_bench.bringup.processes import StopReport
 from hexa_bench.bringup.scenario import FlownVehicle, Scenario, TimedSetpoint
 from hexa_bench.recording.recorder import BagRecorder
 from hexa_common.ros.conversions import time_from_ns
@@ -76,7 +77,7 @@ def test_halts_stops_and_short_runs_are_named(tmp_path):
     world = _world(halted='gimbal lock at t = 0.02 s')
     world['/hexa1'] = world['/hexa1'] | {'sim_time': '0.020000000'}
     summary = summarise(SCENARIO, VEHICLES, bag, world, lockstep=True, strict=False,
-                        stop_codes=[('bench', -9), ('hexa1_controller', -6)])
+                        stops=[StopReport('bench', -9), StopReport('hexa1_controller', -6)])
     assert summary.problems == ['/hexa1: the world stopped at 0.020 s of the 0.04 s flight',
                                 '/hexa1_euler: model halted: gimbal lock at t = 0.02 s',
                                 'bench did not stop cleanly (status -9)',
@@ -84,7 +85,7 @@ def test_halts_stops_and_short_runs_are_named(tmp_path):
                                 'are at the end of logs/hexa1_controller.log)']
     site = 'destroy_node (rclpy/node.py:1720) < run (ros/node_main.py:152)'
     named = summarise(SCENARIO, VEHICLES, bag, world, lockstep=True, strict=False,
-                      stop_codes=[('hexa1_controller', -6)], hang_sites={'hexa1_controller': site})
+                      stops=[StopReport('hexa1_controller', -6, site)])
     assert named.problems[-1] == (f"hexa1_controller did not stop cleanly: it hung in {site} and was aborted (its "
                                   "threads' stacks are at the end of logs/hexa1_controller.log)")
     # A node whose own work was done, and whose middleware teardown it cut at its limit: a warning unless strict.
@@ -92,8 +93,7 @@ def test_halts_stops_and_short_runs_are_named(tmp_path):
            "own work done (its threads' stacks are at the end of logs/hexa1_controller.log)")
     for strict in (False, True):
         ran_over = summarise(SCENARIO, VEHICLES, bag, _world(), lockstep=True, strict=strict,
-                             stop_codes=[('bench', 0), ('hexa1_controller', 1)],
-                             hang_sites={'hexa1_controller': site}, cut_teardowns=['hexa1_controller'])
+                             stops=[StopReport('bench', 0), StopReport('hexa1_controller', 1, site, True)])
         assert (ran_over.problems, ran_over.warnings) == (([cut], []) if strict else ([], [cut]))
     expected = Scenario(**{**SCENARIO.__dict__, 'expect_euler_halt': True})
     summary = summarise(expected, VEHICLES, bag, _world(halted='gimbal lock'), lockstep=True, strict=False)

@@ -13,9 +13,10 @@ from __future__ import annotations
 
 import math
 import signal
-from collections.abc import Collection, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from hexa_bench.bringup.faults import FaultWindow
 from hexa_bench.bringup.scenario import FlownVehicle, Scenario
@@ -26,6 +27,9 @@ from hexa_common.ros.cdr.layout import serialized_stamp_ns
 from hexa_common.ros.cdr.stamped import OdometryFields, serialized_odometry
 from hexa_common.ros.cdr.tf_message import serialized_tf_stamp_ns
 from hexa_common.ros.interface import CLOCK, COMMAND_TRAJECTORY, TF, topic_in
+
+if TYPE_CHECKING:
+    from hexa_bench.bringup.processes import StopReport
 
 
 @dataclass
@@ -184,13 +188,11 @@ def _read_flight(bag: Path, vehicles: Sequence[FlownVehicle], tracks: Mapping[st
 
 def summarise(scenario: Scenario, vehicles: Sequence[FlownVehicle], bag: Path,
               world_counts: Mapping[str, Mapping[str, str]], *, lockstep: bool, strict: bool,
-              stop_codes: Sequence[tuple[str, int]] = (), detections: Mapping[str, float] | None = None,
-              hang_sites: Mapping[str, str] | None = None, cut_teardowns: Collection[str] = ()) -> RunSummary:
+              stops: Sequence[StopReport] = (), detections: Mapping[str, float] | None = None) -> RunSummary:
     """Results and verdicts of a run from its bag and the world's last per-vehicle counters.
 
-    stop_codes are the nodes' exit statuses; hang_sites says where a node that hung was, and cut_teardowns
-    names the nodes whose middleware teardown ran past its limit after their own work was done
-    (`NodeProcess.teardown_ran_over`): a warning, which fails only a strict run.
+    `stops` say how each node ended: a status other than 0 fails the run, but a node that only cut its
+    middleware teardown short, its own work done, is a warning, which fails a strict run.
     """
     judged = flown_odometry(bool(scenario.sensors))  # the truth
     tracks = {judged.under(v.namespace): FlightTrack(
@@ -247,12 +249,11 @@ def summarise(scenario: Scenario, vehicles: Sequence[FlownVehicle], bag: Path,
         if namespace in summary.vehicles and (not scenario.faults or found < scenario.faults[0].t):
             summary.problems.append(f'{namespace}: its controller declared a rotor failed at {found:.3f} s, before '
                                     'any rotor of the scenario stopped')
-    for name, code in stop_codes:
-        site = (hang_sites or {}).get(name)
+    for name, code, site, teardown_ran_over in stops:
         if code == -signal.SIGABRT:
             summary.problems.append(f'{name} did not stop cleanly: it hung{f" in {site}" if site else ""} and was '
                                     f'aborted (its threads\' stacks are at the end of logs/{name}.log)')
-        elif name in cut_teardowns:
+        elif teardown_ran_over:
             (summary.problems if strict else summary.warnings).append(
                 f'{name}: its middleware teardown ran past its limit{f" in {site}" if site else ""}, so it left '
                 f'without it, its own work done (its threads\' stacks are at the end of logs/{name}.log)')

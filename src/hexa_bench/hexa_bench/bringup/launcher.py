@@ -210,7 +210,6 @@ def main(argv: Sequence[str] | None = None) -> int:
         codes = suite.stop()
         marks.append(time.monotonic())
         flown, world_counts, detections = suite.flown, suite.watch.world_counts, suite.watch.failures_detected
-        hang_sites, cut_teardowns = suite.hang_sites, suite.cut_teardowns
     stop_signals.raise_if_stopped()  # a signal during the stop: every node is down now
     try:
         for recovery in recover_recording(run_bag(output)):  # a bench that could not close its bag
@@ -220,8 +219,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (OSError, ValueError) as error:  # the summary below says what the bag lacks
         print(f'hexa_suite: could not recover the bag: {error}', file=sys.stderr)
     summary = summarise(scenario, flown, run_bag(output), world_counts, lockstep=not args.real_time,
-                        strict=args.strict, stop_codes=codes, detections=detections,
-                        hang_sites=hang_sites, cut_teardowns=cut_teardowns)
+                        strict=args.strict, stops=codes, detections=detections)
     if failure:
         head, _, detail = failure.partition('\n')
         summary.problems.insert(0, head)

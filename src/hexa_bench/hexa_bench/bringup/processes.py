@@ -13,7 +13,7 @@ import subprocess
 import tempfile
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 from ament_index_python.packages import get_package_prefix
 
@@ -26,6 +26,15 @@ TEARDOWN_RAN_OVER = 1  # the status faulthandler ends a node with when its teard
 HANG_FRAMES = 4  # innermost Python frames of a hung node's main thread named in its summary line
 _DUMPED_FRAME = re.compile(r'File "([^"]+)", line (\d+) in (\S+)')
 _LAST_DUMP = re.compile(r'^(Fatal Python error: Aborted|Timeout \([\d:.]+\)!)$', re.MULTILINE)  # faulthandler's
+
+
+class StopReport(NamedTuple):
+    """How a node ended (`NodeProcess.ended`), for the run's summary."""
+
+    name: str
+    code: int  # its exit status; -SIGABRT when it hung and was aborted
+    hang_site: str = ''  # where its main thread was if it hung (`hang_site`), else ''
+    teardown_ran_over: bool = False  # its own work done, its middleware teardown passed its limit
 
 
 def executable_path(package: str, executable: str) -> str:
@@ -120,6 +129,12 @@ class NodeProcess:
             self.teardown_ran_over = self.process.returncode == TEARDOWN_RAN_OVER and teardown_ran_over(log)
         self._log.close()
         return self.process.returncode
+
+
+    def ended(self, timeout: float) -> StopReport:
+        """`reap(timeout)`, and how the node ended."""
+        code = self.reap(timeout)
+        return StopReport(self.name, code, self.hang_site, self.teardown_ran_over)
 
 
 def hang_site(log: str) -> str:

@@ -43,7 +43,7 @@ from hexa_bench.bringup.graph import (
     world_launch,
 )
 from hexa_bench.bringup.probe import RosProbe
-from hexa_bench.bringup.processes import NodeProcess
+from hexa_bench.bringup.processes import NodeProcess, StopReport
 from hexa_bench.bringup.scenario import FlownVehicle, Scenario, TimedSetpoint
 from hexa_bench.bringup.startup_waits import StartupWaits, startup_timeout
 from hexa_bench.bringup.watch import RunWatch, status_line
@@ -67,8 +67,6 @@ class Suite:
         self.controlled = [v for v in self.flown if v.own_commands]
         self.timeout = startup_timeout(len(self.flown))
         self.processes: list[NodeProcess] = []
-        self.hang_sites: dict[str, str] = {}  # node name -> where it hung at its stop (NodeProcess.hang_site)
-        self.cut_teardowns: list[str] = []  # nodes whose middleware teardown ran past its limit
         self.busy_wait = 0.0  # s each lockstep node polls before it sleeps; chosen in start()
         self.rotor_counts: dict[str, int] = {}  # per vehicle namespace, from its vehicle file; read in start()
         self.probe: RosProbe | None = None
@@ -285,8 +283,8 @@ class Suite:
             print(status_line(self.scenario, vehicle, odometry, self.sim_time(), real_time_factor), end='',
                   file=sys.stderr, flush=True)
 
-    def stop(self) -> list[tuple[str, int]]:
-        """Stop every process at once (SIGINT, then SIGKILL of any group that hangs); their exit codes."""
+    def stop(self) -> list[StopReport]:
+        """Stop every process at once (SIGINT, then SIGKILL of any group that hangs); how each one ended."""
         for process in self.processes:
             process.signal(signal.SIGINT)
         started = time.monotonic()
@@ -294,9 +292,7 @@ class Suite:
         for process in self.processes:
             # The bench closes the bag and writes its pose and divergence files: it may take longer.
             allowed = (20.0 + len(self.flown)) if process.name == 'bench' else 10.0
-            codes.append((process.name, process.reap(allowed - (time.monotonic() - started))))
-        self.hang_sites.update((process.name, process.hang_site) for process in self.processes if process.hang_site)
-        self.cut_teardowns.extend(process.name for process in self.processes if process.teardown_ran_over)
+            codes.append(process.ended(allowed - (time.monotonic() - started)))
         self.processes.clear()
         if self.probe is not None:
             self.probe.close()
