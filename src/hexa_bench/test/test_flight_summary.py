@@ -2,9 +2,13 @@
 
 from pathlib import Path
 
+from geometry_msgs.msg import TransformStamped
 from nav_msgs.msg import Odometry
 from rclpy.serialization import serialize_message
+from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu, JointState
+from std_msgs.msg import Header
+from tf2_msgs.msg import TFMessage
 
 from hexa_bench.bringup.flight_report import conditions_line, summary_table
 from hexa_bench.bringup.flight_summary import summarise
@@ -39,6 +43,14 @@ def _bag(folder: Path, missing: dict[str, set[int]]) -> Path:
                                k * PERIOD_NS)
                 if k == 3:  # a republished copy is one state, not two
                     recorder.write(topic, type_name, serialize_message(msg), k * PERIOD_NS)
+        # and the world's one /clock and one /tf a period
+        if k not in missing.get('/clock', set()):
+            tick = Clock(clock=time_from_ns(k * PERIOD_NS))
+            recorder.write('/clock', 'rosgraph_msgs/msg/Clock', serialize_message(tick), k * PERIOD_NS)
+        if k not in missing.get('/tf', set()):
+            frame = TransformStamped(header=Header(stamp=time_from_ns(k * PERIOD_NS), frame_id='world'))
+            recorder.write('/tf', 'tf2_msgs/msg/TFMessage', serialize_message(TFMessage(transforms=[frame])),
+                           k * PERIOD_NS)
     recorder.close()
     return folder / 'bag'
 
@@ -70,6 +82,14 @@ def test_a_lost_state_fails_lockstep_and_warns_free_running_unless_strict(tmp_pa
     assert conditions_line(SCENARIO, free, {'flight': 0.02}) == (
         'Conditions: real-time factor 2.00 (sim s per wall s of flight), 0 dropped physics steps, 2 messages lost '
         'from the bag, 0 failsafes.')
+
+
+def test_the_worlds_clock_and_tf_are_counted_once_for_the_world(tmp_path):
+    """A run under load lost the first 43 /clock messages (its writer matched the bench after the states'):
+    the summary names such a loss as it names a state's."""
+    bag = _bag(tmp_path, {'/clock': {0, 1, 2}, '/tf': {10}})
+    assert summarise(SCENARIO, VEHICLES, bag, _world(), lockstep=True, strict=False).problems == [
+        '/clock: the bag holds 8 of the 11 published (3 lost)', '/tf: the bag holds 10 of the 11 published (1 lost)']
 
 
 def test_halts_stops_and_short_runs_are_named(tmp_path):

@@ -58,3 +58,30 @@ def test_clock_and_commands_are_waited_for_when_someone_publishes_them():
     assert not ledger.advance(published)  # the answer to the state at 4 is missing
     ledger.accept('/a/command', 4)
     assert ledger.advance(published) and ledger.recorded_ns == 8
+
+
+def test_the_first_word_waits_a_while_for_a_clock_that_has_not_matched_yet():
+    """The world's /clock writer can match after its state writers: the first word waits for it, bounded."""
+    now = [100.0]
+    ledger = RecordLedger(STATES, ['/clock'], clock_grace=2.0, now=lambda: now[0])
+    nobody = lambda topic: False  # noqa: E731 - the recorder's view: no /clock publisher matched yet
+    for topic in STATES:
+        ledger.accept(topic, 0)
+    assert not ledger.advance(nobody)  # the grace begins at this first try
+    now[0] = 101.9
+    assert not ledger.advance(nobody)
+    ledger.accept('/clock', 0)  # it matched, and the world's republish brought the clock at t = 0
+    assert ledger.advance(nobody) and ledger.recorded_ns == 0
+    for topic in STATES:
+        ledger.accept(topic, 4)
+    assert not ledger.advance(nobody)  # heard once: waited for at every stamp, as before
+
+    late = RecordLedger(STATES, ['/clock'], clock_grace=2.0, now=lambda: now[0])
+    for topic in STATES:
+        late.accept(topic, 0)
+    assert not late.advance(nobody)
+    now[0] = 104.0  # past the grace: a world without /clock is not waited for, after 2 s
+    assert late.advance(nobody) and late.recorded_ns == 0
+    for topic in STATES:
+        late.accept(topic, 4)
+    assert late.advance(nobody) and late.recorded_ns == 4  # and never again

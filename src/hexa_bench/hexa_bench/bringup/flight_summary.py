@@ -245,6 +245,12 @@ def summarise(scenario: Scenario, vehicles: Sequence[FlownVehicle], bag: Path,
         if reached + 1e-9 < scenario.duration:
             summary.problems.append(f'{vehicle.namespace}: the world stopped at {reached:.3f} s of the '
                                     f'{scenario.duration:g} s flight')
+    # The world sends one /clock and one /tf a period for all its vehicles: the bench must hold each as well.
+    periods = max((int(world.get('states_published', 0)) for world in world_counts.values()), default=0)
+    for topic in (CLOCK.name, TF.name):
+        if counts.get(topic, 0) < periods:
+            losses.append(f'{topic}: the bag holds {counts.get(topic, 0)} of the {periods} published '
+                          f'({periods - counts.get(topic, 0)} lost)')
     for namespace, found in (detections or {}).items():  # a rotor declared failed that never was: a false alarm
         if namespace in summary.vehicles and (not scenario.faults or found < scenario.faults[0].t):
             summary.problems.append(f'{namespace}: its controller declared a rotor failed at {found:.3f} s, before '

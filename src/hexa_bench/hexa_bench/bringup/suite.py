@@ -49,7 +49,7 @@ from hexa_bench.bringup.startup_waits import StartupWaits, startup_timeout
 from hexa_bench.bringup.watch import RunWatch, status_line
 from hexa_bench.conversions import setpoint_pose, trajectory_msg
 from hexa_bench.recording.recorded_topics import STATE_TOPIC_NAMES
-from hexa_common.ros.interface import CLOCK, COMMAND_TRAJECTORY, DIAGNOSTICS, ODOM, topic_in
+from hexa_common.ros.interface import CLOCK, COMMAND_TRAJECTORY, DIAGNOSTICS, ODOM, TF, topic_in
 
 SETPOINT_QOS_DEPTH = 10_000
 FOLLOW_PERIOD = 0.02  # s of wall time between two looks at a flight in progress
@@ -148,8 +148,8 @@ class Suite:
         self._start(world_launch(self.flown, self.lockstep, self.busy_wait, self._hold_times()[0],
                                  wind=self.scenario.wind, sensors=self.scenario.sensors), self.world_prefix)
         if not self.lockstep:
-            # Free-running time does not wait for anyone: let the bench hear every vehicle first.
-            topics = [topic_in(v.namespace, name) for v in self.flown for name in STATE_TOPIC_NAMES]
+            # Free-running time does not wait for anyone: let the bench hear every vehicle, /clock and /tf first.
+            topics = [CLOCK.name, TF.name, *(topic_in(v.namespace, n) for v in self.flown for n in STATE_TOPIC_NAMES)]
             self.waits.until(lambda: [f'bench, for {t}' for t in topics if not self.watch.bench_counts.get(t, 0)],
                               'to hear the state at t = 0')
             result = probe.set_parameter(WORLD, 'paused', False, timeout=self.timeout)

@@ -76,6 +76,7 @@ MESSAGE_CLASSES = {'nav_msgs/msg/Odometry': Odometry, 'geometry_msgs/msg/PoseSta
                    'geometry_msgs/msg/Vector3Stamped': Vector3Stamped,
                    'trajectory_msgs/msg/MultiDOFJointTrajectory': MultiDOFJointTrajectory}
 OUTPUTS = ('bag', 'poses.csv', 'divergence.csv', 'divergence.png')  # what a bench writes into its output_dir
+FIRST_CLOCK_GRACE = 2.0  # s of wall time the first word waits for /clock to match (RecordLedger's clock_grace)
 # Deep reliable queues: what the world does not wait for (commands) still has room.
 
 
@@ -102,7 +103,7 @@ class BenchNode(Node):
         self._ledger = RecordLedger(
             [topic_in(v, name) for v in parameters.vehicles for name in STATE_TOPIC_NAMES],
             [CLOCK.name] * parameters.record_clock + [TF.name] * parameters.record_tf,
-            [topic_in(v, COMMAND_TOPIC) for v in parameters.vehicles])
+            [topic_in(v, COMMAND_TOPIC) for v in parameters.vehicles], clock_grace=FIRST_CLOCK_GRACE)
         self._recorded_pub = self.create_publisher(Header, recorded_topic(self.get_fully_qualified_name()),
                                                    RECORDED_QOS)
         self._recorded_msg = Header(frame_id=self.get_fully_qualified_name())
@@ -155,7 +156,10 @@ class BenchNode(Node):
                                           throttle_duration_sec=5.0)
                 return
             if not self._ledger.accept(topic, stamp):
-                # A republish: the world may not have heard the word.
+                # A republish: the world may not have heard the word, or (before the first) the word may wait
+                # for /clock, whose grace ends between two messages.
+                if self._ledger.recorded_ns < 0:
+                    self._ledger.advance(self._matched)
                 self._say_recorded = self._say_recorded or self._ledger.recorded_ns >= 0
                 return
             if self._settings.recording:  # paused on purpose, nothing is kept, and the world is not held up
