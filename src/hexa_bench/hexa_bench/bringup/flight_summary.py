@@ -247,10 +247,9 @@ def summarise(scenario: Scenario, vehicles: Sequence[FlownVehicle], bag: Path,
                                     f'{scenario.duration:g} s flight')
     # The world sends one /clock and one /tf a period for all its vehicles: the bench must hold each as well.
     periods = max((int(world.get('states_published', 0)) for world in world_counts.values()), default=0)
-    for topic in (CLOCK.name, TF.name):
-        if counts.get(topic, 0) < periods:
-            losses.append(f'{topic}: the bag holds {counts.get(topic, 0)} of the {periods} published '
-                          f'({periods - counts.get(topic, 0)} lost)')
+    for topic, held in ((topic, counts.get(topic, 0)) for topic in (CLOCK.name, TF.name)):
+        if held < periods:
+            losses.append(f'{topic}: the bag holds {held} of the {periods} published ({periods - held} lost)')
     for namespace, found in (detections or {}).items():  # a rotor declared failed that never was: a false alarm
         if namespace in summary.vehicles and (not scenario.faults or found < scenario.faults[0].t):
             summary.problems.append(f'{namespace}: its controller declared a rotor failed at {found:.3f} s, before '

@@ -130,11 +130,16 @@ class NodeProcess:
         self._log.close()
         return self.process.returncode
 
-
     def ended(self, timeout: float) -> StopReport:
         """`reap(timeout)`, and how the node ended."""
         code = self.reap(timeout)
         return StopReport(self.name, code, self.hang_site, self.teardown_ran_over)
+
+
+def _last_dump(log: str) -> tuple[str, str]:
+    """faulthandler's last dump in a log: its first line and the stacks after it; ('', '') without one."""
+    parts = _LAST_DUMP.split(log)  # text, header, stacks, header, stacks, ...
+    return (parts[-2], parts[-1]) if len(parts) > 1 else ('', '')
 
 
 def hang_site(log: str) -> str:
@@ -146,8 +151,7 @@ def hang_site(log: str) -> str:
     stack starts in the script's `<module>`: an abort may land on any thread, and faulthandler names only the
     one it landed on ('Current thread').
     """
-    dump = _LAST_DUMP.split(log)[-1] if _LAST_DUMP.search(log) else ''
-    for block in re.split(r'\n(?=(?:Current thread|Thread) 0x)', dump):
+    for block in re.split(r'\n(?=(?:Current thread|Thread) 0x)', _last_dump(log)[1]):
         frames = _DUMPED_FRAME.findall(block)
         if frames and frames[-1][2] == '<module>':
             return ' < '.join(f'{function} ({"/".join(Path(path).parts[-2:])}:{line})'
@@ -157,8 +161,7 @@ def hang_site(log: str) -> str:
 
 def teardown_ran_over(log: str) -> bool:
     """Whether the last dump in the log is the one a node writes when its teardown runs past its limit."""
-    found = _LAST_DUMP.findall(log)
-    return bool(found) and found[-1].startswith('Timeout')
+    return _last_dump(log)[0].startswith('Timeout')
 
 
 def _parameter_text(value: Any) -> str:
