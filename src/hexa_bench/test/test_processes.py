@@ -115,3 +115,17 @@ def test_a_teardown_that_ends_is_not_cut(tmp_path):
         node, code = _stopped_after_spinning(domain_id, tmp_path, 'clean')
     assert (code, node.teardown_ran_over, node.hang_site) == (0, False, ''), node.output
     assert 'Timeout' not in node.output
+
+
+def test_a_temporary_log_goes_with_a_clean_end_and_stays_with_a_failed_one():
+    said = 'print("ready", flush=True); raise SystemExit(int(__import__("sys").argv[1]))'
+    clean = NodeProcess('hexa_bench', 'bench_node', 0, prefix=[sys.executable, '-c', said, '0'])
+    assert clean.reap(timeout=20.0) == 0
+    assert not clean.log_path.exists()
+    assert clean.output == 'ready\n'  # read before it went
+    failed = NodeProcess('hexa_bench', 'bench_node', 0, prefix=[sys.executable, '-c', said, '3'])
+    try:
+        assert failed.reap(timeout=20.0) == 3
+        assert failed.log_path.read_text() == 'ready\n'  # kept, for whoever reads why it failed
+    finally:
+        failed.log_path.unlink()

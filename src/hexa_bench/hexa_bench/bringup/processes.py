@@ -2,6 +2,8 @@
 
 Each `NodeProcess` is its own process group on one ROS domain, stops when its
 parent dies (HEXA_PARENT_PID), logs to a file and stops with a signal, bounded.
+Without a log path of its own it logs to a temporary file, which it removes once the
+node has ended with status 0 (its text stays readable as `output`) and keeps otherwise.
 """
 
 from __future__ import annotations
@@ -69,6 +71,9 @@ class NodeProcess:
         self.hang_site = ''  # where its main thread was, if it hung at its stop (reap)
         self.teardown_ran_over = False  # its own work done, its middleware teardown passed its limit (reap)
         self.arguments = arguments
+        # A temporary log goes once the node has ended cleanly (reap): benchmarks start hundreds of nodes.
+        self._temporary_log = log_path is None
+        self._final_output: str | None = None
         self.log_path = log_path or Path(tempfile.mkstemp(prefix=f'{executable}-', suffix='.log')[1])
         self._log = open(self.log_path, 'w')  # noqa: SIM115 - closed in stop()
         # HEXA_PARENT_PID: the node stops when this process dies, even by SIGKILL, and even when this one
@@ -83,6 +88,8 @@ class NodeProcess:
     @property
     def output(self) -> str:
         """Everything the node printed so far."""
+        if self._final_output is not None:
+            return self._final_output
         if not self._log.closed:
             self._log.flush()
         return self.log_path.read_text()
@@ -128,6 +135,9 @@ class NodeProcess:
             self.hang_site = hang_site(log)
             self.teardown_ran_over = self.process.returncode == TEARDOWN_RAN_OVER and teardown_ran_over(log)
         self._log.close()
+        if self._temporary_log and self.process.returncode == 0 and self._final_output is None:
+            self._final_output = self.log_path.read_text(errors='replace')
+            self.log_path.unlink(missing_ok=True)
         return self.process.returncode
 
     def ended(self, timeout: float) -> StopReport:
