@@ -27,6 +27,16 @@ from hexa_bench.bringup.processes import NodeProcess  # noqa: E402
 from hexa_bench.testing.other_host import OtherHostError  # noqa: E402
 from hexa_bench.testing.other_host import other_host as other_host_made  # noqa: E402
 from hexa_common.ros.domains import private_domain  # noqa: E402
+from hexa_common.ros.shared_memory import remove_dead_segments  # noqa: E402
+
+_SESSION_START = time.time()
+
+
+def pytest_sessionfinish(session, exitstatus):
+    """Tests kill nodes and whole suites with SIGKILL on purpose, and a killed process cannot let Fast DDS
+    remove its shared memory (half a megabyte a participant, held until the machine restarts): remove what
+    this session's kills left. Each xdist worker does it for what is dead by its end, the main process last."""
+    remove_dead_segments(since=_SESSION_START)
 
 
 @contextlib.contextmanager

@@ -1,13 +1,16 @@
 """A node that hangs at its stop is aborted, one whose middleware teardown hangs leaves by itself, and the
 suite names where each one's main thread was."""
 
+import re
 import signal
 import sys
 import textwrap
 import time
+from pathlib import Path
 
 from hexa_bench.bringup.processes import TEARDOWN_RAN_OVER, NodeProcess, hang_site
 from hexa_common.ros.domains import private_domain
+from hexa_common.ros.shared_memory import MIN_AGE, SHARED_MEMORY
 
 # Stands in for a node (NodeProcess's prefix runs it in the node's place): it ignores SIGINT, as a node stuck
 # in C++ would, and sleeps inside two functions of its own while another Python thread sleeps elsewhere.
@@ -93,28 +96,38 @@ STUCK_TEARDOWN = textwrap.dedent("""
 
 
 def _stopped_after_spinning(domain_id, tmp_path, how):
+    """The node's exit status once it spun and was stopped, and the Fast DDS segments it held (alone on its domain,
+    every segment it maps is its own), stopped once they are old enough to be judged (shared_memory.MIN_AGE)."""
     node = NodeProcess('hexa_bench', 'bench_node', domain_id, log_path=tmp_path / f'{how}.log',
                        prefix=[sys.executable, '-c', STUCK_TEARDOWN, how])
     deadline = time.monotonic() + 30.0
     while 'spinning' not in node.output:
         assert node.poll() is None and time.monotonic() < deadline, node.output
         time.sleep(0.05)
-    return node, node.stop(signal.SIGINT, timeout=8.0)
+    maps = Path(f'/proc/{node.process.pid}/maps').read_text()
+    segments = set(re.findall(r'/dev/shm/(fastrtps_[0-9a-z]{16})\b', maps))
+    assert segments, 'the node maps no Fast DDS segment'
+    while any(time.time() - (SHARED_MEMORY / f'{name}_el').stat().st_mtime <= MIN_AGE for name in segments):
+        assert time.monotonic() < deadline, 'its segments never grew old enough'
+        time.sleep(0.05)
+    return node, node.stop(signal.SIGINT, timeout=8.0), segments
 
 
 def test_a_teardown_that_never_ends_is_cut_at_its_limit_and_named(tmp_path):
     with private_domain() as domain_id:
-        node, code = _stopped_after_spinning(domain_id, tmp_path, 'stuck')
+        node, code, segments = _stopped_after_spinning(domain_id, tmp_path, 'stuck')
     assert code == TEARDOWN_RAN_OVER, node.output  # it left by itself, before the 8 s after which it is aborted
     assert node.teardown_ran_over, node.output
     assert node.hang_site.startswith('destroy_node (<string>:15) < run (ros/node_main.py:'), node.output
+    assert not any((SHARED_MEMORY / name).exists() for name in segments)  # Fast DDS could not remove them: reap did
 
 
 def test_a_teardown_that_ends_is_not_cut(tmp_path):
     with private_domain() as domain_id:
-        node, code = _stopped_after_spinning(domain_id, tmp_path, 'clean')
+        node, code, segments = _stopped_after_spinning(domain_id, tmp_path, 'clean')
     assert (code, node.teardown_ran_over, node.hang_site) == (0, False, ''), node.output
     assert 'Timeout' not in node.output
+    assert not any((SHARED_MEMORY / name).exists() for name in segments)  # Fast DDS removed its own
 
 
 def test_a_temporary_log_goes_with_a_clean_end_and_stays_with_a_failed_one():

@@ -13,6 +13,7 @@ import re
 import signal
 import subprocess
 import tempfile
+import time
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, NamedTuple
@@ -21,6 +22,7 @@ from ament_index_python.packages import get_package_prefix
 
 from hexa_common.ros.domains import held_lock_fds, ros_environment
 from hexa_common.ros.parent_watch import PARENT_PID_ENV
+from hexa_common.ros.shared_memory import remove_dead_segments
 from hexa_common.ros.stop_signals import blocked_while_starting
 
 ABORT_GRACE = 2.0  # s a hung node has to write its stacks after SIGABRT, before SIGKILL
@@ -74,6 +76,7 @@ class NodeProcess:
         # A temporary log goes once the node has ended cleanly (reap): benchmarks start hundreds of nodes.
         self._temporary_log = log_path is None
         self._final_output: str | None = None
+        self._started = time.time()  # a killed node's Fast DDS segments are no older than this (reap)
         self.log_path = log_path or Path(tempfile.mkstemp(prefix=f'{executable}-', suffix='.log')[1])
         self._log = open(self.log_path, 'w')  # noqa: SIM115 - closed in stop()
         # HEXA_PARENT_PID: the node stops when this process dies, even by SIGKILL, and even when this one
@@ -115,6 +118,8 @@ class NodeProcess:
 
         A node that hangs gets SIGABRT first: its faulthandler (node_main) writes every
         thread's stack into its log, which says where it hung; -SIGABRT is then its status.
+        A node ended by a signal, or whose teardown was cut, could not let Fast DDS remove its shared
+        memory, so that is removed here (`shared_memory`).
         """
         try:
             self.process.wait(timeout=max(0.0, timeout))
@@ -134,6 +139,8 @@ class NodeProcess:
             log = self.log_path.read_text(errors='replace')
             self.hang_site = hang_site(log)
             self.teardown_ran_over = self.process.returncode == TEARDOWN_RAN_OVER and teardown_ran_over(log)
+        if self.process.returncode < 0 or self.teardown_ran_over:
+            remove_dead_segments(since=self._started)
         self._log.close()
         if self._temporary_log and self.process.returncode == 0 and self._final_output is None:
             self._final_output = self.log_path.read_text(errors='replace')
