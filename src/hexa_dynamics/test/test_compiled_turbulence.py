@@ -3,15 +3,24 @@
 so the world's and the campaign's turbulent flights are the ones the reference flew."""
 
 import math
+from types import SimpleNamespace
 
 import hexa_dynamics_dryden as kernel
 import numpy as np
 import pytest
 
-from hexa_dynamics.physics import wind
-from hexa_dynamics.physics.compiled_turbulence import CompiledDrydenTurbulence, check
+from hexa_dynamics.physics import turbulence, wind
+from hexa_dynamics.physics.compiled_turbulence import SHARED_CONSTANTS, CompiledDrydenTurbulence, check, disagreements
 from hexa_dynamics.physics.turbulence import TURBULENCE_LEVELS, DrydenTurbulence
 from hexa_dynamics.physics.wind import Gust, WindField, WindSettings
+
+
+def test_the_kernel_states_the_references_constants_and_a_drift_is_named():
+    assert disagreements() == []  # the built kernel, as imported
+    drifted = SimpleNamespace(**{name: getattr(kernel, name) for name in SHARED_CONSTANTS} | {'SERIES_BELOW': 0.25})
+    assert disagreements(drifted) == ['SERIES_BELOW 0.25 vs 0.5']
+    assert disagreements(SimpleNamespace()) == [f'{name} None vs {getattr(turbulence, name)!r}'
+                                                for name in SHARED_CONSTANTS]
 
 
 @pytest.mark.parametrize('level', ['light', 'severe'])

@@ -12,9 +12,22 @@ from __future__ import annotations
 import hexa_dynamics_dryden as kernel
 import numpy as np
 
-from hexa_dynamics.physics.turbulence import DRAWS, DrydenTurbulence
+from hexa_dynamics.physics import turbulence
+from hexa_dynamics.physics.turbulence import DrydenTurbulence
 
-assert kernel.DRAWS == DRAWS, 'dryden_module.c and turbulence.py disagree on the draws a step'
+# The kernel restates these; one that disagrees with the reference is refused at import, before any flight.
+SHARED_CONSTANTS = ('DRAWS', 'FEET', 'MIN_HEIGHT_FT', 'MAX_HEIGHT_FT', 'SERIES_BELOW', 'SERIES_TERMS')
+
+
+def disagreements(module: object = kernel) -> list[str]:
+    """The shared constants on which a kernel module and turbulence.py differ, as 'NAME C vs Python'."""
+    return [f'{name} {getattr(module, name, None)!r} vs {getattr(turbulence, name)!r}' for name in SHARED_CONSTANTS
+            if getattr(module, name, None) != getattr(turbulence, name)]
+
+
+if disagreements():
+    raise ImportError(f'dryden_module.c and turbulence.py disagree: {"; ".join(disagreements())}; rebuild the '
+                      'workspace (bash scripts/bootstrap.sh) or mend the one that changed')
 
 
 class CompiledDrydenTurbulence(DrydenTurbulence):

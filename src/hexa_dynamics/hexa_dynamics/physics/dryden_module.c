@@ -184,8 +184,20 @@ static PyMethodDef methods[] = {
     {NULL, NULL, 0, NULL},
 };
 
+/* A float constant under its own name, for compiled_turbulence to hold against turbulence.py's. */
+static int add_float(PyObject *m, const char *name, double value) {
+    PyObject *number = PyFloat_FromDouble(value);
+    if (!number) return -1;
+    const int failed = PyModule_AddObjectRef(m, name, number) < 0;
+    Py_DECREF(number);
+    return failed ? -1 : 0;
+}
+
 static int add_layout(PyObject *m) {
-    if (PyModule_AddIntConstant(m, "FILTER_SIZE", FILTER_SIZE) < 0 || PyModule_AddIntConstant(m, "DRAWS", DRAWS) < 0)
+    if (PyModule_AddIntConstant(m, "FILTER_SIZE", FILTER_SIZE) < 0 || PyModule_AddIntConstant(m, "DRAWS", DRAWS) < 0
+        || PyModule_AddIntConstant(m, "SERIES_TERMS", SERIES_TERMS) < 0 || add_float(m, "FEET", FEET) < 0
+        || add_float(m, "MIN_HEIGHT_FT", MIN_HEIGHT_FT) < 0 || add_float(m, "MAX_HEIGHT_FT", MAX_HEIGHT_FT) < 0
+        || add_float(m, "SERIES_BELOW", SERIES_BELOW) < 0)
         return -1;
     PyObject *names = Py_BuildValue("(sssssss)", "u", "v1", "v2", "vT", "w1", "w2", "wT");
     if (!names) return -1;

@@ -41,8 +41,8 @@ MIN_HEIGHT_FT = 10.0  # the low-altitude model's band, ft
 MAX_HEIGHT_FT = 1000.0
 # W20, the wind speed at 20 ft, of MIL-F-8785C's named intensities (15, 30 and 45 kt), m/s.
 TURBULENCE_LEVELS = {'light': 15.0 * KNOT, 'moderate': 30.0 * KNOT, 'severe': 45.0 * KNOT}
-_SERIES_BELOW = 0.5  # 2 dt / T under which the Q integrals are summed as series
-_SERIES_TERMS = 18  # enough for full double precision at 2 dt / T < 0.5
+SERIES_BELOW = 0.5  # 2 dt / T under which the Q integrals are summed as series
+SERIES_TERMS = 18  # enough for full double precision at 2 dt / T < 0.5
 DRAWS = 5  # normal draws a step: one for the longitudinal filter, two for each lateral one
 
 
@@ -72,11 +72,11 @@ def dryden_scales(height: float, wind_at_20ft: float) -> DrydenScales:
 def _exp_moments(a: float, dt: float) -> tuple[float, float, float]:
     """I_n = ∫₀^dt τⁿ e^{-2aτ} dτ for n = 0, 1, 2."""
     x = 2.0 * a * dt
-    if x < _SERIES_BELOW:
+    if x < SERIES_BELOW:
         # τⁿ e^{-2aτ} summed term by term: I_n = dt^{n+1} Σ_k (-x)^k / (k! (n + k + 1)).
         s0 = s1 = s2 = 0.0
         term = 1.0
-        for k in range(_SERIES_TERMS):
+        for k in range(SERIES_TERMS):
             s0 += term / (k + 1)
             s1 += term / (k + 2)
             s2 += term / (k + 3)
