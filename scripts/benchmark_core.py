@@ -209,14 +209,15 @@ def against_rotorpy(params: VehicleParameters, repeats: int) -> tuple[list[str],
         lines += [f' {label}:',
                   f'  RotorPy Multirotor.step   {rotorpy[0]:9.1f} µs ({rotorpy[1]:.1f}-{rotorpy[2]:.1f})',
                   f'  model.step, Python        {ours_py[0]:9.2f} µs ({ours_py[1]:.2f}-{ours_py[2]:.2f}), '
-                  f'{rotorpy[0] / ours_py[0]:.0f}x cheaper',
+                  f'{rotorpy[0] / ours_py[0]:.1f}x cheaper',
                   f'  model.step, compiled      {ours_c[0]:9.2f} µs ({ours_c[1]:.2f}-{ours_c[2]:.2f}), '
-                  f'{rotorpy[0] / ours_c[0]:.0f}x cheaper']
+                  f'{rotorpy[0] / ours_c[0]:.1f}x cheaper']
     rotorpy, ours_py, ours_c = times['rotorpy_moving'], times['python_moving'], times['compiled_moving']
-    checks = [(rotorpy[0] / ours_py[0] >= 30.0, f'Python step {rotorpy[0] / ours_py[0]:.0f}x cheaper than RotorPy\'s '
+    # One decimal: 29.7x rounded to '30x' read as a pass beside its FAIL.
+    checks = [(rotorpy[0] / ours_py[0] >= 30.0, f'Python step {rotorpy[0] / ours_py[0]:.1f}x cheaper than RotorPy\'s '
                                                 f'Multirotor.step in a manoeuvre ({ours_py[0]:.1f} vs {rotorpy[0]:.0f} '
                                                 'µs; target >= 30x)'),
-              (rotorpy[0] / ours_c[0] >= 300.0, f'compiled step {rotorpy[0] / ours_c[0]:.0f}x cheaper than RotorPy\'s '
+              (rotorpy[0] / ours_c[0] >= 300.0, f'compiled step {rotorpy[0] / ours_c[0]:.1f}x cheaper than RotorPy\'s '
                                                 f'Multirotor.step in a manoeuvre ({ours_c[0]:.2f} vs {rotorpy[0]:.0f} '
                                                 'µs; target >= 300x)')]
     return lines, checks
