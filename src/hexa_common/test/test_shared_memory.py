@@ -100,3 +100,10 @@ def test_only_free_old_enough_segments_since_the_given_time_are_removed(tmp_path
         young.name, young.name[:-3], before.name, before.name[:-3], locked.name, locked.name[:-3],
         'fastrtps_port7411', 'something_else_el'])
     assert remove_dead_segments(directory=tmp_path / 'missing') == []
+
+
+def test_a_lock_this_process_cannot_open_is_kept_without_an_error(tmp_path):
+    (tmp_path / 'fastrtps_2222222222cccccc_el').mkdir()  # stands in for one it may not open, as another user's
+    os.utime(tmp_path / 'fastrtps_2222222222cccccc_el', (time.time() - 60.0,) * 2)
+    assert held(tmp_path / 'fastrtps_2222222222cccccc_el')
+    assert remove_dead_segments(directory=tmp_path) == []

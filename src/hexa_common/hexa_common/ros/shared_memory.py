@@ -34,6 +34,8 @@ def held(lock: Path) -> bool:
         descriptor = os.open(lock, os.O_RDWR)  # never O_CREAT: testing a lock must not make one
     except FileNotFoundError:
         return False
+    except OSError:
+        return True  # another user's (rw-r--r--) or not a file: not this process's to judge, so kept
     try:
         fcntl.flock(descriptor, fcntl.LOCK_EX | fcntl.LOCK_NB)
     except BlockingIOError:
@@ -65,7 +67,7 @@ def remove_dead_segments(since: float = 0.0, *, min_age: float = MIN_AGE,
             continue
         segment = directory / name[:-len('_el')]
         for path in (segment, lock):
-            with contextlib.suppress(FileNotFoundError):
+            with contextlib.suppress(FileNotFoundError, PermissionError):
                 path.unlink()
         removed.append(segment.name)
     return removed
