@@ -18,10 +18,18 @@ judged by their medians against #31's target: at most 1.5x the floor.
 The period's traffic: the same ping-pong, but each round carries what a one-vehicle period puts
 on the wire, taken from the block's own flight's bag: every topic the bench recorded once per
 period, as raw bytes of the flight's last message (odom first, then pose, imu, motor_speed, /tf,
-/clock), the echo answering the odometry with the flight's own command, and a third process,
-the recorder, taking all of them with the bench's QoS and saying `recorded` after each pass, as
-the bench does. Still nothing is computed: the loop against it says how much of the loop is the
-messages themselves. It has no target; #31's is against the floor.
+/clock), the echo answering the odometry with the flight's own command (and taking the rotor
+speeds, as hexa_control's controller does), and a third process, the recorder, taking all of
+them with the bench's QoS and saying `recorded` with the newest odometry's stamp after each pass,
+as the bench does. The ping waits for the command and, as the lockstep world waits for the bench,
+for the recorder to hold the round BENCH_LAG rounds back. Still nothing is computed: the loop
+against it says how much of the loop is the messages themselves. It has no target; #31's is
+against the floor.
+
+The same traffic of 16 vehicles (`for_vehicles`: each vehicle's topics under its own namespace,
+/clock and /tf once) bounds #31's 16-vehicle world: no suite that sends it flies faster than 4 ms
+over its round trip, whatever it computes. Its world side's CPU, against the world's CPU per
+period in `benchmark.sh where`, says how much of the world's work is its own.
 
 Why the two differ, in CPU: the ping side reads its own process's CPU time (every thread) over
 its timed round trips, and the echo does the same work mirrored (one take, one publish), so a
@@ -54,13 +62,15 @@ from benchmark_scale import fly, head_commit, publish
 from benchmark_tracking import cpu_model
 from benchmark_where import PERIODS_PER_SIM_SECOND, where
 
-from hexa_bench.bringup.graph import lockstep_busy_wait
+from hexa_bench.bringup.graph import BENCH_LAG, lockstep_busy_wait
+from hexa_bench.bringup.scenario import vehicle_namespace
 from hexa_bench.folders import run_bag
 from hexa_bench.recording.recorder import read_raw
 from hexa_common.ros.domains import private_domain, ros_environment
 
 SECTION = '## The lockstep floor (`benchmark.sh floor`)'
 SUITE_NODES = 3  # a one-vehicle hexa_suite run: the world, one controller, the bench
+MANY = 16  # #31's world of many vehicles, whose period's traffic alone is timed too
 TARGET = 1.5  # #31: the one-vehicle lockstep period at most this many times the floor
 STAMP = struct.Struct('<iI')  # a Header's stamp right after the 4-byte CDR encapsulation (little-endian)
 
@@ -105,19 +115,21 @@ def _interface_topic(name: str):
 
 
 def period_traffic(bag: Path) -> list[dict[str, str]]:
-    """What a one-vehicle flight put on the wire once per period, from its bag: [{topic, type, data (base64)}],
-    odometry first, the controller's command last; topics recorded less often than the odometry
-    (robot_description, /tf_static) left out."""
-    from hexa_common.ros.interface import COMMAND, ODOM
+    """What a flight's first vehicle, and the world for every vehicle (/clock, /tf), put on the wire once per
+    period, from its bag: [{topic, type, data (base64)}], odometry first, the controller's command last; topics
+    recorded less often than the odometry (robot_description, /tf_static) left out. Only those topics are read:
+    a bag of many vehicles reads as fast as one of one."""
+    from hexa_common.ros.interface import COMMAND, ODOM, TOPICS
 
+    first_vehicle = vehicle_namespace(0)
     counts: dict[str, int] = {}
     last: dict[str, bytes] = {}
-    for topic, _stamp, data in read_raw(bag):
+    for topic, _stamp, data in read_raw(bag, {t.under(first_vehicle) for t in TOPICS}):
         counts[topic] = counts.get(topic, 0) + 1
         last[topic] = data
     first = [t for t in counts if _interface_topic(t) is ODOM]
     if len(first) != 1:
-        raise SystemExit(f'benchmark_floor: the bag has not one odometry topic: {counts}')
+        raise SystemExit(f'benchmark_floor: the bag has not one odometry topic of {first_vehicle}: {counts}')
     every = [topic for topic, count in counts.items() if count >= counts[first[0]]]
     answer = [t for t in every if _interface_topic(t) is COMMAND]
     if len(answer) != 1:
@@ -125,6 +137,16 @@ def period_traffic(bag: Path) -> list[dict[str, str]]:
     ordered = first + sorted(set(every) - {*first, *answer}) + answer
     return [{'topic': t, 'type': _interface_topic(t).type_name, 'data': base64.b64encode(last[t]).decode()}
             for t in ordered]
+
+
+def for_vehicles(traffic: list[dict[str, str]], vehicles: int) -> list[dict[str, str]]:
+    """One vehicle's period traffic (period_traffic's form) as `vehicles` vehicles put it on the wire: each
+    vehicle's topics once per vehicle, under its own namespace, and the world's (/clock, /tf) once. /tf then
+    carries one vehicle's transforms, not every vehicle's: its bytes, not its count, are short."""
+    own = vehicle_namespace(0) + '/'
+    shared = [entry for entry in traffic if not entry['topic'].startswith(own)]
+    return [{**entry, 'topic': vehicle_namespace(k) + '/' + entry['topic'][len(own):]}
+            for k in range(vehicles) for entry in traffic if entry['topic'].startswith(own)] + shared
 
 
 def _traffic(path: str) -> list[tuple[str, type, bytearray, object]]:
@@ -138,19 +160,31 @@ def _traffic(path: str) -> list[tuple[str, type, bytearray, object]]:
     return entries
 
 
+def _namespace(topic: str) -> str:
+    """The vehicle a topic is of: '/hexa2/' of '/hexa2/command/motor_speed', '' of a relative 'odom'."""
+    return topic[:-len(_interface_topic(topic).name)]
+
+
 def echo(busy_wait: float, path: str) -> None:
-    """The controller's side: each odometry answered at once with the traffic's command, stamped as it."""
+    """The controllers' side: each vehicle's odometry answered at once with its command, stamped as it; its
+    rotor speeds taken too, as hexa_control's controller takes them."""
+    from hexa_common.ros.interface import COMMAND, MOTOR_SPEED, ODOM
+
     traffic = _traffic(path)
-    (odometry_topic, odometry_kind, _, odom), (command_topic, command_kind, command, command_spec) = \
-        traffic[0], traffic[-1]
     rclpy, node, executor = _node('echo', busy_wait)
-    publisher = node.create_publisher(command_kind, command_topic, command_spec.qos)
+    commands = {_namespace(topic): (node.create_publisher(kind, topic, spec.qos), data)
+                for topic, kind, data, spec in traffic if spec is COMMAND}
+    for topic, kind, _, spec in traffic:
+        if spec is ODOM:
+            publisher, command = commands[_namespace(topic)]
 
-    def answer(data: bytes) -> None:
-        command[4:12] = data[4:12]
-        publisher.publish(bytes(command))
+            def answer(data: bytes, publisher=publisher, command=command) -> None:
+                command[4:12] = data[4:12]
+                publisher.publish(bytes(command))
 
-    node.create_subscription(odometry_kind, odometry_topic, answer, odom.qos, raw=True)
+            node.create_subscription(kind, topic, answer, spec.qos, raw=True)
+        elif spec is MOTOR_SPEED:
+            node.create_subscription(kind, topic, lambda _data: None, spec.qos, raw=True)
     _spin_until_stopped(rclpy, executor)
 
 
@@ -159,20 +193,26 @@ RECORDED_WORD = '/floor_recorder/recorded'
 
 def recorder(busy_wait: float, path: str) -> None:
     """The bench's side: every message of the period taken with the bench's QoS, and `recorded` said after each
-    pass that took an odometry, as the bench says it."""
+    pass that took an odometry, stamped as the newest odometry, as the bench says it."""
     from std_msgs.msg import Header
 
-    from hexa_common.ros.interface import RECORD_QOS, RECORDED_QOS
+    from hexa_common.ros.interface import ODOM, RECORD_QOS, RECORDED_QOS
 
     rclpy, node, executor = _node('recorder', busy_wait)
     said = node.create_publisher(Header, RECORDED_WORD, RECORDED_QOS)
-    word, due = Header(frame_id='/floor_recorder'), [False]
-    for index, (topic, kind, _, _) in enumerate(_traffic(path)):
-        node.create_subscription(kind, topic, (lambda _data: due.__setitem__(0, True)) if index == 0 else
-                                 (lambda _data: None), RECORD_QOS, raw=True)
+    word, newest = Header(frame_id='/floor_recorder'), [-1, -1]  # the newest stamp, and the one last said
+
+    def take_odometry(data: bytes) -> None:
+        newest[0] = max(newest[0], STAMP.unpack_from(data, 4)[1])
+
+    for topic, kind, _, spec in _traffic(path):
+        node.create_subscription(kind, topic, take_odometry if spec is ODOM else (lambda _data: None), RECORD_QOS,
+                                 raw=True)
+
     def say_recorded() -> None:
-        if due[0]:
-            due[0] = False
+        if newest[0] > newest[1]:
+            newest[1] = newest[0]
+            word.stamp.nanosec = newest[0]
             said.publish(word)
 
     _spin_until_stopped(rclpy, executor, say_recorded)
@@ -187,16 +227,16 @@ def _spin_until_stopped(rclpy, executor, after_each_pass=lambda: None) -> None:
         pass
 
 
-def _time_round_trips(count: int, executor, answered: list[int], send) -> None:
-    """send(n), then spin until answered[0] is n, count + 50 times; print this process's CPU per timed round
-    trip and the timed round trips, µs (the first 50 warm the caches and the discovery up)."""
+def _time_round_trips(count: int, executor, answered, send) -> None:
+    """send(n), then spin until answered(n), count + 50 times; print this process's CPU per timed round trip
+    and the timed round trips, µs (the first 50 warm the caches and the discovery up)."""
     samples, cpu_start = [], 0.0
     for n in range(count + 50):
         if n == 50:
             cpu_start = time.process_time()  # this process, every thread: the node's and Fast DDS's
         sent = time.perf_counter()
         send(n)
-        while answered[0] != n:
+        while not answered(n):
             executor.spin_once(timeout_sec=1.0)
             if time.perf_counter() - sent > 5.0:
                 raise SystemExit(f'benchmark_floor: no answer to ping {n} in 5 s')
@@ -207,37 +247,47 @@ def _time_round_trips(count: int, executor, answered: list[int], send) -> None:
 
 
 def ping(busy_wait: float, count: int, path: str, recorders: int) -> None:
-    """The world's side: the traffic's messages, odometry (stamped n) first; wait for command n, taking the
-    recorders' word as it comes; print the round trips (`_time_round_trips`)."""
+    """The world's side: the traffic's messages, each vehicle's odometry (stamped n) first; wait for every
+    vehicle's command n, and for the recorder to have said it holds round n - BENCH_LAG, as the lockstep world
+    waits for the bench; print the round trips (`_time_round_trips`)."""
     from std_msgs.msg import Header
 
-    from hexa_common.ros.interface import RECORDED_QOS
+    from hexa_common.ros.interface import COMMAND, ODOM, RECORDED_QOS
 
     traffic = _traffic(path)
-    sent, (command_topic, command_kind, _, command_spec) = traffic[:-1], traffic[-1]
     rclpy, node, executor = _node('ping', busy_wait)
-    publishers = [node.create_publisher(kind, topic, spec.qos) for topic, kind, _, spec in sent]
-    answered = [-1]
-    subscription = node.create_subscription(
-        command_kind, command_topic, lambda data: answered.__setitem__(0, STAMP.unpack_from(data, 4)[1]),
-        command_spec.reader_qos, raw=True)
+    sent = [(node.create_publisher(kind, topic, spec.qos), data if spec is ODOM else bytes(data), spec is ODOM)
+            for topic, kind, data, spec in traffic if spec is not COMMAND]
+    stamps = {topic: -1 for topic, _, _, spec in traffic if spec is COMMAND}
+
+    def take(data: bytes, topic: str) -> None:
+        stamps[topic] = STAMP.unpack_from(data, 4)[1]
+
+    subscriptions = [node.create_subscription(kind, topic, lambda data, topic=topic: take(data, topic),
+                                              spec.reader_qos, raw=True)
+                     for topic, kind, _, spec in traffic if spec is COMMAND]
+    recorded = [-1 if recorders else count + 50]
+
+    def take_recorded(word: Header) -> None:
+        recorded[0] = max(recorded[0], word.stamp.nanosec)
+
     if recorders:
-        node.create_subscription(Header, RECORDED_WORD, lambda _data: None, RECORDED_QOS, raw=True)
-    odometry = sent[0][2]
-    others = [(publisher, bytes(data)) for publisher, (_, _, data, _) in zip(publishers[1:], sent[1:])]
+        subscriptions.append(node.create_subscription(Header, RECORDED_WORD, take_recorded, RECORDED_QOS))
     deadline = time.monotonic() + 30.0
-    while publishers[0].get_subscription_count() < 1 + recorders or subscription.get_publisher_count() == 0:
+    while (any(publisher.get_subscription_count() < 1 + recorders for publisher, _, odometry in sent if odometry)
+           or any(subscription.get_publisher_count() == 0 for subscription in subscriptions)):
         if time.monotonic() > deadline:
             raise SystemExit('benchmark_floor: the echo (and recorder) never matched')
         executor.spin_once(timeout_sec=0.05)
 
     def send(n: int) -> None:
-        STAMP.pack_into(odometry, 4, 0, n)
-        publishers[0].publish(bytes(odometry))
-        for publisher, data in others:
-            publisher.publish(data)
+        for publisher, data, odometry in sent:
+            if odometry:
+                STAMP.pack_into(data, 4, 0, n)
+            publisher.publish(bytes(data) if odometry else data)
 
-    _time_round_trips(count, executor, answered, send)
+    _time_round_trips(count, executor,
+                      lambda n: recorded[0] >= n - BENCH_LAG and all(stamp == n for stamp in stamps.values()), send)
     rclpy.shutdown()
 
 
@@ -280,6 +330,7 @@ def main() -> int:
         return 0
     busy_wait = lockstep_busy_wait(True, SUITE_NODES)
     floors, floor_cpus, periods, rtfs, flight_rtfs, traffic_floors = [], [], [], [], [], []
+    many_floors, many_cpus = [], []
     with tempfile.TemporaryDirectory() as folder:
         bare = Path(folder) / 'bare.json'
         bare.write_text(json.dumps(bare_traffic()))
@@ -297,12 +348,19 @@ def main() -> int:
             traffic = Path(folder) / f'traffic{block}.json'
             traffic.write_text(json.dumps(period_traffic(run_bag(Path(folder) / f'block{block}' / 'n1'))))
             traffic_floors.append(floor(busy_wait, args.count, traffic, recorder=True)[0])
+            many = Path(folder) / f'traffic{block}_{MANY}.json'
+            many.write_text(json.dumps(for_vehicles(json.loads(traffic.read_text()), MANY)))
+            round_trip, ping_cpu = floor(busy_wait, args.count, many, recorder=True)
+            many_floors.append(round_trip)
+            many_cpus.append(ping_cpu)
             print(f'block {block + 1}: floor {floors[-1]:.0f} µs, one vehicle {periods[-1]:.0f} µs per period, '
-                  f'its traffic alone {traffic_floors[-1]:.0f} µs', file=sys.stderr, flush=True)
+                  f'its traffic alone {traffic_floors[-1]:.0f} µs, {MANY} vehicles\' {many_floors[-1]:.0f} µs',
+                  file=sys.stderr, flush=True)
         topics = [entry['topic'] for entry in json.loads(traffic.read_text())]
         loop_cpu = where(1, Path(folder) / 'cpu', 8.0)
     floor_us, period_us = statistics.median(floors), statistics.median(periods)
     traffic_us = statistics.median(traffic_floors)
+    many_us, many_cpu_us = statistics.median(many_floors), statistics.median(many_cpus)
     ratio = period_us / floor_us
     commit = head_commit()
     cores = os.cpu_count() or 1
@@ -337,6 +395,13 @@ def main() -> int:
         f'a recorder taking them all and saying `recorded`, nothing computed; {args.count} round trips a block:',
         f'  median {traffic_us:.0f} µs, {traffic_us / floor_us:.1f}x the floor (block medians '
         f'{", ".join(f"{f:.0f}" for f in traffic_floors)}); the loop is {period_us / traffic_us:.2f}x it',
+        f'The traffic of {MANY} vehicles\' period alone: each vehicle\'s messages under its own namespace, /clock and '
+        f'/tf once, the echo answering every odometry with its command and taking the rotor speeds as a controller '
+        f'does, the recorder taking all, nothing computed:',
+        f'  median {many_us:.0f} µs (block medians {", ".join(f"{f:.0f}" for f in many_floors)}), so nothing that '
+        f'sends it can fly {MANY} vehicles faster than {4000.0 / many_us:.2f}x real time here; its world side '
+        f'(the ping process, every thread) uses {many_cpu_us:.0f} µs of CPU a round trip, '
+        f'{many_cpu_us / MANY:.0f} µs per vehicle (the world\'s own, per period: `benchmark.sh where`)',
         f'{"PASS" if ratio <= TARGET else "FAIL"}: the one-vehicle lockstep period is {ratio:.2f}x the floor '
         f'({period_us:.0f} vs {floor_us:.0f} µs; target <= {TARGET:g}x)',
     ]
