@@ -8,10 +8,12 @@ import threading
 import time
 
 import pytest
+import yaml
 from rosbags.highlevel import AnyReader
 
+from hexa_bench.recording.bag_metadata import metadata_information, metadata_text, new_topic
 from hexa_bench.recording.bag_recovery import is_whole, recover_cut_bag
-from hexa_bench.recording.recorder import CHECKPOINT_PERIOD, TYPESTORE, BagRecorder, read_raw
+from hexa_bench.recording.recorder import CHECKPOINT_PERIOD, LATCHED_QOS, TYPESTORE, BagRecorder, read_raw
 
 WRITER = '''
 import sys, time, pathlib
@@ -150,3 +152,41 @@ def test_the_cut_file_is_kept_and_a_file_that_is_no_mcap_is_refused_and_left_alo
     (tmp_path / 'empty' / 'metadata.yaml').write_text('x')
     assert main([str(garbage)]) == 1 and main([str(tmp_path / 'empty')]) == 1 and main([]) == 2
 
+
+
+def test_metadata_text_is_the_whole_information_dumped_at_once_as_the_counts_change():
+    """Each topic's unchanging part is dumped once (`TopicRecord.entry_yaml`); the text must stay what
+    dumping the whole information gives, count after count, for topics stored, latched and still empty."""
+    topics = [new_topic('/hexa1/odom', 'nav_msgs/msg/Odometry', []),
+              new_topic('/hexa1/robot_description', 'std_msgs/msg/String', [LATCHED_QOS]),
+              new_topic('/tf', 'tf2_msgs/msg/TFMessage', []),
+              new_topic('/hexa2/command/motor_speed', 'sensor_msgs/msg/JointState', [])]
+    for receive_ns in (7, 3, 1_000_000_007):
+        topics[0].add(receive_ns)
+        topics[3].add(receive_ns + 1)
+        if receive_ns == 3:
+            topics[1].add(receive_ns)
+        whole = yaml.dump({'rosbag2_bagfile_information': metadata_information('b.mcap', topics)},
+                          default_flow_style=False, sort_keys=False)
+        assert metadata_text('b.mcap', topics) == whole
+    information = yaml.safe_load(metadata_text('b.mcap', topics))['rosbag2_bagfile_information']
+    assert [t['message_count'] for t in information['topics_with_message_count']] == [3, 1, 0, 3]
+    assert information['message_count'] == 7
+    assert metadata_text('b.mcap', []) == yaml.dump(
+        {'rosbag2_bagfile_information': metadata_information('b.mcap', [])}, default_flow_style=False,
+        sort_keys=False)
+
+
+def test_rosbags_reads_the_metadata_the_recorder_writes(tmp_path):
+    recorder = BagRecorder(tmp_path / 'bag')
+    for k in range(5):
+        recorder.write('/header', 'std_msgs/msg/Header', _header(k), 10 + k)
+    recorder.write('/latched', 'std_msgs/msg/Header', _header(0), 20, latched=True)
+    recorder.close()
+    metadata = yaml.safe_load((tmp_path / 'bag' / 'metadata.yaml').read_text())
+    counts = {t['topic_metadata']['name']: t['message_count']
+              for t in metadata['rosbag2_bagfile_information']['topics_with_message_count']}
+    assert counts == {'/header': 5, '/latched': 1}
+    with AnyReader([tmp_path / 'bag'], default_typestore=TYPESTORE) as reader:
+        assert reader.message_count == 6
+        assert {c.topic: c.msgcount for c in reader.connections} == counts
