@@ -10,8 +10,8 @@ growth, the wall time of the `demo` scenario and of the N = 1e6 study. The heade
 commit and the machine, and Targets holds every PASS/FAIL line of the run. Timings are
 medians with their spread; ratios come from this run. Run it through
 `bash scripts/benchmark.sh all`; it takes about 40 minutes here (39 and 43 in two runs) and is
-not a test. Refresh BENCHMARKS.md with it whenever the physics step, the node loop or message conversion
-changes (`benchmark.sh check` says when).
+not a test. Refresh BENCHMARKS.md with it whenever the physics step, the controller, the node loop or
+message conversion changes (`benchmark.sh check` says when).
 """
 
 from __future__ import annotations
@@ -275,7 +275,7 @@ def main() -> int:
              f'(measured code {measured}) on '
              f'{time.strftime("%Y-%m-%d")}: {cpu_model()}, {machine}. Each figure is a median over repeats, with '
              'its spread; each ratio comes from the same run. Rerun it after any change to the physics step, the '
-             'node loop or message conversion: `bash scripts/benchmark.sh check` fails until then.', '',
+             'controller, the node loop or message conversion: `bash scripts/benchmark.sh check` fails until then.', '',
              '## Targets', '', '```', *verdicts, '```', '']
     for title, body in sections:
         lines += [f'## {title}', '', '```', body, '```', '']

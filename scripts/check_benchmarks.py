@@ -2,8 +2,8 @@
 """Is BENCHMARKS.md older than the code it measures? Exit 0 when not, 1 (naming the files) when it is.
 
 BENCHMARKS.md's header names the commit its `benchmark.sh all` run was made at and a fingerprint
-of the code it measured: the physics step, the node loop and message conversion (`MEASURED`),
-every source file there, path and bytes (`fingerprint`). When the work tree's fingerprint differs,
+of the code it measured: the physics step, the controller, the node loop (the bench's too) and
+message conversion (`MEASURED`), every source file there, path and bytes (`fingerprint`). When the work tree's fingerprint differs,
 the figures are stale, and this names the files that changed since the commit where the
 history holds it. The fingerprint needs no history, so a shallow clone or an export is checked
 as well as a full clone. A header with no fingerprint is judged by the commit alone (git diff);
@@ -33,11 +33,16 @@ MEASURED = (
     'src/hexa_dynamics/hexa_dynamics/physics/dryden_module.c',
     'src/hexa_dynamics/hexa_dynamics/physics/compiled_turbulence.py',
     'src/hexa_dynamics/hexa_dynamics/physics/turbulence.py', 'src/hexa_dynamics/hexa_dynamics/physics/wind.py',
-    # the node loop: the world, its endpoints and output, the executor and main() every node runs on
+    # what the step and the controller share: the vehicle's figures and the quaternions
+    'src/hexa_common/hexa_common/core',
+    # the controller: its update has a target of its own, and every closed loop runs it
+    'src/hexa_control/hexa_control/control',
+    # the node loop: the world, its endpoints and output, the executor and main() every node runs on, and the
+    # bench, which every lockstep flight waits for (the scale, floor and where figures include its recording)
     'src/hexa_dynamics/hexa_dynamics/node', 'src/hexa_dynamics/hexa_dynamics/physics/world.py',
     'src/hexa_dynamics/hexa_dynamics/physics/simulation.py', 'src/hexa_dynamics/hexa_dynamics/physics/lockstep.py',
     'src/hexa_common/hexa_common/ros/lean_executor.py', 'src/hexa_common/hexa_common/ros/node_main.py',
-    'src/hexa_control/hexa_control/node',
+    'src/hexa_control/hexa_control/node', 'src/hexa_bench/hexa_bench/recording',
     # message conversion
     'src/hexa_common/hexa_common/ros/cdr', 'src/hexa_common/hexa_common/ros/conversions.py',
     'src/hexa_dynamics/hexa_dynamics/ros', 'src/hexa_control/hexa_control/node/conversions.py',
@@ -106,7 +111,8 @@ def main() -> int:
     if reasons:
         print('benchmark check: FAILED: rerun `bash scripts/benchmark.sh all` and commit BENCHMARKS.md')
         return 1
-    print('benchmark check: BENCHMARKS.md is as new as the physics step, the node loop and message conversion')
+    print('benchmark check: BENCHMARKS.md is as new as the physics step, the controller, the node loop and message '
+          'conversion')
     return 0
 
 
