@@ -3,11 +3,11 @@
 
 BENCHMARKS.md's header names the commit its `benchmark.sh all` run was made at and a fingerprint
 of the code it measured: the physics step, the controller, the node loop (the bench's too) and
-message conversion (`MEASURED`), every source file there, path and bytes (`fingerprint`). When the work tree's fingerprint differs,
-the figures are stale, and this names the files that changed since the commit where the
-history holds it. The fingerprint needs no history, so a shallow clone or an export is checked
-as well as a full clone. A header with no fingerprint is judged by the commit alone (git diff);
-one with neither (a run from before the header did) is stale.
+message conversion (`MEASURED`), every source file there, path and bytes (`fingerprint`). When
+the work tree's fingerprint differs, the figures are stale, and this names the files that changed
+since the commit where the history holds it. The fingerprint needs no history, so a shallow clone
+or an export is checked as well as a full clone. A header with no fingerprint is judged by the
+commit alone (git diff); one with neither (a run from before the header did) is stale.
 
     bash scripts/benchmark.sh check
 """
