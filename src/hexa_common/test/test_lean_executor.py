@@ -12,13 +12,15 @@ import pytest
 import rclpy
 from rcl_interfaces.srv import GetParameters, SetParameters
 from rclpy.context import Context
+from rclpy.event_handler import EventHandler, SubscriptionEventCallbacks
 from rclpy.node import Node
 from rclpy.parameter import Parameter, parameter_value_to_python
+from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
-from hexa_common.ros.lean_executor import LeanExecutor
+from hexa_common.ros.lean_executor import EVENT_PASS_PERIOD, LeanExecutor
 from hexa_common.ros.node_main import SpinParameters
 
 
@@ -131,6 +133,52 @@ def test_a_new_entity_is_waited_on(peer, served):
     peer.until(lambda: publisher.get_subscription_count() > 0, 20.0, 'a subscriber on late')
     peer.until(lambda: publisher.publish(String(data='x')) or late, 10.0, 'the late subscription to hear')
     assert late[0] == 'x'
+
+
+def test_a_qos_event_is_heard_while_messages_never_stop_and_looked_at_only_every_event_pass(
+        peer, served, monkeypatch):
+    """QoS event handlers join a full pass every EVENT_PASS_PERIOD only, and an event still reaches its
+    callback: here a best-effort publisher offers what a reliable subscription cannot take."""
+    node, seen, _guard = served
+    incompatible = []
+    added = [0]
+    add_to_wait_set = EventHandler.add_to_wait_set
+
+    reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+    node.create_subscription(String, 'strict', lambda _msg: None, reliable,
+                             event_callbacks=SubscriptionEventCallbacks(incompatible_qos=incompatible.append))
+    handlers = [w for w in node.waitables if isinstance(w, EventHandler)]  # the subject's, not the peer's
+
+    def counted(handler, wait_set):
+        added[0] += handler in handlers
+        return add_to_wait_set(handler, wait_set)
+
+    monkeypatch.setattr(EventHandler, 'add_to_wait_set', counted)
+    publisher = peer.node.create_publisher(String, 'chatter', 1000)
+    peer.until(lambda: publisher.get_subscription_count() > 0, 20.0, 'a subscriber on chatter')
+    stop = threading.Event()
+
+    def stream():
+        while not stop.is_set():
+            publisher.publish(String(data='s'))
+            time.sleep(0.0005)  # the stream's pace, not a synchronisation
+
+    streaming = threading.Thread(target=stream, daemon=True)
+    streaming.start()
+    try:
+        peer.until(lambda: len(seen['messages']) > 50, 10.0, 'the stream to arrive')
+        best_effort = QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT)
+        peer.node.create_publisher(String, 'strict', best_effort)
+        peer.until(lambda: incompatible, 20.0, 'the incompatible QoS event')
+        added[0], started = 0, time.monotonic()
+        peer.until(lambda: time.monotonic() - started > 1.0, 5.0, 'a second of the stream')
+        passes = added[0] / len(handlers)
+    finally:
+        stop.set()
+        streaming.join(timeout=5.0)
+    assert incompatible[0].total_count >= 1
+    # At most one pass per EVENT_PASS_PERIOD, and some: a full pass every FULL_PASS_PERIOD would be 100.
+    assert 1 <= passes <= (time.monotonic() - started) / EVENT_PASS_PERIOD + 2
 
 
 @pytest.mark.parametrize('value', [-0.001, 0.5, float('nan')])

@@ -6,9 +6,12 @@ callback, so one message costs three wait-set builds in Python. In lockstep ever
 is a message round trip, so that cost bounds the loop's speed. `LeanExecutor` builds its
 wait sets once and rebuilds them only when the nodes' entities change (rclpy wakes the
 executor on every change), waits, and calls each ready callback directly. Most waits are
-on the subscriptions, timers and guard conditions alone; services, clients and QoS-event
-waitables (a node has a dozen, and they rarely have work) join a full pass at least every
-`FULL_PASS_PERIOD`; a lean wait never lasts past the next full pass.
+on the subscriptions, timers and guard conditions alone; services, clients and other
+waitables join a full pass at least every `FULL_PASS_PERIOD`; a lean wait never lasts past the
+next full pass. QoS event handlers (a node has a dozen, and they rarely have work: an
+incompatible QoS offered, a deadline missed) join every `EVENT_PASS_PERIOD` only: with 16
+controllers in one process they were about 170 entities added and looked at in Python at every
+full pass, for events that only inform.
 
 The executor may also busy-wait: with `busy_wait` > 0 (s of wall time, given to the
 constructor or set later; `node_main.run` passes the node's `busy_wait` parameter) it first
@@ -35,6 +38,7 @@ import os
 import time
 from typing import Any
 
+from rclpy.event_handler import EventHandler
 from rclpy.executors import Executor, ExternalShutdownException
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.subscription import Subscription
@@ -42,6 +46,7 @@ from rclpy.utilities import timeout_sec_to_nsec
 from rclpy.waitable import NumberOfEntities
 
 FULL_PASS_PERIOD = 0.01  # s of wall time: the longest the busy poll may keep timers and services waiting
+EVENT_PASS_PERIOD = 0.1  # s of wall time: the longest a QoS event (a warning, a count) waits for its callback
 
 
 def _finish(result: Any) -> Any:
@@ -66,6 +71,8 @@ class _Entities:
         self.services = [s for n in nodes for s in n.services]
         self.node_guards = [g for n in nodes for g in n.guards]
         self.waitables = [w for n in nodes for w in n.waitables]
+        self.events = [w for w in self.waitables if isinstance(w, EventHandler)]
+        self.other_waitables = [w for w in self.waitables if not isinstance(w, EventHandler)]
         self.guards = self.node_guards + extra_guards
         count = NumberOfEntities(len(self.subscriptions), len(self.guards), len(self.timers), len(self.clients),
                                  len(self.services))
@@ -85,8 +92,9 @@ class _Entities:
                               [g.handle for g in self.guards])
         self._full_handles = ([c.handle for c in self.clients], [s.handle for s in self.services])
 
-    def fill(self, full: bool) -> Any:
-        """The wait set to wait on, filled: everything, or (full=False) what a busy loop needs at once."""
+    def fill(self, full: bool, events: bool = True) -> Any:
+        """The wait set to wait on, filled: everything (the QoS events only with `events`), or (full=False)
+        what a busy loop needs at once."""
         wait_set = self.wait_set if full else self.lean_wait_set
         wait_set.clear_entities()
         subscriptions, timers, guards = self._lean_handles
@@ -100,7 +108,7 @@ class _Entities:
                 wait_set.add_client(handle)
             for handle in services:
                 wait_set.add_service(handle)
-            for waitable in self.waitables:
+            for waitable in self.other_waitables + self.events if events else self.other_waitables:
                 waitable.add_to_wait_set(wait_set)
         return wait_set
 
@@ -117,6 +125,7 @@ class LeanExecutor(Executor):
         self._generation = 0
         self._entities_generation = -1
         self._full_pass_due = 0.0  # time.perf_counter() when timers and services must next be looked at
+        self._event_pass_due = 0.0  # and when the QoS events must
 
     def wake(self) -> None:
         self._generation += 1
@@ -156,15 +165,20 @@ class LeanExecutor(Executor):
         full = until_full_pass <= 0.0
         if not full:  # a lean wait lasts until the next full pass at most: an idle node wakes once more
             timeout_sec = until_full_pass if timeout_sec is None else min(timeout_sec, until_full_pass)
-        wait_set = entities.fill(full)
+        events = full and self._event_pass_due <= time.perf_counter()
+        wait_set = entities.fill(full, events)
         wait_set.wait(timeout_sec_to_nsec(timeout_sec))
         if full:
             self._full_pass_due = time.perf_counter() + FULL_PASS_PERIOD
+        if events:
+            self._event_pass_due = time.perf_counter() + EVENT_PASS_PERIOD
         if self._is_shutdown:
             return
         if not self._context.ok():
             raise ExternalShutdownException()
-        ready_waitables = [w for w in entities.waitables if w.is_ready(wait_set)] if full else []
+        # Only what this wait set holds: a handler left out keeps the index of a wait it was in.
+        looked_at = (entities.other_waitables + entities.events if events else entities.other_waitables) if full else []
+        ready_waitables = [w for w in looked_at if w.is_ready(wait_set)]
         ready_guards = set(wait_set.get_ready_entities('guard_condition'))
         for pointer in wait_set.get_ready_entities('subscription'):
             self._run_subscription(entities.by_subscription[pointer])
