@@ -11,6 +11,7 @@ Angles here are azimuths measured from the nose, positive counter-clockwise seen
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, fields, replace
@@ -182,8 +183,9 @@ class VehicleParameters:
     def rotor_count(self) -> int:
         return len(self.rotor_angles)
 
-    @property
+    @functools.cached_property
     def rotor_names(self) -> tuple[str, ...]:
+        """'rotor_1' ... in rotor order. Cached: the world checks every command's names against them."""
         return tuple(f'rotor_{i + 1}' for i in range(self.rotor_count))
 
     @property
