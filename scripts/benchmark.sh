@@ -15,7 +15,8 @@
 #   bash scripts/benchmark.sh tracking a figure-eight with and without feed-forward; waypoints flown by the
 #                                      example controller beside ours (--update BENCHMARKS.md --figures)
 #   bash scripts/benchmark.sh floor    one vehicle's lockstep period against a raw-byte ping-pong on the suite's
-#                                      executor, the least a Python node can do (--update BENCHMARKS.md)
+#                                      executor, the least a Python node can do, and the messages of 1 and of
+#                                      16 vehicles' periods alone, nothing computed (--update BENCHMARKS.md)
 #   bash scripts/benchmark.sh two-hosts  the world on another host (a network namespace, root only) against
 #                                      one host, hexa_suite waypoints --vehicles 2 (--update BENCHMARKS.md)
 #   bash scripts/benchmark.sh where    CPU per process and thread (main, Fast DDS) per sim second, period and
