@@ -13,7 +13,13 @@ from pathlib import Path
 from hexa_common.ros.domains import private_domain, ros_environment
 from hexa_common.ros.shared_memory import SHARED_MEMORY, held, remove_dead_segments
 
+# The participant stops on SIGINT by KeyboardInterrupt, so it sets Python's handler itself: a shell that
+# starts the test command in the background (`bash scripts/test.sh &`, nohup) passes SIGINT on ignored, and
+# Python installs no handler for a signal it finds ignored. The suite's own processes see to this in
+# stop_signals; this bare participant must too, or its SIGINT does nothing and the test waits out 20 s.
 _PARTICIPANT = textwrap.dedent('''
+    import signal
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     import rclpy, time
     rclpy.init()
     node = rclpy.create_node('segment_owner')
