@@ -299,6 +299,68 @@ def test_the_plain_float_box_least_squares_finds_scipys_minimum():
         BoxLeastSquares([[1.0, 1.0], [2.0, 2.0]], 1.0)  # dependent columns: no unique minimum
 
 
+def _written_out_box_least_squares(rows: list[list[float]], upper: float, target: list[float],
+                                   start: list[float]) -> tuple[float, ...]:
+    """BoxLeastSquares.solve as it was first written, every sum a generator expression over its terms: the
+    reference the faster solve (map(mul), the bound set formed once, gradients of bound variables only) must
+    equal bit for bit. Both are IEEE sums of the same terms in the same order, so they must not differ at all."""
+    from hexa_common.core.exact_linear_algebra import _cholesky
+
+    n = len(rows[0])
+    gram = [[math.fsum(row[i] * row[j] for row in rows) for j in range(n)] for i in range(n)]
+    c = [sum(row[j] * b for row, b in zip(rows, target) if b) for j in range(n)]
+    scale = max([1.0, *map(abs, c)])
+    x = list(start)
+    status = [-1 if v <= 0.0 else (1 if v >= upper else 0) for v in x]
+    for _ in range(8 * n + 8):
+        free = tuple(i for i in range(n) if status[i] == 0)
+        if free:
+            factor = _cholesky([[gram[i][j] for j in free] for i in free])
+            rhs = [c[i] - sum(gram[i][j] * x[j] for j in range(n) if status[j]) for i in free]
+            size = len(factor)
+            y = [0.0] * size
+            for i in range(size):
+                y[i] = (rhs[i] - sum(factor[i][k] * y[k] for k in range(i))) / factor[i][i]
+            wanted = [0.0] * size
+            for i in reversed(range(size)):
+                wanted[i] = (y[i] - sum(factor[k][i] * wanted[k] for k in range(i + 1, size))) / factor[i][i]
+            step, blocking = 1.0, None
+            for i, value in zip(free, wanted):
+                change = value - x[i]
+                if value < 0.0 and change < 0.0 and -x[i] / change < step:
+                    step, blocking = -x[i] / change, (i, -1)
+                elif value > upper and change > 0.0 and (upper - x[i]) / change < step:
+                    step, blocking = (upper - x[i]) / change, (i, 1)
+            for i, value in zip(free, wanted):
+                x[i] = value if blocking is None else x[i] + step * (value - x[i])
+            if blocking is not None:
+                index, side = blocking
+                x[index], status[index] = (0.0 if side < 0 else upper), side
+                continue
+        gradient = [sum(gram[i][j] * x[j] for j in range(n)) - c[i] for i in range(n)]
+        released, worst = None, 1e-12 * scale
+        for i in range(n):
+            if status[i] and gradient[i] * status[i] > worst:
+                released, worst = i, gradient[i] * status[i]
+        if released is None:
+            break
+        status[released] = 0
+    return tuple(x)
+
+
+def test_box_least_squares_gives_the_written_out_solves_bits():
+    rng = np.random.default_rng(20261225)
+    for _ in range(300):
+        n = int(rng.integers(2, 7))
+        rows, upper = rng.normal(size=(n + int(rng.integers(0, 5)), n)).tolist(), float(rng.uniform(0.2, 3.0))
+        solver = BoxLeastSquares(rows, upper)
+        for _ in range(4):  # several targets, each from the last answer; some short, as the mix's (zeros too)
+            target = (rng.normal(size=len(rows) - int(rng.integers(0, 3))) * rng.uniform(0.1, 10.0)).tolist()
+            target = [0.0 if rng.random() < 0.2 else v for v in target]
+            start = list(solver._last)
+            assert solver.solve(target) == _written_out_box_least_squares(rows, upper, target, start)
+
+
 def test_the_vertex_linear_program_finds_scipys_range():
     from scipy.optimize import linprog
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from operator import mul
 
 Matrix = tuple[tuple[float, ...], ...]
 
@@ -73,14 +74,22 @@ def _cholesky(matrix: Sequence[Sequence[float]]) -> list[list[float]]:
     return factor
 
 
-def _cholesky_solve(factor: Sequence[Sequence[float]], rhs: Sequence[float]) -> list[float]:
+def _cholesky_solve(factor: Sequence[Sequence[float]], rhs: Sequence[float],
+                    columns: Sequence[Sequence[float]] | None = None) -> list[float]:
+    """x of L Lᵀ x = rhs, L = factor; `columns` is Lᵀ by rows (its columns), if the caller keeps it.
+
+    The sums are `sum(map(mul, ...))` over the same terms in the same order as a written-out loop
+    (the same bits), at a third of a generator expression's cost: a controller solves this every period.
+    """
     size = len(factor)
-    y = [0.0] * size
-    for i in range(size):
-        y[i] = (rhs[i] - sum(factor[i][k] * y[k] for k in range(i))) / factor[i][i]
+    if columns is None:
+        columns = [[factor[k][i] for k in range(size)] for i in range(size)]
+    y: list[float] = []
+    for i, (row, value) in enumerate(zip(factor, rhs)):
+        y.append((value - sum(map(mul, row, y))) / row[i])
     x = [0.0] * size
     for i in reversed(range(size)):
-        x[i] = (y[i] - sum(factor[k][i] * x[k] for k in range(i + 1, size))) / factor[i][i]
+        x[i] = (y[i] - sum(map(mul, columns[i][i + 1:], x[i + 1:]))) / factor[i][i]
     return x
 
 
@@ -99,24 +108,32 @@ class BoxLeastSquares:
         self._n, self._upper = n, float(upper)
         self._gram = [[math.fsum(row[i] * row[j] for row in self._rows) for j in range(n)] for i in range(n)]
         _cholesky(self._gram)  # refuses a rank-deficient M now, not mid-flight
-        self._factors: dict[tuple[int, ...], list[list[float]]] = {}
+        self._columns = [[row[j] for row in self._rows] for j in range(n)]  # M by columns, for Mᵀ b
+        # each free set's Cholesky factor L, and Lᵀ by rows
+        self._factors: dict[tuple[int, ...], tuple[list[list[float]], list[list[float]]]] = {}
         self._last = [0.0] * n
 
     def solve(self, target: Sequence[float]) -> tuple[float, ...]:
         n, upper, gram = self._n, self._upper, self._gram
-        c = [sum(row[j] * b for row, b in zip(self._rows, target) if b) for j in range(n)]
-        scale = max([1.0, *map(abs, c)])
+        # Mᵀ b. A zero b adds only ±0.0 to a sum that starts from int 0, which leaves it as it was: the terms
+        # need not be skipped to give the same bits. `map` stops at b's end (the even-share rows aim at 0).
+        c = [sum(map(mul, column, target)) for column in self._columns]
         x = list(self._last)
         # -1 at the lower bound, +1 at the upper one, 0 free
         status = [-1 if v <= 0.0 else (1 if v >= upper else 0) for v in x]
         for _ in range(8 * n + 8):  # every iteration fixes or frees one variable; a few suffice
-            free = tuple(i for i in range(n) if status[i] == 0)
+            free = tuple([i for i in range(n) if not status[i]])
+            bound = [j for j in range(n) if status[j]]
             if free:
-                factor = self._factors.get(free)
-                if factor is None:
-                    factor = self._factors[free] = _cholesky([[gram[i][j] for j in free] for i in free])
-                rhs = [c[i] - sum(gram[i][j] * x[j] for j in range(n) if status[j]) for i in free]
-                wanted = _cholesky_solve(factor, rhs)
+                factors = self._factors.get(free)
+                if factors is None:
+                    factor = _cholesky([[gram[i][j] for j in free] for i in free])
+                    factors = self._factors[free] = (factor, [list(column) for column in zip(*factor)])
+                if bound:
+                    rhs = [c[i] - sum(gram[i][j] * x[j] for j in bound) for i in free]
+                else:  # c - 0, as the sum over no bound variable would give: the same bits
+                    rhs = [c[i] for i in free]
+                wanted = _cholesky_solve(factors[0], rhs, factors[1])
                 step, blocking = 1.0, None
                 for i, value in zip(free, wanted):
                     change = value - x[i]
@@ -124,21 +141,27 @@ class BoxLeastSquares:
                         step, blocking = -x[i] / change, (i, -1)
                     elif value > upper and change > 0.0 and (upper - x[i]) / change < step:
                         step, blocking = (upper - x[i]) / change, (i, 1)
-                for i, value in zip(free, wanted):
+                if blocking is None:
                     # A full step lands on the free set's minimum itself: the answer then depends only on
                     # the final active set, not on the path (x + (v - x) need not be v in floats).
-                    x[i] = value if blocking is None else x[i] + step * (value - x[i])
-                if blocking is not None:
+                    for i, value in zip(free, wanted):
+                        x[i] = value
+                else:
+                    for i, value in zip(free, wanted):
+                        x[i] = x[i] + step * (value - x[i])
                     index, side = blocking
                     x[index], status[index] = (0.0 if side < 0 else upper), side
                     continue
-            gradient = [sum(gram[i][j] * x[j] for j in range(n)) - c[i] for i in range(n)]
-            released, worst = None, 1e-12 * scale
-            for i in range(n):
+            if not bound:  # nothing at a bound to release: the free set's minimum is the answer
+                break
+            released, worst = None, 1e-12 * max([1.0, *map(abs, c)])
+            for i in bound:
                 # At the lower bound the gradient must not point inwards (< 0), at the upper not outwards (> 0):
                 # gradient * status > 0 is how much the objective falls per unit that x_i leaves its bound.
-                if status[i] and gradient[i] * status[i] > worst:
-                    released, worst = i, gradient[i] * status[i]
+                # Only a bound variable's gradient is looked at, so only theirs is formed.
+                falls = (sum(map(mul, gram[i], x)) - c[i]) * status[i]
+                if falls > worst:
+                    released, worst = i, falls
             if released is None:
                 break
             status[released] = 0

@@ -28,6 +28,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from operator import mul
 
 import numpy as np
 
@@ -135,9 +136,13 @@ class ControlAllocator:
             elif share < 0.0 and value + share < 0.0:
                 yaw_scale = min(yaw_scale, -value / share)
         yaw_scale = max(0.0, yaw_scale)
-        thrusts = [min(top, max(0.0, v + yaw_scale * yaw * c)) for v, c in zip(mixed, self._per_yaw)]
+        thrusts = []
+        for v, c in zip(mixed, self._per_yaw):  # min(top, max(0.0, f)) with the builtins' comparisons
+            f = v + yaw_scale * yaw * c
+            f = f if f > 0.0 else 0.0
+            thrusts.append(f if f < top else top)
         return Allocation(
-            rotor_speeds=tuple(self.params.rotor_speed_for_thrust(f) for f in thrusts),
+            rotor_speeds=tuple(map(self.params.rotor_speed_for_thrust, thrusts)),
             rotor_thrusts=tuple(thrusts),
             roll_pitch_scale=rp_scale,
             yaw_scale=yaw_scale,
@@ -150,12 +155,13 @@ class ControlAllocator:
         solved = solver.solve([w * a for w, a in zip(weights, asked)])  # the even-share rows aim at 0
         top = self.max_rotor_thrust
         thrusts = [0.0] * self.rotor_count
-        for rotor, value in zip(healthy, solved):
-            thrusts[rotor] = min(top, max(0.0, value))
-        got = [sum(c * f for c, f in zip(row, thrusts)) for row in thrust_space]
+        for rotor, value in zip(healthy, solved):  # min(top, max(0.0, value)), as in `allocate`
+            floored = value if value > 0.0 else 0.0
+            thrusts[rotor] = floored if floored < top else top
+        got = [sum(map(mul, row, thrusts)) for row in thrust_space]  # a generator's terms and order, faster
         asked_rp, got_rp = math.hypot(roll, pitch), math.hypot(got[1], got[2])
         return Allocation(
-            rotor_speeds=tuple(self.params.rotor_speed_for_thrust(f) for f in thrusts),
+            rotor_speeds=tuple(map(self.params.rotor_speed_for_thrust, thrusts)),
             rotor_thrusts=tuple(thrusts),
             roll_pitch_scale=1.0 if asked_rp < 1e-12 or got_rp >= asked_rp * (1.0 - 1e-6) else got_rp / asked_rp,
             yaw_scale=1.0 if abs(yaw) < 1e-12 else float(min(1.0, max(0.0, got[3] / yaw))),
