@@ -79,3 +79,16 @@ def test_attitude_setpoints_far_apart_are_steps_with_no_feed_forward():
     assert schedule.take_due(5_000_000_000).angular_velocity == (0.0, 0.0, 0.0)
 
 
+
+
+def test_an_output_with_another_command_is_dataclasses_replace_of_it():
+    """`with_rotor_speeds` names every field itself (replace costs three times as much, every period around a
+    stopped rotor): a field added to ControlOutput must be carried there too, or this fails."""
+    import dataclasses
+
+    controller = CascadedController(VEHICLE)
+    state = FlightState((0.1, -0.2, -5.0), (0.0, 0.1, 0.0), yaw_quaternion(0.3), (0.01, 0.0, -0.02))
+    output = controller.update(state, Setpoint((0.0, 0.0, -5.0)), 0.004)
+    speeds = tuple(speed + 1.0 for speed in output.rotor_speeds)
+    assert output.with_rotor_speeds(speeds) == dataclasses.replace(output, rotor_speeds=speeds)
+    assert [f.name for f in dataclasses.fields(output)][0] == 'rotor_speeds'

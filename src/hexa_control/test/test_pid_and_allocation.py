@@ -28,6 +28,25 @@ def test_pid_output_is_limited_and_the_integrator_stops_while_saturated():
     assert pid.integral == pytest.approx(2.0)
 
 
+@pytest.mark.parametrize('unsaturated', [0.5, -0.5, 3.0, -3.0, 0.0, -0.0, math.inf, -math.inf, math.nan])
+def test_pid_clamps_as_the_builtins_max_and_min_do(unsaturated):
+    """The clamps are written out (a controller runs nine PIDs a period); they must be max(-L, min(L, u)) to the
+    bit, NaN (which the builtins clamp to +L) and the sign of zero included."""
+    def same(a: float, b: float) -> bool:
+        return (math.isnan(a) and math.isnan(b)) or (a == b and math.copysign(1.0, a) == math.copysign(1.0, b))
+
+    limit = 2.0
+    pid = Pid(PidGains(kp=1.0, output_limit=limit))
+    output = pid.update(0.0, -unsaturated, 0.0)  # dt 0: kp * error + 0 - 0 * 0, then the clamp
+    assert same(output, max(-limit, min(limit, 1.0 * (0.0 + unsaturated) + 0.0 - 0.0 * 0.0)))
+    pid = Pid(PidGains(kp=0.0, ki=1.0, integral_limit=limit))
+    pid.update(0.0, -unsaturated, 1.0)  # one second of ki * error, clamped into the integral
+    if math.isnan(unsaturated):
+        assert pid.integral == 0.0  # outside any integral zone: NaN is never integrated
+    else:
+        assert same(pid.integral, max(-limit, min(limit, 0.0 + 1.0 * (0.0 + unsaturated) * 1.0)))
+
+
 def test_pid_integrator_stops_when_the_actuators_saturate_and_is_clamped():
     pid = Pid(PidGains(kp=0.0, ki=1.0, integral_limit=0.5))
     pid.update(1.0, 0.0, 0.1, actuators_saturated=True)

@@ -138,6 +138,10 @@ class CascadedController:
         self._rates = (Pid(rate), Pid(rate), Pid(PidGains(
             g.yaw_rate_kp, g.yaw_rate_ki, 0.0, output_limit=g.max_yaw_acceleration,
             integral_limit=outer * g.max_yaw_acceleration)))
+        # Every loop, and those with an I term, in the order the diagnostics list them: the same loops
+        # until the next configure, so the tuples are made here rather than every update.
+        self._all_loops = (*self._position, *self._velocity, self._altitude, self._climb, *self._rates)
+        self._integrating = (*self._position, self._altitude, *self._rates)
         self._last_allocation: Allocation | None = None
         self._horizontal_limited = False
 
@@ -173,11 +177,14 @@ class CascadedController:
 
         if setpoint.attitude is None:
             held = self._horizontal_limited or roll_pitch_saturated
-            accel_x, accel_y = (
-                velocity.update(position.update(target, measured, dt, actuators_saturated=held), speed, dt)
-                for position, velocity, target, measured, speed in zip(
-                    self._position, self._velocity, setpoint.position[:2], state.position[:2], state.velocity[:2])
-            ) if velocity_ff is None else self._tracking(state, setpoint, dt, held)
+            if velocity_ff is None:  # x, then y: position PI to a velocity, P on it to an acceleration
+                (north, east), (north_speed, east_speed) = self._position, self._velocity
+                accel_x = north_speed.update(north.update(setpoint.position[0], state.position[0], dt,
+                                                          actuators_saturated=held), state.velocity[0], dt)
+                accel_y = east_speed.update(east.update(setpoint.position[1], state.position[1], dt,
+                                                        actuators_saturated=held), state.velocity[1], dt)
+            else:
+                accel_x, accel_y = self._tracking(state, setpoint, dt, held)
             # Without yaw authority the heading is wherever the vehicle points: tilt alone is flown.
             yaw = setpoint.yaw if self.allocator.holds_yaw else heading(state.quaternion)
             attitude_target = self._attitude_from_acceleration(accel_x, accel_y, accel_z, yaw)
@@ -197,11 +204,12 @@ class CascadedController:
 
         rate_setpoint = self._rate_setpoint(state.quaternion, attitude_target, setpoint.angular_velocity)
         omega = state.angular_velocity
-        accelerations = [
-            pid.update(target, measured, dt, actuators_saturated=saturated)
-            for pid, target, measured, saturated in zip(
-                self._rates, rate_setpoint, omega, (roll_pitch_saturated, roll_pitch_saturated, yaw_saturated))
-        ]
+        roll_rate, pitch_rate, yaw_rate = self._rates
+        accelerations = (
+            roll_rate.update(rate_setpoint[0], omega[0], dt, actuators_saturated=roll_pitch_saturated),
+            pitch_rate.update(rate_setpoint[1], omega[1], dt, actuators_saturated=roll_pitch_saturated),
+            yaw_rate.update(rate_setpoint[2], omega[2], dt, actuators_saturated=yaw_saturated),
+        )
         if not self.allocator.holds_yaw:
             self._rates[2].reset()  # yaw given up: nothing winds up, and the mix asks for no yaw torque
         ixx, iyy, izz = vehicle.inertia
@@ -214,7 +222,11 @@ class CascadedController:
         )
         allocation = self.allocator.allocate(thrust, *torque)
         self._last_allocation = allocation
-        clamped = any(pid.integral_clamped for pid in self._loops())
+        clamped = False
+        for pid in self._all_loops:
+            if pid.integral_clamped:
+                clamped = True
+                break
         return ControlOutput(allocation.rotor_speeds, thrust, torque, allocation, attitude_target,
                              rate_setpoint, False, clamped, self._integrators())
 
@@ -274,15 +286,17 @@ class CascadedController:
         return roll, pitch, _limit(yaw + fz, g.max_yaw_rate)
 
     def _loops(self) -> tuple[Pid, ...]:
-        return (*self._position, *self._velocity, self._altitude, self._climb, *self._rates)
+        return self._all_loops
 
     def _integrators(self) -> tuple[float, ...]:
         """I terms: x and y position, altitude, roll, pitch and yaw rate."""
-        return tuple(pid.integral for pid in (*self._position, self._altitude, *self._rates))
+        return tuple([pid.integral for pid in self._integrating])
 
 
 def _limit(value: float, bound: float) -> float:
-    return max(-bound, min(bound, value))
+    # max(-bound, min(bound, value)) without the builtins' calls, with their comparisons (NaN gives +bound)
+    bounded = value if value < bound else bound
+    return bounded if bounded > -bound else -bound
 
 
 def _cross(a: Vector3, b: Vector3) -> Vector3:

@@ -86,6 +86,9 @@ class Judgement:
     restored: tuple[int, ...] = ()  # rotors (from 0) that read turning again for the recovery time
 
 
+NO_CHANGE = Judgement()  # a reading judged that changed nothing: the usual answer, made once (it is frozen)
+
+
 class RotorFailureDetector:
     """Declares rotors stopped, and back, from (commanded, measured) speed readings over sim time."""
 
@@ -96,6 +99,19 @@ class RotorFailureDetector:
         self._last_ns: int | None = None  # stamp of the last reading judged
         self.detected: dict[int, DetectedFailure] = {}
 
+    @property
+    def settings(self) -> FailureDetection:
+        return self._settings
+
+    @settings.setter
+    def settings(self, settings: FailureDetection) -> None:
+        # The windows in sim-time ns, rounded once per setting rather than at every reading.
+        self._settings = settings
+        self._tolerance_ns = round(settings.failure_stamp_tolerance * 1e9)
+        self._max_gap_ns = round(settings.failure_max_gap * 1e9)
+        self._window_ns = round(settings.failure_detection_time * 1e9)
+        self._recovery_ns = round(settings.failure_recovery_time * 1e9)
+
     def _restart_windows(self) -> None:
         self._suspect_since = [None] * len(self._suspect_since)
         self._turning_since = [None] * len(self._turning_since)
@@ -105,50 +121,54 @@ class RotorFailureDetector:
         """Judge one reading stamped stamp_ns; clock_ns is the controller's sim clock (None: not checked)."""
         settings = self.settings
         if not settings.detect_rotor_failures or not len(commanded) == len(measured) == len(self._suspect_since):
-            return Judgement()
+            return NO_CHANGE
         if self._last_ns is not None and stamp_ns < self._last_ns:
             self._contradict(commanded, measured, stamp_ns)
             return Judgement(ReadingRefusal.STALE)
-        if clock_ns is not None and stamp_ns > clock_ns + round(settings.failure_stamp_tolerance * 1e9):
+        if clock_ns is not None and stamp_ns > clock_ns + self._tolerance_ns:
             return Judgement(ReadingRefusal.FUTURE)
-        if self._last_ns is not None and stamp_ns - self._last_ns > round(settings.failure_max_gap * 1e9):
+        if self._last_ns is not None and stamp_ns - self._last_ns > self._max_gap_ns:
             self._restart_windows()  # a gap in the evidence: no window spans it
         self._last_ns = stamp_ns
-        judged = [rotor for rotor in range(len(commanded)) if rotor not in self.detected]
-        if judged and all(commanded[r] >= settings.failure_min_command
-                          and measured[r] < settings.failure_speed_ratio * commanded[r] for r in judged):
+        minimum, ratio = settings.failure_min_command, settings.failure_speed_ratio
+        judgeable = [command >= minimum for command in commanded]  # commanded fast enough to judge
+        lows = [fast and speed < ratio * command for fast, command, speed in zip(judgeable, commanded, measured)]
+        detected = self.detected
+        judged = [rotor for rotor in range(len(commanded)) if rotor not in detected]
+        if judged and all(lows[r] for r in judged):
             # Every rotor still counted healthy is low at once: a common cause (the simulator's failsafe
             # spinning all motors down, a reset, commands arriving late), not a failure of each.
             self._restart_windows()
-            return Judgement()
-        window_ns = round(settings.failure_detection_time * 1e9)
-        recovery_ns = round(settings.failure_recovery_time * 1e9)
+            return NO_CHANGE
+        if not detected and True not in lows:  # the usual reading: what the loop below does with it, at once
+            self._suspect_since = [None] * len(lows)
+            return NO_CHANGE
+        window_ns, recovery_ns = self._window_ns, self._recovery_ns
+        suspect_since, turning_since = self._suspect_since, self._turning_since
         found, restored = [], []
-        for rotor, (command, speed) in enumerate(zip(commanded, measured)):
-            judgeable = command >= settings.failure_min_command
-            low = judgeable and speed < settings.failure_speed_ratio * command
-            if rotor in self.detected:
-                if judgeable and not low:
-                    since = self._turning_since[rotor]
+        for rotor, low in enumerate(lows):
+            if rotor in detected:
+                if judgeable[rotor] and not low:
+                    since = turning_since[rotor]
                     if since is None:
-                        self._turning_since[rotor] = since = stamp_ns
+                        turning_since[rotor] = since = stamp_ns
                     if stamp_ns - since >= recovery_ns:
-                        del self.detected[rotor]
-                        self._turning_since[rotor] = None
+                        del detected[rotor]
+                        turning_since[rotor] = None
                         restored.append(rotor)
                 else:
-                    self._turning_since[rotor] = None
+                    turning_since[rotor] = None
             elif low:
-                since = self._suspect_since[rotor]
+                since = suspect_since[rotor]
                 if since is None:
-                    self._suspect_since[rotor] = since = stamp_ns
+                    suspect_since[rotor] = since = stamp_ns
                 if stamp_ns - since >= window_ns:
-                    self.detected[rotor] = DetectedFailure(rotor, since, stamp_ns)
-                    self._suspect_since[rotor] = None
-                    found.append(self.detected[rotor])
+                    detected[rotor] = DetectedFailure(rotor, since, stamp_ns)
+                    suspect_since[rotor] = None
+                    found.append(detected[rotor])
             else:
-                self._suspect_since[rotor] = None
-        return Judgement(None, tuple(found), tuple(restored))
+                suspect_since[rotor] = None
+        return Judgement(None, tuple(found), tuple(restored)) if found or restored else NO_CHANGE
 
     def _contradict(self, commanded: Sequence[float], measured: Sequence[float], stamp_ns: int) -> None:
         """A late reading adds no evidence, but one that contradicts a streak from its start on ends it:

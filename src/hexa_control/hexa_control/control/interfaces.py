@@ -52,6 +52,12 @@ class ControlOutput:
     integrators_clamped: bool
     integrators: tuple[float, ...]  # the I terms, for diagnostics
 
+    def with_rotor_speeds(self, rotor_speeds: tuple[float, ...]) -> ControlOutput:
+        """This output with another command: `dataclasses.replace`, at a third of its cost (it runs every period
+        of a vehicle flying around a stopped rotor)."""
+        return ControlOutput(rotor_speeds, self.thrust, self.torque, self.allocation, self.attitude_setpoint,
+                             self.rate_setpoint, self.idle, self.integrators_clamped, self.integrators)
+
 
 @runtime_checkable
 class Controller(Protocol):

@@ -18,7 +18,6 @@ from __future__ import annotations
 
 from collections import OrderedDict
 from collections.abc import Sequence
-from dataclasses import replace
 
 from hexa_common.core.rotations import heading
 from hexa_common.core.trajectory import Trajectory
@@ -66,7 +65,7 @@ class ControlLoop:
         dt = 0.0 if last is None or stamp_ns < last else (stamp_ns - last) * 1e-9
         output = self.controller.update(state, setpoint, dt)
         if self.mixed_out and not output.idle:  # a rotor found stopped is probed, to see it restart
-            output = replace(output, rotor_speeds=self.detector.probed(output.rotor_speeds, self.mixed_out))
+            output = output.with_rotor_speeds(self.detector.probed(output.rotor_speeds, self.mixed_out))
         self.last_stamp, self.last_output = stamp_ns, output
         self._commands[stamp_ns] = output.rotor_speeds
         while len(self._commands) > COMMANDS_KEPT:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 
 @dataclass(frozen=True)
@@ -17,6 +18,11 @@ class PidGains:
     integral_limit: float = math.inf  # |ki * integral| never exceeds this
     derivative_cutoff: float = 30.0  # Hz, first-order low-pass on the derivative
     integral_zone: float = math.inf  # integrate only while |error| is within this (error units)
+
+    @cached_property
+    def derivative_time_constant(self) -> float:
+        """s, of the derivative's low-pass (frozen figures: computed once, not every update)."""
+        return 1.0 / (2.0 * math.pi * self.derivative_cutoff)
 
     def __post_init__(self) -> None:
         for name in ('kp', 'ki', 'kd'):
@@ -62,16 +68,22 @@ class Pid:
                 rate = (measurement - self._last_measurement) / dt
             else:
                 rate = 0.0
-            alpha = dt / (dt + 1.0 / (2.0 * math.pi * g.derivative_cutoff))
+            alpha = dt / (dt + g.derivative_time_constant)
             self.derivative += alpha * (rate - self.derivative)
         self._last_measurement = measurement
         unsaturated = g.kp * error + self.integral - g.kd * self.derivative
-        output = max(-g.output_limit, min(g.output_limit, unsaturated))
+        # max(-limit, min(limit, unsaturated)) written out, with the builtins' own comparisons (so NaN gives
+        # +limit, as theirs does): a controller runs nine of these a period, and the calls were a tenth of it.
+        limit = g.output_limit
+        bounded = unsaturated if unsaturated < limit else limit
+        output = bounded if bounded > -limit else -limit
         self.saturated = output != unsaturated
         # Integrate only when that does not push further into a saturated output.
         pushing_out = self.saturated and error * unsaturated > 0.0
         if dt > 0.0 and g.ki > 0.0 and not pushing_out and not actuators_saturated and abs(error) <= g.integral_zone:
             integral = self.integral + g.ki * error * dt
             self.integral_clamped = abs(integral) > g.integral_limit
-            self.integral = max(-g.integral_limit, min(g.integral_limit, integral))
+            limit = g.integral_limit
+            bounded = integral if integral < limit else limit  # as the output's bound above
+            self.integral = bounded if bounded > -limit else -limit
         return output
