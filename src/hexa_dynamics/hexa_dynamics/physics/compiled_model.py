@@ -53,6 +53,9 @@ class CompiledStep(MultirotorModel):
         self._rotors = np.array([(*c, float(i in self._stopped), *hub) for i, (c, hub) in
                                  enumerate(zip(self._rotor_coefficients, self.air.rotors))])
         self._work = np.zeros((compiled.WORK_ROWS, self.state_size))
+        # The wind's row of work as a buffer: three float stores, a quarter of numpy's slice assignment of a
+        # tuple, which a flight in moving air pays every step.
+        self._wind_row = memoryview(self._work[compiled.WIND])
         self._loaded_state: VehicleState | None = None
         self._loaded_command: Sequence[float] | None = None
 
@@ -98,7 +101,8 @@ class CompiledStep(MultirotorModel):
             self._constants[self._air_index] = 0.0
         else:
             self._constants[self._air_index] = 1.0
-            self._work[compiled.WIND, :3] = wind
+            row = self._wind_row
+            row[0], row[1], row[2] = wind
 
     def advance(self, state: VehicleState, command: Sequence[float], dt: float, steps: int,
                 wind: Vector3 | None = None) -> tuple[VehicleState, int, ArithmeticError | None]:
@@ -109,6 +113,12 @@ class CompiledStep(MultirotorModel):
         returned is then the one before it, as a halted simulator keeps it.
         """
         self._load_air(wind)
+        if steps == 1:  # one step (each step of a flight in moving air): step's kernel call, the state's parts back
+            self._load(state, command, dt)
+            parts = compiled.step_parts(self.kind, dt, self._constants, self._rotors, self.ground, self._work)
+            if parts is not None:
+                return self._kept(parts), 1, None
+            # any other end: work[Y] still holds `state`, and the loop below takes that step again, its way
         current, taken = state, 0
         while taken < steps:
             self._load(current, command, dt)

@@ -131,7 +131,8 @@ class WindField:
         """The wind (m/s, NED) over the step from `time` to `time + dt`, for a vehicle at `height` m above
         ground moving at `velocity` (m/s, NED) at its start."""
         settings = self.settings
-        airspeed = math.sqrt(sum((v - w) ** 2 for v, w in zip(velocity, self.wind)))
+        (vx, vy, vz), (wx, wy, wz) = velocity, self.wind
+        airspeed = math.sqrt((vx - wx) ** 2 + (vy - wy) ** 2 + (vz - wz) ** 2)  # sum()'s terms, in its order
         speed = max(airspeed, settings.airspeed_floor)
         wind = list(settings.mean)
         for k, gust in enumerate(settings.gusts):
