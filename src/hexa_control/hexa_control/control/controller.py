@@ -138,8 +138,7 @@ class CascadedController:
         self._rates = (Pid(rate), Pid(rate), Pid(PidGains(
             g.yaw_rate_kp, g.yaw_rate_ki, 0.0, output_limit=g.max_yaw_acceleration,
             integral_limit=outer * g.max_yaw_acceleration)))
-        # Every loop, and those with an I term, in the order the diagnostics list them: the same loops
-        # until the next configure, so the tuples are made here rather than every update.
+        # Every loop, and those with an I term (the diagnostics' order): made once here, not every update.
         self._all_loops = (*self._position, *self._velocity, self._altitude, self._climb, *self._rates)
         self._integrating = (*self._position, self._altitude, *self._rates)
         self._last_allocation: Allocation | None = None
@@ -222,11 +221,7 @@ class CascadedController:
         )
         allocation = self.allocator.allocate(thrust, *torque)
         self._last_allocation = allocation
-        clamped = False
-        for pid in self._all_loops:
-            if pid.integral_clamped:
-                clamped = True
-                break
+        clamped = True in [pid.integral_clamped for pid in self._all_loops]  # any(), without a generator
         return ControlOutput(allocation.rotor_speeds, thrust, torque, allocation, attitude_target,
                              rate_setpoint, False, clamped, self._integrators())
 
