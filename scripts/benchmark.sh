@@ -24,8 +24,8 @@
 #   bash scripts/benchmark.sh scale    hexa_suite waypoints for N = 1..16 vehicles in one world; with
 #                                      --update BENCHMARKS.md it replaces its section there
 #   bash scripts/benchmark.sh all      every benchmark above, in one run, into BENCHMARKS.md (each section, and
-#                                      every PASS/FAIL line under Targets; about 40 minutes:
-#                                      39 and 43 in two runs on the 2-core VM of BENCHMARKS.md)
+#                                      every PASS/FAIL line under Targets; about an hour:
+#                                      59 and 57 minutes in the last two runs on the 2-core VM of BENCHMARKS.md)
 #   bash scripts/benchmark.sh check    fails when BENCHMARKS.md's run is older than the last change to the
 #                                      physics step, the node loop or message conversion
 set -euo pipefail
