@@ -31,6 +31,21 @@ from hexa_common.ros.shared_memory import remove_dead_segments  # noqa: E402
 
 _SESSION_START = time.time()
 
+# The files whose tests take longest in all (their durations summed, shared runs included), longest first,
+# from `bash scripts/test.sh --durations=0` at cbb80e4. pytest-xdist hands tests (and each xdist_group
+# whole) to the workers in collection order, so these start first and the two workers end together
+# (longest processing time first): in file order, test_world's 171 s and test_two_hosts' 56 s came last,
+# and one worker idled about a minute at the end. A file not named keeps its place, after these. Order
+# only: no test depends on another's having run.
+LONGEST_FIRST = ('test_campaign.py', 'test_world.py', 'test_two_hosts.py', 'test_external_controller.py',
+                 'test_signals.py', 'test_suite.py', 'test_workspace.py', 'test_dynamics_node.py',
+                 'test_closed_loop.py', 'test_rotor_failure.py')
+
+
+def pytest_collection_modifyitems(config, items):
+    rank = {name: k for k, name in enumerate(LONGEST_FIRST)}
+    items.sort(key=lambda item: rank.get(item.path.name, len(rank)))  # stable: a file's own order is kept
+
 
 def pytest_sessionfinish(session, exitstatus):
     """Tests kill nodes and whole suites with SIGKILL on purpose, and a killed process cannot let Fast DDS
