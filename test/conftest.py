@@ -32,7 +32,7 @@ from hexa_common.ros.shared_memory import remove_dead_segments  # noqa: E402
 _SESSION_START = time.time()
 
 # The files whose tests take longest in all (their durations summed, shared runs included), longest first,
-# from `bash scripts/test.sh --durations=0` at cbb80e4. pytest-xdist hands tests (and each xdist_group
+# from `bash scripts/test.sh --durations=0` at ed25650. pytest-xdist hands tests (and each xdist_group
 # whole) to the workers in collection order, so these start first and the two workers end together
 # (longest processing time first): in file order, test_world's 171 s and test_two_hosts' 56 s came last,
 # and one worker idled about a minute at the end. A file not named keeps its place, after these. Order
