@@ -38,14 +38,15 @@ fi
 # oldest x86-64 path (numpy's baseline, OpenBLAS's Prescott kernels), which no current machine
 # picks by itself, so a float compared more tightly than the code's promise fails here too, not
 # only elsewhere. Left out of this pass: the lint, the fuzz tests (input handling, a minute)
-# and the tests of signals, executors, DDS transports and shared memory, which compute nothing numpy or BLAS
-# touch.
+# and the tests of signals, executors, DDS transports, shared memory, child processes and the bag writer
+# (its random kills), which compute nothing numpy or BLAS touch.
 echo "== package tests again, numpy and OpenBLAS on another code path"
 for package in hexa_common hexa_dynamics hexa_control hexa_bench; do
   (cd "src/$package" && NPY_DISABLE_CPU_FEATURES="X86_V3 X86_V4 AVX512_ICL AVX512_SPR" OPENBLAS_CORETYPE=Prescott \
     python -m pytest test -q -p no:cacheprovider "${parallel[@]}" --ignore=test/test_lint.py --ignore=test/test_fuzz.py --ignore=test/test_controller_fuzz.py \
       --ignore=test/test_stop_signals.py --ignore=test/test_lean_executor.py \
-      --ignore=test/test_loopback_participant.py --ignore=test/test_shared_memory.py) \
+      --ignore=test/test_loopback_participant.py --ignore=test/test_shared_memory.py \
+      --ignore=test/test_stop_child.py --ignore=test/test_processes.py --ignore=test/test_recorder.py) \
     || { echo "test.sh: $package failed on numpy's baseline and OpenBLAS Prescott" >&2; exit 1; }
 done
 
