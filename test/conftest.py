@@ -13,13 +13,13 @@ Domains are held by lock files across processes, so two workers never share one.
 import contextlib
 import os
 import signal
-import subprocess
-import sys
 import time
 
 import pytest
 
 os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+
+from shared_load import busy_loops  # noqa: E402
 
 from hexa_bench.bringup.probe import RosProbe  # noqa: E402
 from hexa_bench.bringup.process_table import node_processes  # noqa: E402
@@ -32,19 +32,25 @@ from hexa_common.ros.shared_memory import remove_dead_segments  # noqa: E402
 _SESSION_START = time.time()
 
 # The files whose tests take longest in all (their durations summed, shared runs included), longest first,
-# from `bash scripts/test.sh --durations=0` at ed25650. pytest-xdist hands tests (and each xdist_group
-# whole) to the workers in collection order, so these start first and the two workers end together
-# (longest processing time first): in file order, test_world's 171 s and test_two_hosts' 56 s came last,
-# and one worker idled about a minute at the end. A file not named keeps its place, after these. Order
-# only: no test depends on another's having run.
+# from `bash scripts/test.sh --durations=0` at ed25650. A file not named keeps its place, after these.
 LONGEST_FIRST = ('test_campaign.py', 'test_world.py', 'test_two_hosts.py', 'test_external_controller.py',
                  'test_signals.py', 'test_suite.py', 'test_workspace.py', 'test_dynamics_node.py',
                  'test_closed_loop.py', 'test_rotor_failure.py')
 
 
+def under_load(item) -> bool:
+    """Whether the test, or the shared run it reads, flies under the busy loops."""
+    return 'busy_cores' in item.fixturenames or item.get_closest_marker('under_load') is not None
+
+
 def pytest_collection_modifyitems(config, items):
+    """pytest-xdist hands tests (each xdist_group whole) to the workers in collection order. The tests under
+    load come first, so both workers are in them at once, sharing one pair of busy loops (shared_load), and
+    the loops run for about half as long in all; then the rest. Each part runs its longest files first
+    (longest processing time first), so the two workers end together. Order only: no test depends on
+    another's having run."""
     rank = {name: k for k, name in enumerate(LONGEST_FIRST)}
-    items.sort(key=lambda item: rank.get(item.path.name, len(rank)))  # stable: a file's own order is kept
+    items.sort(key=lambda item: (not under_load(item), rank.get(item.path.name, len(rank))))  # stable
 
 
 def pytest_sessionfinish(session, exitstatus):
@@ -104,22 +110,11 @@ def start_node(domain_id, tmp_path):
         process.stop()
 
 
-@contextlib.contextmanager
-def _busy_loops():
-    """Two busy loops, one per core: CI shares its cores like this."""
-    loops = [subprocess.Popen([sys.executable, '-c', 'while True: pass']) for _ in range(2)]
-    try:
-        yield
-    finally:
-        for loop in loops:
-            loop.kill()
-            loop.wait()
-
-
 @pytest.fixture
 def busy_cores():
-    """Two busy loops, one per core, for the length of a test."""
-    with _busy_loops():
+    """Two busy loops, one per core, for the length of a test: CI shares its cores like this. Both workers'
+    tests under load at once share the two (shared_load)."""
+    with busy_loops():
         yield
 
 
@@ -127,7 +122,7 @@ def busy_cores():
 def shared_run_tools():
     """For a module-scoped fixture that flies runs several tests only read: (private domain, busy loops),
     each a context manager, as the function-scoped test_domain and busy_cores give them."""
-    return _test_domain, _busy_loops
+    return _test_domain, busy_loops
 
 
 @pytest.fixture
