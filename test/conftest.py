@@ -13,6 +13,7 @@ Domains are held by lock files across processes, so two workers never share one.
 import contextlib
 import os
 import signal
+import subprocess
 import time
 
 import pytest
@@ -47,7 +48,8 @@ def pytest_collection_modifyitems(config, items):
     """pytest-xdist hands tests (each xdist_group whole) to the workers in collection order. The tests under
     load come first, so both workers are in them at once, sharing one pair of busy loops (shared_load), and
     the loops run for about half as long in all; then the rest. Each part runs its longest files first
-    (longest processing time first), so the two workers end together. Order only: no test depends on
+    (longest processing time first), so the two workers end together. Back to back on this VM, test/ took
+    476 s before this and the shared waypoints run below, 387 s after. Order only: no test depends on
     another's having run."""
     rank = {name: k for k, name in enumerate(LONGEST_FIRST)}
     items.sort(key=lambda item: (not under_load(item), rank.get(item.path.name, len(rank))))  # stable
@@ -123,6 +125,27 @@ def shared_run_tools():
     """For a module-scoped fixture that flies runs several tests only read: (private domain, busy loops),
     each a context manager, as the function-scoped test_domain and busy_cores give them."""
     return _test_domain, busy_loops
+
+
+@pytest.fixture(scope='session')
+def waypoints_of_two(tmp_path_factory):
+    """`hexa_suite waypoints --vehicles 2` on one host, under the busy loops, figures drawn, once for the
+    tests that only read it (test_waypoints_scenario, and the two-host test's one-host side): (its output,
+    its stdout, its wall time, s). Those tests carry xdist_group('waypoints_of_two'), so one worker flies it."""
+    from hexa_bench.bringup.processes import executable_path
+    from hexa_common.ros.domains import ros_environment
+
+    output = tmp_path_factory.mktemp('waypoints') / 'one_host'
+    with busy_loops(), _test_domain() as domain_id:
+        started = time.monotonic()
+        result = subprocess.run([executable_path('hexa_bench', 'hexa_suite'), 'waypoints', '--vehicles', '2',
+                                 '--domain-id', str(domain_id), '--quiet', '--output', str(output)],
+                                env=ros_environment(domain_id), capture_output=True, text=True, timeout=600,
+                                check=False)
+        wall = time.monotonic() - started
+    print(result.stdout)
+    assert result.returncode == 0, result.stderr
+    return output, result.stdout, wall
 
 
 @pytest.fixture

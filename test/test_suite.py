@@ -58,14 +58,17 @@ def test_hover_scenario(hover_of_three):
     assert 'settled RMS' in stdout  # the summary table is printed
 
 
-def test_waypoints_scenario(domain_id, tmp_path):
-    result = _suite(domain_id, 'waypoints', '--output', str(tmp_path / 'square'), figures=True)
-    print(result.stdout)
-    assert result.returncode == 0, result.stderr
-    hexa1 = _summary(tmp_path / 'square')['/hexa1']
-    assert hexa1['settled_rms_error_m'] < 0.02 and hexa1['final_position_error_m'] < 0.02
-    report = (tmp_path / 'square' / 'report.md').read_text()  # the square is shown, and what it was flown under
-    assert '![the flight](flight.png)' in report and (tmp_path / 'square' / 'flight.png').read_bytes()[:4] == b'\x89PNG'
+@pytest.mark.xdist_group('waypoints_of_two')
+@pytest.mark.under_load
+def test_waypoints_scenario(waypoints_of_two):
+    """The installed square, read from the run two vehicles flew under load (conftest's waypoints_of_two)."""
+    output, _stdout, _wall = waypoints_of_two
+    summary = _summary(output)
+    for namespace in ('/hexa1', '/hexa2'):
+        vehicle = summary[namespace]
+        assert vehicle['settled_rms_error_m'] < 0.02 and vehicle['final_position_error_m'] < 0.02, namespace
+    report = (output / 'report.md').read_text()  # the square is shown, and what it was flown under
+    assert '![the flight](flight.png)' in report and (output / 'flight.png').read_bytes()[:4] == b'\x89PNG'
     assert '0 dropped physics steps, 0 messages lost from the bag, 0 failsafes.' in report
 
 

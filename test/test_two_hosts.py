@@ -7,6 +7,7 @@ import subprocess
 import time
 from collections import defaultdict
 
+import pytest
 from rosbags.highlevel import AnyReader
 
 from hexa_bench.bringup.processes import executable_path
@@ -33,18 +34,16 @@ def _recorded(output):
     return found
 
 
+@pytest.mark.xdist_group('waypoints_of_two')
 def test_a_world_on_another_host_records_the_bytes_of_the_same_flight_on_one(other_host, test_domain, tmp_path,
-                                                                             busy_cores):
+                                                                             busy_cores, waypoints_of_two):
+    """The one-host side is the shared run conftest's waypoints_of_two flies, under the same busy loops."""
     host = other_host
     profiles = {}
     for name, own, peer in (('here', host.here, host.there), ('there', host.there, host.here)):
         profiles[name] = tmp_path / f'{name}.xml'
         profiles[name].write_text(two_hosts_profile(own, peer))
-    with test_domain() as domain_id:
-        started = time.monotonic()
-        one = _suite(domain_id, tmp_path / 'one_host')
-        one_host_wall = time.monotonic() - started
-    assert one.returncode == 0, one.stderr
+    one_host_output, _stdout, one_host_wall = waypoints_of_two
     before = host.link_bytes()
     with test_domain() as domain_id:
         started = time.monotonic()
@@ -59,7 +58,7 @@ def test_a_world_on_another_host_records_the_bytes_of_the_same_flight_on_one(oth
     crossed = host.link_bytes() - before
     print(f'one host {one_host_wall:.1f} s, two hosts {two_hosts_wall:.1f} s (busy loops on both cores), '
           f'{crossed / 1e6:.1f} MB over the link')
-    one_host, two_hosts = _recorded(tmp_path / 'one_host'), _recorded(tmp_path / 'two_hosts')
+    one_host, two_hosts = _recorded(one_host_output), _recorded(tmp_path / 'two_hosts')
     assert sorted(one_host) == sorted(two_hosts)
     states = sum(len(one_host[f'/hexa{k}/odom']) for k in (1, 2))
     assert states == 2 * (round(22.0 / 0.004) + 1), states  # every state of both vehicles, 22 s at 250 Hz
