@@ -6,6 +6,7 @@ them with everything else: a count that must be exact is asserted exactly under 
 
 import json
 import os
+import re
 import signal
 import subprocess
 import time
@@ -154,8 +155,12 @@ def test_an_unexpected_euler_halt_fails_the_run_and_is_named(domain_id, tmp_path
     assert summary['status'] == 'failed' and summary['vehicles']['/hexa1']['peak_tilt_deg'] > 170.0
 
 
+STALL_S = 2.5  # s of wall time: at 250 Hz far more states than the writers' and DDS's buffers hold, even starved
+STATE_LOSS = re.compile(rf'/hexa1/({"|".join(STATE_TOPICS)}): the bag holds')
+
+
 def _fly_with_a_stalled_bench(domain_id, tmp_path, name, *extra):
-    """A free-running hover of 3.5 s whose bench is stopped (SIGSTOP) for 1.5 s of wall time mid-flight."""
+    """A free-running hover of 3.5 s whose bench is stopped (SIGSTOP) for STALL_S of wall time mid-flight."""
     from rosgraph_msgs.msg import Clock
 
     scenario = tmp_path / 'short_hover.yaml'
@@ -169,8 +174,8 @@ def _fly_with_a_stalled_bench(domain_id, tmp_path, name, *extra):
         probe.spin_until(lambda: clock and clock[-1].clock.sec >= 1, 60.0, 'one second of flight')
         bench = child_running(process.pid, 'bench_node')
         os.kill(bench, signal.SIGSTOP)
-        deadline = time.monotonic() + 1.5
-        probe.spin_until(lambda: time.monotonic() > deadline, 5.0, 'the stall')  # spins; the wait is the point
+        deadline = time.monotonic() + STALL_S
+        probe.spin_until(lambda: time.monotonic() > deadline, STALL_S + 5.0, 'the stall')  # spins; the wait is it
         os.kill(bench, signal.SIGCONT)
         _, stderr = process.communicate(timeout=120)
     finally:
@@ -181,15 +186,17 @@ def _fly_with_a_stalled_bench(domain_id, tmp_path, name, *extra):
 
 
 def test_a_slow_recorder_free_running_is_reported_and_fails_strict(domain_id, tmp_path):
+    """Which state topic's queue overflows first in the stall depends on the load (a starved world sends
+    fewer states meanwhile, and DDS buffers some of them): the loss is asserted on whichever it was."""
     code, stderr, summary = _fly_with_a_stalled_bench(domain_id, tmp_path, 'lenient')
     assert code == 0, stderr
-    assert summary['status'] == 'warn' and any('/hexa1/odom: the bag holds' in w for w in summary['warnings']), \
-        summary['warnings']  # what the run warned of instead, should it not be the stall's loss
-    odom = summary['vehicles']['/hexa1']
-    assert odom['recorded']['odom'] < odom['published']['odom']
+    losses = [w for w in summary['warnings'] if STATE_LOSS.match(w)]
+    assert summary['status'] == 'warn' and losses, summary['warnings']  # what the run warned of instead
+    held = summary['vehicles']['/hexa1']
+    assert any(held['recorded'][name] < held['published'][name] for name in STATE_TOPICS)
     print(f"lenient: {summary['warnings']}")
     code, stderr, summary = _fly_with_a_stalled_bench(domain_id, tmp_path, 'strict', '--strict')
-    assert code == 1 and 'hexa_suite: FAILED: /hexa1/odom: the bag holds' in stderr, stderr
+    assert code == 1 and re.search('hexa_suite: FAILED: .*' + STATE_LOSS.pattern, stderr), stderr
     assert summary['status'] == 'failed'
 
 
