@@ -39,20 +39,17 @@ LONGEST_FIRST = ('test_campaign.py', 'test_world.py', 'test_two_hosts.py', 'test
                  'test_closed_loop.py', 'test_rotor_failure.py')
 
 
-def under_load(item) -> bool:
-    """Whether the test, or the shared run it reads, flies under the busy loops."""
-    return 'busy_cores' in item.fixturenames or item.get_closest_marker('under_load') is not None
-
-
 def pytest_collection_modifyitems(config, items):
-    """pytest-xdist hands tests (each xdist_group whole) to the workers in collection order. The tests under
-    load come first, so both workers are in them at once, sharing one pair of busy loops (shared_load), and
-    the loops run for about half as long in all; then the rest. Each part runs its longest files first
-    (longest processing time first), so the two workers end together. Back to back on this VM, test/ took
-    476 s before this and the shared waypoints run below, 387 s after. Order only: no test depends on
-    another's having run."""
+    """pytest-xdist hands tests (each xdist_group whole) to the workers in collection order: the longest
+    files start first and the two workers end together (longest processing time first). Order only: no
+    test depends on another's having run. The tests under load are not put first, though that would let
+    both workers share one pair of busy loops for longer (with the shared waypoints run, test/ took 387 s
+    against 476 s back to back): each
+    test under load then meets another one's flights as well as the loops, and on a fresh clone two of them
+    failed that way (the world's last command count one short of the bag's, a node's middleware teardown
+    past its 5 s limit), which their runs beside lighter tests have not shown."""
     rank = {name: k for k, name in enumerate(LONGEST_FIRST)}
-    items.sort(key=lambda item: (not under_load(item), rank.get(item.path.name, len(rank))))  # stable
+    items.sort(key=lambda item: rank.get(item.path.name, len(rank)))  # stable: a file's own order is kept
 
 
 def pytest_sessionfinish(session, exitstatus):

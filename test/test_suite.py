@@ -59,7 +59,6 @@ def test_hover_scenario(hover_of_three):
 
 
 @pytest.mark.xdist_group('waypoints_of_two')
-@pytest.mark.under_load
 def test_waypoints_scenario(waypoints_of_two):
     """The installed square, read from the run two vehicles flew under load (conftest's waypoints_of_two)."""
     output, _stdout, _wall = waypoints_of_two

@@ -117,7 +117,6 @@ def two_runs_of_four(tmp_path_factory, shared_run_tools):
 
 
 @pytest.mark.xdist_group('two_runs_of_four')
-@pytest.mark.under_load
 def test_four_vehicles_and_a_shadow_fly_one_clock_under_load(two_runs_of_four):
     output = two_runs_of_four[0]
     vehicles = [f'/hexa{k}' for k in (1, 2, 3, 4)]
@@ -132,7 +131,6 @@ def test_four_vehicles_and_a_shadow_fly_one_clock_under_load(two_runs_of_four):
 
 
 @pytest.mark.xdist_group('two_runs_of_four')
-@pytest.mark.under_load
 def test_two_runs_of_four_vehicles_and_a_shadow_record_identical_states(two_runs_of_four):
     recorded = []
     for output in two_runs_of_four:
