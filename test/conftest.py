@@ -42,12 +42,13 @@ LONGEST_FIRST = ('test_campaign.py', 'test_world.py', 'test_two_hosts.py', 'test
 def pytest_collection_modifyitems(config, items):
     """pytest-xdist hands tests (each xdist_group whole) to the workers in collection order: the longest
     files start first and the two workers end together (longest processing time first). Order only: no
-    test depends on another's having run. The tests under load are not put first, though that would let
-    both workers share one pair of busy loops for longer (with the shared waypoints run, test/ took 387 s
-    against 476 s back to back): each
-    test under load then meets another one's flights as well as the loops, and on a fresh clone two of them
-    failed that way (the world's last command count one short of the bag's, a node's middleware teardown
-    past its 5 s limit), which their runs beside lighter tests have not shown."""
+    test depends on another's having run.
+
+    The tests under load are not put first, though both workers would then share one pair of busy loops
+    for longer (with the shared waypoints run, test/ took 387 s against 476 s back to back): each of them
+    then meets another one's flights as well as the loops, and on a fresh clone two failed that way (the
+    world's last command count one short of the bag's; a node's middleware teardown past its 5 s limit),
+    which their runs beside lighter tests have not shown."""
     rank = {name: k for k, name in enumerate(LONGEST_FIRST)}
     items.sort(key=lambda item: rank.get(item.path.name, len(rank)))  # stable: a file's own order is kept
 
