@@ -104,3 +104,19 @@ def test_the_worlds_status_moves_the_sim_time_on_when_its_last_clock_is_missed()
     assert watch.sim_time == 2.0
     watch.on_diagnostics(diagnostics_msg(0, WORLD_STATUS, '/', b'\x00', 'stepping', values={'sim_time': '1.000000000'}))
     assert watch.sim_time == 2.0  # never back
+
+
+def test_the_counts_are_taken_once_the_world_has_counted_the_answer_to_its_last_state():
+    """The world says `finished` when it publishes its last state; the answer to it can come after."""
+    from hexa_bench.bringup.scenario import FlownVehicle
+    from hexa_bench.bringup.watch import RunWatch
+
+    flown = [FlownVehicle('/hexa1', (0.0, 0.0, 0.0)), FlownVehicle('/hexa1_euler', (0.0, 0.0, 0.0), own_commands=False)]
+    watch = RunWatch(flown, 1.0)
+    assert watch.last_answers_counted()  # nothing said yet: nothing to wait for
+    shadow = {'states_published': '251', 'command_stamps_accepted': '0'}  # flies /hexa1's commands
+    one_short = {'states_published': '251', 'command_stamps_accepted': '250'}
+    watch.world_counts = {'/hexa1': one_short, '/hexa1_euler': shadow}
+    assert not watch.last_answers_counted()
+    watch.world_counts['/hexa1']['command_stamps_accepted'] = '251'
+    assert watch.last_answers_counted()

@@ -17,6 +17,7 @@ paused and goes once the bench hears every vehicle.
 
 from __future__ import annotations
 
+import contextlib
 import signal
 import sys
 import time
@@ -53,6 +54,7 @@ from hexa_common.ros.interface import CLOCK, COMMAND_TRAJECTORY, DIAGNOSTICS, OD
 
 SETPOINT_QOS_DEPTH = 10_000
 FOLLOW_PERIOD = 0.02  # s of wall time between two looks at a flight in progress
+LAST_ANSWER_WAIT = 5.0  # s of wall time for the world to count the last answers: ten of its diagnostics periods
 
 
 class Suite:
@@ -254,6 +256,10 @@ class Suite:
                               watch=self.processes, poll_period=FOLLOW_PERIOD)
         if progress:
             print(file=sys.stderr)
+        if self.lockstep:
+            with contextlib.suppress(TimeoutError):  # a controller that never answers: the world's counts stand
+                self.probe.spin_until(self.watch.last_answers_counted, LAST_ANSWER_WAIT,
+                                      "the world to count the answers to its last state", watch=self.processes)
         self._wait_for_the_bench()
 
     def _hold_times(self) -> list[float]:

@@ -80,6 +80,17 @@ class RunWatch:
                 and all(float(self.world_counts.get(v.namespace, {}).get('sim_time', -1.0)) >= end
                         for v in self.flown))
 
+    def last_answers_counted(self) -> bool:
+        """Lockstep: the world has counted, for each vehicle flying its own commands, an answer to every state
+        it published. It says `finished` as soon as it publishes the last state, so its first counts after
+        that can lack the answer to that state, which the bench still records: the count would be one short."""
+        for vehicle in self.flown:
+            counts = self.world_counts.get(vehicle.namespace, {})
+            if vehicle.own_commands and int(counts.get('command_stamps_accepted', 0)) < int(
+                    counts.get('states_published', 0)):
+                return False
+        return True
+
     def expected_counts(self) -> dict[str, int]:
         """Messages the bench must hold per topic: what the world says it published and accepted."""
         expected = {}
