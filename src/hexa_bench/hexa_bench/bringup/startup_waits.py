@@ -1,13 +1,17 @@
 """The suite's start-up waits: each bounded, the bound growing with the vehicles, and a wait that runs
-out names every node still missing and what it did not do."""
+out names every node still missing and what it did not do; and, at the end of a lockstep flight, the
+wait for the world to count the last answers."""
 
 from __future__ import annotations
 
+import contextlib
 from collections.abc import Callable, Sequence
 from typing import Any
 
 from hexa_bench.bringup.processes import NodeProcess
 from hexa_common.ros.interface import COMMAND
+
+LAST_ANSWER_WAIT = 5.0  # s of wall time for the world to count the last answers: ten of its diagnostics periods
 
 
 def startup_timeout(vehicles: int) -> float:
@@ -30,6 +34,13 @@ class StartupWaits:
             late = missing()
             raise TimeoutError(f'{_some(late)}: no answer {what} within {self.timeout:g} s (the start-up timeout '
                                f'for {self.vehicles} vehicle(s))') from None
+
+    def last_answers(self, watch: Any) -> None:
+        """Until the world has counted the answer to its last state (RunWatch.last_answers_counted), at most
+        LAST_ANSWER_WAIT: a controller that never answers it leaves the world's counts as they stand."""
+        with contextlib.suppress(TimeoutError):
+            self.probe.spin_until(watch.last_answers_counted, LAST_ANSWER_WAIT,
+                                  'the world to count the answers to its last state', watch=self.processes)
 
     def external_controllers(self, namespaces: Sequence[str], setpoints: Sequence[Any]) -> None:
         """Until each vehicle has a publisher of its commands and a subscriber of its setpoints."""

@@ -1,23 +1,20 @@
 """Start the whole suite as processes, fly a scenario, stop everything: the suite's launcher.
 
-ROS launch is not available here, so this is the front door. It starts the executables
-`ros2 run` would: one `bench_node` recording every vehicle, the controllers of the vehicles
-(`/hexa1`, ...: a `controller_node`, or for more than one vehicle a `controller_host` with a
-node per vehicle), and one `dynamics_node` world that simulates every vehicle on one
-clock, plus, when the scenario asks, an Euler-model shadow of vehicle 1 in the same world
-(`/hexa1_euler`, flying /hexa1's commands). Every process gets its own process group; all
-are stopped together at the end, on SIGINT or SIGTERM, and when any node dies.
+ROS launch is not available here, so this is the front door. It starts the executables `ros2 run` would: one
+`bench_node` recording every vehicle, the controllers of the vehicles (`/hexa1`, ...: a `controller_node`, or
+for more than one vehicle a `controller_host` with a node per vehicle), and one `dynamics_node` world that
+simulates every vehicle on one clock, plus, when the scenario asks, an Euler-model shadow of vehicle 1 in the
+same world (`/hexa1_euler`, flying /hexa1's commands). Every process gets its own process group; all are
+stopped together at the end, on SIGINT or SIGTERM, and when any node dies.
 
-The start is deterministic in lockstep: the controllers come up first and queue the whole
-timed setpoint list (setpoints take effect at their stamps); the world then waits at t = 0,
-and at every state after, for every controller's answer and for the bench's word that it
-holds the state, and stops at the scenario's duration. Free-running, the world starts
-paused and goes once the bench hears every vehicle.
+The start is deterministic in lockstep: the controllers come up first and queue the whole timed setpoint list
+(setpoints take effect at their stamps); the world then waits at t = 0, and at every state after, for every
+controller's answer and for the bench's word that it holds the state, and stops at the scenario's duration.
+Free-running, the world starts paused and goes once the bench hears every vehicle.
 """
 
 from __future__ import annotations
 
-import contextlib
 import signal
 import sys
 import time
@@ -54,7 +51,6 @@ from hexa_common.ros.interface import CLOCK, COMMAND_TRAJECTORY, DIAGNOSTICS, OD
 
 SETPOINT_QOS_DEPTH = 10_000
 FOLLOW_PERIOD = 0.02  # s of wall time between two looks at a flight in progress
-LAST_ANSWER_WAIT = 5.0  # s of wall time for the world to count the last answers: ten of its diagnostics periods
 
 
 class Suite:
@@ -257,9 +253,7 @@ class Suite:
         if progress:
             print(file=sys.stderr)
         if self.lockstep:
-            with contextlib.suppress(TimeoutError):  # a controller that never answers: the world's counts stand
-                self.probe.spin_until(self.watch.last_answers_counted, LAST_ANSWER_WAIT,
-                                      "the world to count the answers to its last state", watch=self.processes)
+            self.waits.last_answers(self.watch)
         self._wait_for_the_bench()
 
     def _hold_times(self) -> list[float]:
