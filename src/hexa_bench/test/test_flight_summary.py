@@ -92,6 +92,20 @@ def test_the_worlds_clock_and_tf_are_counted_once_for_the_world(tmp_path):
         '/clock: the bag holds 8 of the 11 published (3 lost)', '/tf: the bag holds 10 of the 11 published (1 lost)']
 
 
+def test_a_last_state_left_unanswered_is_a_warning_in_lockstep_only(tmp_path):
+    """The suite waits a bounded time at the end for the world to count the answer to its last state; a
+    controller that never gives it leaves the counts one short, which is said, not silently agreed with."""
+    bag = _bag(tmp_path, {'/hexa1/command/motor_speed': {10}})
+    world = _world()
+    world['/hexa1'] = world['/hexa1'] | {'command_stamps_accepted': '10'}
+    line = '/hexa1: the world counted answers to 10 of its 11 states: its controller did not answer the last in time'
+    lockstep = summarise(SCENARIO, VEHICLES, bag, world, lockstep=True, strict=False)
+    assert lockstep.warnings == [line] and lockstep.problems == [] and not lockstep.failed
+    assert lockstep.vehicles['/hexa1'].recorded['command/motor_speed'] == 10
+    free = summarise(SCENARIO, VEHICLES, bag, world, lockstep=False, strict=False)
+    assert free.warnings == [] and free.problems == []  # free-running, a command per state is not promised
+
+
 def test_halts_stops_and_short_runs_are_named(tmp_path):
     bag = _bag(tmp_path, {})
     world = _world(halted='gimbal lock at t = 0.02 s')

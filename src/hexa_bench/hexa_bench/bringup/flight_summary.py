@@ -228,6 +228,10 @@ def summarise(scenario: Scenario, vehicles: Sequence[FlownVehicle], bag: Path,
             if expected is not None and result.recorded[name] < expected:
                 losses.append(f'{topic}: the bag holds {result.recorded[name]} of the {expected} published '
                               f'({expected - result.recorded[name]} lost)')
+        answered = result.published[COMMAND_TOPIC]
+        if lockstep and answered is not None and answered < states:  # the end's wait (StartupWaits.last_answers)
+            summary.warnings.append(f'{vehicle.namespace}: the world counted answers to {answered} of its {states} '
+                                    'states: its controller did not answer the last in time')
         result.dropped_steps = int(world.get('dropped_steps', 0))
         result.failsafe_events = int(world.get('failsafe_events', 0))
         result.halted_reason = world.get('halted_reason', '')

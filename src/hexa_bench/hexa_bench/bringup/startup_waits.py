@@ -37,7 +37,8 @@ class StartupWaits:
 
     def last_answers(self, watch: Any) -> None:
         """Until the world has counted the answer to its last state (RunWatch.last_answers_counted), at most
-        LAST_ANSWER_WAIT: a controller that never answers it leaves the world's counts as they stand."""
+        LAST_ANSWER_WAIT: a controller that never answers it leaves the world's counts as they stand, and
+        hexa_suite warns of it (`RunWatch.unanswered_last_states`)."""
         with contextlib.suppress(TimeoutError):
             self.probe.spin_until(watch.last_answers_counted, LAST_ANSWER_WAIT,
                                   'the world to count the answers to its last state', watch=self.processes)

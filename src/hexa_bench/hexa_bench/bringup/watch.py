@@ -80,16 +80,22 @@ class RunWatch:
                 and all(float(self.world_counts.get(v.namespace, {}).get('sim_time', -1.0)) >= end
                         for v in self.flown))
 
-    def last_answers_counted(self) -> bool:
-        """Lockstep: the world has counted, for each vehicle flying its own commands, an answer to every state
-        it published. It says `finished` as soon as it publishes the last state, so its first counts after
-        that can lack the answer to that state, which the bench still records: the count would be one short."""
+    def unanswered_last_states(self) -> list[str]:
+        """Lockstep: the vehicles flying their own commands whose every published state the world has not yet
+        counted an answer to. It says `finished` as soon as it publishes the last state, so its first counts
+        after that can lack the answer to that state, which the bench still records: the count would be one
+        short until the world counts it."""
+        unanswered = []
         for vehicle in self.flown:
             counts = self.world_counts.get(vehicle.namespace, {})
             if vehicle.own_commands and int(counts.get('command_stamps_accepted', 0)) < int(
                     counts.get('states_published', 0)):
-                return False
-        return True
+                unanswered.append(vehicle.namespace)
+        return unanswered
+
+    def last_answers_counted(self) -> bool:
+        """Lockstep: the world has counted an answer to every state it published (`unanswered_last_states`)."""
+        return not self.unanswered_last_states()
 
     def expected_counts(self) -> dict[str, int]:
         """Messages the bench must hold per topic: what the world says it published and accepted."""
