@@ -31,6 +31,8 @@ import time
 from collections.abc import Iterator
 from pathlib import Path
 
+from hexa_common.ros import processes
+
 CORES = 2  # the machine the test command is kept under 10 minutes on: one loop per core
 # One folder per pytest run: its xdist workers share it; a run without xdist has one of its own.
 RUN = os.environ.get('PYTEST_XDIST_TESTRUNUID') or f'solo-{os.getpid()}'
@@ -109,18 +111,8 @@ class SharedLoad:
 
     def running(self) -> list[int]:
         """PIDs of this folder's loops that run now, from /proc."""
-        found = []
-        for entry in os.listdir('/proc'):
-            if not entry.isdigit():
-                continue
-            try:
-                command = Path(f'/proc/{entry}/cmdline').read_bytes().split(b'\0')
-                state = Path(f'/proc/{entry}/stat').read_text().rsplit(')', 1)[1].split()[0]
-            except (OSError, IndexError):
-                continue  # gone meanwhile
-            if command[1:3] == [os.fsencode(PROGRAM), os.fsencode(str(self.folder))] and state != 'Z':
-                found.append(int(entry))
-        return found
+        return [pid for pid in processes.pids()
+                if processes.arguments(pid)[1:3] == [PROGRAM, str(self.folder)] and processes.running(pid)]
 
 
 RUN_LOAD = SharedLoad(FOLDER)

@@ -5,9 +5,9 @@ Bring-up knows the programs it starts; the generic /proc reading is `hexa_common
 
 from __future__ import annotations
 
-from hexa_common.ros.processes import PROC, pids
+from hexa_common.ros.processes import PROC, arguments, pids
 
-NODE_PROGRAMS = (b'dynamics_node', b'controller_node', b'controller_host', b'bench_node')
+NODE_PROGRAMS = ('dynamics_node', 'controller_node', 'controller_host', 'bench_node')
 
 
 def node_processes(domain_id: int) -> list[int]:
@@ -16,18 +16,14 @@ def node_processes(domain_id: int) -> list[int]:
     for pid in pids():
         try:
             environ = (PROC / str(pid) / 'environ').read_bytes().split(b'\0')
-            cmdline = (PROC / str(pid) / 'cmdline').read_bytes()
         except OSError:
             continue
-        if f'ROS_DOMAIN_ID={domain_id}'.encode() in environ and any(name in cmdline for name in NODE_PROGRAMS):
+        if f'ROS_DOMAIN_ID={domain_id}'.encode() in environ and program_of(pid):
             found.append(pid)
     return found
 
 
 def program_of(pid: int) -> str:
     """The name of the suite's node program pid runs ('bench_node'), or '' when it runs none or is gone."""
-    try:
-        cmdline = (PROC / str(pid) / 'cmdline').read_bytes()
-    except OSError:
-        return ''
-    return next((name.decode() for name in NODE_PROGRAMS if name in cmdline), '')
+    command = '\0'.join(arguments(pid))
+    return next((name for name in NODE_PROGRAMS if name in command), '')

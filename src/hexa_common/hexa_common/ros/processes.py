@@ -51,6 +51,15 @@ def pids() -> list[int]:
     return [int(entry.name) for entry in PROC.iterdir() if entry.name.isdigit()]
 
 
+def arguments(pid: int) -> list[str]:
+    """pid's command line, its program first; [] when pid is gone (or is a kernel thread, which has none)."""
+    try:
+        text = os.fsdecode((PROC / str(pid) / 'cmdline').read_bytes())
+    except OSError:
+        return []
+    return text.removesuffix('\0').split('\0') if text else []
+
+
 def descendants(pid: int) -> list[int]:
     """pid and every process below it."""
     children: dict[int, list[int]] = {}
@@ -77,11 +86,8 @@ def running(pid: int) -> bool:
 def child_running(pid: int, program: str) -> int:
     """The PID of a child of pid whose command line names program."""
     for child in pids():
-        try:
-            if parent_of(child) == pid and program.encode() in (PROC / str(child) / 'cmdline').read_bytes():
-                return child
-        except OSError:
-            continue
+        if parent_of(child) == pid and program in '\0'.join(arguments(child)):
+            return child
     raise LookupError(f'no {program} under {pid}')
 
 
