@@ -96,10 +96,34 @@ def _text(value: Any) -> str:
     return repr(value) if isinstance(value, float) and math.isfinite(value) else str(value)
 
 
+def local_cluster(workers: int | None) -> Any:
+    """The embedded cluster: `workers` worker processes (default one per core) of one thread each.
+
+    Started with SIGINT and SIGTERM blocked, which the worker processes (and the cluster's thread) inherit:
+    Ctrl-C reaches the campaign alone, and the campaign closes them; the parent gets it once unblocked. Logs
+    below CRITICAL stay in the workers: a flight that fails reaches the campaign through its future, and a
+    worker's heartbeat that meets a scheduler closing after Ctrl-C logs an ERROR with a traceback that says
+    nothing to a user. No worker runs Dask's statistical profiler: nobody sees it without the dashboard,
+    and it takes the GIL every 10 ms to walk the flight's stack (120 flights on 2 workers, 3 runs each way
+    in turn, took 5-9 % longer with it; the nannies hand this config to the worker processes they start).
+    """
+    import dask
+    from distributed import LocalCluster
+
+    stops = {signal.SIGINT, signal.SIGTERM}
+    before = signal.pthread_sigmask(signal.SIG_BLOCK, stops)
+    try:
+        with dask.config.set({'distributed.worker.profile.enabled': False}):
+            return LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
+                                dashboard_address=None, silence_logs=logging.CRITICAL)
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, before)
+
+
 def run(plans: Sequence[FlightPlan], output: Path, *, workers: int | None = None, scheduler: str | None = None,
         batch: int = 4, progress: Callable[[int, int, float], None] | None = None) -> Outcome:
     """Fly every plan whose index the table in `output` does not hold yet; the outcome."""
-    from distributed import Client, LocalCluster, as_completed
+    from distributed import Client, as_completed
 
     started = time.monotonic()
     table = output / TABLE
@@ -108,20 +132,7 @@ def run(plans: Sequence[FlightPlan], output: Path, *, workers: int | None = None
     todo = [plan for plan in plans if plan.index not in done]
     batches = [todo[k:k + batch] for k in range(0, len(todo), batch)]
     outcome = Outcome(len(plans), 0, len(done))
-    cluster = None
-    if scheduler is None:
-        # Started with SIGINT and SIGTERM blocked, which the worker processes (and the cluster's thread) inherit:
-        # Ctrl-C reaches the campaign alone, and the campaign closes them; the parent gets it once unblocked.
-        stops = {signal.SIGINT, signal.SIGTERM}
-        before = signal.pthread_sigmask(signal.SIG_BLOCK, stops)
-        try:
-            # Logs below CRITICAL stay in the workers: a flight that fails reaches the campaign through its
-            # future, and a worker's heartbeat that meets a scheduler closing after Ctrl-C logs an ERROR with a
-            # traceback that says nothing to a user.
-            cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
-                                   dashboard_address=None, silence_logs=logging.CRITICAL)
-        finally:
-            signal.pthread_sigmask(signal.SIG_SETMASK, before)
+    cluster = local_cluster(workers) if scheduler is None else None
     client = Client(scheduler if scheduler is not None else cluster)
     try:
         if cluster is not None:
