@@ -75,15 +75,13 @@ def _cholesky(matrix: Sequence[Sequence[float]]) -> list[list[float]]:
 
 
 def _cholesky_solve(factor: Sequence[Sequence[float]], rhs: Sequence[float],
-                    columns: Sequence[Sequence[float]] | None = None) -> list[float]:
-    """x of L Lᵀ x = rhs, L = factor; `columns` is Lᵀ by rows (its columns), if the caller keeps it.
+                    columns: Sequence[Sequence[float]]) -> list[float]:
+    """x of L Lᵀ x = rhs, L = factor; `columns` is Lᵀ by rows (L's columns), which the caller keeps with L.
 
     The sums are `sum(map(mul, ...))` over the same terms in the same order as a written-out loop
     (the same bits), at a third of a generator expression's cost: a controller solves this every period.
     """
     size = len(factor)
-    if columns is None:
-        columns = [[factor[k][i] for k in range(size)] for i in range(size)]
     y: list[float] = []
     for i, (row, value) in enumerate(zip(factor, rhs)):
         y.append((value - sum(map(mul, row, y))) / row[i])

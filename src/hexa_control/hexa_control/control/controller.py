@@ -145,7 +145,7 @@ class CascadedController:
         self._horizontal_limited = False
 
     def reset(self) -> None:
-        for pid in self._loops():
+        for pid in self._all_loops:
             pid.reset()
         self._last_allocation = None
 
@@ -279,9 +279,6 @@ class CascadedController:
         else:
             yaw = math.copysign(math.sqrt(2.0 * g.yaw_acceleration * (abs(ez) - 0.5 * linear)), ez)
         return roll, pitch, _limit(yaw + fz, g.max_yaw_rate)
-
-    def _loops(self) -> tuple[Pid, ...]:
-        return self._all_loops
 
     def _integrators(self) -> tuple[float, ...]:
         """I terms: x and y position, altitude, roll, pitch and yaw rate."""

@@ -130,9 +130,7 @@ class RotorFailureDetector:
         if self._last_ns is not None and stamp_ns - self._last_ns > self._max_gap_ns:
             self._restart_windows()  # a gap in the evidence: no window spans it
         self._last_ns = stamp_ns
-        minimum, ratio = settings.failure_min_command, settings.failure_speed_ratio
-        judgeable = [command >= minimum for command in commanded]  # commanded fast enough to judge
-        lows = [fast and speed < ratio * command for fast, command, speed in zip(judgeable, commanded, measured)]
+        judgeable, lows = self._readings(commanded, measured)
         detected = self.detected
         judged = [rotor for rotor in range(len(commanded)) if rotor not in detected]
         if judged and all(lows[r] for r in judged):
@@ -170,13 +168,18 @@ class RotorFailureDetector:
                 suspect_since[rotor] = None
         return Judgement(None, tuple(found), tuple(restored)) if found or restored else NO_CHANGE
 
+    def _readings(self, commanded: Sequence[float], measured: Sequence[float]) -> tuple[list[bool], list[bool]]:
+        """Per rotor: whether it is commanded fast enough to judge, and whether, so judged, it turns slower
+        than the speed ratio allows (low)."""
+        minimum, ratio = self.settings.failure_min_command, self.settings.failure_speed_ratio
+        judgeable = [command >= minimum for command in commanded]
+        return judgeable, [fast and speed < ratio * command for fast, command, speed in zip(judgeable, commanded,
+                                                                                             measured)]
+
     def _contradict(self, commanded: Sequence[float], measured: Sequence[float], stamp_ns: int) -> None:
         """A late reading adds no evidence, but one that contradicts a streak from its start on ends it:
         a forger that stamps a period ahead of the world makes the world's readings late, not void."""
-        settings = self.settings
-        for rotor, (command, speed) in enumerate(zip(commanded, measured)):
-            judgeable = command >= settings.failure_min_command
-            low = judgeable and speed < settings.failure_speed_ratio * command
+        for rotor, (judgeable, low) in enumerate(zip(*self._readings(commanded, measured))):
             streak = self._turning_since if rotor in self.detected else self._suspect_since
             since = streak[rotor]
             contradicts = low if rotor in self.detected else (judgeable and not low)
