@@ -33,10 +33,10 @@ from hexa_common.ros.shared_memory import remove_dead_segments  # noqa: E402
 _SESSION_START = time.time()
 
 # The files whose tests take longest in all (their durations summed, shared runs included), longest first,
-# from `bash scripts/test.sh --durations=0` at ed25650. A file not named keeps its place, after these.
-LONGEST_FIRST = ('test_campaign.py', 'test_world.py', 'test_two_hosts.py', 'test_external_controller.py',
-                 'test_signals.py', 'test_suite.py', 'test_workspace.py', 'test_dynamics_node.py',
-                 'test_closed_loop.py', 'test_rotor_failure.py')
+# from `bash scripts/test.sh --durations=0` on a fresh clone of b8ac13f. A file not named keeps its place, after these.
+LONGEST_FIRST = ('test_suite.py', 'test_world.py', 'test_signals.py', 'test_campaign.py', 'test_dynamics_node.py',
+                 'test_closed_loop.py', 'test_two_hosts.py', 'test_rotor_failure.py', 'test_external_controller.py',
+                 'test_bench_node.py')
 
 
 def pytest_collection_modifyitems(config, items):
