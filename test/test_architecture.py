@@ -21,7 +21,7 @@ PYTHON_KEYS = {'numpy': 'python3-numpy', 'scipy': 'python3-scipy', 'yaml': 'pyth
 ADAPTERS = ('hexa_common.ros', 'hexa_dynamics.ros', 'hexa_dynamics.node', 'hexa_control.node', 'hexa_bench.recording',
             'hexa_bench.testing', 'hexa_bench.bringup')
 # No rosdep key we rely on: pinned in requirements.txt, and the package.xml says so.
-PIP_ONLY = {'rosbags', 'mcap', 'distributed'}
+PIP_ONLY = {'rosbags', 'mcap', 'dask', 'distributed'}
 # Which packages each may import: the simulator and the controller are siblings on the shared
 # package, and the bench (bring-up, recording, the study) sits on all three (README, "Layout").
 BELOW = {'hexa_common': set(), 'hexa_dynamics': {'hexa_common'}, 'hexa_control': {'hexa_common'},

@@ -27,8 +27,8 @@
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
-  <!-- rosbags (pure-Python rosbag2 reader), mcap (the bag writer and recovery) and distributed (Dask, the
-       campaigns' engine) come from pip: see requirements.txt -->
+  <!-- rosbags (pure-Python rosbag2 reader), mcap (the bag writer and recovery), dask and distributed (Dask,
+       the campaigns' engine) come from pip: see requirements.txt -->
   <test_depend>python3-pytest</test_depend>
 
   <export>
