@@ -25,7 +25,7 @@
 #                                      --update BENCHMARKS.md it replaces its section there
 #   bash scripts/benchmark.sh all      every benchmark above, in one run, into BENCHMARKS.md (each section, and
 #                                      every PASS/FAIL line under Targets; about an hour:
-#                                      59 and 57 minutes in the last two runs on the 2-core VM of BENCHMARKS.md)
+#                                      57 and 52 minutes in the last two runs, on the 2-core VMs of BENCHMARKS.md)
 #   bash scripts/benchmark.sh check    fails when BENCHMARKS.md's run is older than the last change to the
 #                                      physics step, the node loop or message conversion
 set -euo pipefail

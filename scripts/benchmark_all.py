@@ -9,8 +9,8 @@ down), each node's memory after 60 s of sim time, a long free-running run for me
 growth, the wall time of the `demo` scenario and of the N = 1e6 study. The header names the
 commit and the machine, and Targets holds every PASS/FAIL line of the run. Timings are
 medians with their spread; ratios come from this run. Run it through
-`bash scripts/benchmark.sh all`; it takes about 40 minutes here (39 and 43 in two runs) and is
-not a test. Refresh BENCHMARKS.md with it whenever the physics step, the controller, the node loop or
+`bash scripts/benchmark.sh all`; it takes about an hour here (57 and 52 minutes in the last two runs) and
+is not a test. Refresh BENCHMARKS.md with it whenever the physics step, the controller, the node loop or
 message conversion changes (`benchmark.sh check` says when).
 """
 

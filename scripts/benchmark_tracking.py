@@ -89,11 +89,21 @@ def fly_example(example: tuple[Path, Path, Path], output: Path) -> dict:
 
 
 def cpu_model() -> str:
-    """The CPU's model name, as /proc/cpuinfo gives it (the machine the figures came from)."""
+    """The CPU the figures came from, as /proc/cpuinfo gives it: 'AMD EPYC (family 26, model 2, AVX-512)'.
+
+    A VM's model name can be as bare as 'AMD EPYC' on CPUs years apart, and the ratios against numpy-heavy
+    baselines move with them: on two such VMs RotorPy's step took 932 and 789 µs in a manoeuvre, ours the
+    same both times (BENCHMARKS.md at d7fdca3, without AVX-512, and at fa85637, family 26 with it).
+    """
+    fields: dict[str, str] = {}
     for line in Path('/proc/cpuinfo').read_text().splitlines():
-        if line.startswith('model name'):
-            return line.split(':', 1)[1].strip()
-    return os.uname().machine
+        key, _, value = line.partition(':')
+        fields.setdefault(key.strip(), value.strip())  # the first processor's
+    if 'model name' not in fields:
+        return os.uname().machine
+    vector = 'AVX-512' if 'avx512f' in fields.get('flags', '').split() else 'no AVX-512'
+    family, model = fields.get('cpu family', '?'), fields.get('model', '?')
+    return f'{fields["model name"]} (family {family}, model {model}, {vector})'
 
 
 def main() -> int:
