@@ -14,11 +14,13 @@ def node_processes(domain_id: int) -> list[int]:
     """PIDs of the suite's node processes running on a ROS domain (found by their environment)."""
     found = []
     for pid in pids():
+        if not program_of(pid):  # most processes: their environment need not be read
+            continue
         try:
             environ = (PROC / str(pid) / 'environ').read_bytes().split(b'\0')
         except OSError:
             continue
-        if f'ROS_DOMAIN_ID={domain_id}'.encode() in environ and program_of(pid):
+        if f'ROS_DOMAIN_ID={domain_id}'.encode() in environ:
             found.append(pid)
     return found
 
