@@ -45,7 +45,8 @@ def pytest_collection_modifyitems(config, items):
     test depends on another's having run.
 
     The tests under load are not put first, though both workers would then share one pair of busy loops
-    for longer (with the shared waypoints run, test/ took 387 s against 476 s back to back): each of them
+    for longer (with the shared waypoints run, test/ took 387 s against 476 s back to back at 082e746; at
+    5adaef3, 439 s in place against 448 s on a fresh clone 20 minutes later, no clear gain): each of them
     then meets another one's flights as well as the loops, and on a fresh clone two failed that way (the
     world's last command count one short of the bag's; a node's middleware teardown past its 5 s limit),
     which their runs beside lighter tests have not shown."""
