@@ -15,12 +15,13 @@ import os
 import signal
 import subprocess
 import time
+import uuid
 
 import pytest
 
 os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
 
-from shared_load import busy_loops  # noqa: E402
+from shared_load import FOLDER, FOLDERS, SharedLoad, busy_loops, sweep  # noqa: E402
 
 from hexa_bench.bringup.probe import RosProbe  # noqa: E402
 from hexa_bench.bringup.process_table import node_processes  # noqa: E402
@@ -37,6 +38,33 @@ _SESSION_START = time.time()
 LONGEST_FIRST = ('test_suite.py', 'test_world.py', 'test_signals.py', 'test_campaign.py', 'test_dynamics_node.py',
                  'test_closed_loop.py', 'test_two_hosts.py', 'test_rotor_failure.py', 'test_external_controller.py',
                  'test_bench_node.py')
+
+
+def _busy_loop_folders(config):
+    """Where this run's busy loops (shared_load) may be: its xdist workers' run id's folder, and this process's
+    own (the tests run here when there are no workers)."""
+    run = getattr(config.option, 'testrunuid', None)
+    return {FOLDER, FOLDERS / run} if run else {FOLDER}
+
+
+def pytest_configure(config):
+    """In the process that starts the run (not an xdist worker): give the workers their run id here, xdist's
+    `--testrunuid`, so that this process knows the folder their busy loops share and removes it at the end;
+    and sweep the folders of earlier runs that were killed before theirs."""
+    if hasattr(config, 'workerinput'):
+        return
+    if getattr(config.option, 'numprocesses', None) and getattr(config.option, 'testrunuid', '') is None:
+        config.option.testrunuid = uuid.uuid4().hex
+    removed = sweep(keep=_busy_loop_folders(config))
+    if removed:
+        print(f'conftest: removed {len(removed)} busy-loop folder(s) earlier runs left')
+
+
+def pytest_unconfigure(config):
+    """The run's busy-loop folder goes with the run, once its loops have ended (the last holder's test)."""
+    if not hasattr(config, 'workerinput'):
+        for folder in _busy_loop_folders(config):
+            SharedLoad(folder).remove()
 
 
 def pytest_collection_modifyitems(config, items):

@@ -11,7 +11,10 @@ How the pair is shared, with file locks only (so nothing depends on who started 
 - loop k holds the flock of its `loop-k` file while it runs; a holder that finds it free starts loop k;
 - every 0.1 s a loop looks, under the folder's lock, whether any holder still holds; when none does it
   lets go of its own lock and exits. So no loop outlives the last holder by more than about 0.1 s,
-  whoever started it, and nothing is left after a kill -9 of every process of the run.
+  whoever started it, and nothing is left after a kill -9 of every process of the run;
+- the run's folder goes at the run's end (`SharedLoad.remove`, from the pytest process that started the
+  run: conftest gives the xdist workers the run id, so it knows their folder), and a folder a killed run
+  left is swept by the next run once it is STALE_AFTER old with none of its files held (`sweep`).
 A loop stays in the session of the process that starts it, as the loops always have: with the kernel's
 autogroup scheduling (on on this VM) a loop in a session of its own would weigh as much as the whole
 test's processes together, a far heavier load than two loops among them.
@@ -36,9 +39,12 @@ from hexa_common.ros import processes
 CORES = 2  # the machine the test command is kept under 10 minutes on: one loop per core
 # One folder per pytest run: its xdist workers share it; a run without xdist has one of its own.
 RUN = os.environ.get('PYTEST_XDIST_TESTRUNUID') or f'solo-{os.getpid()}'
-FOLDER = Path(tempfile.gettempdir()) / 'hexa_busy_loops' / RUN
+FOLDERS = Path(tempfile.gettempdir()) / 'hexa_busy_loops'
+FOLDER = FOLDERS / RUN
 LOOK_EVERY = 0.1  # s of spinning between a loop's looks for a holder
+STALE_AFTER = 3600.0  # s since a folder last changed before another run may sweep it: no run lasts an hour
 PROGRAM = str(Path(__file__).resolve())  # the loops run this file
+FILE_NAMES = ('lock', 'loop-*', 'holder-*')  # all a folder holds
 
 def _spin(folder: Path, index: int) -> None:
     """Loop k: spin, and every LOOK_EVERY s exit if nobody holds. Spinning is the point; its looks cost nothing."""
@@ -113,6 +119,52 @@ class SharedLoad:
         """PIDs of this folder's loops that run now, from /proc."""
         return [pid for pid in processes.pids()
                 if processes.arguments(pid)[1:3] == [PROGRAM, str(self.folder)] and processes.running(pid)]
+
+    def remove(self, within: float = 5.0) -> bool:
+        """Remove the folder once its loops have ended (about LOOK_EVERY after the last holder lets go),
+        waiting up to `within` s for them; whether it is gone. Left in place while anything in it is held."""
+        deadline = time.monotonic() + within
+        while _any_held(self.folder):
+            if time.monotonic() > deadline:
+                return False
+            time.sleep(LOOK_EVERY / 4)  # polling the loops' locks
+        return _remove_folder(self.folder)
+
+
+def _files(folder: Path) -> list[Path]:
+    return [path for pattern in FILE_NAMES for path in folder.glob(pattern)]
+
+
+def _any_held(folder: Path) -> bool:
+    return any(_held(path) for path in _files(folder))
+
+
+def _remove_folder(folder: Path) -> bool:
+    """Remove a folder's files and then the folder; whether it is gone (a file of another kind keeps it)."""
+    for path in _files(folder):
+        path.unlink(missing_ok=True)
+    try:
+        folder.rmdir()
+    except FileNotFoundError:
+        pass
+    except OSError:
+        return False
+    return True
+
+
+def sweep(keep: set[Path], folders: Path = FOLDERS, now: float | None = None) -> list[Path]:
+    """Remove the folders in `folders` of earlier runs killed before their end (nothing in them held,
+    unchanged for STALE_AFTER s), all but those in `keep`; the folders removed."""
+    now = time.time() if now is None else now
+    removed = []
+    for folder in folders.glob('*') if folders.is_dir() else ():
+        try:
+            stale = folder not in keep and now - folder.stat().st_mtime > STALE_AFTER and not _any_held(folder)
+        except FileNotFoundError:
+            continue  # another run's sweep took it
+        if stale and _remove_folder(folder):
+            removed.append(folder)
+    return removed
 
 
 RUN_LOAD = SharedLoad(FOLDER)

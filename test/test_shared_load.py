@@ -2,13 +2,14 @@
 while anyone holds them, and ending with the last holder, a holder killed with -9 included."""
 
 import contextlib
+import os
 import signal
 import subprocess
 import sys
 import time
 from pathlib import Path
 
-from shared_load import CORES, SharedLoad
+from shared_load import CORES, STALE_AFTER, SharedLoad, sweep
 
 HOLDER = '''
 import sys, time
@@ -98,3 +99,28 @@ def test_a_lone_holder_killed_with_sigkill_leaves_no_loop(tmp_path):
         assert len(load.running()) == CORES
         _kill(other)
         _until(lambda: not load.running(), within=2.0)
+
+
+def test_the_folder_goes_once_its_loops_end_and_stays_while_anyone_holds(tmp_path):
+    load = SharedLoad(tmp_path / 'load')
+    with _holder_elsewhere(load):
+        assert not load.remove(within=0.3)  # held elsewhere: its loops spin on, and the folder stays
+        assert load.folder.is_dir() and len(load.running()) == CORES
+    assert load.remove()  # the holder gone, its loops end within a look, and so does the folder
+    assert not load.folder.exists() and not load.running()
+
+
+def test_a_sweep_takes_only_the_stale_folders_nobody_holds(tmp_path):
+    stale, fresh, kept, held = (SharedLoad(tmp_path / name) for name in ('stale', 'fresh', 'kept', 'held'))
+    for load in (stale, fresh, kept):  # as a run killed with -9 leaves its folder: the files, nothing holding them
+        load.folder.mkdir()
+        for name in ('lock', 'loop-0', 'loop-1', 'holder-1-0'):
+            (load.folder / name).touch()
+    now = time.time()
+    with _holder_elsewhere(held):
+        for load in (stale, kept, held):  # untouched for more than STALE_AFTER
+            os.utime(load.folder, (now - STALE_AFTER - 60.0, now - STALE_AFTER - 60.0))
+        assert sweep(keep={kept.folder}, folders=tmp_path, now=now) == [stale.folder]
+        assert not stale.folder.exists() and fresh.folder.is_dir() and kept.folder.is_dir() and held.folder.is_dir()
+        assert len(held.running()) == CORES  # its loops untouched
+    _until(lambda: not held.running(), within=2.0)
