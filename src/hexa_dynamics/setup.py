@@ -1,21 +1,24 @@
 from setuptools import Extension, find_packages, setup
 
 # The compiled physics core (hexa_dynamics.physics.compiled). IEEE results, the reference's: no
-# fast-math and no contraction into fused multiply-adds, whatever the machine's default.
+# fast-math and no contraction into fused multiply-adds, whatever the machine's default. It steps the
+# Dryden turbulence too (dryden_kernels.h, in turbulent air): -fno-builtin-pow, because gcc would
+# otherwise turn pow(x, 2.0) into x * x, which libm's pow (what Python's ** calls) does not always round
+# the same way (the RK4 code itself calls no pow).
 RK4_KERNELS = Extension(
     'hexa_dynamics_rk4',
     sources=['hexa_dynamics/physics/rk4_module.c', 'hexa_dynamics/physics/rk4_kernels.c'],
-    depends=['hexa_dynamics/physics/rk4_kernels.h'],
-    extra_compile_args=['-std=c11', '-O2', '-ffp-contract=off', '-fno-fast-math', '-Wall', '-Wextra'],
+    depends=['hexa_dynamics/physics/rk4_kernels.h', 'hexa_dynamics/physics/dryden_kernels.h'],
+    extra_compile_args=['-std=c11', '-O2', '-ffp-contract=off', '-fno-fast-math', '-fno-builtin-pow', '-Wall',
+                        '-Wextra'],
 )
 
-# The Dryden turbulence's step (hexa_dynamics.physics.compiled_turbulence), built the same way: bit for bit
-# the reference's (turbulence.py).
+# The Dryden turbulence's step alone (hexa_dynamics.physics.compiled_turbulence), built the same way: bit for
+# bit the reference's (turbulence.py); -fno-builtin (every builtin, pow's among them) as it always was.
 DRYDEN_KERNEL = Extension(
     'hexa_dynamics_dryden',
     sources=['hexa_dynamics/physics/dryden_module.c'],
-    # -fno-builtin too: gcc would otherwise turn pow(x, 2.0) into x * x, which libm's pow (what Python's **
-    # calls) does not always round the same way.
+    depends=['hexa_dynamics/physics/dryden_kernels.h'],
     extra_compile_args=[*RK4_KERNELS.extra_compile_args, '-fno-builtin'],
 )
 

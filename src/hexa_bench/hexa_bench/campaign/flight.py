@@ -37,7 +37,7 @@ from hexa_control.control.controller import ControllerGains
 from hexa_control.control.interfaces import FlightState, Setpoint
 from hexa_control.control.loop import ControlLoop
 from hexa_dynamics.physics.compiled_model import CompiledQuaternionModel
-from hexa_dynamics.physics.cores import advance
+from hexa_dynamics.physics.cores import advance, advance_in_air
 from hexa_dynamics.physics.wind import WindField, WindSettings
 
 PHYSICS_DT, STEPS_PER_CONTROL = 1e-3, 4  # s, and physics steps per control period: the world's defaults
@@ -143,12 +143,9 @@ def fly(plan: FlightPlan, trace: list[TracedState] | None = None) -> dict[str, A
         loop.on_rotor_speeds(state.rotor_speeds, stamp)
         if air is None:
             state, _taken, error = advance(model, state, output.rotor_speeds, PHYSICS_DT, STEPS_PER_CONTROL)
-        else:  # as the world does in moving air: one step at a time, each in the wind of its start
-            for step in range(STEPS_PER_CONTROL):
-                wind = air.step((stamp + step * PHYSICS_NS) * 1e-9, -state.position[2], state.velocity, PHYSICS_DT)
-                state, _taken, error = advance(model, state, output.rotor_speeds, PHYSICS_DT, 1, wind=wind)
-                if error is not None:
-                    break
+        else:  # as the world does in moving air: each step in the wind of its start
+            state, _taken, error = advance_in_air(model, state, output.rotor_speeds, PHYSICS_DT, STEPS_PER_CONTROL,
+                                                  air=air, time_at=lambda k, at=stamp: (at + k * PHYSICS_NS) * 1e-9)
         if error is not None:  # left the physical bounds, or not finite: nothing flies on from there
             crashed = True
             break

@@ -11,6 +11,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from hexa_control.control.interfaces import Controller, ControlOutput, FlightState, Setpoint
+from hexa_dynamics.physics.cores import advance_in_air
 from hexa_dynamics.physics.interfaces import DynamicsModel
 from hexa_dynamics.physics.state import VehicleState
 from hexa_dynamics.physics.wind import WindField
@@ -54,10 +55,12 @@ def fly(
         samples.append(Sample(t, state, output, setpoint))
         if period == periods:
             break
-        for k in range(control_every):
-            if air is None:
+        if air is None:
+            for _ in range(control_every):
                 state = model.step(state, output.rotor_speeds, physics_dt)
-            else:
-                wind = air.step(t + k * physics_dt, -state.position[2], state.velocity, physics_dt)
-                state = model.step(state, output.rotor_speeds, physics_dt, wind)
+        else:
+            state, _, error = advance_in_air(model, state, output.rotor_speeds, physics_dt, control_every, air=air,
+                                             time_at=lambda k, start=t: start + k * physics_dt)
+            if error is not None:
+                raise error
     return samples

@@ -28,6 +28,9 @@ multiply-adds, so its results are the reference's IEEE results on every run.
         -> (taken, status)
     state_parts(work, row, attitude) -> (position, velocity, attitude, angular_velocity, rotor_speeds)
     step_parts(kind, dt, constants, rotors, ground, work) -> state_parts(work, Y, ...) after one OK step, or None
+    turbulent_steps(kind, dt, count, constants, rotors, ground, work, air, filters, noise, at) -> (taken, status)
+        as `steps`, each step after the air's own (a mean wind, AIR_FIGURES, and Dryden turbulence: the filters
+        of `compiled_turbulence`, DRAWS of noise a step), the wind in work[WIND]
 """
 
 from __future__ import annotations
@@ -36,8 +39,10 @@ from collections.abc import Mapping
 
 import numpy as np
 from hexa_dynamics_rk4 import (  # noqa: F401 - re-exported: the kernels and their layout
+    AIR_FIGURES,
     COMPILER,
     CONSTANTS,
+    DRAWS,
     EULER,
     GIMBAL_LOCK,
     NOT_FINITE,
@@ -59,6 +64,7 @@ from hexa_dynamics_rk4 import (  # noqa: F401 - re-exported: the kernels and the
     state_parts,
     step_parts,
     steps,
+    turbulent_steps,
 )
 
 

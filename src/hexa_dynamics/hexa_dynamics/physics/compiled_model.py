@@ -30,6 +30,11 @@ from hexa_dynamics.physics.state import (
     VehicleState,
     state_from_parts,
 )
+from hexa_dynamics.physics.wind import KERNEL_FIGURES
+
+if tuple(name.lower() for name in compiled.AIR_FIGURES) != KERNEL_FIGURES:
+    raise ImportError(f'rk4_kernels.h\'s air figures {compiled.AIR_FIGURES} are not wind.py\'s {KERNEL_FIGURES}: '
+                      'rebuild the workspace (bash scripts/bootstrap.sh) or mend the one that changed')
 
 
 class CompiledStep(MultirotorModel):
@@ -95,6 +100,24 @@ class CompiledStep(MultirotorModel):
         if error is not None:
             raise error
         return current
+
+    def turbulent_steps(self, state: VehicleState, command: Sequence[float], dt: float, steps: int, *,
+                        figures: np.ndarray, filters: np.ndarray, noise: np.ndarray, at: int,
+                        wind: Vector3) -> tuple[VehicleState, int, bool, Vector3]:
+        """Up to `steps` steps in a mean wind and Dryden turbulence in one kernel call, each after the air's own
+        step, as `WindField.step` and then `step` take them (`cores.advance_in_air` calls it): (the state after
+        the last good step, the steps taken, whether all were, the wind of the last step whose air was taken).
+
+        `figures` are the air's (wind.KERNEL_FIGURES), `filters` the turbulence's (stepped in place), noise[at:]
+        its draws, and `wind` the wind of the step before. When a step does not end OK its air has been taken
+        and the wind returned is that step's, for the caller to take the step on its own (`advance`).
+        """
+        self._load_air(wind)
+        self._load(state, command, dt)
+        taken, status = compiled.turbulent_steps(self.kind, dt, steps, self._constants, self._rotors, self.ground,
+                                                 self._work, figures, filters, noise, at)
+        row = self._wind_row
+        return self._kept() if taken else state, taken, status == compiled.OK, (row[0], row[1], row[2])
 
     def _load_air(self, wind: Vector3 | None) -> None:
         if wind is None:

@@ -13,7 +13,7 @@ import hexa_dynamics_dryden as kernel
 import numpy as np
 
 from hexa_dynamics.physics import turbulence
-from hexa_dynamics.physics.turbulence import DrydenTurbulence
+from hexa_dynamics.physics.turbulence import DRAWS, DrydenTurbulence
 
 # The kernel restates these; one that disagrees with the reference is refused at import, before any flight.
 SHARED_CONSTANTS = ('DRAWS', 'FEET', 'MIN_HEIGHT_FT', 'MAX_HEIGHT_FT', 'SERIES_BELOW', 'SERIES_TERMS')
@@ -46,6 +46,17 @@ class CompiledDrydenTurbulence(DrydenTurbulence):
     def step(self, height: float, airspeed: float, dt: float) -> tuple[float, float, float]:
         at = self._draw_at()  # first: it may draw a new block into _noise
         return kernel.step(self._filters, self._noise, at, height, airspeed, dt, self.wind_at_20ft, self.airspeed_floor)
+
+    def kernel_draws(self, steps: int) -> tuple[np.ndarray, np.ndarray, int, int]:
+        """For a kernel that steps these filters itself (`compiled.turbulent_steps`): (the filters, the block of
+        draws, where the next step's start in it, how many of `steps` steps it holds draws for, at least one).
+        A spent block is replaced first, as the next `step` would; `took` says how many steps used theirs."""
+        self._draw_if_spent()
+        return self._filters, self._noise, self._next, min(steps, (self._noise.size - self._next) // DRAWS)
+
+    def took(self, steps: int) -> None:
+        """`steps` steps' draws were used by a kernel, from where `kernel_draws` said."""
+        self._next += DRAWS * steps
 
 
 def check(steps: int = 2000) -> None:

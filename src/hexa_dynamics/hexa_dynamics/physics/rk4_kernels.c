@@ -7,6 +7,7 @@
  * rk4_kernels.h.
  */
 #include "rk4_kernels.h"
+#include "dryden_kernels.h"
 
 #include <math.h>
 #include <string.h>
@@ -191,6 +192,31 @@ ptrdiff_t hexa_steps(const Vehicle *v, double dt, ptrdiff_t count, int ground, i
     memcpy(hexa_row(v, U_MIDDLE), hexa_row(v, U), bytes);
     memcpy(hexa_row(v, U_END), hexa_row(v, U), bytes);
     for (ptrdiff_t taken = 0; taken < count; taken++) {
+        *status = kept_step(v, dt, ground);
+        if (*status != OK) return taken;
+    }
+    *status = OK;
+    return count;
+}
+
+const ptrdiff_t HEXA_FILTER_SIZE = FILTER_SIZE, HEXA_DRAWS = DRAWS;
+
+ptrdiff_t hexa_turbulent_steps(const Vehicle *v, double dt, ptrdiff_t count, int ground, const double *air,
+                               double *filters, const double *noise, int *status) {
+    const size_t bytes = (size_t)v->rotors * sizeof(double);
+    memcpy(hexa_row(v, U_MIDDLE), hexa_row(v, U), bytes);
+    memcpy(hexa_row(v, U_END), hexa_row(v, U), bytes);
+    const double *y = hexa_row(v, Y);
+    double *wind = hexa_row(v, WIND), turbulence[3];
+    const double c = air[AXIS_COS], s = air[AXIS_SIN];
+    for (ptrdiff_t taken = 0; taken < count; taken++) {
+        /* WindField.step: Python's ** is libm's pow (setup.py keeps gcc's own out), the terms summed in order */
+        const double airspeed = sqrt(pow(y[3] - wind[0], 2.0) + pow(y[4] - wind[1], 2.0) + pow(y[5] - wind[2], 2.0));
+        dryden_step(filters, noise + taken * DRAWS, -y[2], airspeed, dt, air[WIND_AT_20FT], air[AIRSPEED_FLOOR],
+                    turbulence);
+        wind[0] = air[MEAN_NORTH] + (c * turbulence[0] - s * turbulence[1]);
+        wind[1] = air[MEAN_EAST] + (s * turbulence[0] + c * turbulence[1]);
+        wind[2] = air[MEAN_DOWN] + turbulence[2];
         *status = kept_step(v, dt, ground);
         if (*status != OK) return taken;
     }

@@ -31,11 +31,17 @@ enum { QUATERNION, EULER };
  * command at the start, middle and end of the step (its first rotor-count entries), and the wind. */
 #define HEXA_WORK_ROWS(X) X(Y) X(OUT) X(K1) X(K2) X(K3) X(K4) X(PROBE) X(KEPT) X(U) X(U_MIDDLE) X(U_END) X(WIND)
 
+/* The air `hexa_turbulent_steps` flies in (`wind.WindField`'s, NED, m/s): the mean wind, the turbulence axes'
+ * heading (cos, sin: u along the mean wind, horizontally), W20 and the airspeed floor. */
+#define HEXA_AIR_FIGURES(X) X(MEAN_NORTH) X(MEAN_EAST) X(MEAN_DOWN) X(AXIS_COS) X(AXIS_SIN) X(WIND_AT_20FT) \
+    X(AIRSPEED_FLOOR)
+
 #define HEXA_ENUM_ENTRY(name) name,
 enum { HEXA_STATUSES(HEXA_ENUM_ENTRY) };
 enum { HEXA_CONSTANTS(HEXA_ENUM_ENTRY) CONSTANT_COUNT };
 enum { HEXA_ROTOR_COLUMNS(HEXA_ENUM_ENTRY) ROTOR_COLUMN_COUNT };
 enum { HEXA_WORK_ROWS(HEXA_ENUM_ENTRY) WORK_ROWS };
+enum { HEXA_AIR_FIGURES(HEXA_ENUM_ENTRY) AIR_FIGURE_COUNT };
 
 /* One vehicle's arrays, as the module checked them. */
 typedef struct {
@@ -74,5 +80,17 @@ ptrdiff_t hexa_steps(const Vehicle *v, double dt, ptrdiff_t count, int ground, i
  * is scratch of s->waves entries. */
 ptrdiff_t hexa_scheduled_steps(const Vehicle *v, double dt, ptrdiff_t count, const Schedule *s, double *sines,
                                int *status);
+
+/* `count` steps from work[Y] under the constant command work[U] in a mean wind and Dryden turbulence, as the
+ * world takes them in moving air, one at a time: first the air moves on (`WindField.step`: the airspeed
+ * against work[WIND], the wind of the step before; the filters stepped on the next DRAWS draws of `noise`,
+ * dryden_kernels.h; the new wind into work[WIND]), then the vehicle flies one step in it (the constant AIR
+ * must be 1). Returns as hexa_steps; the step that does not end OK has had its air (the filters, its draws
+ * and work[WIND] are past it), so that the caller can replay that step alone in that wind. */
+/* The Dryden filters' size and the normal draws a step takes (dryden_kernels.h), for the module's checks. */
+extern const ptrdiff_t HEXA_FILTER_SIZE, HEXA_DRAWS;
+
+ptrdiff_t hexa_turbulent_steps(const Vehicle *v, double dt, ptrdiff_t count, int ground, const double *air,
+                               double *filters, const double *noise, int *status);
 
 #endif

@@ -332,6 +332,50 @@ static PyObject *step_parts(PyObject *module, PyObject *const *args, Py_ssize_t 
     return parts;
 }
 
+PyDoc_STRVAR(turbulent_steps_doc,
+             "turbulent_steps(kind, dt, count, constants, rotors, ground, work, air, filters, noise, at)"
+             " -> (taken, status)\n--\n\n"
+             "`count` steps as `steps` takes them, each after the air's own step in a mean wind and Dryden turbulence,\n"
+             "as the world flies moving air: `air` the figures AIR_FIGURES names, `filters` the turbulence's state\n"
+             "(stepped in place), noise[at:] its draws (DRAWS a step). work[WIND] holds the wind of the step before,\n"
+             "and after the call that of the last step whose air was taken (the one that did not end OK included).\n"
+             "constants[AIR] must be 1.");
+
+static PyObject *turbulent_steps(PyObject *module, PyObject *const *args, Py_ssize_t nargs) {
+    (void)module;
+    if (arguments("turbulent_steps", nargs, 11) < 0) return NULL;
+    Buffers b = {.held = 0};
+    Vehicle v;
+    double dt, *filters;
+    const double *air, *noise;
+    ptrdiff_t count;
+    const int ground = grounded_vehicle(&b, args[0], args[3], args[4], args[5], args[6], &v);
+    if (ground < 0) return NULL;
+    if (step_scalars(args[1], args[2], &dt, &count) < 0
+        || !(air = doubles(&b, args[7], "air", 1, AIR_FIGURE_COUNT, -1, 0))
+        || !(filters = doubles(&b, args[8], "filters", 1, HEXA_FILTER_SIZE, -1, 1))
+        || !(noise = doubles(&b, args[9], "noise", 1, -1, -1, 0)))
+        goto fail;
+    const Py_ssize_t drawn = b.views[b.held - 1].shape[0], at = PyLong_AsSsize_t(args[10]);
+    if (at == -1 && PyErr_Occurred()) goto fail;
+    if (at < 0 || at > drawn || (drawn - at) / HEXA_DRAWS < count) {
+        PyErr_Format(PyExc_ValueError, "noise holds %zd draws from %zd: fewer than %zd steps take (%zd a step)",
+                     drawn - at, at, (Py_ssize_t)count, (Py_ssize_t)HEXA_DRAWS);
+        goto fail;
+    }
+    if (v.c[AIR] != 1.0) {
+        PyErr_SetString(PyExc_ValueError, "constants[AIR] must be 1: turbulent_steps models the air");
+        goto fail;
+    }
+    int status;
+    const ptrdiff_t taken = hexa_turbulent_steps(&v, dt, count, ground, air, filters, noise + at, &status);
+    release(&b);
+    return taken_and_status(taken, status);
+fail:
+    release(&b);
+    return NULL;
+}
+
 static PyMethodDef methods[] = {
     {"load_state", (PyCFunction)(void (*)(void))load_state, METH_FASTCALL, load_state_doc},
     {"load_command", (PyCFunction)(void (*)(void))load_command, METH_FASTCALL, load_command_doc},
@@ -339,10 +383,25 @@ static PyMethodDef methods[] = {
     {"scheduled_steps", (PyCFunction)(void (*)(void))scheduled_steps, METH_FASTCALL, scheduled_steps_doc},
     {"state_parts", (PyCFunction)(void (*)(void))state_parts, METH_FASTCALL, state_parts_doc},
     {"step_parts", (PyCFunction)(void (*)(void))step_parts, METH_FASTCALL, step_parts_doc},
+    {"turbulent_steps", (PyCFunction)(void (*)(void))turbulent_steps, METH_FASTCALL, turbulent_steps_doc},
     {NULL, NULL, 0, NULL},
 };
 
-/* The layout by name: integer constants, and the names of `constants`' entries and `rotors`' columns in order. */
+/* A tuple of `count` names, under `attribute`; 0 on success. */
+static int add_names(PyObject *m, const char *attribute, const char *const *names, int count) {
+    PyObject *tuple = PyTuple_New(count);
+    int failed = !tuple;
+    for (int i = 0; !failed && i < count; i++) {
+        PyObject *name = PyUnicode_FromString(names[i]);
+        failed = !name || PyTuple_SetItem(tuple, i, name) < 0;
+    }
+    if (!failed) failed = PyModule_AddObjectRef(m, attribute, tuple) < 0;
+    Py_XDECREF(tuple);
+    return failed ? -1 : 0;
+}
+
+/* The layout by name: integer constants, and the names of `constants`' entries, `rotors`' columns and `air`'s
+   figures in order. */
 static int add_layout(PyObject *m) {
 #define HEXA_ADD_INT(name) if (PyModule_AddIntConstant(m, #name, name) < 0) return -1;
     HEXA_STATUSES(HEXA_ADD_INT)
@@ -361,17 +420,13 @@ static int add_layout(PyObject *m) {
 #define HEXA_NAME(name) #name,
     static const char *const constant_names[] = {HEXA_CONSTANTS(HEXA_NAME)};
     static const char *const column_names[] = {HEXA_ROTOR_COLUMNS(HEXA_NAME)};
-    PyObject *constants = PyTuple_New(CONSTANT_COUNT), *columns = PyTuple_New(ROTOR_COLUMN_COUNT);
-    int failed = !constants || !columns;
-    for (int i = 0; !failed && i < CONSTANT_COUNT + ROTOR_COLUMN_COUNT; i++) {
-        const int constant = i < CONSTANT_COUNT;
-        PyObject *name = PyUnicode_FromString(constant ? constant_names[i] : column_names[i - CONSTANT_COUNT]);
-        failed = !name || PyTuple_SetItem(constant ? constants : columns, constant ? i : i - CONSTANT_COUNT, name) < 0;
-    }
-    if (!failed) failed = PyModule_AddObjectRef(m, "CONSTANTS", constants) < 0 || PyModule_AddObjectRef(m, "ROTOR_COLUMNS", columns) < 0;
-    Py_XDECREF(constants);
-    Py_XDECREF(columns);
-    return failed ? -1 : 0;
+    static const char *const air_names[] = {HEXA_AIR_FIGURES(HEXA_NAME)};
+    if (PyModule_AddIntConstant(m, "DRAWS", HEXA_DRAWS) < 0 || PyModule_AddIntConstant(m, "FILTER_SIZE", HEXA_FILTER_SIZE) < 0
+        || add_names(m, "CONSTANTS", constant_names, CONSTANT_COUNT) < 0
+        || add_names(m, "ROTOR_COLUMNS", column_names, ROTOR_COLUMN_COUNT) < 0
+        || add_names(m, "AIR_FIGURES", air_names, AIR_FIGURE_COUNT) < 0)
+        return -1;
+    return 0;
 }
 
 static PyModuleDef_Slot slots[] = {

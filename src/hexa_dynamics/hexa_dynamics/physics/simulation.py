@@ -19,7 +19,7 @@ from hexa_common.core.frames import FrameConvention, frame_convention
 from hexa_common.core.refusals import Refusal
 from hexa_common.core.rotations import yaw_quaternion
 from hexa_common.core.vehicle import VehicleParameters
-from hexa_dynamics.physics.cores import advance, make_core_model
+from hexa_dynamics.physics.cores import advance, advance_in_air, make_core_model
 from hexa_dynamics.physics.rigid_body import MultirotorModel
 from hexa_dynamics.physics.sim_clock import SimClock
 from hexa_dynamics.physics.state import VehicleState
@@ -253,18 +253,14 @@ class Simulator:
 
     def _integrate_run(self, command: tuple[float, ...], step_index: int, steps: int,
                        dt: float) -> ArithmeticError | None:
-        """`steps` steps under one command from step_index: in one call in still air; in moving air one at a
-        time, each under the wind of its own start (held over the step)."""
+        """`steps` steps under one command from step_index: in one call in still air; in moving air each under
+        the wind of its own start, held over the step (`advance_in_air`)."""
         if self.air is None:
             self.state, _, error = advance(self.model, self.state, command, dt, steps)
-            return error
-        for k in range(steps):
-            state = self.state
-            wind = self.air.step(self.clock.ns_at(step_index + k) * 1e-9, -state.position[2], state.velocity, dt)
-            self.state, _, error = advance(self.model, state, command, dt, 1, wind=wind)
-            if error is not None:
-                return error
-        return None
+        else:
+            self.state, _, error = advance_in_air(self.model, self.state, command, dt, steps, air=self.air,
+                                                  time_at=lambda k: self.clock.ns_at(step_index + k) * 1e-9)
+        return error
 
     @staticmethod
     def check(vehicle: VehicleParameters, world: WorldParameters, rotor_count: int | None = None) -> None:

@@ -190,11 +190,15 @@ class DrydenTurbulence:
 
     def _draw_at(self) -> int:
         """Where the step's DRAWS normal draws start in `_noise`, a new block drawn when this one is spent."""
-        if self._next + DRAWS > self._noise.size:
-            self._noise, self._next = self._rng.standard_normal(self._BLOCK), 0
+        self._draw_if_spent()
         at = self._next
         self._next = at + DRAWS
         return at
+
+    def _draw_if_spent(self) -> None:
+        """A new block of draws when this one holds none for the next step (the first step's included)."""
+        if self._next + DRAWS > self._noise.size:
+            self._noise, self._next = self._rng.standard_normal(self._BLOCK), 0
 
     def _draws(self) -> list[float]:
         at = self._draw_at()

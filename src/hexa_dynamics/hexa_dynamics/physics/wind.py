@@ -36,6 +36,9 @@ from hexa_dynamics.physics.turbulence import TURBULENCE_LEVELS
 
 _ZERO3: Vector3 = (0.0, 0.0, 0.0)
 MAX_WIND = 60.0  # m/s, per component of the mean and of a gust amplitude: beyond a hurricane's
+# The air a compiled kernel can fly itself (`WindField.kernel_figures`), in the order of rk4_kernels.h's
+# HEXA_AIR_FIGURES, which compiled_model holds this against at import.
+KERNEL_FIGURES = ('mean_north', 'mean_east', 'mean_down', 'axis_cos', 'axis_sin', 'wind_at_20ft', 'airspeed_floor')
 
 
 @dataclass(frozen=True)
@@ -126,6 +129,21 @@ class WindField:
         # The wind of the current step, m/s NED; before the first, the mean and the turbulence where it starts.
         self.wind: Vector3 = settings.mean if self._turbulence is None else self._with_turbulence(
             list(settings.mean), self._turbulence.current(height))
+        # A mean wind and compiled turbulence without gusts, as KERNEL_FIGURES, for a kernel that steps both this
+        # air and the vehicle (`cores.advance_in_air`); None for other air (a gust's distance is Python's, step by
+        # step, and so is the reference turbulence.py's, which tests fly in place of the compiled one).
+        batchable = hasattr(self._turbulence, 'kernel_draws') and not settings.gusts
+        self.kernel_figures: np.ndarray | None = np.array(
+            [*settings.mean, *self._axes, settings.turbulence, settings.airspeed_floor]) if batchable else None
+
+    @property
+    def steady(self) -> bool:
+        """The mean wind alone, no turbulence and no gust: the same wind at every step."""
+        return self._turbulence is None and not self.settings.gusts
+
+    @property
+    def turbulence(self) -> CompiledDrydenTurbulence | None:
+        return self._turbulence
 
     def step(self, time: float, height: float, velocity: Sequence[float], dt: float) -> Vector3:
         """The wind (m/s, NED) over the step from `time` to `time + dt`, for a vehicle at `height` m above
