@@ -39,6 +39,7 @@ from hexa_control.control.interfaces import FlightState, Setpoint
 from hexa_control.control.loop import ControlLoop
 from hexa_dynamics.physics.compiled_model import CompiledQuaternionModel
 from hexa_dynamics.physics.compiled_turbulence import CompiledDrydenTurbulence
+from hexa_dynamics.physics.cores import advance_in_air
 from hexa_dynamics.physics.model import QuaternionModel
 from hexa_dynamics.physics.turbulence import DrydenTurbulence
 from hexa_dynamics.physics.wind import WindField, WindSettings, turbulence_level
@@ -102,6 +103,10 @@ def rotor_fault(layout: str, seed: int, fail_at: float = 8.0, end: float = 20.0)
     return lowest + ALTITUDE, worst_tilt < 60.0 and back
 
 
+CONTROL_PERIOD_LOOP = 'one at a time (WindField.step, then model.step)'
+CONTROL_PERIOD_KERNEL = 'in the kernel, 4 a call (advance_in_air, as the world and campaigns take them)'
+
+
 def step_costs(repeats: int = 7, calls: int = 3000) -> dict[str, float]:
     """Median µs per call of one RK4 step, still air and modelled air, and of one turbulence sample."""
     costs = {}
@@ -119,7 +124,7 @@ def step_costs(repeats: int = 7, calls: int = 3000) -> dict[str, float]:
                 samples.append((time.perf_counter() - start) / calls * 1e6)
             costs[f'{name} RK4 step, {label}'] = statistics.median(samples)
     for name, turbulence_class in (('turbulence.py, the reference', DrydenTurbulence),
-                                   ('compiled, as the world and campaigns step it', CompiledDrydenTurbulence)):
+                                   ('compiled, stepped alone (WindField.step)', CompiledDrydenTurbulence)):
         turbulence = turbulence_class(turbulence_level('moderate'), 1.0, np.random.default_rng(0), ALTITUDE)
         samples = []
         for _ in range(repeats):
@@ -128,6 +133,31 @@ def step_costs(repeats: int = 7, calls: int = 3000) -> dict[str, float]:
                 turbulence.step(ALTITUDE, 3.0, 1e-3)
             samples.append((time.perf_counter() - start) / calls * 1e6)
         costs[f'Dryden turbulence sample (three axes), {name}'] = statistics.median(samples)
+    costs.update(turbulent_step_costs(params, repeats, calls))
+    return costs
+
+
+def turbulent_step_costs(params, repeats: int, calls: int) -> dict[str, float]:
+    """Median µs per physics step of a compiled vehicle and its air in moderate turbulence, both ways the same
+    floats come: a step at a time (the air's step, then the model's), and advance_in_air's kernel calls, a
+    control period (4 steps) a call, as the world and campaigns take them."""
+    model = CompiledQuaternionModel(params)
+    start = model.initial_state(position=(0.0, 0.0, -ALTITUDE), rotor_speeds=[params.hover_rotor_speed] * 6)
+    command = (params.hover_rotor_speed,) * 6
+    settings = WindSettings(mean=(3.0, 0.0, 0.0), turbulence=turbulence_level('moderate'), seed=1)
+    period, costs = 4, {}
+    for label in (CONTROL_PERIOD_LOOP, CONTROL_PERIOD_KERNEL):
+        air, samples = WindField(settings, '/hexa1', height=ALTITUDE), []
+        for _ in range(repeats):
+            state, begin = start, time.perf_counter()
+            for _ in range(calls // period):
+                if label == CONTROL_PERIOD_KERNEL:
+                    state, _, _ = advance_in_air(model, state, command, 1e-3, period, air=air, time_at=lambda k: 0.0)
+                    continue
+                for _ in range(period):
+                    state = model.step(state, command, 1e-3, air.step(0.0, -state.position[2], state.velocity, 1e-3))
+            samples.append((time.perf_counter() - begin) / (calls // period * period) * 1e6)
+        costs[f'compiled RK4 step and its air in moderate turbulence, {label}'] = statistics.median(samples)
     return costs
 
 
@@ -160,6 +190,10 @@ def main() -> int:
     for name in ('Python', 'compiled'):
         ratio = costs[f'{name} RK4 step, air modelled'] / costs[f'{name} RK4 step, still air']
         print(f'  {name}: the air costs {ratio:.2f}x the step without it')
+    loop, kernel = (costs[f'compiled RK4 step and its air in moderate turbulence, {label}']
+                    for label in (CONTROL_PERIOD_LOOP, CONTROL_PERIOD_KERNEL))
+    print(f'  compiled in turbulence: the kernel takes a step and its air in {kernel / loop:.2f}x the time of the '
+          'two one at a time')
     return 0
 
 
