@@ -7,6 +7,7 @@ tests ask only for the tolerances, which hold wherever a compiler or libm differ
 wrong call of a kernel raises, naming the array, instead of writing past it.
 """
 
+import dataclasses
 import math
 import random
 
@@ -21,7 +22,13 @@ from hexa_dynamics.physics import compiled
 from hexa_dynamics.physics.compiled_model import CompiledEulerModel, CompiledQuaternionModel
 from hexa_dynamics.physics.cores import advance, make_core_model
 from hexa_dynamics.physics.model import EulerModel, QuaternionModel
-from hexa_dynamics.physics.state import GimbalLockError, NonFiniteStateError
+from hexa_dynamics.physics.state import (
+    STATE_LAYOUT,
+    GimbalLockError,
+    NonFiniteStateError,
+    VehicleState,
+    state_from_parts,
+)
 
 DT = 1e-3
 FIREFLY = VehicleParameters()
@@ -137,25 +144,35 @@ def test_landing_settles_on_the_ground_as_the_python_model(python, kernel):
     _assert_close(reference, compiled, a, c)
 
 
-def test_state_parts_are_the_flat_state_and_step_parts_leaves_a_failed_step_unkept():
+def test_state_parts_are_the_flat_state_and_step_state_leaves_a_failed_step_unkept():
     model = CompiledQuaternionModel()
-    state = model.step(model.initial_state(position=(0.0, 0.0, -5.0), rotor_speeds=[HOVER] * 6), [1.1 * HOVER] * 6,
-                       DT)
+    start = model.initial_state(position=(0.0, 0.0, -5.0), rotor_speeds=[HOVER] * 6)
+    state = model.step(start, [1.1 * HOVER] * 6, DT)
     work = model._work
     # A copy of the doubles, no arithmetic: equal bit for bit on every machine.
     assert model.from_flat(work[compiled.Y].tolist()) == state
     assert compiled.state_parts(work, compiled.Y, 4) == (state.position, state.velocity, state.attitude,
                                                          state.angular_velocity, state.rotor_speeds)
+    # The state step_state made in C is the one state_from_parts makes, field for field, and a VehicleState.
+    assert type(state) is VehicleState and state == state_from_parts(*compiled.state_parts(work, compiled.Y, 4))
+    assert state.on_ground is False and hash(state) == hash(model.from_flat(work[compiled.Y].tolist()))
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        state.position = (0.0, 0.0, 0.0)
     before = work[compiled.Y].copy()
+    for layout in ((VehicleState,), (VehicleState, STATE_LAYOUT[1][:5]), (VehicleState, (len,) * 6)):
+        with pytest.raises(TypeError, match='layout must be'):  # refused before the step: work[Y] as it was
+            compiled.step_state(compiled.QUATERNION, DT, model._constants, model._rotors, True, work, layout)
+        np.testing.assert_array_equal(work[compiled.Y], before)
     work[compiled.U, :6] = math.nan
-    assert compiled.step_parts(compiled.QUATERNION, DT, model._constants, model._rotors, True, work) is None
+    assert compiled.step_state(compiled.QUATERNION, DT, model._constants, model._rotors, True, work,
+                               STATE_LAYOUT) is None
     np.testing.assert_array_equal(work[compiled.Y], before)
     for arguments, message in (((work, compiled.WORK_ROWS, 4), 'row must be in'), ((work, compiled.Y, 5), '3 or 4'),
                                ((work[:, :13].copy(), compiled.Y, 4), 'hold no state')):
         with pytest.raises(ValueError, match=message):
             compiled.state_parts(*arguments)
-    with pytest.raises(TypeError, match='takes 6 arguments'):
-        compiled.step_parts(compiled.QUATERNION, DT)
+    with pytest.raises(TypeError, match='takes 7 arguments'):
+        compiled.step_state(compiled.QUATERNION, DT)
 
 
 def test_a_list_command_changed_in_place_is_read_again():

@@ -27,7 +27,8 @@ multiply-adds, so its results are the reference's IEEE results on every run.
     scheduled_steps(kind, dt, count, base, gains, frequencies, phases, constants, rotors, work)
         -> (taken, status)
     state_parts(work, row, attitude) -> (position, velocity, attitude, angular_velocity, rotor_speeds)
-    step_parts(kind, dt, constants, rotors, ground, work) -> state_parts(work, Y, ...) after one OK step, or None
+    step_state(kind, dt, constants, rotors, ground, work, layout) -> the VehicleState after one OK step (made as
+        state_from_parts makes one; layout: state.STATE_LAYOUT), or None
     turbulent_steps(kind, dt, count, constants, rotors, ground, work, air, filters, noise, at) -> (taken, status)
         as `steps`, each step after the air's own (a mean wind, AIR_FIGURES, and Dryden turbulence: the filters
         of `compiled_turbulence`, DRAWS of noise a step), the wind in work[WIND]
@@ -62,7 +63,7 @@ from hexa_dynamics_rk4 import (  # noqa: F401 - re-exported: the kernels and the
     load_state,
     scheduled_steps,
     state_parts,
-    step_parts,
+    step_state,
     steps,
     turbulent_steps,
 )

@@ -25,6 +25,7 @@ from hexa_dynamics.physics.state import (
     MAX_BODY_RATE,
     MAX_POSITION,
     MAX_SPEED,
+    STATE_LAYOUT,
     GimbalLockError,
     NonFiniteStateError,
     VehicleState,
@@ -53,6 +54,7 @@ class CompiledStep(MultirotorModel):
             **dict(zip(('body_drag_x', 'body_drag_y', 'body_drag_z', 'rotor_drag', 'rolling_moment', 'damping_x',
                         'damping_y', 'damping_z'), self.air.figures))})
         self._air_index = compiled.CONSTANTS.index('AIR')
+        self._air_on = False  # constants[AIR], as _load_air last set it
         # The rotor coefficients (share of thrust, roll, pitch, yaw, spin), whether the motor stopped, and
         # its hub and direction.
         self._rotors = np.array([(*c, float(i in self._stopped), *hub) for i, (c, hub) in
@@ -77,10 +79,10 @@ class CompiledStep(MultirotorModel):
             compiled.load_state(state.position, state.velocity, state.attitude, state.angular_velocity,
                                 state.rotor_speeds, self._work)
 
-    def _kept(self, parts: tuple[tuple[float, ...], ...] | None = None) -> VehicleState:
+    def _kept(self) -> VehicleState:
         """The state in work[Y], remembered as the one loaded there. Built from the kernel's tuples
-        (`parts`, else `state_parts`): a third of a compiled step went to `tolist()` and `from_flat`'s slices."""
-        self._loaded_state = state = self._state_in_work() if parts is None else state_from_parts(*parts)
+        (`state_parts`): a third of a compiled step went to `tolist()` and `from_flat`'s slices."""
+        self._loaded_state = state = self._state_in_work()
         return state
 
     def _state_in_work(self) -> VehicleState:
@@ -93,9 +95,11 @@ class CompiledStep(MultirotorModel):
         # loop pays for every call here. Any other end is `advance`'s (work[Y] still holds `state`).
         self._load_air(wind)
         self._load(state, command, dt)
-        parts = compiled.step_parts(self.kind, dt, self._constants, self._rotors, self.ground, self._work)
-        if parts is not None:
-            return self._kept(parts)
+        stepped = compiled.step_state(self.kind, dt, self._constants, self._rotors, self.ground, self._work,
+                                      STATE_LAYOUT)
+        if stepped is not None:  # made in C as state_from_parts makes it: 0.4 of the 2 us left after the kernel
+            self._loaded_state = stepped
+            return stepped
         current, _, error = self.advance(state, command, dt, 1, wind)
         if error is not None:
             raise error
@@ -121,9 +125,12 @@ class CompiledStep(MultirotorModel):
 
     def _load_air(self, wind: Vector3 | None) -> None:
         if wind is None:
-            self._constants[self._air_index] = 0.0
+            if self._air_on:  # still air, the usual case, sets nothing: a numpy item store is 5 % of a step
+                self._constants[self._air_index] = 0.0
+                self._air_on = False
         else:
             self._constants[self._air_index] = 1.0
+            self._air_on = True
             row = self._wind_row
             row[0], row[1], row[2] = wind
 
@@ -138,9 +145,11 @@ class CompiledStep(MultirotorModel):
         self._load_air(wind)
         if steps == 1:  # one step (each step of a flight in moving air): step's kernel call, the state's parts back
             self._load(state, command, dt)
-            parts = compiled.step_parts(self.kind, dt, self._constants, self._rotors, self.ground, self._work)
-            if parts is not None:
-                return self._kept(parts), 1, None
+            stepped = compiled.step_state(self.kind, dt, self._constants, self._rotors, self.ground, self._work,
+                                          STATE_LAYOUT)
+            if stepped is not None:
+                self._loaded_state = stepped
+                return stepped, 1, None
             # any other end: work[Y] still holds `state`, and the loop below takes that step again, its way
         current, taken = state, 0
         while taken < steps:

@@ -181,7 +181,7 @@ PyDoc_STRVAR(steps_doc, "steps(kind, dt, count, constants, rotors, ground, work)
              "`count` steps from work[Y] under the constant command work[U], the result in work[Y]. Stops before a\n"
              "step that does not end OK, leaving work[Y] at the last good state.");
 
-/* The vehicle of `steps` and `step_parts` (kind, constants, rotors, work) and their ground flag: 0 or 1, or -1
+/* The vehicle of `steps` and `step_state` (kind, constants, rotors, work) and their ground flag: 0 or 1, or -1
    with the error set and b released. */
 static int grounded_vehicle(Buffers *b, PyObject *kind, PyObject *constants, PyObject *rotors, PyObject *ground,
                             PyObject *work, Vehicle *v) {
@@ -309,27 +309,55 @@ static PyObject *state_parts(PyObject *module, PyObject *const *args, Py_ssize_t
     return parts;
 }
 
-PyDoc_STRVAR(step_parts_doc, "step_parts(kind, dt, constants, rotors, ground, work) -> parts or None\n--\n\n"
-             "One step as `steps` takes it; when it ends OK, the state after it as `state_parts(work, Y, attitude)`\n"
-             "gives it, else None (work[Y] still the state before). `model.step`'s usual case in one call.");
+/* A VehicleState made here as state_from_parts makes one (object.__new__, then each slot's setter), from work
+ * row y: layout is state.STATE_LAYOUT, (the class, its six slot descriptors in state_from_parts's order),
+ * which layout_checked has looked at; the five tuples of y, and on_ground False. NULL with the error set. */
+static int layout_checked(PyObject *layout) {
+    PyObject *type = PyTuple_Check(layout) && PyTuple_GET_SIZE(layout) == 2 ? PyTuple_GET_ITEM(layout, 0) : NULL;
+    PyObject *slots = type ? PyTuple_GET_ITEM(layout, 1) : NULL;
+    int good = type && PyType_Check(type) && PyTuple_Check(slots) && PyTuple_GET_SIZE(slots) == 6;
+    for (Py_ssize_t i = 0; good && i < 6; i++) good = Py_TYPE(PyTuple_GET_ITEM(slots, i))->tp_descr_set != NULL;
+    if (good) return 0;
+    PyErr_SetString(PyExc_TypeError, "layout must be (the state class, its 6 slot descriptors): state.STATE_LAYOUT");
+    return -1;
+}
 
-static PyObject *step_parts(PyObject *module, PyObject *const *args, Py_ssize_t nargs) {
+static PyObject *state_of(PyObject *layout, const double *y, Py_ssize_t size, Py_ssize_t attitude) {
+    PyTypeObject *type = (PyTypeObject *)PyTuple_GET_ITEM(layout, 0);
+    PyObject *slots = PyTuple_GET_ITEM(layout, 1), *state = type->tp_alloc(type, 0);
+    const Py_ssize_t at[] = {0, 3, 6, 6 + attitude, 9 + attitude, size};
+    for (int part = 0; state && part < 6; part++) {
+        PyObject *slot = PyTuple_GET_ITEM(slots, part);
+        PyObject *value = part < 5 ? tuple_of(y + at[part], at[part + 1] - at[part]) : Py_NewRef(Py_False);
+        if (!value || Py_TYPE(slot)->tp_descr_set(slot, state, value) < 0) Py_CLEAR(state);
+        Py_XDECREF(value);
+    }
+    return state;
+}
+
+PyDoc_STRVAR(step_state_doc, "step_state(kind, dt, constants, rotors, ground, work, layout) -> state or None\n--\n\n"
+             "One step as `steps` takes it; when it ends OK, the state after it, made as state_from_parts makes one\n"
+             "(layout: state.STATE_LAYOUT), else None (work[Y] still the state before). `model.step`'s usual case in\n"
+             "one call.");
+
+static PyObject *step_state(PyObject *module, PyObject *const *args, Py_ssize_t nargs) {
     (void)module;
-    if (arguments("step_parts", nargs, 6) < 0) return NULL;
+    if (arguments("step_state", nargs, 7) < 0) return NULL;
     Buffers b = {.held = 0};
     Vehicle v;
     const int ground = grounded_vehicle(&b, args[0], args[2], args[3], args[4], args[5], &v);
     if (ground < 0) return NULL;
     const double dt = PyFloat_AsDouble(args[1]);
-    if (dt == -1.0 && PyErr_Occurred()) {
+    if ((dt == -1.0 && PyErr_Occurred()) || layout_checked(args[6]) < 0) {
         release(&b);
         return NULL;
     }
     int status;
     hexa_steps(&v, dt, 1, ground, &status);
-    PyObject *parts = status == OK ? parts_of(v.work + Y * v.size, v.size, v.size - 9 - v.rotors) : Py_NewRef(Py_None);
+    PyObject *state = status == OK ? state_of(args[6], v.work + Y * v.size, v.size, v.size - 9 - v.rotors)
+                                   : Py_NewRef(Py_None);
     release(&b);
-    return parts;
+    return state;
 }
 
 PyDoc_STRVAR(turbulent_steps_doc,
@@ -382,7 +410,7 @@ static PyMethodDef methods[] = {
     {"steps", (PyCFunction)(void (*)(void))steps, METH_FASTCALL, steps_doc},
     {"scheduled_steps", (PyCFunction)(void (*)(void))scheduled_steps, METH_FASTCALL, scheduled_steps_doc},
     {"state_parts", (PyCFunction)(void (*)(void))state_parts, METH_FASTCALL, state_parts_doc},
-    {"step_parts", (PyCFunction)(void (*)(void))step_parts, METH_FASTCALL, step_parts_doc},
+    {"step_state", (PyCFunction)(void (*)(void))step_state, METH_FASTCALL, step_state_doc},
     {"turbulent_steps", (PyCFunction)(void (*)(void))turbulent_steps, METH_FASTCALL, turbulent_steps_doc},
     {NULL, NULL, 0, NULL},
 };

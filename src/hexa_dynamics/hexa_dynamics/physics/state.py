@@ -49,9 +49,13 @@ class VehicleState:
     on_ground: bool = False  # resting on the ground plane z = 0
 
 
+# The class and its slots' descriptors, in state_from_parts's order: what the compiled step makes a state from
+# (`compiled.step_state`), as state_from_parts does here.
+STATE_LAYOUT = (VehicleState, tuple(VehicleState.__dict__[name] for name in
+                                    ('position', 'velocity', 'attitude', 'angular_velocity', 'rotor_speeds',
+                                     'on_ground')))
 _NEW = object.__new__
-_SLOTS = tuple(VehicleState.__dict__[name].__set__ for name in
-               ('position', 'velocity', 'attitude', 'angular_velocity', 'rotor_speeds', 'on_ground'))
+_SLOTS = tuple(slot.__set__ for slot in STATE_LAYOUT[1])
 
 
 def state_from_parts(position: Vector3, velocity: Vector3, attitude: tuple[float, ...], angular_velocity: Vector3,
