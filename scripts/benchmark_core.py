@@ -96,6 +96,18 @@ class NumpyQuaternionModel:
 
 def blocks_us(timed: dict[str, tuple[Callable[[], object], int]], repeats: int) -> dict[str, tuple[float, ...]]:
     """Median and quartiles of µs per call for each function, timed in alternating blocks of `calls` calls."""
+    return {name: _quartiles(values) for name, values in block_samples(timed, repeats).items()}
+
+
+def paired_ratio(samples: dict[str, list[float]], slow: str, fast: str) -> tuple[float, float, float]:
+    """Median and quartiles of slow's block over fast's block of the same round, one ratio a round: a block of
+    each runs back to back, so a stretch of this VM at another speed (it changes by 1.6x for minutes at a time)
+    weighs on both sides of a ratio alike, where it would shift one median and not the other."""
+    return _quartiles([a / b for a, b in zip(samples[slow], samples[fast])])
+
+
+def block_samples(timed: dict[str, tuple[Callable[[], object], int]], repeats: int) -> dict[str, list[float]]:
+    """µs per call of each function in each round of alternating blocks of `calls` calls, in round order."""
     samples: dict[str, list[float]] = {name: [] for name in timed}
     for _ in range(repeats):
         for name, (function, calls) in timed.items():
@@ -105,7 +117,7 @@ def blocks_us(timed: dict[str, tuple[Callable[[], object], int]], repeats: int) 
             for _ in range(calls):
                 function()
             samples[name].append((time.perf_counter() - start) / calls * 1e6)
-    return {name: _quartiles(values) for name, values in samples.items()}
+    return samples
 
 
 def _quartiles(values: list[float]) -> tuple[float, float, float]:
@@ -190,7 +202,7 @@ def against_rotorpy(params: VehicleParameters, repeats: int) -> tuple[list[str],
     # Roll and pitch alike; yaw not quite (about 1 %): ours also turns the body against the rotors' own
     # angular acceleration (rotor_inertia, as RotorS), which RotorPy leaves out.
     assert max(abs(a - b) for a, b in zip(rates[0][:2], rates[1][:2])) < 1e-4 * max(map(abs, rates[0][:2])), rates
-    times = blocks_us({
+    samples = block_samples({
         'rotorpy': (lambda: vehicle.step(rotorpy_state, control, DT), 20),
         'python': (chained(python, start, command), 400),
         'compiled': (chained(compiled, start, command), 4000),
@@ -198,6 +210,7 @@ def against_rotorpy(params: VehicleParameters, repeats: int) -> tuple[list[str],
         'python_moving': (chained(python, moving, manoeuvre_command), 400),
         'compiled_moving': (chained(compiled, moving, manoeuvre_command), 4000),
     }, repeats)
+    times = {name: _quartiles(values) for name, values in samples.items()}
     lines = [f'Against RotorPy 3.0 Multirotor.step (solve_ivp RK45 per step, aero off), the same hexacopter (climb '
              f'rate after 0.1 s at 102 % hover speed: {climb_rate[0]:.6f} m/s here, {climb_rate[1]:.6f} there; '
              f'pitch rate after 0.1 s of the manoeuvre: {rates[0][1]:.6f} rad/s here, {rates[1][1]:.6f} there), '
@@ -206,20 +219,24 @@ def against_rotorpy(params: VehicleParameters, repeats: int) -> tuple[list[str],
     for label, suffix in (('at exact hover', ''), ('in a manoeuvre (moving, turning, tilted, rotors unequal)',
                                                     '_moving')):
         rotorpy, ours_py, ours_c = times[f'rotorpy{suffix}'], times[f'python{suffix}'], times[f'compiled{suffix}']
+        ratio_py, ratio_c = (paired_ratio(samples, f'rotorpy{suffix}', f'{core}{suffix}')
+                             for core in ('python', 'compiled'))
         lines += [f' {label}:',
                   f'  RotorPy Multirotor.step   {rotorpy[0]:9.1f} µs ({rotorpy[1]:.1f}-{rotorpy[2]:.1f})',
                   f'  model.step, Python        {ours_py[0]:9.2f} µs ({ours_py[1]:.2f}-{ours_py[2]:.2f}), '
-                  f'{rotorpy[0] / ours_py[0]:.1f}x cheaper',
+                  f'{ratio_py[0]:.1f}x cheaper ({ratio_py[1]:.1f}-{ratio_py[2]:.1f})',
                   f'  model.step, compiled      {ours_c[0]:9.2f} µs ({ours_c[1]:.2f}-{ours_c[2]:.2f}), '
-                  f'{rotorpy[0] / ours_c[0]:.1f}x cheaper']
+                  f'{ratio_c[0]:.1f}x cheaper ({ratio_c[1]:.1f}-{ratio_c[2]:.1f})']
+    lines.append('  (each ratio: the median over the rounds of RotorPy\'s block over ours in the same round, with its '
+                 'quartiles)')
     rotorpy, ours_py, ours_c = times['rotorpy_moving'], times['python_moving'], times['compiled_moving']
+    ratio_py, ratio_c = (paired_ratio(samples, 'rotorpy_moving', f'{core}_moving')[0]
+                         for core in ('python', 'compiled'))
     # One decimal: 29.7x rounded to '30x' read as a pass beside its FAIL.
-    checks = [(rotorpy[0] / ours_py[0] >= 30.0, f'Python step {rotorpy[0] / ours_py[0]:.1f}x cheaper than RotorPy\'s '
-                                                f'Multirotor.step in a manoeuvre ({ours_py[0]:.1f} vs {rotorpy[0]:.0f} '
-                                                'µs; target >= 30x)'),
-              (rotorpy[0] / ours_c[0] >= 300.0, f'compiled step {rotorpy[0] / ours_c[0]:.1f}x cheaper than RotorPy\'s '
-                                                f'Multirotor.step in a manoeuvre ({ours_c[0]:.2f} vs {rotorpy[0]:.0f} '
-                                                'µs; target >= 300x)')]
+    checks = [(ratio_py >= 30.0, f'Python step {ratio_py:.1f}x cheaper than RotorPy\'s Multirotor.step in a manoeuvre '
+                                 f'({ours_py[0]:.1f} vs {rotorpy[0]:.0f} µs; target >= 30x)'),
+              (ratio_c >= 300.0, f'compiled step {ratio_c:.1f}x cheaper than RotorPy\'s Multirotor.step in a manoeuvre '
+                                 f'({ours_c[0]:.2f} vs {rotorpy[0]:.0f} µs; target >= 300x)')]
     return lines, checks
 
 
