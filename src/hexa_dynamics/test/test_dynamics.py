@@ -543,3 +543,26 @@ def test_faults_out_of_shape_are_refused_naming_the_field(field, value, words):
     with pytest.raises(ValueError, match=field) as refused:
         VehicleParameters(**{field: value})
     assert words in str(refused.value)
+
+
+@pytest.mark.parametrize('representation', ['quaternion', 'euler'])
+def test_step_clamps_one_tuple_once_and_reads_anything_else_again(representation, monkeypatch):
+    """`step` keeps the clamped command of the tuple it was last given (a loop passes one): the same tuple is
+    clamped once, and a list changed in place or another tuple is read again, as if nothing were kept."""
+    model, fresh = make_model(representation), make_model(representation)
+    n = model.rotor_count
+    state = model.initial_state(position=(0.0, 0.0, -5.0), rotor_speeds=[400.0] * n)
+    clamped = []
+    original = model.clamp_command
+    monkeypatch.setattr(model, 'clamp_command', lambda command: clamped.append(tuple(command)) or original(command))
+    held = (450.0, 2000.0, -5.0, *[430.0] * (n - 3))  # beyond the limits both ways: clamping matters
+    a = model.step(model.step(state, held, DT), held, DT)
+    assert clamped == [held]
+    assert a == fresh.step(fresh.step(state, list(held), DT), list(held), DT)
+    changing = list(held)
+    b = model.step(a, changing, DT)
+    changing[0] = 0.0
+    assert model.step(b, changing, DT) == fresh.step(fresh.step(a, list(held), DT), [0.0, *held[1:]], DT)
+    other = (0.0, *held[1:])
+    assert model.step(a, other, DT) == fresh.step(a, other, DT)
+    assert clamped == [held, held, tuple(changing), other]

@@ -97,6 +97,9 @@ class MultirotorModel:
         self._figures = (self._k_over_mass, self._drag_over_mass, self._gravity, self._rotor_inertia,
                          self._ixx, self._iyy, self._izz, self._inv_tau)  # read in one go by _rates
         self.air = Aerodynamics(p, self._omega_index)  # the air's terms, used only while a wind is given
+        # The last command `step` clamped, and what it gave (tuples are immutable: the same one clamps alike).
+        self._clamped_from: Sequence[float] | None = None
+        self._clamped: tuple[float, ...] = ()
 
     # -- states ---------------------------------------------------------------------------
 
@@ -192,7 +195,9 @@ class MultirotorModel:
              wind: Vector3 | None = None) -> VehicleState:
         """Advance one fixed RK4 step of dt seconds under a constant rotor speed command; `wind` (m/s, NED),
         held over the step, models the air (None: still air, unmodelled, the paper's model)."""
-        u = self.clamp_command(command)
+        if command is not self._clamped_from or type(command) is not tuple:  # a loop passes one tuple: clamped once
+            self._clamped, self._clamped_from = self.clamp_command(command), command
+        u = self._clamped
         return self.step_inputs(state, u, u, u, dt, wind=wind)
 
     def step_inputs(self, state: VehicleState, start: Sequence[float], middle: Sequence[float],
