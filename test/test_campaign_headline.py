@@ -45,6 +45,11 @@ def test_the_committed_summary_and_report_are_the_rows_recomputed():
         for key, value in fresh.items():
             if isinstance(value, float) and math.isnan(value):
                 assert committed[key] is None or math.isnan(committed[key]), key
+            elif key == 'acai':
+                # From the vehicle's figures through LAPACK's SVD, whose last bits move with the CPU's kernels
+                # and even the arrays' alignment in one process (a fresh clone's run read -2.8e-17 N where
+                # the file holds -5.6e-17): round-off of a 15 N weight. Every other cell is the committed rows'.
+                assert math.isclose(committed[key], value, rel_tol=1e-9, abs_tol=1e-9), (key, committed, fresh)
             else:
                 assert committed[key] == value, (key, committed, fresh)
     report = (FOUND / 'report.md').read_text()

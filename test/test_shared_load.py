@@ -107,7 +107,8 @@ def test_the_folder_goes_once_its_loops_end_and_stays_while_anyone_holds(tmp_pat
         assert not load.remove(within=0.3)  # held elsewhere: its loops spin on, and the folder stays
         assert load.folder.is_dir() and len(load.running()) == CORES
     assert load.remove()  # the holder gone, its loops end within a look, and so does the folder
-    assert not load.folder.exists() and not load.running()
+    assert not load.folder.exists()
+    _until(lambda: not load.running(), within=2.0)  # a loop that let go of its lock exits right after
 
 
 def test_a_sweep_takes_only_the_stale_folders_nobody_holds(tmp_path):

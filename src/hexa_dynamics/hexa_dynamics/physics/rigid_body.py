@@ -72,20 +72,15 @@ class MultirotorModel:
         self._omega_index = 6 + self.attitude_size
         self._rotor_index = self._omega_index + 3
         wrench = allocation_matrix(p).tolist()  # (T, τ_roll, τ_pitch, τ_yaw) per squared rotor speed
-        # Row 0 is the thrust coefficient k for every rotor, so the efficiency-weighted sum of
-        # squares is taken once and scaled by k. Per rotor: its efficiency, its roll, pitch and yaw
-        # torque per squared speed (efficiency included), and its spin sign about z_B (FRD), for
-        # the gyroscopic momentum and the reaction torque.
+        # Row 0 is the thrust coefficient k for every rotor, so the efficiency-weighted sum of squares is taken
+        # once and scaled by k. Per rotor: its efficiency, its roll, pitch and yaw torque per squared speed
+        # (efficiency included), and its spin sign about z_B (FRD), for the gyroscopic momentum and ḣ.
         self._efficiency = p.efficiencies
-        self._rotor_coefficients = tuple(
-            (e, e * c_roll, e * c_pitch, e * c_yaw, -float(d))
-            for e, c_roll, c_pitch, c_yaw, d in zip(self._efficiency, wrench[1], wrench[2], wrench[3],
-                                                     p.rotor_directions)
-        )
+        self._rotor_coefficients = tuple((e, e * c_roll, e * c_pitch, e * c_yaw, -float(d)) for e, c_roll, c_pitch,
+                                         c_yaw, d in zip(self._efficiency, *wrench[1:4], p.rotor_directions))
         self._spin_signs = tuple(coefficients[4] for coefficients in self._rotor_coefficients)
         self._stopped = frozenset(p.stopped_rotors)
-        k = p.thrust_coefficient
-        self._k = k
+        self._k = k = p.thrust_coefficient
         self._inv_mass = 1.0 / p.mass
         self._k_over_mass = k / p.mass
         self._drag_over_mass = p.linear_drag / p.mass
@@ -97,9 +92,8 @@ class MultirotorModel:
         self._figures = (self._k_over_mass, self._drag_over_mass, self._gravity, self._rotor_inertia,
                          self._ixx, self._iyy, self._izz, self._inv_tau)  # read in one go by _rates
         self.air = Aerodynamics(p, self._omega_index)  # the air's terms, used only while a wind is given
-        # The last command `step` clamped, and what it gave (tuples are immutable: the same one clamps alike).
-        self._clamped_from: Sequence[float] | None = None
-        self._clamped: tuple[float, ...] = ()
+        self._clamped_from: Sequence[float] | None = None  # the tuple `step` last clamped (immutable: clamps alike)
+        self._clamped: tuple[float, ...] = ()  # and what it gave
 
     # -- states ---------------------------------------------------------------------------
 
