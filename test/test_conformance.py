@@ -4,7 +4,7 @@ import subprocess
 import sys
 
 from hexa_bench.bringup.graph import share, vehicle_path
-from hexa_bench.testing.conformance import check_controller
+from hexa_bench.testing.conformance import Verdict, check_controller
 from hexa_common.ros.domains import ros_environment
 
 # A controller that gets the contract wrong: it answers each odometry, but 1 ms ahead of its stamp.
@@ -24,6 +24,9 @@ def answer(odometry):
 node.create_subscription(Odometry, 'odom', answer, 10)
 rclpy.spin(node)
 '''
+# One that keeps the contract until the end, and never answers the state the world holds at.
+SILENT_AT_THE_END = AHEAD.replace("msg.header.stamp.nanosec = (msg.header.stamp.nanosec + 1_000_000) % 1_000_000_000",
+                                  "if msg.header.stamp.sec >= 1: return")
 
 
 def test_our_controller_passes_under_load(domain_id, start_node, tmp_path, busy_cores):
@@ -37,15 +40,27 @@ def test_our_controller_passes_under_load(domain_id, start_node, tmp_path, busy_
     assert '501 states answered in 2 s' in verdict.detail  # t = 0 .. 2 s at 250 Hz, each exactly once
 
 
-def test_a_controller_that_stamps_ahead_stalls_the_world_and_is_told_which_rule(domain_id, tmp_path, busy_cores):
-    ahead = subprocess.Popen([sys.executable, '-c', AHEAD], env=ros_environment(domain_id))
+def _check_one_second_of(controller: str, domain_id: int, tmp_path) -> Verdict:
+    """The verdict on the controller in this script, flown for 1 s of sim time."""
+    process = subprocess.Popen([sys.executable, '-c', controller], env=ros_environment(domain_id))
     try:
         verdict = check_controller('/hexa1', domain_id, seconds=1.0, stall_after=3.0, log_folder=tmp_path)
     finally:
-        ahead.kill()
-        ahead.wait()
+        process.kill()
+        process.wait()
     print(verdict)
+    return verdict
+
+
+def test_a_controller_that_stamps_ahead_stalls_the_world_and_is_told_which_rule(domain_id, tmp_path, busy_cores):
+    verdict = _check_one_second_of(AHEAD, domain_id, tmp_path)
     assert verdict.rule == 2 and 'stalled at t = 0.000 s' in verdict.detail, str(verdict)
+
+
+def test_a_controller_that_leaves_the_last_state_unanswered_is_rule_two(domain_id, tmp_path):
+    assert SILENT_AT_THE_END != AHEAD  # the line it replaces is there
+    verdict = _check_one_second_of(SILENT_AT_THE_END, domain_id, tmp_path)
+    assert verdict.rule == 2 and 'stalled at t = 1.000 s' in verdict.detail, str(verdict)
 
 
 def test_no_controller_at_all_is_rule_one(domain_id, tmp_path):

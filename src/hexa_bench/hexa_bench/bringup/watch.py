@@ -88,8 +88,7 @@ class RunWatch:
         unanswered = []
         for vehicle in self.flown:
             counts = self.world_counts.get(vehicle.namespace, {})
-            if vehicle.own_commands and int(counts.get('command_stamps_accepted', 0)) < int(
-                    counts.get('states_published', 0)):
+            if vehicle.own_commands and not every_state_answered(counts):
                 unanswered.append(vehicle.namespace)
         return unanswered
 
@@ -116,6 +115,12 @@ class RunWatch:
 
     def bench_holds(self, expected: dict[str, int]) -> bool:
         return all(self.bench_counts.get(topic, 0) >= n for topic, n in expected.items())
+
+
+def every_state_answered(counts: dict[str, str]) -> bool:
+    """Whether a lockstep vehicle's /diagnostics values count an answer to each state the world published (true
+    before it has said anything)."""
+    return int(counts.get('command_stamps_accepted', 0)) >= int(counts.get('states_published', 0))
 
 
 def status_line(scenario: Scenario, vehicle: FlownVehicle, odometry: Any, sim_time: float,

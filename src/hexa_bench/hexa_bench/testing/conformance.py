@@ -9,7 +9,8 @@ setpoint 1 m above the start on <ns>/setpoint, and checks, in this order:
 
   1. a publisher of <ns>/command/motor_speed appears (within the start-up wait);
   2. sim time reaches --seconds: every state got an answer, a command stamped with that state's
-     odometry header.stamp (the world waits for it; a stall names the state it waits at);
+     odometry header.stamp, the last one the world holds at too (the world waits for it; a stall names
+     the state it waits at);
   3. every command held one finite speed per rotor, in rotor order or named rotor_1..rotor_n;
   4. no command was stamped ahead of the state, or with an older stamp than the one awaited
      (answering each republished copy of a state is fine: the world counts it as a duplicate);
@@ -34,6 +35,7 @@ import yaml
 from hexa_bench.bringup.probe import RosProbe
 from hexa_bench.bringup.processes import NodeProcess
 from hexa_bench.bringup.startup_waits import startup_timeout
+from hexa_bench.bringup.watch import every_state_answered
 from hexa_common.ros.diagnostics import status_values
 from hexa_common.ros.interface import CLOCK, COMMAND, DIAGNOSTICS, SETPOINT
 
@@ -136,6 +138,10 @@ def check_controller(namespace: str, domain_id: int, seconds: float = 3.0, *, st
                 raise TimeoutError
             probe.spin_until(lambda: float(latest.get('values', {}).get('sim_time', -1.0)) >= seconds - 1e-9,
                              10.0, 'the world\'s last counts')
+            # The world holds at end_time with its last state out: that state is answered too. Sim time at the
+            # end says nothing about it, so wait (bounded) until the world counts one answer per state it published.
+            probe.spin_until(lambda: every_state_answered(latest['values']), stall_after,
+                             'an answer to the last state', watch=[world])
         except TimeoutError:
             return Verdict(2, f'the world stalled at t = {max(now_ns(), 0) / 1e9:.3f} s waiting for the command '
                               f'stamped with that state: answer every {namespace}/odom with one command stamped '
