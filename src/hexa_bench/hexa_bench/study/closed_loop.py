@@ -11,7 +11,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from hexa_control.control.interfaces import Controller, ControlOutput, FlightState, Setpoint
-from hexa_dynamics.physics.cores import advance_in_air
+from hexa_dynamics.physics.cores import advance, advance_in_air
 from hexa_dynamics.physics.interfaces import DynamicsModel
 from hexa_dynamics.physics.state import VehicleState
 from hexa_dynamics.physics.wind import WindField
@@ -56,11 +56,10 @@ def fly(
         if period == periods:
             break
         if air is None:
-            for _ in range(control_every):
-                state = model.step(state, output.rotor_speeds, physics_dt)
+            state, _, error = advance(model, state, output.rotor_speeds, physics_dt, control_every)
         else:
             state, _, error = advance_in_air(model, state, output.rotor_speeds, physics_dt, control_every, air=air,
                                              time_at=lambda k, start=t: start + k * physics_dt)
-            if error is not None:
-                raise error
+        if error is not None:
+            raise error
     return samples
