@@ -186,6 +186,12 @@ def _read_flight(bag: Path, vehicles: Sequence[FlownVehicle], tracks: Mapping[st
     return tally
 
 
+def every_state_answered(counts: Mapping[str, str]) -> bool:
+    """Whether a lockstep vehicle's /diagnostics values count an answer to each state the world published (true
+    before it has said anything)."""
+    return int(counts.get('command_stamps_accepted', 0)) >= int(counts.get('states_published', 0))
+
+
 def summarise(scenario: Scenario, vehicles: Sequence[FlownVehicle], bag: Path,
               world_counts: Mapping[str, Mapping[str, str]], *, lockstep: bool, strict: bool,
               stops: Sequence[StopReport] = (), detections: Mapping[str, float] | None = None) -> RunSummary:
@@ -228,8 +234,8 @@ def summarise(scenario: Scenario, vehicles: Sequence[FlownVehicle], bag: Path,
             if expected is not None and result.recorded[name] < expected:
                 losses.append(f'{topic}: the bag holds {result.recorded[name]} of the {expected} published '
                               f'({expected - result.recorded[name]} lost)')
-        answered = result.published[COMMAND_TOPIC]
-        if lockstep and answered is not None and answered < states:  # the end's wait (StartupWaits.last_answers)
+        if lockstep and vehicle.own_commands and not every_state_answered(world):  # StartupWaits.last_answers
+            answered = result.published[COMMAND_TOPIC]
             summary.warnings.append(f'{vehicle.namespace}: the world counted answers to {answered} of its {states} '
                                     'states: its controller did not answer the last in time')
         result.dropped_steps = int(world.get('dropped_steps', 0))

@@ -10,7 +10,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
-from hexa_bench.bringup.flight_summary import setpoint_error, target_at
+from hexa_bench.bringup.flight_summary import every_state_answered, setpoint_error, target_at
 from hexa_bench.bringup.scenario import FlownVehicle, Scenario
 from hexa_bench.recording.recorded_topics import (
     COMMAND_TOPIC,
@@ -115,12 +115,6 @@ class RunWatch:
 
     def bench_holds(self, expected: dict[str, int]) -> bool:
         return all(self.bench_counts.get(topic, 0) >= n for topic, n in expected.items())
-
-
-def every_state_answered(counts: dict[str, str]) -> bool:
-    """Whether a lockstep vehicle's /diagnostics values count an answer to each state the world published (true
-    before it has said anything)."""
-    return int(counts.get('command_stamps_accepted', 0)) >= int(counts.get('states_published', 0))
 
 
 def status_line(scenario: Scenario, vehicle: FlownVehicle, odometry: Any, sim_time: float,

@@ -32,10 +32,10 @@ from pathlib import Path
 
 import yaml
 
+from hexa_bench.bringup.flight_summary import every_state_answered
 from hexa_bench.bringup.probe import RosProbe
 from hexa_bench.bringup.processes import NodeProcess
 from hexa_bench.bringup.startup_waits import startup_timeout
-from hexa_bench.bringup.watch import every_state_answered
 from hexa_common.ros.diagnostics import status_values
 from hexa_common.ros.interface import CLOCK, COMMAND, DIAGNOSTICS, SETPOINT
 
