@@ -1,10 +1,11 @@
 """The lockstep conformance check a user points at their controller: PASS for ours, the first broken rule else."""
 
+import re
 import subprocess
 import sys
 
 from hexa_bench.bringup.graph import share, vehicle_path
-from hexa_bench.testing.conformance import Verdict, check_controller
+from hexa_bench.testing.conformance import Verdict, check_controller, readable_counts
 from hexa_common.ros.domains import ros_environment
 
 # A controller that gets the contract wrong: it answers each odometry, but 1 ms ahead of its stamp.
@@ -24,6 +25,20 @@ def answer(odometry):
 node.create_subscription(Odometry, 'odom', answer, 10)
 rclpy.spin(node)
 '''
+# Another process on the domain sending statuses for the vehicle whose counts are no numbers, 20 a second.
+UNREADABLE_STATUSES = '''
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+rclpy.init()
+node = rclpy.create_node('forger')
+out = node.create_publisher(DiagnosticArray, '/diagnostics', 10)
+def forge():
+    values = [KeyValue(key='sim_time', value='soon'), KeyValue(key='command_stamps_accepted', value='many')]
+    out.publish(DiagnosticArray(status=[DiagnosticStatus(name='hexa_dynamics: simulation', hardware_id='/hexa1',
+                                                          values=values)]))
+node.create_timer(0.05, forge)
+rclpy.spin(node)
+'''
 # One that keeps the contract until the end, and never answers the state the world holds at.
 SILENT_AT_THE_END = AHEAD.replace("msg.header.stamp.nanosec = (msg.header.stamp.nanosec + 1_000_000) % 1_000_000_000",
                                   "if msg.header.stamp.sec >= 1: return")
@@ -38,6 +53,39 @@ def test_our_controller_passes_under_load(domain_id, start_node, tmp_path, busy_
     print(verdict)
     assert verdict.passed, str(verdict)
     assert '501 states answered in 2 s' in verdict.detail  # t = 0 .. 2 s at 250 Hz, each exactly once
+
+
+def test_statuses_with_unreadable_counts_are_ignored_and_said(domain_id, start_node, tmp_path):
+    start_node('hexa_control', 'controller_node', ros_args=[
+        '-r', '__ns:=/hexa1', '--params-file', str(vehicle_path('firefly.yaml')),
+        '--params-file', str(share('hexa_control', 'config', 'controller.yaml'))],
+        parameters={'use_sim_time': True, 'frame_prefix': 'hexa1/'})
+    forger = subprocess.Popen([sys.executable, '-c', UNREADABLE_STATUSES], env=ros_environment(domain_id))
+    try:
+        verdict = check_controller('/hexa1', domain_id, seconds=1.0, log_folder=tmp_path)
+    finally:
+        forger.kill()
+        forger.wait()
+    print(verdict)
+    assert verdict.passed and '251 states answered in 1 s' in verdict.detail, str(verdict)
+    assert re.search(r'; [1-9][0-9]* /diagnostics statuses for /hexa1 ignored, their counts unreadable$',
+                     verdict.detail), str(verdict)
+
+
+def test_counts_are_read_only_when_they_are_numbers():
+    assert readable_counts({'sim_time': '1.000000000', 'states_published': '251', 'command_stamps_accepted': '251'})
+    assert readable_counts({})  # nothing said yet: nothing unreadable
+    assert not readable_counts({'command_stamps_accepted': 'many'})
+    assert not readable_counts({'sim_time': 'nan'})
+    assert not readable_counts({'rejected_wrong_length': '1.5'})
+
+
+def test_a_domain_that_is_no_domain_is_one_line_and_status_two():
+    env = ros_environment(1) | {'ROS_DOMAIN_ID': 'abc'}
+    result = subprocess.run([sys.executable, '-m', 'hexa_bench.testing.conformance'], env=env, check=False,
+                            capture_output=True, text=True, timeout=60)
+    assert result.returncode == 2, result
+    assert result.stderr == "conformance: ROS_DOMAIN_ID must be a ROS domain id in 0-101 or 215-232, got 'abc'\n"
 
 
 def _check_one_second_of(controller: str, domain_id: int, tmp_path) -> Verdict:

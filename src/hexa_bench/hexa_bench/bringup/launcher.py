@@ -39,7 +39,7 @@ from hexa_bench.bringup.suite import Suite
 from hexa_bench.folders import ensure_writable, run_bag
 from hexa_bench.recording.bag_recovery import recover_recording
 from hexa_common.ros import stop_signals
-from hexa_common.ros.domains import VALID_DOMAIN_IDS, VALID_DOMAIN_TEXT, DomainBusyError, private_domain
+from hexa_common.ros.domains import DomainBusyError, private_domain, requested_domain
 from hexa_common.ros.loopback_participant import receive_over_loopback_udp
 
 
@@ -70,13 +70,10 @@ def check_output(folder: Path) -> None:
 
 def _requested_domain(option: int | None) -> int | None:
     """The domain asked for on the command line or in the environment; None lets a free one be picked."""
-    text = str(option) if option is not None else os.environ.get('ROS_DOMAIN_ID', '').strip()
-    source = '--domain-id' if option is not None else 'ROS_DOMAIN_ID'
-    if not text:
-        return None
-    if not text.isdigit() or int(text) not in VALID_DOMAIN_IDS:
-        raise ScenarioError(f'{source} must be a ROS domain id in {VALID_DOMAIN_TEXT}, got {text!r}')
-    return int(text)
+    try:
+        return requested_domain(option)
+    except ValueError as error:
+        raise ScenarioError(str(error)) from None
 
 
 def _add_figures(output: Path, scenario: Scenario, flown: Sequence[FlownVehicle], summary: RunSummary) -> None:

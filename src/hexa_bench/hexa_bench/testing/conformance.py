@@ -23,7 +23,7 @@ As a library: `check_controller(namespace, domain_id)` -> `Verdict`.
 from __future__ import annotations
 
 import argparse
-import os
+import math
 import sys
 import tempfile
 import time
@@ -37,10 +37,12 @@ from hexa_bench.bringup.probe import RosProbe
 from hexa_bench.bringup.processes import NodeProcess
 from hexa_bench.bringup.startup_waits import startup_timeout
 from hexa_common.ros.diagnostics import status_values
+from hexa_common.ros.domains import requested_domain
 from hexa_common.ros.interface import CLOCK, COMMAND, DIAGNOSTICS, SETPOINT
 
 MALFORMED = ('rejected_wrong_length', 'rejected_non_finite', 'rejected_unknown_rotor_name')
 MISSTAMPED = ('rejected_future_stamp', 'rejected_stale_stamp')
+COUNTS = ('states_published', 'command_stamps_accepted', 'duplicate_answer')
 
 
 @dataclass(frozen=True)
@@ -80,11 +82,16 @@ def check_controller(namespace: str, domain_id: int, seconds: float = 3.0, *, st
             return Verdict(1, f'no publisher of {command} within {wait:g} s (is the controller on ROS_DOMAIN_ID '
                               f'{domain_id}, under {namespace}?)')
         latest: dict[str, dict[str, str]] = {}
+        unreadable = [0]  # statuses for this vehicle whose counts are not numbers: another process's, ignored
 
         def on_diagnostics(array) -> None:
             for status in array.status:
                 if status.name == 'hexa_dynamics: simulation' and status.hardware_id == namespace:
-                    latest['values'] = status_values(status)
+                    values = status_values(status)
+                    if readable_counts(values):
+                        latest['values'] = values
+                    else:
+                        unreadable[0] += 1
 
         probe.subscribe(DIAGNOSTICS.name, DiagnosticArray, qos=100, callback=on_diagnostics, keep=False)
         clock_ns = [-1]  # the newest /clock, ns
@@ -156,12 +163,25 @@ def check_controller(namespace: str, domain_id: int, seconds: float = 3.0, *, st
         if values.get('halted_reason') or values.get('on_ground') == 'True':
             return Verdict(5, f'the vehicle did not fly: halted {values.get("halted_reason")!r}, on the ground '
                               f'{values.get("on_ground")}')
+        ignored = f'; {unreadable[0]} /diagnostics statuses for {namespace} ignored, their counts unreadable' \
+            if unreadable[0] else ''
         return Verdict(0, f'{namespace}: {values.get("command_stamps_accepted")} states answered in {seconds:g} s '
-                          f'of sim time, {values.get("duplicate_answer", 0)} duplicate answers to republished states')
+                          f'of sim time, {values.get("duplicate_answer", 0)} duplicate answers to republished '
+                          f'states{ignored}')
     finally:
         if world is not None:
             world.stop()
         probe.close()
+
+
+def readable_counts(values: dict[str, str]) -> bool:
+    """Whether the counts and the sim time the check reads are numbers (a status anyone could have sent)."""
+    try:
+        for name in (*COUNTS, *MALFORMED, *MISSTAMPED):
+            int(values.get(name, 0))
+        return math.isfinite(float(values.get('sim_time', 0.0)))
+    except ValueError:
+        return False
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -169,12 +189,18 @@ def main(argv: list[str] | None = None) -> int:
                                      description=__doc__.splitlines()[0])
     parser.add_argument('--namespace', default='/hexa1', help='the vehicle your controller flies (default /hexa1)')
     parser.add_argument('--seconds', type=float, default=3.0, help='sim time to fly (default 3)')
-    parser.add_argument('--domain-id', type=int, default=int(os.environ.get('ROS_DOMAIN_ID', '0')))
+    parser.add_argument('--domain-id', type=int, help='the domain your controller is on (default: $ROS_DOMAIN_ID, '
+                                                         'else 0)')
     args = parser.parse_args(argv)
     if not args.namespace.startswith('/') or args.namespace == '/' or not 0.1 <= args.seconds <= 600.0:
         print('conformance: --namespace must be absolute (/hexa1) and --seconds in [0.1, 600]', file=sys.stderr)
         return 2
-    verdict = check_controller(args.namespace, args.domain_id, args.seconds)
+    try:
+        domain_id = requested_domain(args.domain_id)
+    except ValueError as error:
+        print(f'conformance: {error}', file=sys.stderr)
+        return 2
+    verdict = check_controller(args.namespace, 0 if domain_id is None else domain_id, args.seconds)
     print(verdict)
     return 0 if verdict.passed else 1
 

@@ -31,6 +31,18 @@ _LOCK_DIR = Path(tempfile.gettempdir()) / 'hexa_ros_domains'
 _HELD: dict[int, IO[str]] = {}  # domain -> the open lock file this process holds
 
 
+def requested_domain(option: int | None, source: str = '--domain-id') -> int | None:
+    """The domain asked for on a command line (option, named `source`) or else in ROS_DOMAIN_ID; None when
+    neither says one. A value that is no domain id DDS takes raises ValueError naming where it came from."""
+    text = str(option) if option is not None else os.environ.get('ROS_DOMAIN_ID', '').strip()
+    source = source if option is not None else 'ROS_DOMAIN_ID'
+    if not text:
+        return None
+    if not text.isdigit() or int(text) not in VALID_DOMAIN_IDS:
+        raise ValueError(f'{source} must be a ROS domain id in {VALID_DOMAIN_TEXT}, got {text!r}')
+    return int(text)
+
+
 class DomainBusyError(RuntimeError):
     """The ROS domain asked for is held by another run."""
 
