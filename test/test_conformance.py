@@ -44,11 +44,16 @@ SILENT_AT_THE_END = AHEAD.replace("msg.header.stamp.nanosec = (msg.header.stamp.
                                   "if msg.header.stamp.sec >= 1: return")
 
 
-def test_our_controller_passes_under_load(domain_id, start_node, tmp_path, busy_cores):
+def _start_our_controller(start_node) -> None:
+    """Our controller_node for /hexa1, as hexa_suite starts it."""
     start_node('hexa_control', 'controller_node', ros_args=[
         '-r', '__ns:=/hexa1', '--params-file', str(vehicle_path('firefly.yaml')),
         '--params-file', str(share('hexa_control', 'config', 'controller.yaml'))],
         parameters={'use_sim_time': True, 'frame_prefix': 'hexa1/'})
+
+
+def test_our_controller_passes_under_load(domain_id, start_node, tmp_path, busy_cores):
+    _start_our_controller(start_node)
     verdict = check_controller('/hexa1', domain_id, seconds=2.0, log_folder=tmp_path)
     print(verdict)
     assert verdict.passed, str(verdict)
@@ -56,10 +61,7 @@ def test_our_controller_passes_under_load(domain_id, start_node, tmp_path, busy_
 
 
 def test_statuses_with_unreadable_counts_are_ignored_and_said(domain_id, start_node, tmp_path):
-    start_node('hexa_control', 'controller_node', ros_args=[
-        '-r', '__ns:=/hexa1', '--params-file', str(vehicle_path('firefly.yaml')),
-        '--params-file', str(share('hexa_control', 'config', 'controller.yaml'))],
-        parameters={'use_sim_time': True, 'frame_prefix': 'hexa1/'})
+    _start_our_controller(start_node)
     forger = subprocess.Popen([sys.executable, '-c', UNREADABLE_STATUSES], env=ros_environment(domain_id))
     try:
         verdict = check_controller('/hexa1', domain_id, seconds=1.0, log_folder=tmp_path)
