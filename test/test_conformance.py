@@ -4,6 +4,8 @@ import re
 import subprocess
 import sys
 
+from diagnostic_msgs.msg import DiagnosticArray
+
 from hexa_bench.bringup.graph import share, vehicle_path
 from hexa_bench.testing.conformance import Verdict, check_controller, readable_counts
 from hexa_common.ros.domains import ros_environment
@@ -60,10 +62,14 @@ def test_our_controller_passes_under_load(domain_id, start_node, tmp_path, busy_
     assert '501 states answered in 2 s' in verdict.detail  # t = 0 .. 2 s at 250 Hz, each exactly once
 
 
-def test_statuses_with_unreadable_counts_are_ignored_and_said(domain_id, start_node, tmp_path):
+def test_statuses_with_unreadable_counts_are_ignored_and_said(domain_id, start_node, probe, tmp_path):
     _start_our_controller(start_node)
     forger = subprocess.Popen([sys.executable, '-c', UNREADABLE_STATUSES], env=ros_environment(domain_id))
     try:
+        # Heard before the check starts: a 1 s check under load once ended before the forger's first status.
+        forged = probe.subscribe('/diagnostics', DiagnosticArray, qos=10)
+        probe.spin_until(lambda: any(value.value == 'many' for array in forged for status in array.status
+                                     for value in status.values), 60.0, "the forger's first status")
         verdict = check_controller('/hexa1', domain_id, seconds=1.0, log_folder=tmp_path)
     finally:
         forger.kill()
@@ -116,3 +122,4 @@ def test_a_controller_that_leaves_the_last_state_unanswered_is_rule_two(domain_i
 def test_no_controller_at_all_is_rule_one(domain_id, tmp_path):
     verdict = check_controller('/nobody', domain_id, seconds=1.0, start_timeout=2.0, log_folder=tmp_path)
     assert verdict.rule == 1 and 'no publisher of /nobody/command/motor_speed within 2 s' in str(verdict)
+
