@@ -123,3 +123,23 @@ def test_no_controller_at_all_is_rule_one(domain_id, tmp_path):
     verdict = check_controller('/nobody', domain_id, seconds=1.0, start_timeout=2.0, log_folder=tmp_path)
     assert verdict.rule == 1 and 'no publisher of /nobody/command/motor_speed within 2 s' in str(verdict)
 
+
+def test_a_world_left_running_on_the_domain_is_named_and_nothing_is_checked(domain_id, start_node, probe, tmp_path):
+    # A user's hexa_suite or dynamics node still up on the domain: its /clock and statuses would pass for the check's.
+    start_node('hexa_dynamics', 'dynamics_node', parameters={'vehicles': ['/hexa1'], 'lockstep': True})
+    probe.spin_until(lambda: probe.node.count_publishers('/clock') > 0, 30.0, 'the left-over world')
+    controller = subprocess.Popen([sys.executable, '-c', AHEAD], env=ros_environment(domain_id))
+    try:
+        result = subprocess.run([sys.executable, '-m', 'hexa_bench.testing.conformance', '--seconds', '1'],
+                                env=ros_environment(domain_id), check=False, capture_output=True, text=True,
+                                timeout=120)
+    finally:
+        controller.kill()
+        controller.wait()
+    print(result)
+    assert result.returncode == 2, result
+    assert re.fullmatch(r'conformance: another process publishes (/clock|/hexa1/odom)( and /hexa1/odom)? '
+                        rf'on ROS_DOMAIN_ID {domain_id} '
+                        r'\(a hexa_suite or a dynamics node left running\?\): stop it, or run the check and your '
+                        r'controller on a domain of their own\n', result.stderr), result.stderr
+    assert result.stdout == ''  # no verdict: nothing was checked

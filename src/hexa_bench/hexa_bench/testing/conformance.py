@@ -17,7 +17,10 @@ setpoint 1 m above the start on <ns>/setpoint, and checks, in this order:
   5. the vehicle flew it: the model did not halt and the vehicle left the ground.
 
 The rules are the lockstep contract of docs/dynamics_node.md; exit status 0 for PASS, 1 for FAIL.
-As a library: `check_controller(namespace, domain_id)` -> `Verdict`.
+The check needs the domain to itself as a world: when another process already publishes /clock or
+<ns>/odom there (a hexa_suite left running, another dynamics node), it says so and exits with 2
+instead of flying beside it, whose statuses and clock it could not tell from its own world's.
+As a library: `check_controller(namespace, domain_id)` -> `Verdict`, or `DomainInUseError` raised.
 """
 
 from __future__ import annotations
@@ -27,8 +30,10 @@ import math
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import yaml
 
@@ -38,11 +43,16 @@ from hexa_bench.bringup.processes import NodeProcess
 from hexa_bench.bringup.startup_waits import startup_timeout
 from hexa_common.ros.diagnostics import status_values
 from hexa_common.ros.domains import requested_domain
-from hexa_common.ros.interface import CLOCK, COMMAND, DIAGNOSTICS, SETPOINT
+from hexa_common.ros.interface import CLOCK, COMMAND, DIAGNOSTICS, ODOM, SETPOINT
 
 MALFORMED = ('rejected_wrong_length', 'rejected_non_finite', 'rejected_unknown_rotor_name')
 MISSTAMPED = ('rejected_future_stamp', 'rejected_stale_stamp')
 COUNTS = ('states_published', 'command_stamps_accepted', 'duplicate_answer')
+CROWD_LOOK_PERIOD = 0.1  # s of wall time between looks at the DDS graph for another world while the check flies
+
+
+class DomainInUseError(RuntimeError):
+    """Another process publishes a world's topics on the domain: the check cannot tell its world's from them."""
 
 
 @dataclass(frozen=True)
@@ -81,6 +91,8 @@ def check_controller(namespace: str, domain_id: int, seconds: float = 3.0, *, st
         except TimeoutError:
             return Verdict(1, f'no publisher of {command} within {wait:g} s (is the controller on ROS_DOMAIN_ID '
                               f'{domain_id}, under {namespace}?)')
+        crowd = _DomainWatch(probe.node, namespace, domain_id)
+        crowd.look(ours=0)  # no world of ours yet: any publisher of these is another's
         latest: dict[str, dict[str, str]] = {}
         unreadable = [0]  # statuses for this vehicle whose counts are not numbers: another process's, ignored
 
@@ -116,9 +128,10 @@ def check_controller(namespace: str, domain_id: int, seconds: float = 3.0, *, st
         world = NodeProcess('hexa_dynamics', 'dynamics_node', domain_id, log_path=folder / 'world.log',
                             ros_args=['--params-file', str(params)])
         try:
-            probe.spin_until(lambda: clock_ns[0] >= 0, wait, 'the world', watch=[world])
+            probe.spin_until(crowd.or_seen(lambda: clock_ns[0] >= 0), wait, 'the world', watch=[world])
         except TimeoutError:
             return Verdict(2, f'the world did not start within {wait:g} s (see {folder / "world.log"})')
+        crowd.raise_if_seen()
         pose = PoseStamped()
         pose.header.frame_id = f'{namespace.strip("/")}/odom'
         pose.pose.position.z, pose.pose.orientation.w = 1.0, 1.0
@@ -139,8 +152,9 @@ def check_controller(namespace: str, domain_id: int, seconds: float = 3.0, *, st
             return time.monotonic() - moved[0] > stall_after
 
         try:
-            probe.spin_until(lambda: now_ns() >= end_ns or stalled(), 30.0 + 20.0 * seconds,
+            probe.spin_until(crowd.or_seen(lambda: now_ns() >= end_ns or stalled()), 30.0 + 20.0 * seconds,
                              f'sim time {seconds:g} s', watch=[world])
+            crowd.raise_if_seen()
             if stalled() and now_ns() < end_ns:
                 raise TimeoutError
             probe.spin_until(lambda: float(latest.get('values', {}).get('sim_time', -1.0)) >= seconds - 1e-9,
@@ -150,9 +164,11 @@ def check_controller(namespace: str, domain_id: int, seconds: float = 3.0, *, st
             probe.spin_until(lambda: every_state_answered(latest['values']), stall_after,
                              'an answer to the last state', watch=[world])
         except TimeoutError:
+            crowd.look()  # a stall beside another world says nothing of the controller
             return Verdict(2, f'the world stalled at t = {max(now_ns(), 0) / 1e9:.3f} s waiting for the command '
                               f'stamped with that state: answer every {namespace}/odom with one command stamped '
                               'with its header.stamp')
+        crowd.look()
         values = latest['values']
         bad = {name: int(values.get(name, 0)) for name in MALFORMED if int(values.get(name, 0))}
         if bad:
@@ -172,6 +188,41 @@ def check_controller(namespace: str, domain_id: int, seconds: float = 3.0, *, st
         if world is not None:
             world.stop()
         probe.close()
+
+
+class _DomainWatch:
+    """Looks, now and then, for publishers of /clock and the vehicle's odometry besides the check's world."""
+
+    def __init__(self, node: Any, namespace: str, domain_id: int) -> None:
+        self._node, self._domain_id = node, domain_id
+        self._topics = (CLOCK.name, ODOM.under(namespace))
+        self._seen: list[str] = []
+        self._next_look = 0.0
+
+    def look(self, ours: int = 1) -> None:
+        """Raise DomainInUseError when a topic has more than `ours` publishers (the check's world has one of each)."""
+        self._count_beyond(ours)
+        self.raise_if_seen()
+
+    def or_seen(self, condition: Callable[[], bool]) -> Callable[[], bool]:
+        """A wait's condition that also ends the wait, looking every CROWD_LOOK_PERIOD, once another world is seen
+        (the world of ours may be starting meanwhile: one publisher of each topic is allowed)."""
+        def ended() -> bool:
+            if time.monotonic() >= self._next_look:
+                self._count_beyond(1)
+            return bool(self._seen) or condition()
+        return ended
+
+    def _count_beyond(self, ours: int) -> None:
+        self._next_look = time.monotonic() + CROWD_LOOK_PERIOD
+        if not self._seen:
+            self._seen = [topic for topic in self._topics if self._node.count_publishers(topic) > ours]
+
+    def raise_if_seen(self) -> None:
+        if self._seen:
+            raise DomainInUseError(f'another process publishes {" and ".join(self._seen)} on ROS_DOMAIN_ID '
+                              f'{self._domain_id} (a hexa_suite or a dynamics node left running?): stop it, or run '
+                              'the check and your controller on a domain of their own')
 
 
 def readable_counts(values: dict[str, str]) -> bool:
@@ -200,7 +251,11 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError as error:
         print(f'conformance: {error}', file=sys.stderr)
         return 2
-    verdict = check_controller(args.namespace, 0 if domain_id is None else domain_id, args.seconds)
+    try:
+        verdict = check_controller(args.namespace, 0 if domain_id is None else domain_id, args.seconds)
+    except DomainInUseError as error:
+        print(f'conformance: {error}', file=sys.stderr)
+        return 2
     print(verdict)
     return 0 if verdict.passed else 1
 
