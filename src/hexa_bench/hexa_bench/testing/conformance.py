@@ -221,8 +221,8 @@ class _DomainWatch:
     def raise_if_seen(self) -> None:
         if self._seen:
             raise DomainInUseError(f'another process publishes {" and ".join(self._seen)} on ROS_DOMAIN_ID '
-                              f'{self._domain_id} (a hexa_suite or a dynamics node left running?): stop it, or run '
-                              'the check and your controller on a domain of their own')
+                                   f'{self._domain_id} (a hexa_suite or a dynamics node left running?): stop it, or '
+                                   'run the check and your controller on a domain of their own')
 
 
 def readable_counts(values: dict[str, str]) -> bool:
