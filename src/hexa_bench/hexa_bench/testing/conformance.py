@@ -20,7 +20,7 @@ The rules are the lockstep contract of docs/dynamics_node.md; exit status 0 for 
 The check needs the domain to itself as a world: when another process already publishes /clock or
 <ns>/odom there (a hexa_suite left running, another dynamics node), it says so and exits with 2
 instead of flying beside it, whose statuses and clock it could not tell from its own world's.
-As a library: `check_controller(namespace, domain_id)` -> `Verdict`, or `DomainInUseError` raised.
+As a library: `check_controller(namespace, domain_id)` -> `Verdict`, or `DomainBusyError` raised.
 """
 
 from __future__ import annotations
@@ -42,17 +42,13 @@ from hexa_bench.bringup.probe import RosProbe
 from hexa_bench.bringup.processes import NodeProcess
 from hexa_bench.bringup.startup_waits import startup_timeout
 from hexa_common.ros.diagnostics import status_values
-from hexa_common.ros.domains import requested_domain
+from hexa_common.ros.domains import DomainBusyError, requested_domain
 from hexa_common.ros.interface import CLOCK, COMMAND, DIAGNOSTICS, ODOM, SETPOINT
 
 MALFORMED = ('rejected_wrong_length', 'rejected_non_finite', 'rejected_unknown_rotor_name')
 MISSTAMPED = ('rejected_future_stamp', 'rejected_stale_stamp')
 COUNTS = ('states_published', 'command_stamps_accepted', 'duplicate_answer')
 CROWD_LOOK_PERIOD = 0.1  # s of wall time between looks at the DDS graph for another world while the check flies
-
-
-class DomainInUseError(RuntimeError):
-    """Another process publishes a world's topics on the domain: the check cannot tell its world's from them."""
 
 
 @dataclass(frozen=True)
@@ -128,10 +124,9 @@ def check_controller(namespace: str, domain_id: int, seconds: float = 3.0, *, st
         world = NodeProcess('hexa_dynamics', 'dynamics_node', domain_id, log_path=folder / 'world.log',
                             ros_args=['--params-file', str(params)])
         try:
-            probe.spin_until(crowd.or_seen(lambda: clock_ns[0] >= 0), wait, 'the world', watch=[world])
+            probe.spin_until(crowd.watching(lambda: clock_ns[0] >= 0), wait, 'the world', watch=[world])
         except TimeoutError:
             return Verdict(2, f'the world did not start within {wait:g} s (see {folder / "world.log"})')
-        crowd.raise_if_seen()
         pose = PoseStamped()
         pose.header.frame_id = f'{namespace.strip("/")}/odom'
         pose.pose.position.z, pose.pose.orientation.w = 1.0, 1.0
@@ -152,9 +147,8 @@ def check_controller(namespace: str, domain_id: int, seconds: float = 3.0, *, st
             return time.monotonic() - moved[0] > stall_after
 
         try:
-            probe.spin_until(crowd.or_seen(lambda: now_ns() >= end_ns or stalled()), 30.0 + 20.0 * seconds,
+            probe.spin_until(crowd.watching(lambda: now_ns() >= end_ns or stalled()), 30.0 + 20.0 * seconds,
                              f'sim time {seconds:g} s', watch=[world])
-            crowd.raise_if_seen()
             if stalled() and now_ns() < end_ns:
                 raise TimeoutError
             probe.spin_until(lambda: float(latest.get('values', {}).get('sim_time', -1.0)) >= seconds - 1e-9,
@@ -191,38 +185,30 @@ def check_controller(namespace: str, domain_id: int, seconds: float = 3.0, *, st
 
 
 class _DomainWatch:
-    """Looks, now and then, for publishers of /clock and the vehicle's odometry besides the check's world."""
+    """Looks for publishers of /clock and the vehicle's odometry besides the check's world."""
 
     def __init__(self, node: Any, namespace: str, domain_id: int) -> None:
         self._node, self._domain_id = node, domain_id
         self._topics = (CLOCK.name, ODOM.under(namespace))
-        self._seen: list[str] = []
         self._next_look = 0.0
 
     def look(self, ours: int = 1) -> None:
-        """Raise DomainInUseError when a topic has more than `ours` publishers (the check's world has one of each)."""
-        self._count_beyond(ours)
-        self.raise_if_seen()
+        """Raise DomainBusyError when a topic has more than `ours` publishers (the check's world has one of each)."""
+        self._next_look = time.monotonic() + CROWD_LOOK_PERIOD
+        crowded = [topic for topic in self._topics if self._node.count_publishers(topic) > ours]
+        if crowded:
+            raise DomainBusyError(f'another process publishes {" and ".join(crowded)} on ROS_DOMAIN_ID '
+                                  f'{self._domain_id} (a hexa_suite or a dynamics node left running?): stop it, or '
+                                  'run the check and your controller on a domain of their own')
 
-    def or_seen(self, condition: Callable[[], bool]) -> Callable[[], bool]:
-        """A wait's condition that also ends the wait, looking every CROWD_LOOK_PERIOD, once another world is seen
-        (the world of ours may be starting meanwhile: one publisher of each topic is allowed)."""
+    def watching(self, condition: Callable[[], bool]) -> Callable[[], bool]:
+        """A wait's condition that also looks every CROWD_LOOK_PERIOD, raising out of the wait when another world
+        is seen (the world of ours may be starting meanwhile: one publisher of each topic is its)."""
         def ended() -> bool:
             if time.monotonic() >= self._next_look:
-                self._count_beyond(1)
-            return bool(self._seen) or condition()
+                self.look()
+            return condition()
         return ended
-
-    def _count_beyond(self, ours: int) -> None:
-        self._next_look = time.monotonic() + CROWD_LOOK_PERIOD
-        if not self._seen:
-            self._seen = [topic for topic in self._topics if self._node.count_publishers(topic) > ours]
-
-    def raise_if_seen(self) -> None:
-        if self._seen:
-            raise DomainInUseError(f'another process publishes {" and ".join(self._seen)} on ROS_DOMAIN_ID '
-                                   f'{self._domain_id} (a hexa_suite or a dynamics node left running?): stop it, or '
-                                   'run the check and your controller on a domain of their own')
 
 
 def readable_counts(values: dict[str, str]) -> bool:
@@ -253,7 +239,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     try:
         verdict = check_controller(args.namespace, 0 if domain_id is None else domain_id, args.seconds)
-    except DomainInUseError as error:
+    except DomainBusyError as error:
         print(f'conformance: {error}', file=sys.stderr)
         return 2
     print(verdict)

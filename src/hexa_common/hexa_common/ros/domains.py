@@ -44,7 +44,8 @@ def requested_domain(option: int | None, source: str = '--domain-id') -> int | N
 
 
 class DomainBusyError(RuntimeError):
-    """The ROS domain asked for is held by another run."""
+    """The ROS domain asked for is in use by another run: its lock held here (`private_domain`), or a world's
+    topics already published on it (`hexa_bench.testing.conformance`)."""
 
 
 def held_lock_fds() -> tuple[int, ...]:
